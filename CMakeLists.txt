@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.18)
+project(occbench VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options(-Wall -Wextra)
+
+# Every dependency comes from Debian 12 packages (see Makefile: APT_PACKAGES).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(CGAL REQUIRED)
+find_package(assimp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.9 REQUIRED)
+find_package(GTest REQUIRED)
+find_package(Threads REQUIRED)
+
+# One version string for the code, carried into every output file.
+execute_process(COMMAND git describe --always --dirty --abbrev=12
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE OCCBENCH_GIT OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT OCCBENCH_GIT)
+  set(OCCBENCH_GIT "unknown")
+endif()
+set(OCCBENCH_VERSION_STRING "${PROJECT_VERSION}+${OCCBENCH_GIT}")
+
+enable_testing()
+include(GoogleTest)
+
+# Layering (SPEC section 1): geometry <- scenes <- renderer <- generator;
+# dataset <- detector/estimator/bench; apps and perf link everything.
+add_subdirectory(geometry)
+add_subdirectory(scenes)
+add_subdirectory(perf)
+add_subdirectory(apps/occbench)
+add_subdirectory(tests)

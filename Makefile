@@ -1,0 +1,43 @@
+# The two front-door commands (README): `make demo` and `make test`.
+# Each installs whatever Debian packages are missing (as root), configures a
+# Release build once, builds incrementally, then runs the demo or every test.
+
+BUILD_DIR ?= build
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+OCCBENCH := $(BUILD_DIR)/apps/occbench/occbench
+
+APT_PACKAGES := build-essential cmake pkg-config git \
+  libembree-dev libassimp-dev assimp-testmodels libopenimageio-dev \
+  libeigen3-dev libopencv-dev libcgal-dev libgmp-dev libmpfr-dev \
+  libceres-dev libtbb-dev nlohmann-json3-dev libcli11-dev \
+  libgtest-dev libgmock-dev libbenchmark-dev
+
+.PHONY: all deps build demo test clean
+
+all: build
+
+# dpkg-query lists what is missing; apt-get runs only when something is.
+deps:
+	@missing=$$(for p in $(APT_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed$$' || echo $$p; \
+	done); \
+	if [ -n "$$missing" ]; then \
+	  echo "installing:" $$missing; \
+	  if [ "$$(id -u)" != 0 ]; then echo "error: run as root to install packages: $$missing" >&2; exit 1; fi; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$missing; \
+	fi
+
+$(BUILD_DIR)/CMakeCache.txt:
+	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release
+
+build: deps $(BUILD_DIR)/CMakeCache.txt
+	cmake --build $(BUILD_DIR) -j$(JOBS)
+
+demo: build
+	$(OCCBENCH) demo
+
+test: build
+	cd $(BUILD_DIR) && ctest --output-on-failure -j$(JOBS)
+
+clean:
+	rm -rf $(BUILD_DIR)

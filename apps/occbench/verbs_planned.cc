@@ -1,0 +1,101 @@
+// Verbs whose implementation lands with later issues: their options are
+// declared now (so --help shows the SPEC contract) and running them says so
+// with exit status 1.
+#include <iostream>
+#include <string>
+
+#include "apps/occbench/verbs.h"
+
+namespace occ::app {
+namespace {
+
+struct Planned {
+  std::string data, out, config, preset, method, detections, estimates, by,
+      results, model, scene, image, masks, shard, launcher;
+  double view_ratio = 0;
+  int views = 0, threads = 0;
+  unsigned long long seed = 0;
+  bool force = false;
+};
+
+void NotYet(CLI::App* sub, VerbTable& verbs, const std::string& issue) {
+  verbs[sub] = [name = sub->get_name(), issue]() {
+    std::cerr << "occbench " << name << ": not yet available (" << issue
+              << ")\n";
+    return 1;
+  };
+}
+
+}  // namespace
+
+void AddPlannedVerbs(CLI::App& app, VerbTable& verbs) {
+  static Planned p;  // option storage for the lifetime of main()
+  CLI::App* gen = app.add_subcommand("generate", "Write a dataset (BOP layout)");
+  gen->add_option("--preset", p.preset, "Preset name (tiny, duck, cups, fruit, duck-train)");
+  gen->add_option("--config", p.config, "Scene config JSON");
+  gen->add_option("--out", p.out, "Output dataset folder")->required();
+  gen->add_option("--seed", p.seed, "64-bit seed");
+  gen->add_option("--threads", p.threads, "Worker threads");
+  gen->add_option("--shard", p.shard, "Shard I/N");
+  gen->add_flag("--force", p.force, "Replace an existing output folder");
+  NotYet(gen, verbs, "renderer and generator issue");
+
+  CLI::App* det = app.add_subcommand("detect", "Run a bundled detector over a dataset");
+  det->add_option("--data", p.data, "Dataset folder")->required();
+  det->add_option("--method", p.method, "bbox, maskfit, ellipse-unc, oracle-noise")->required();
+  det->add_option("--out", p.out, "Detections file")->required();
+  det->add_option("--model", p.model, "Detector model JSON (ellipse-unc)");
+  det->add_option("--masks", p.masks, "Instance masks from an outside folder");
+  NotYet(det, verbs, "detector issue");
+
+  CLI::App* est = app.add_subcommand("estimate", "Multi-view ellipsoid estimation");
+  est->add_option("--data", p.data, "Dataset folder")->required();
+  est->add_option("--detections", p.detections, "Detections file")->required();
+  est->add_option("--method", p.method, "bbox-plus, ellipse-plus, e-var, evar-kl")->required();
+  est->add_option("--views", p.views, "Keep K views");
+  est->add_option("--view-ratio", p.view_ratio, "Keep a ratio of the views");
+  est->add_option("--out", p.out, "Estimates file")->required();
+  NotYet(est, verbs, "estimator issue");
+
+  CLI::App* score = app.add_subcommand("score", "Score detections or estimates");
+  score->add_option("--data", p.data, "Dataset folder")->required();
+  score->add_option("--detections", p.detections, "Detections file");
+  score->add_option("--estimates", p.estimates, "Estimates file");
+  score->add_option("--by", p.by, "Breakdown (visibility)");
+  score->add_option("--out", p.out, "Result file")->required();
+  NotYet(score, verbs, "detector and estimator issues");
+
+  CLI::App* sweep = app.add_subcommand("sweep", "Run a grid of generate, detect, estimate, score");
+  sweep->add_option("--config", p.config, "Sweep config JSON")->required();
+  sweep->add_option("--out", p.out, "Results folder")->required();
+  NotYet(sweep, verbs, "leaderboard issue");
+
+  CLI::App* lb = app.add_subcommand("leaderboard", "index.html, leaderboard.md, leaderboard.csv");
+  lb->add_option("--results", p.results, "Results folder")->required();
+  lb->add_option("--out", p.out, "Output folder")->required();
+  NotYet(lb, verbs, "leaderboard issue");
+
+  CLI::App* show = app.add_subcommand("show", "Overlay picture of one image");
+  show->add_option("--data", p.data, "Dataset folder")->required();
+  show->add_option("--scene", p.scene, "Scene id")->required();
+  show->add_option("--image", p.image, "Image id")->required();
+  show->add_option("--detections", p.detections, "Detections file");
+  show->add_option("--estimates", p.estimates, "Estimates file");
+  show->add_option("--out", p.out, "Output PNG")->required();
+  NotYet(show, verbs, "leaderboard issue");
+
+  CLI::App* verify = app.add_subcommand("verify", "Check a dataset's manifest and formats");
+  verify->add_option("--data", p.data, "Dataset folder")->required();
+  NotYet(verify, verbs, "leaderboard issue");
+
+  CLI::App* train = app.add_subcommand("train-detector", "Fit the ellipse-unc model");
+  train->add_option("--data", p.data, "Training dataset folder")->required();
+  train->add_option("--out", p.out, "Model JSON")->required();
+  NotYet(train, verbs, "detector issue");
+
+  CLI::App* merge = app.add_subcommand("merge", "Merge dataset shards");
+  merge->add_option("--out", p.out, "Merged dataset folder")->required();
+  NotYet(merge, verbs, "scale-out issue");
+}
+
+}  // namespace occ::app

@@ -1,0 +1,312 @@
+// MVEE: convex hull, Kumar-Yildirim core set, Khachiyan's algorithm with
+// Todd-Yildirim away steps (WA-TY), conversion, rescale for containment.
+//
+// Lifted form: q_i = (y_i, 1) in R^4 with y_i the hull vertices in whitened
+// coordinates, weights u on the simplex, M(u) = sum u_i q_i q_i^T and
+// omega_i = q_i^T M^-1 q_i = 1 + (y_i - c)^T S^-1 (y_i - c), where c = sum u_i
+// y_i and S = sum u_i (y_i - c)(y_i - c)^T; det M(u) = det S(u).
+//
+// Certificate (Khachiyan; Todd, "Minimum-Volume Ellipsoids", 2016): for every
+// u, vol(MVEE) >= V3 * 3^(3/2) * sqrt(det S(u)) (dual bound), and the
+// ellipsoid (y - c)^T S^-1 (y - c) <= max_i omega_i - 1 contains every point,
+// so the relative gap is at most ((max omega - 1) / 3)^(3/2) - 1. The gap we
+// report is measured on the returned (rescaled) ellipsoid against that bound.
+//
+// The algorithm is affine invariant; we run it in the coordinates in which the
+// core set's covariance is the identity, so that thin objects stay well
+// conditioned. Iteration order is fixed and ties go to the lowest index, so
+// the result is deterministic.
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "geometry/error.h"
+#include "geometry/mvee.h"
+
+namespace occ {
+namespace {
+
+constexpr double kLiftDim = 4;       // d + 1
+constexpr int kRefreshEvery = 256;   // rebuild M^-1 and omega from u
+constexpr double kRescaleMargin = 1e-12;
+
+// Kumar-Yildirim core set: for three mutually orthogonal directions (each
+// orthogonal to the previous extreme-pair differences), the two extreme
+// points. The differences, d_k = B R e_k (Gram-Schmidt), also give the
+// affine frame in which we run: p = origin + B R y / 2.
+struct CoreSet {
+  std::vector<int> indices;
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d B = Eigen::Matrix3d::Zero();  // orthonormal
+  Eigen::Matrix3d R = Eigen::Matrix3d::Zero();  // upper triangular
+
+  Eigen::Matrix3d Frame() const { return 0.5 * B * R; }
+  Eigen::Vector3d ToFrame(const Eigen::Vector3d& p) const {
+    return 2 * R.triangularView<Eigen::Upper>().solve(B.transpose() *
+                                                       (p - origin));
+  }
+};
+
+CoreSet KumarYildirim(const std::vector<Eigen::Vector3d>& p) {
+  CoreSet core;
+  for (int k = 0; k < 3; ++k) {
+    Eigen::Vector3d b;
+    if (k == 0) {
+      b = Eigen::Vector3d::UnitX();
+    } else if (k == 1) {
+      int axis;
+      core.B.col(0).cwiseAbs().minCoeff(&axis);
+      b = Eigen::Vector3d::Unit(axis);
+      b = (b - b.dot(core.B.col(0)) * core.B.col(0)).normalized();
+    } else {
+      b = core.B.col(0).cross(core.B.col(1)).normalized();
+    }
+    int hi = 0, lo = 0;
+    double hi_v = b.dot(p[0]), lo_v = hi_v;
+    for (int i = 1; i < static_cast<int>(p.size()); ++i) {
+      const double v = b.dot(p[i]);
+      if (v > hi_v) hi_v = v, hi = i;
+      if (v < lo_v) lo_v = v, lo = i;
+    }
+    Eigen::Vector3d diff = p[hi] - p[lo];
+    for (int pass = 0; pass < 2; ++pass) {  // Gram-Schmidt, twice
+      for (int m = 0; m < k; ++m) {
+        const double c = diff.dot(core.B.col(m));
+        core.R(m, k) += c;
+        diff -= c * core.B.col(m);
+      }
+    }
+    core.R(k, k) = diff.norm();
+    if (!(core.R(k, k) > 0)) throw Failure("MVEE: flat core set");
+    core.B.col(k) = diff / core.R(k, k);
+    for (int i : {hi, lo}) {
+      if (std::find(core.indices.begin(), core.indices.end(), i) ==
+          core.indices.end()) {
+        core.indices.push_back(i);
+      }
+    }
+  }
+  for (int i : core.indices) core.origin += p[i];
+  core.origin /= static_cast<double>(core.indices.size());
+  return core;
+}
+
+// WA-TY on whitened points, lifted to R^4. Structure of arrays for the
+// O(n) loops.
+class Khachiyan {
+ public:
+  explicit Khachiyan(const std::vector<Eigen::Vector3d>& y)
+      : n_(static_cast<int>(y.size())),
+        x_(n_), y_(n_), z_(n_), omega_(n_), u_(n_, 0.0), in_support_(n_, 0) {
+    for (int i = 0; i < n_; ++i) x_[i] = y[i].x(), y_[i] = y[i].y(), z_[i] = y[i].z();
+  }
+
+  void Start(const std::vector<int>& core) {
+    for (int i : core) {
+      u_[i] = 1.0 / core.size();
+      in_support_[i] = 1;
+      support_.push_back(i);
+    }
+    Refresh();
+  }
+
+  // Runs until max omega <= omega_stop; returns false when out of iterations.
+  bool Run(double omega_stop, int max_iterations, int* iterations) {
+    int since_refresh = 0;
+    while (true) {
+      const int j = argmax_;
+      if (omega_[j] <= omega_stop) {
+        if (since_refresh == 0) return true;
+        Refresh();  // confirm on freshly computed values
+        since_refresh = 0;
+        continue;
+      }
+      if (*iterations >= max_iterations) return false;
+      Step(j);
+      ++*iterations;
+      if (++since_refresh >= kRefreshEvery) {
+        Refresh();
+        since_refresh = 0;
+      }
+    }
+  }
+
+  double max_omega() const { return omega_[argmax_]; }
+  // Mean and covariance of the weighted points (support only).
+  void Moments(Eigen::Vector3d* c, Eigen::Matrix3d* s) const {
+    *c = Eigen::Vector3d::Zero();
+    double total = 0;
+    for (int i : support_) *c += u_[i] * Point(i), total += u_[i];
+    *c /= total;
+    *s = Eigen::Matrix3d::Zero();
+    for (int i : support_) {
+      const Eigen::Vector3d v = Point(i) - *c;
+      *s += (u_[i] / total) * v * v.transpose();
+    }
+  }
+
+ private:
+  Eigen::Vector3d Point(int i) const { return {x_[i], y_[i], z_[i]}; }
+  Eigen::Vector4d Lifted(int i) const { return {x_[i], y_[i], z_[i], 1.0}; }
+
+  // Rebuilds M^-1 from u and every omega from M^-1.
+  void Refresh() {
+    double total = 0;
+    for (int i : support_) total += u_[i];
+    Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
+    for (int i : support_) {
+      u_[i] /= total;
+      const Eigen::Vector4d q = Lifted(i);
+      m.noalias() += u_[i] * q * q.transpose();
+    }
+    minv_ = m.llt().solve(Eigen::Matrix4d::Identity());
+    const Eigen::Matrix4d& a = minv_;
+    double best = -1;
+    for (int i = 0; i < n_; ++i) {
+      const double x = x_[i], y = y_[i], z = z_[i];
+      const double w =
+          a(0, 0) * x * x + a(1, 1) * y * y + a(2, 2) * z * z + a(3, 3) +
+          2 * (a(0, 1) * x * y + a(0, 2) * x * z + a(1, 2) * y * z +
+               a(0, 3) * x + a(1, 3) * y + a(2, 3) * z);
+      omega_[i] = w;
+      if (w > best) best = w, argmax_ = i;
+    }
+    if (!std::isfinite(best)) throw Failure("MVEE: singular moment matrix");
+  }
+
+  // One WA-TY step: towards the worst point j or away from the support
+  // point with the smallest omega, whichever promises more.
+  void Step(int j) {
+    int k = support_[0];
+    for (int i : support_) {
+      if (omega_[i] < omega_[k] || (omega_[i] == omega_[k] && i < k)) k = i;
+    }
+    const double eps_plus = omega_[j] / kLiftDim - 1;
+    const double eps_minus = 1 - omega_[k] / kLiftDim;
+    int idx = j;
+    bool drop = false;
+    double beta = (omega_[j] - kLiftDim) / (kLiftDim * (omega_[j] - 1));
+    if (eps_minus > eps_plus && support_.size() > 4) {
+      const double w = omega_[k];
+      const double drop_beta = -u_[k] / (1 - u_[k]);
+      double away = w > 1 ? (w - kLiftDim) / (kLiftDim * (w - 1)) : drop_beta;
+      if (away <= drop_beta) away = drop_beta, drop = true;
+      // A drop that would make M singular is never optimal; skip it if
+      // rounding says otherwise.
+      if (1 + away * (w - 1) > 1e-10) idx = k, beta = away;
+      else drop = false;
+    }
+    const Eigen::Vector4d g = minv_ * Lifted(idx);
+    const double w = omega_[idx];
+    const double s = 1 / (1 - beta);
+    const double kc = beta / (1 - beta + beta * w);
+    minv_ = s * (minv_ - kc * g * g.transpose());
+    const double g0 = g(0), g1 = g(1), g2 = g(2), g3 = g(3);
+    double best = -1;
+    int arg = 0;
+    for (int i = 0; i < n_; ++i) {
+      const double t = x_[i] * g0 + y_[i] * g1 + z_[i] * g2 + g3;
+      const double v = s * (omega_[i] - kc * t * t);
+      omega_[i] = v;
+      if (v > best) best = v, arg = i;
+    }
+    argmax_ = arg;
+    for (int i : support_) u_[i] *= 1 - beta;
+    if (drop) {
+      u_[idx] = 0;
+      in_support_[idx] = 0;
+      support_.erase(std::find(support_.begin(), support_.end(), idx));
+    } else {
+      u_[idx] += beta;
+      if (!in_support_[idx]) {
+        in_support_[idx] = 1;
+        support_.insert(
+            std::lower_bound(support_.begin(), support_.end(), idx), idx);
+      }
+    }
+  }
+
+  int n_;
+  std::vector<double> x_, y_, z_, omega_, u_;
+  std::vector<char> in_support_;
+  std::vector<int> support_;  // ascending
+  Eigen::Matrix4d minv_;
+  int argmax_ = 0;
+};
+
+double MaxNormalisedRadiusSquared(const Ellipsoid& e,
+                                  const std::vector<Eigen::Vector3d>& points) {
+  double m = 0;
+  for (const Eigen::Vector3d& p : points) {
+    m = std::max(m, NormalisedRadiusSquared(e, p));
+  }
+  return m;
+}
+
+}  // namespace
+
+MveeResult ComputeMvee(const std::vector<Eigen::Vector3d>& points,
+                       const MveeOptions& options) {
+  if (!(options.volume_tol >= 1e-12 && options.volume_tol <= 1)) {
+    throw BadInput("", "volume_tol",
+                   "expected a relative volume tolerance in [1e-12, 1], got " +
+                       std::to_string(options.volume_tol));
+  }
+  if (options.max_iterations < 0) {
+    throw BadInput("", "max_iterations", "expected a count >= 0");
+  }
+  MveeResult result;
+  const std::vector<int> hull = ConvexHullVertices(points);
+  result.hull_vertices = static_cast<int>(hull.size());
+  std::vector<Eigen::Vector3d> p(hull.size());
+  for (size_t k = 0; k < hull.size(); ++k) p[k] = points[hull[k]];
+
+  // Run in the core set's frame (the algorithm is affine invariant), so that
+  // thin objects stay well conditioned.
+  const CoreSet core = KumarYildirim(p);
+  const Eigen::Matrix3d L = core.Frame();
+  std::vector<Eigen::Vector3d> y(p.size());
+  for (size_t k = 0; k < p.size(); ++k) y[k] = core.ToFrame(p[k]);
+
+  Khachiyan solver(y);
+  solver.Start(core.indices);
+  const double log_det_l = std::log(std::abs(L.determinant()));
+  // Stop at half the tolerance: the rest is headroom for the rescale.
+  for (double target = 0.5 * options.volume_tol;; target *= 0.25) {
+    const double omega_stop = 1 + 3 * std::pow(1 + target, 2.0 / 3.0);
+    if (!solver.Run(omega_stop, options.max_iterations, &result.iterations)) {
+      throw Failure("MVEE did not reach volume_tol " +
+                    std::to_string(options.volume_tol) + " in " +
+                    std::to_string(options.max_iterations) + " iterations");
+    }
+    Eigen::Vector3d c;
+    Eigen::Matrix3d s;
+    solver.Moments(&c, &s);
+    const std::optional<Ellipsoid> e0 =
+        EllipsoidFromShape(core.origin + L * c, L * (3 * s) * L.transpose());
+    if (!e0) throw Failure("MVEE: degenerate shape matrix");
+    Ellipsoid e = Canonical(*e0);
+    // Rescale about the centre so that every input point is inside, checked
+    // in the returned representation (tight: shrinks as well as grows).
+    double m = MaxNormalisedRadiusSquared(e, points);
+    for (int tries = 0; m > 1 || tries == 0; ++tries) {
+      if (tries == 4 || !(m > 0) || !std::isfinite(m)) {
+        throw Failure("MVEE: could not rescale to contain every point");
+      }
+      e.axes *= std::sqrt(m) * (1 + kRescaleMargin);
+      m = MaxNormalisedRadiusSquared(e, points);
+    }
+    // Certified gap of the returned ellipsoid against the dual bound.
+    const double log_lower =
+        1.5 * std::log(3.0) + log_det_l + 0.5 * std::log(s.determinant());
+    result.volume_gap =
+        std::expm1(std::log(e.axes.prod()) - log_lower);
+    result.ellipsoid = e;
+    if (result.volume_gap <= options.volume_tol || target < 1e-14) break;
+  }
+  return result;
+}
+
+}  // namespace occ

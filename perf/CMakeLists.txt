@@ -1,0 +1,9 @@
+# perf/: the perf harness behind `occbench perf`. It times every module, so
+# like apps/ it may link all of them. CGAL's reference MVEE lives in
+# cgal_reference.cc alone.
+add_library(occ_perf
+  perf.cc
+  cgal_reference.cc
+)
+target_include_directories(occ_perf PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(occ_perf PUBLIC occ_geometry occ_scenes PRIVATE CGAL::CGAL)

@@ -1,0 +1,20 @@
+// The perf harness behind `occbench perf`: one figure per line,
+// "name: value unit". Comparisons are made side by side in one run (ratios),
+// since the machines are shared and noisy.
+#pragma once
+
+#include <ostream>
+#include <string>
+
+namespace occ {
+
+struct PerfOptions {
+  std::string models_dir;  // assimp-testmodels folder
+  std::string filter;      // run only cases whose name contains this
+  int repeats = 7;         // timed runs per case (the median is reported)
+};
+
+// Prints every figure to out; returns the number of cases run.
+int RunPerf(const PerfOptions& options, std::ostream& out);
+
+}  // namespace occ

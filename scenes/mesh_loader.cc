@@ -1,0 +1,163 @@
+#include "scenes/mesh_loader.h"
+
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <assimp/Importer.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+
+#include "geometry/error.h"
+
+namespace occ {
+namespace {
+
+Eigen::Matrix4d ToEigen(const aiMatrix4x4& m) {
+  Eigen::Matrix4d out;
+  out << m.a1, m.a2, m.a3, m.a4, m.b1, m.b2, m.b3, m.b4, m.c1, m.c2, m.c3,
+      m.c4, m.d1, m.d2, m.d3, m.d4;
+  return out;
+}
+
+void ReadMaterial(const aiScene& scene, const aiMesh& mesh,
+                  const std::filesystem::path& dir, TriangleMesh* out) {
+  if (mesh.mMaterialIndex >= scene.mNumMaterials) return;
+  const aiMaterial* mat = scene.mMaterials[mesh.mMaterialIndex];
+  aiColor4D diffuse;
+  if (mat->Get(AI_MATKEY_COLOR_DIFFUSE, diffuse) == AI_SUCCESS &&
+      std::isfinite(diffuse.r) && std::isfinite(diffuse.g) &&
+      std::isfinite(diffuse.b)) {
+    out->base_color = Eigen::Vector3f(diffuse.r, diffuse.g, diffuse.b)
+                          .cwiseMax(0.0f)
+                          .cwiseMin(1.0f);
+  }
+  aiString tex;
+  if (mat->GetTextureCount(aiTextureType_DIFFUSE) > 0 &&
+      mat->GetTexture(aiTextureType_DIFFUSE, 0, &tex) == AI_SUCCESS &&
+      tex.length > 0) {
+    const std::string name = tex.C_Str();
+    // "*N" names an embedded texture; kept as is for the renderer.
+    out->texture_path = name[0] == '*' ? name : (dir / name).string();
+  }
+}
+
+// One part per (mesh, node) with the node's accumulated transform applied.
+// Faces that are not triangles (points, lines) are skipped; indices are
+// checked, since a malformed file may still pass assimp's validation.
+bool AppendPart(const aiScene& scene, const aiMesh& mesh,
+                const Eigen::Matrix4d& T, const std::filesystem::path& dir,
+                TriangleMesh* part) {
+  const unsigned n = mesh.mNumVertices;
+  if (n == 0 || mesh.mVertices == nullptr) return false;
+  const Eigen::Matrix3d L = T.topLeftCorner<3, 3>();
+  const Eigen::Vector3d t = T.topRightCorner<3, 1>();
+  const Eigen::Matrix3d N = L.inverse().transpose();
+  part->positions.resize(n);
+  for (unsigned i = 0; i < n; ++i) {
+    const aiVector3D& v = mesh.mVertices[i];
+    part->positions[i] = L * Eigen::Vector3d(v.x, v.y, v.z) + t;
+  }
+  if (mesh.mNormals != nullptr && N.allFinite()) {
+    part->normals.resize(n);
+    for (unsigned i = 0; i < n; ++i) {
+      const aiVector3D& v = mesh.mNormals[i];
+      Eigen::Vector3d w = N * Eigen::Vector3d(v.x, v.y, v.z);
+      const double len = w.norm();
+      part->normals[i] = (len > 0 ? w / len : w).cast<float>();
+    }
+  }
+  if (mesh.mTextureCoords[0] != nullptr) {
+    part->uvs.resize(n);
+    for (unsigned i = 0; i < n; ++i)
+      part->uvs[i] = Eigen::Vector2f(mesh.mTextureCoords[0][i].x,
+                                     mesh.mTextureCoords[0][i].y);
+  }
+  if (mesh.mColors[0] != nullptr) {
+    part->colors.resize(n);
+    for (unsigned i = 0; i < n; ++i)
+      part->colors[i] = Eigen::Vector3f(mesh.mColors[0][i].r,
+                                        mesh.mColors[0][i].g,
+                                        mesh.mColors[0][i].b);
+  }
+  for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+    const aiFace& face = mesh.mFaces[f];
+    if (face.mNumIndices != 3 || face.mIndices == nullptr) continue;
+    const unsigned a = face.mIndices[0], b = face.mIndices[1],
+                   c = face.mIndices[2];
+    if (a >= n || b >= n || c >= n) continue;
+    part->triangles.emplace_back(a, b, c);
+  }
+  ReadMaterial(scene, mesh, dir, part);
+  return !part->triangles.empty();
+}
+
+}  // namespace
+
+Model LoadModel(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw BadInput(path, "", "no such mesh file");
+  }
+  Assimp::Importer importer;
+  // Points and lines are dropped at import; only triangles are geometry.
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
+                              aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  const unsigned flags = aiProcess_Triangulate | aiProcess_SortByPType |
+                         aiProcess_JoinIdenticalVertices |
+                         aiProcess_ValidateDataStructure;
+  const aiScene* scene = nullptr;
+  try {
+    scene = importer.ReadFile(path, flags);
+  } catch (const std::exception& e) {
+    throw BadInput(path, "", std::string("assimp could not read it: ") +
+                                 e.what());
+  }
+  if (scene == nullptr) {
+    throw BadInput(path, "",
+                   std::string("assimp could not read it: ") +
+                       importer.GetErrorString());
+  }
+  if ((scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) != 0 ||
+      scene->mRootNode == nullptr) {
+    throw BadInput(path, "", "assimp read an incomplete scene (no geometry)");
+  }
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  Model model;
+  model.source = path;
+  // Node graphs from broken files may be cyclic: bound depth and visits.
+  constexpr int kMaxDepth = 256;
+  constexpr int kMaxVisits = 1 << 20;
+  int visits = 0;
+  std::function<void(const aiNode*, const Eigen::Matrix4d&, int)> visit =
+      [&](const aiNode* node, const Eigen::Matrix4d& parent, int depth) {
+        if (node == nullptr || depth > kMaxDepth || ++visits > kMaxVisits)
+          return;
+        const Eigen::Matrix4d T = parent * ToEigen(node->mTransformation);
+        for (unsigned k = 0; k < node->mNumMeshes; ++k) {
+          const unsigned m = node->mMeshes[k];
+          if (m >= scene->mNumMeshes || scene->mMeshes[m] == nullptr) continue;
+          TriangleMesh part;
+          if (AppendPart(*scene, *scene->mMeshes[m], T, dir, &part))
+            model.parts.push_back(std::move(part));
+        }
+        for (unsigned c = 0; c < node->mNumChildren; ++c)
+          visit(node->mChildren[c], T, depth + 1);
+      };
+  visit(scene->mRootNode, Eigen::Matrix4d::Identity(), 0);
+  if (model.parts.empty()) {
+    throw BadInput(path, "meshes", "the file holds no triangle geometry");
+  }
+  for (const TriangleMesh& p : model.parts) {
+    for (const Eigen::Vector3d& v : p.positions) {
+      if (!v.allFinite()) {
+        throw BadInput(path, "vertices",
+                       "a vertex has a non-finite coordinate");
+      }
+    }
+  }
+  return model;
+}
+
+}  // namespace occ
