@@ -1,8 +1,8 @@
 // MVEE: convex hull, Kumar-Yildirim core set, Khachiyan's algorithm with
 // Todd-Yildirim away steps (WA-TY), conversion, rescale for containment.
 //
-// Lifted form: q_i = (y_i, 1) in R^4 with y_i the hull vertices in whitened
-// coordinates, weights u on the simplex, M(u) = sum u_i q_i q_i^T and
+// Lifted form: q_i = (y_i, 1) in R^4 with y_i the hull vertices in the core
+// set's frame, weights u on the simplex, M(u) = sum u_i q_i q_i^T and
 // omega_i = q_i^T M^-1 q_i = 1 + (y_i - c)^T S^-1 (y_i - c), where c = sum u_i
 // y_i and S = sum u_i (y_i - c)(y_i - c)^T; det M(u) = det S(u).
 //
@@ -12,9 +12,9 @@
 // so the relative gap is at most ((max omega - 1) / 3)^(3/2) - 1. The gap we
 // report is measured on the returned (rescaled) ellipsoid against that bound.
 //
-// The algorithm is affine invariant; we run it in the coordinates in which the
-// core set's covariance is the identity, so that thin objects stay well
-// conditioned. Iteration order is fixed and ties go to the lowest index, so
+// The algorithm is affine invariant; we run it in the affine frame spanned by
+// the Kumar-Yildirim core set, where the hull is round to within a factor
+// that depends on d alone, so thin objects stay well conditioned. Iteration order is fixed and ties go to the lowest index, so
 // the result is deterministic.
 #include <Eigen/Dense>
 #include <algorithm>
@@ -93,7 +93,7 @@ CoreSet KumarYildirim(const std::vector<Eigen::Vector3d>& p) {
   return core;
 }
 
-// WA-TY on whitened points, lifted to R^4. Structure of arrays for the
+// WA-TY on the framed hull points, lifted to R^4. Structure of arrays for the
 // O(n) loops.
 class Khachiyan {
  public:

@@ -9,6 +9,8 @@
 #include <CGAL/Cartesian_d.h>
 #include <CGAL/MP_Float.h>
 
+#include <Eigen/Dense>
+#include <optional>
 #include <string>
 
 #include "geometry/error.h"
@@ -41,20 +43,28 @@ Ellipsoid CgalApproximateMvee(const std::vector<Eigen::Vector3d>& points,
   if (!ame.is_full_dimensional()) {
     throw BadInput("", "vertices", "points do not span 3D");
   }
-  Ellipsoid e;
-  auto center = ame.center_cartesian_begin();
-  auto lengths = ame.axes_lengths_begin();
-  for (int k = 0; k < 3; ++k) {
-    e.center[k] = center[k];
-    e.axes[k] = lengths[k];
-    auto direction = ame.axis_direction_cartesian_begin(k);
-    for (int r = 0; r < 3; ++r) e.R(r, k) = direction[r];
+  // E = {x | x^T A x + x^T b + s - alpha <= 0} with A, b, s the defining
+  // matrix, vector and scalar (each returned times alpha, per CGAL's manual)
+  // and alpha = (1 + achieved_epsilon) (d + 1). We do not use
+  // axes_lengths_begin() with axis_direction_cartesian_begin(): in CGAL 5.5's
+  // compute_axes_3 the lengths are sorted descending but the directions
+  // ascending, so length k does not belong to direction k.
+  const double alpha = (1 + ame.achieved_epsilon()) * 4;
+  Eigen::Matrix3d a;
+  Eigen::Vector3d b;
+  for (int i = 0; i < 3; ++i) {
+    b(i) = ame.defining_vector(i);
+    for (int j = 0; j < 3; ++j) a(i, j) = ame.defining_matrix(i, j);
   }
-  if (!e.center.allFinite() || !e.axes.allFinite() || !e.R.allFinite() ||
-      !(e.axes.minCoeff() > 0)) {
+  const Eigen::Matrix3d a_inv = a.inverse();
+  const Eigen::Vector3d center = -0.5 * a_inv * b;
+  const double level = alpha - ame.defining_scalar() + center.dot(a * center);
+  const std::optional<Ellipsoid> e =
+      EllipsoidFromShape(center, level * a_inv);
+  if (!e) {
     throw Failure("CGAL Approximate_min_ellipsoid_d gave a degenerate result");
   }
-  return Canonical(e);
+  return Canonical(*e);
 }
 
 }  // namespace occ

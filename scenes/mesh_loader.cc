@@ -1,13 +1,18 @@
 #include "scenes/mesh_loader.h"
 
+#include <Eigen/Dense>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <assimp/DefaultLogger.hpp>
 #include <assimp/Importer.hpp>
+#include <assimp/LogStream.hpp>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <mutex>
 
 #include "geometry/error.h"
 
@@ -44,11 +49,11 @@ void ReadMaterial(const aiScene& scene, const aiMesh& mesh,
 }
 
 // One part per (mesh, node) with the node's accumulated transform applied.
-// Faces that are not triangles (points, lines) are skipped; indices are
-// checked, since a malformed file may still pass assimp's validation.
-bool AppendPart(const aiScene& scene, const aiMesh& mesh,
-                const Eigen::Matrix4d& T, const std::filesystem::path& dir,
-                TriangleMesh* part) {
+// Faces that are not triangles (points, lines) are skipped; an index out of
+// range is bad input, since a malformed file may pass assimp's validation.
+bool AppendPart(const std::string& path, const aiScene& scene,
+                const aiMesh& mesh, const Eigen::Matrix4d& T,
+                const std::filesystem::path& dir, TriangleMesh* part) {
   const unsigned n = mesh.mNumVertices;
   if (n == 0 || mesh.mVertices == nullptr) return false;
   const Eigen::Matrix3d L = T.topLeftCorner<3, 3>();
@@ -86,11 +91,45 @@ bool AppendPart(const aiScene& scene, const aiMesh& mesh,
     if (face.mNumIndices != 3 || face.mIndices == nullptr) continue;
     const unsigned a = face.mIndices[0], b = face.mIndices[1],
                    c = face.mIndices[2];
-    if (a >= n || b >= n || c >= n) continue;
+    if (a >= n || b >= n || c >= n) {
+      throw BadInput(path, "faces",
+                     "mesh '" + std::string(mesh.mName.C_Str()) + "' face " +
+                         std::to_string(f) + " references vertex " +
+                         std::to_string(std::max({a, b, c})) + " of " +
+                         std::to_string(n));
+    }
     part->triangles.emplace_back(a, b, c);
   }
   ReadMaterial(scene, mesh, dir, part);
   return !part->triangles.empty();
+}
+
+// Collects assimp's warnings during one import. Some mean that assimp threw
+// geometry away (faces with out-of-range indices, say) and still returned a
+// scene: occbench refuses such a file rather than use a silently patched one.
+class WarningCollector : public Assimp::LogStream {
+ public:
+  explicit WarningCollector(std::string* first) : first_(first) {}
+  void write(const char* message) override {
+    const std::string m(message);
+    const bool lost_data = m.find("out-of-range") != std::string::npos ||
+                           m.find("were dropped") != std::string::npos;
+    if (lost_data && first_->empty()) {
+      *first_ = m.substr(m.find(':') == std::string::npos ? 0 : m.find(':') + 1);
+      while (!first_->empty() && (first_->back() == '\n' || first_->back() == ' '))
+        first_->pop_back();
+      while (!first_->empty() && first_->front() == ' ') first_->erase(0, 1);
+    }
+  }
+
+ private:
+  std::string* first_;
+};
+
+// assimp's logger is process-global: imports that watch it are serialised.
+std::mutex& ImportMutex() {
+  static std::mutex m;
+  return m;
 }
 
 }  // namespace
@@ -108,11 +147,25 @@ Model LoadModel(const std::string& path) {
                          aiProcess_JoinIdenticalVertices |
                          aiProcess_ValidateDataStructure;
   const aiScene* scene = nullptr;
-  try {
-    scene = importer.ReadFile(path, flags);
-  } catch (const std::exception& e) {
-    throw BadInput(path, "", std::string("assimp could not read it: ") +
-                                 e.what());
+  std::string lost_data;
+  {
+    std::lock_guard<std::mutex> lock(ImportMutex());
+    Assimp::DefaultLogger::create("", Assimp::Logger::NORMAL, 0);
+    auto* collector = new WarningCollector(&lost_data);  // owned by assimp
+    Assimp::DefaultLogger::get()->attachStream(
+        collector, Assimp::Logger::Warn | Assimp::Logger::Err);
+    try {
+      scene = importer.ReadFile(path, flags);
+    } catch (const std::exception& e) {
+      Assimp::DefaultLogger::kill();
+      throw BadInput(path, "", std::string("assimp could not read it: ") +
+                                   e.what());
+    }
+    Assimp::DefaultLogger::kill();
+  }
+  if (scene != nullptr && !lost_data.empty()) {
+    throw BadInput(path, "faces",
+                   "assimp dropped part of the file (" + lost_data + ")");
   }
   if (scene == nullptr) {
     throw BadInput(path, "",
@@ -139,7 +192,7 @@ Model LoadModel(const std::string& path) {
           const unsigned m = node->mMeshes[k];
           if (m >= scene->mNumMeshes || scene->mMeshes[m] == nullptr) continue;
           TriangleMesh part;
-          if (AppendPart(*scene, *scene->mMeshes[m], T, dir, &part))
+          if (AppendPart(path, *scene, *scene->mMeshes[m], T, dir, &part))
             model.parts.push_back(std::move(part));
         }
         for (unsigned c = 0; c < node->mNumChildren; ++c)

@@ -1,5 +1,6 @@
 #include "scenes/procedural.h"
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 #include "geometry/ellipse.h"

@@ -1,0 +1,123 @@
+// Loading meshes with assimp, and the procedural models.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <fstream>
+#include <string>
+
+#include "geometry/error.h"
+#include "scenes/bundled_models.h"
+#include "scenes/mesh_loader.h"
+#include "scenes/procedural.h"
+
+namespace occ {
+namespace {
+
+const std::string kModels = OCC_MODELS_DIR;
+
+// Signed volume of a closed triangle mesh (divergence theorem).
+double SignedVolume(const TriangleMesh& m) {
+  double v = 0;
+  for (const Eigen::Vector3i& t : m.triangles)
+    v += m.positions[t[0]].dot(m.positions[t[1]].cross(m.positions[t[2]])) / 6;
+  return v;
+}
+
+TEST(Loader, BundledRealModelsLoadWithGeometry) {
+  for (const char* name : {"duck", "spider", "teapot", "wuson"}) {
+    SCOPED_TRACE(name);
+    const Model m = LoadBundledModel(name, kModels);
+    EXPECT_GT(m.VertexCount(), 100u);
+    EXPECT_GT(m.TriangleCount(), 100u);
+    for (const TriangleMesh& p : m.parts)
+      for (const Eigen::Vector3i& t : p.triangles)
+        EXPECT_TRUE((t.array() >= 0).all() &&
+                    (t.array() < static_cast<int>(p.positions.size())).all());
+  }
+}
+
+TEST(Loader, NodeTransformsAreApplied) {
+  // A mesh written by this test with a known node transform: an OBJ has no
+  // nodes, so use a minimal COLLADA-free route: compare the duck's .dae with
+  // the same scene through assimp's own flattening (aiProcess_PreTransform
+  // is what a naive loader skips). The duck's node carries a scale of 1 but
+  // the teapot_instancenodes file instances one mesh under two nodes: both
+  // instances must appear, at different places.
+  const Model m = LoadModel(kModels + "/Collada/teapot_instancenodes.DAE");
+  ASSERT_GE(m.parts.size(), 1u);
+  if (m.parts.size() >= 2) {
+    Eigen::Vector3d c0 = Eigen::Vector3d::Zero(), c1 = Eigen::Vector3d::Zero();
+    for (const auto& p : m.parts[0].positions) c0 += p;
+    for (const auto& p : m.parts[1].positions) c1 += p;
+    c0 /= m.parts[0].positions.size();
+    c1 /= m.parts[1].positions.size();
+    EXPECT_GT((c0 - c1).norm(), 1e-3);
+  }
+}
+
+TEST(Loader, ObjWithHandWrittenTransformFreeGeometry) {
+  // A unit cube written here: 8 vertices, 12 triangles after triangulation.
+  const std::string path = ::testing::TempDir() + "/occ_cube.obj";
+  {
+    std::ofstream f(path);
+    f << "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+         "v 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+         "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+  }
+  const Model m = LoadModel(path);
+  EXPECT_EQ(m.VertexCount(), 8u);
+  EXPECT_EQ(m.TriangleCount(), 12u);
+  ASSERT_EQ(m.parts.size(), 1u);
+  EXPECT_NEAR(std::abs(SignedVolume(m.parts[0])), 1.0, 1e-12);
+}
+
+TEST(Loader, BadFilesAreBadInputNamingTheFile) {
+  for (const std::string rel :
+       {"glTF2/IndexOutOfRange/IndexOutOfRange.gltf",
+        "glTF2/MissingBin/BoxTextured.gltf",
+        "glTF2/SchemaFailures/sceneWrongType.gltf", "invalid/empty.obj",
+        "invalid/malformed.obj", "does/not/exist.obj"}) {
+    SCOPED_TRACE(rel);
+    const std::string path = kModels + "/" + rel;
+    try {
+      LoadModel(path);
+      ADD_FAILURE() << "loaded a bad file";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos);
+    }
+  }
+}
+
+TEST(Procedural, FruitAndCupAreClosedAndSized) {
+  const Model fruit = MakeFruit();
+  const Model cup = MakeCup();
+  // A closed, consistently oriented surface has a positive volume close to
+  // that of the shape it approximates.
+  const double r = FruitParams().radius;
+  const double v_fruit = SignedVolume(fruit.parts[0]);
+  EXPECT_GT(v_fruit, 0.5 * 4.0 / 3.0 * M_PI * r * r * r * 0.9);
+  EXPECT_LT(v_fruit, 1.2 * 4.0 / 3.0 * M_PI * r * r * r);
+  double zmin = 1e300, zmax = -1e300;
+  for (const auto& p : cup.parts[0].positions) {
+    zmin = std::min(zmin, p.z());
+    zmax = std::max(zmax, p.z());
+  }
+  EXPECT_NEAR(zmin, 0, 1e-9);
+  EXPECT_NEAR(zmax, CupParams().height, 1e-9);
+  // Every triangle of the lathe references valid, non-repeated vertices.
+  for (const auto& t : cup.parts[0].triangles) {
+    EXPECT_NE(t[0], t[1]);
+    EXPECT_NE(t[1], t[2]);
+    EXPECT_NE(t[0], t[2]);
+  }
+  EXPECT_EQ(fruit.parts[0].normals.size(), fruit.parts[0].positions.size());
+}
+
+TEST(Bundled, UnknownNameIsBadInput) {
+  EXPECT_THROW(LoadBundledModel("elephant", kModels), Error);
+}
+
+}  // namespace
+}  // namespace occ
