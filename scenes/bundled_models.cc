@@ -12,7 +12,9 @@ const std::vector<BundledModel>& BundledModels() {
   static const std::vector<BundledModel> kModels = {
       {"duck", "Collada/duck.dae"},
       {"spider", "OBJ/spider.obj"},
-      {"teapot", "Collada/teapot_instancenodes.DAE"},
+      // The file instances its teapot twice (a node and an instance_node):
+      // the bundled model is one teapot.
+      {"teapot", "Collada/teapot_instancenodes.DAE", 0},
       {"wuson", "OBJ/WusonOBJ.obj"},
       {"fruit", "procedural:fruit"},
       {"cup", "procedural:cup"},
@@ -25,7 +27,13 @@ Model LoadBundledModel(const std::string& name, const std::string& models_dir) {
     if (m.name != name) continue;
     if (m.path == "procedural:fruit") return MakeFruit();
     if (m.path == "procedural:cup") return MakeCup();
-    return LoadModel(models_dir + "/" + m.path);
+    Model model = LoadModel(models_dir + "/" + m.path);
+    if (m.part >= 0 && m.part < static_cast<int>(model.parts.size())) {
+      TriangleMesh keep = std::move(model.parts[m.part]);
+      model.parts.clear();
+      model.parts.push_back(std::move(keep));
+    }
+    return model;
   }
   std::string names;
   for (const BundledModel& m : BundledModels())

@@ -12,6 +12,7 @@ namespace occ {
 struct BundledModel {
   std::string name;  // duck, spider, teapot, wuson, fruit, cup
   std::string path;  // file under models_dir, or "procedural:NAME"
+  int part = -1;     // use only this part of the file (-1: all parts)
 };
 
 // Where assimp-testmodels installs its files.

@@ -42,9 +42,15 @@ void ReadMaterial(const aiScene& scene, const aiMesh& mesh,
   if (mat->GetTextureCount(aiTextureType_DIFFUSE) > 0 &&
       mat->GetTexture(aiTextureType_DIFFUSE, 0, &tex) == AI_SUCCESS &&
       tex.length > 0) {
-    const std::string name = tex.C_Str();
-    // "*N" names an embedded texture; kept as is for the renderer.
-    out->texture_path = name[0] == '*' ? name : (dir / name).string();
+    std::string name = tex.C_Str();
+    // "*N" names an embedded texture; kept as is for the renderer. Files
+    // written on Windows use backslashes ("..\\tex\\a.jpg").
+    if (name[0] != '*') {
+      std::replace(name.begin(), name.end(), '\\', '/');
+      out->texture_path = (dir / name).lexically_normal().string();
+    } else {
+      out->texture_path = name;
+    }
   }
 }
 
