@@ -1,22 +1,8 @@
 #include "dataset/strict_json.h"
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 namespace occ {
-
-nlohmann::json ReadJsonFile(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw BadInput(path, "", "cannot open the file");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  try {
-    return nlohmann::json::parse(ss.str());
-  } catch (const nlohmann::json::parse_error& e) {
-    throw BadInput(path, "", std::string("not valid JSON: ") + e.what());
-  }
-}
 
 JsonReader::JsonReader(const nlohmann::json& j, std::string file,
                        std::string path)

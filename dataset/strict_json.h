@@ -1,8 +1,11 @@
-// Strict reading of JSON inputs (configs, method files): every field is read
+// Strict reading of JSON inputs that users write (configs): every field is read
 // through a reader that knows the file and the field's path, so a missing
 // field, a wrong type or an unknown key becomes an occ::Error (kBadInput)
 // naming the file, the field ("layout.radius_mm", "detections[3].bbox") and
-// what was expected.
+// what was expected. Unlike JsonField (dataset/json_util.h), which reads our
+// own files and ignores unknown members as BOP readers do, JsonReader refuses
+// unknown keys (a misspelt option must not be silently ignored) and fills
+// in defaults.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -14,9 +17,6 @@
 #include "geometry/error.h"
 
 namespace occ {
-
-// Parses a file; bad JSON is kBadInput naming the file, line and column.
-nlohmann::json ReadJsonFile(const std::string& path);
 
 class JsonReader {
  public:

@@ -1,10 +1,15 @@
 // Convex hull vertices with CGAL (exact predicates, inexact constructions).
 // The only file in geometry/ that includes CGAL headers.
 //
-// Degeneracy is decided in two steps: exactly (CGAL's predicates: distinct,
-// collinear, coplanar), then relative to the point set's own scale (the
-// smallest singular value of the centred hull vertices against the largest),
-// so that points that are coplanar up to rounding are rejected too.
+// Degeneracy is decided in two steps, both before any hull is built:
+// exactly (CGAL's predicates: distinct, collinear, coplanar), then relative
+// to the point set's own scale (smallest against largest singular value of
+// the centred points), so that points coplanar or collinear up to rounding
+// are rejected too. CGAL 5.5's convex_hull_3 can loop or crash on such
+// nearly degenerate input, so it never sees it.
+//
+// Speed: points strictly inside a small inner polytope are dropped first,
+// then duplicates (CGAL's hull slows down on them), then CGAL runs.
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Extreme_points_traits_adapter_3.h>
 #include <CGAL/convex_hull_3.h>
@@ -12,7 +17,9 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -25,8 +32,8 @@ namespace {
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point3 = Kernel::Point_3;
 
-// Below this ratio of smallest to largest singular value of the centred hull
-// vertices the set is flat for all practical purposes: its MVEE would have an
+// Below this ratio of smallest to largest singular value of the centred
+// points the set is flat for all practical purposes: its MVEE would have an
 // axis at the level of rounding noise.
 constexpr double kMinRelativeThickness = 1e-9;
 
@@ -63,8 +70,9 @@ void CheckAffinelyIndependent(const std::vector<Point3>& p) {
     what = "all points are coplanar";
   }
   throw BadInput("", "vertices",
-                 what + "; an enclosing ellipsoid needs at least 4 points "
-                        "that are not coplanar");
+                 what +
+                     "; an enclosing ellipsoid needs at least 4 points "
+                     "that are not coplanar");
 }
 
 // R factor (Householder) of the n x 3 matrix with the given rows, n >= 3.
@@ -95,30 +103,126 @@ Eigen::Matrix3d RFactor(std::vector<Eigen::Vector3d> rows) {
   return r;
 }
 
-// Throws if the hull vertices are flat relative to their own extent.
-void CheckThickness(const std::vector<Eigen::Vector3d>& points,
-                    const std::vector<int>& hull) {
+// Smallest over largest singular value of the centred points.
+double RelativeThickness(const std::vector<Eigen::Vector3d>& points) {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (int i : hull) mean += points[i];
-  mean /= static_cast<double>(hull.size());
+  for (const Eigen::Vector3d& x : points) mean += x;
+  mean /= static_cast<double>(points.size());
   std::vector<Eigen::Vector3d> centred;
-  centred.reserve(hull.size());
-  for (int i : hull) centred.push_back(points[i] - mean);
+  centred.reserve(points.size());
+  for (const Eigen::Vector3d& x : points) centred.push_back(x - mean);
   const Eigen::Vector3d sigma =
       Eigen::JacobiSVD<Eigen::Matrix3d>(RFactor(std::move(centred)))
           .singularValues();
-  if (!(sigma(2) > kMinRelativeThickness * sigma(0))) {
-    throw BadInput("", "vertices",
-                   "points are coplanar or collinear up to rounding "
-                   "(relative thickness " +
-                       std::to_string(sigma(0) > 0 ? sigma(2) / sigma(0) : 0) +
-                       "); an enclosing ellipsoid needs points that span 3D");
+  return sigma(0) > 0 ? sigma(2) / sigma(0) : 0;
+}
+
+// Indices of the points that may be hull vertices: all but those strictly
+// inside the hull of the extreme points in 26 directions (a polytope inside
+// the hull, so what it drops is interior). Tests run in coordinates centred
+// on the bounding box, and each plane's margin bounds its rounding error,
+// including the direction error of the normal of a small or sliver facet,
+// with a factor of about 1000 to spare: no hull vertex is ever dropped.
+std::vector<std::size_t> Candidates(const std::vector<Point3>& p) {
+  const size_t n = p.size();
+  Eigen::Vector3d lo(p[0].x(), p[0].y(), p[0].z()), hi = lo;
+  for (const Point3& q : p) {
+    const Eigen::Vector3d v(q.x(), q.y(), q.z());
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
   }
+  const Eigen::Vector3d mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
+  const double scale = (hi - lo).norm();
+  const auto centred = [&](const Point3& q) {
+    return Eigen::Vector3d(q.x() - mid.x(), q.y() - mid.y(), q.z() - mid.z());
+  };
+  std::vector<std::size_t> all(n);
+  for (size_t i = 0; i < n; ++i) all[i] = i;
+  if (!(half.minCoeff() > 0)) return all;
+  std::vector<std::size_t> extreme;
+  for (int a = -1; a <= 1; ++a) {
+    for (int b = -1; b <= 1; ++b) {
+      for (int c = -1; c <= 1; ++c) {
+        if (a == 0 && b == 0 && c == 0) continue;
+        const Eigen::Vector3d dir =
+            Eigen::Vector3d(a, b, c).cwiseQuotient(half);
+        size_t best = 0;
+        double best_v = -HUGE_VAL;
+        for (size_t i = 0; i < n; ++i) {
+          const double v =
+              dir.x() * p[i].x() + dir.y() * p[i].y() + dir.z() * p[i].z();
+          if (v > best_v) best_v = v, best = i;
+        }
+        extreme.push_back(best);
+      }
+    }
+  }
+  std::sort(extreme.begin(), extreme.end());
+  extreme.erase(std::unique(extreme.begin(), extreme.end()), extreme.end());
+  std::vector<Point3> inner;
+  std::vector<Eigen::Vector3d> inner_c;
+  for (size_t i : extreme)
+    inner.push_back(p[i]), inner_c.push_back(centred(p[i]));
+  // A flat inner polytope would drop little, and is the kind of input on
+  // which CGAL's hull misbehaves.
+  if (inner.size() < 4 || !(RelativeThickness(inner_c) > 1e-4)) return all;
+  std::vector<Point3> vertices;
+  std::vector<std::array<std::size_t, 3>> faces;
+  CGAL::convex_hull_3(inner.begin(), inner.end(), vertices, faces);
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const Point3& v : vertices) centre += centred(v);
+  centre /= static_cast<double>(vertices.size());
+  std::vector<Eigen::Vector4d> planes;  // (n, w): n . x < w is inside
+  for (const auto& f : faces) {
+    const Eigen::Vector3d v0 = centred(vertices[f[0]]);
+    const Eigen::Vector3d e1 = centred(vertices[f[1]]) - v0;
+    const Eigen::Vector3d e2 = centred(vertices[f[2]]) - v0;
+    const Eigen::Vector3d cross = e1.cross(e2);
+    const double area2 = cross.norm();
+    if (!(area2 > 0)) return all;
+    const double margin =
+        scale *
+        (1e-9 + 1e-13 *
+                    (e1.norm() * e2.norm() + scale * (e1.norm() + e2.norm())) /
+                    area2);
+    Eigen::Vector3d normal = cross / area2;
+    double offset = normal.dot(v0);
+    const double side = normal.dot(centre) - offset;
+    if (!(std::abs(side) > margin)) return all;  // no certain orientation
+    if (side > 0) normal = -normal, offset = -offset;
+    planes.emplace_back(normal.x(), normal.y(), normal.z(), offset - margin);
+  }
+  std::vector<std::size_t> kept;
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d q = centred(p[i]);
+    for (const Eigen::Vector4d& h : planes) {
+      if (h.x() * q.x() + h.y() * q.y() + h.z() * q.z() >= h.w()) {
+        kept.push_back(i);
+        break;
+      }
+    }
+  }
+  return kept;
+}
+
+// Duplicates slow CGAL's hull down (degenerate predicates): keeps the lowest
+// index of each point.
+std::vector<std::size_t> Unique(const std::vector<Point3>& p,
+                                std::vector<std::size_t> idx) {
+  std::sort(idx.begin(), idx.end(), [&](std::size_t i, std::size_t j) {
+    return p[i] < p[j] || (p[i] == p[j] && i < j);
+  });
+  idx.erase(
+      std::unique(idx.begin(), idx.end(),
+                  [&](std::size_t i, std::size_t j) { return p[i] == p[j]; }),
+      idx.end());
+  return idx;
 }
 
 }  // namespace
 
-std::vector<int> ConvexHullVertices(const std::vector<Eigen::Vector3d>& points) {
+std::vector<int> ConvexHullVertices(
+    const std::vector<Eigen::Vector3d>& points) {
   if (points.size() < 4) {
     throw BadInput("", "vertices",
                    std::to_string(points.size()) +
@@ -137,9 +241,18 @@ std::vector<int> ConvexHullVertices(const std::vector<Eigen::Vector3d>& points) 
     p.emplace_back(x.x(), x.y(), x.z());
   }
   CheckAffinelyIndependent(p);
+  const double thickness = RelativeThickness(points);
+  if (!(thickness > kMinRelativeThickness)) {
+    char ratio[32];
+    std::snprintf(ratio, sizeof ratio, "%.3g", thickness);
+    throw BadInput("", "vertices",
+                   std::string("points are coplanar or collinear up to "
+                               "rounding (relative thickness ") +
+                       ratio +
+                       "); an enclosing ellipsoid needs points that span 3D");
+  }
 
-  std::vector<std::size_t> indices(p.size());
-  for (size_t i = 0; i < indices.size(); ++i) indices[i] = i;
+  const std::vector<std::size_t> indices = Unique(p, Candidates(p));
   std::vector<std::size_t> extreme;
   CGAL::extreme_points_3(
       indices, std::back_inserter(extreme),
@@ -149,10 +262,10 @@ std::vector<int> ConvexHullVertices(const std::vector<Eigen::Vector3d>& points) 
   std::sort(hull.begin(), hull.end());
   hull.erase(std::unique(hull.begin(), hull.end()), hull.end());
   if (hull.size() < 4) {
-    throw Failure("convex hull has fewer than 4 vertices for points that "
-                  "span 3D");
+    throw Failure(
+        "convex hull has fewer than 4 vertices for points that "
+        "span 3D");
   }
-  CheckThickness(points, hull);
   return hull;
 }
 

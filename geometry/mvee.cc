@@ -1,21 +1,20 @@
-// MVEE: convex hull, Kumar-Yildirim core set, Khachiyan's algorithm with
-// Todd-Yildirim away steps (WA-TY), conversion, rescale for containment.
+// MVEE: hull, Kumar-Yildirim core set, WA-TY (Khachiyan with Todd-Yildirim
+// away steps) interleaved with Newton steps on the support, conversion,
+// rescale.
 //
-// Lifted form: q_i = (y_i, 1) in R^4 with y_i the hull vertices in the core
-// set's frame, weights u on the simplex, M(u) = sum u_i q_i q_i^T and
-// omega_i = q_i^T M^-1 q_i = 1 + (y_i - c)^T S^-1 (y_i - c), where c = sum u_i
-// y_i and S = sum u_i (y_i - c)(y_i - c)^T; det M(u) = det S(u).
+// Lifted form: q_i = (y_i, 1), y_i the hull vertices in the core set's frame,
+// M(u) = sum u_i q_i q_i^T, omega_i = q_i^T M^-1 q_i = 1 + (y_i - c)^T S^-1
+// (y_i - c) with c, S the weighted mean and covariance; det M = det S.
+// Certificate (Khachiyan; Todd 2016): for every u, vol(MVEE) >= V3 3^(3/2)
+// sqrt(det S(u)), and (y - c)^T S^-1 (y - c) <= max omega - 1 holds every
+// point, so the gap is at most ((max omega - 1) / 3)^(3/2) - 1. The reported
+// gap is that of the returned (rescaled) ellipsoid against the dual bound.
 //
-// Certificate (Khachiyan; Todd, "Minimum-Volume Ellipsoids", 2016): for every
-// u, vol(MVEE) >= V3 * 3^(3/2) * sqrt(det S(u)) (dual bound), and the
-// ellipsoid (y - c)^T S^-1 (y - c) <= max_i omega_i - 1 contains every point,
-// so the relative gap is at most ((max omega - 1) / 3)^(3/2) - 1. The gap we
-// report is measured on the returned (rescaled) ellipsoid against that bound.
-//
-// The algorithm is affine invariant; we run it in the affine frame spanned by
-// the Kumar-Yildirim core set, where the hull is round to within a factor
-// that depends on d alone, so thin objects stay well conditioned. Iteration order is fixed and ties go to the lowest index, so
-// the result is deterministic.
+// The algorithm is affine invariant; the core set's frame makes the hull round
+// to within a factor that depends on d alone, so thin objects stay well
+// conditioned. Fixed iteration order, ties to the lowest index: deterministic.
+#include "geometry/mvee.h"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -23,13 +22,15 @@
 #include <vector>
 
 #include "geometry/error.h"
-#include "geometry/mvee.h"
 
 namespace occ {
 namespace {
 
-constexpr double kLiftDim = 4;       // d + 1
-constexpr int kRefreshEvery = 256;   // rebuild M^-1 and omega from u
+constexpr double kLiftDim = 4;      // d + 1
+constexpr int kRefreshEvery = 256;  // rebuild M^-1 and omega from u
+constexpr int kNewtonEvery = 16;    // WA-TY steps between Newton polishes
+constexpr int kNewtonSteps = 12;    // Newton steps per polish, at most
+constexpr int kMaxNewtonSupport = 64;
 constexpr double kRescaleMargin = 1e-12;
 
 // Kumar-Yildirim core set: for three mutually orthogonal directions (each
@@ -44,8 +45,8 @@ struct CoreSet {
 
   Eigen::Matrix3d Frame() const { return 0.5 * B * R; }
   Eigen::Vector3d ToFrame(const Eigen::Vector3d& p) const {
-    return 2 * R.triangularView<Eigen::Upper>().solve(B.transpose() *
-                                                       (p - origin));
+    return 2 *
+           R.triangularView<Eigen::Upper>().solve(B.transpose() * (p - origin));
   }
 };
 
@@ -93,14 +94,19 @@ CoreSet KumarYildirim(const std::vector<Eigen::Vector3d>& p) {
   return core;
 }
 
-// WA-TY on the framed hull points, lifted to R^4. Structure of arrays for the
-// O(n) loops.
+// WA-TY and Newton on the framed hull points (structure of arrays).
 class Khachiyan {
  public:
   explicit Khachiyan(const std::vector<Eigen::Vector3d>& y)
       : n_(static_cast<int>(y.size())),
-        x_(n_), y_(n_), z_(n_), omega_(n_), u_(n_, 0.0), in_support_(n_, 0) {
-    for (int i = 0; i < n_; ++i) x_[i] = y[i].x(), y_[i] = y[i].y(), z_[i] = y[i].z();
+        x_(n_),
+        y_(n_),
+        z_(n_),
+        omega_(n_),
+        u_(n_, 0.0),
+        in_support_(n_, 0) {
+    for (int i = 0; i < n_; ++i)
+      x_[i] = y[i].x(), y_[i] = y[i].y(), z_[i] = y[i].z();
   }
 
   void Start(const std::vector<int>& core) {
@@ -112,28 +118,36 @@ class Khachiyan {
     Refresh();
   }
 
-  // Runs until max omega <= omega_stop; returns false when out of iterations.
+  // Runs until max omega <= omega_stop, as computed right after a Newton
+  // polish (so the weights are optimal on their support, and the values
+  // fresh); returns false when out of iterations.
   bool Run(double omega_stop, int max_iterations, int* iterations) {
     int since_refresh = 0;
+    bool polished = false;
     while (true) {
       const int j = argmax_;
       if (omega_[j] <= omega_stop) {
-        if (since_refresh == 0) return true;
-        Refresh();  // confirm on freshly computed values
-        since_refresh = 0;
+        if (polished) return true;
+        *iterations += Polish();
+        polished = true;
+        since_refresh = since_newton_ = 0;
         continue;
       }
       if (*iterations >= max_iterations) return false;
       Step(j);
       ++*iterations;
-      if (++since_refresh >= kRefreshEvery) {
+      polished = false;
+      if (++since_newton_ >= kNewtonEvery) {
+        *iterations += Polish();
+        polished = true;
+        since_refresh = since_newton_ = 0;
+      } else if (++since_refresh >= kRefreshEvery) {
         Refresh();
         since_refresh = 0;
       }
     }
   }
 
-  double max_omega() const { return omega_[argmax_]; }
   // Mean and covariance of the weighted points (support only).
   void Moments(Eigen::Vector3d* c, Eigen::Matrix3d* s) const {
     *c = Eigen::Vector3d::Zero();
@@ -176,6 +190,59 @@ class Khachiyan {
     if (!std::isfinite(best)) throw Failure("MVEE: singular moment matrix");
   }
 
+  // Newton's method for max log det M(u) on the face of the simplex spanned
+  // by the support (an active set: a point whose weight reaches zero
+  // leaves). Gradient omega_S, Hessian -(K o K) with K = Q_S^T M^-1 Q_S;
+  // -log det M(u) is self-concordant, so the damped step 1 / (1 + decrement)
+  // keeps M positive definite. Hessians of rank < |S| (more than 10 support
+  // points) get a tiny ridge; WA-TY alone handles supports above
+  // kMaxNewtonSupport.
+  int Polish() {
+    int it = 0;
+    for (; it < kNewtonSteps; ++it) {
+      const int m = static_cast<int>(support_.size());
+      if (m > kMaxNewtonSupport) break;
+      Eigen::Matrix<double, 4, Eigen::Dynamic> q(4, m);
+      Eigen::VectorXd u(m);
+      for (int a = 0; a < m; ++a)
+        q.col(a) = Lifted(support_[a]), u(a) = u_[support_[a]];
+      const Eigen::Matrix4d mm = q * u.asDiagonal() * q.transpose();
+      const Eigen::MatrixXd k =
+          q.transpose() * mm.llt().solve(Eigen::Matrix4d::Identity()) * q;
+      const Eigen::VectorXd g = k.diagonal();
+      if ((g.array() - kLiftDim).abs().maxCoeff() < 1e-13) break;
+      const Eigen::MatrixXd p = k.cwiseAbs2();
+      Eigen::MatrixXd pr = p;
+      pr.diagonal().array() += 1e-13 * p.diagonal().maxCoeff();
+      const Eigen::LDLT<Eigen::MatrixXd> ldlt(pr);
+      const Eigen::VectorXd a = ldlt.solve(g);
+      const Eigen::VectorXd b = ldlt.solve(Eigen::VectorXd::Ones(m));
+      const Eigen::VectorXd d = a - (a.sum() / b.sum()) * b;
+      const double dec2 = d.dot(p * d);
+      if (!(dec2 >= 0) || !d.allFinite()) break;
+      double t = dec2 > 1.0 / 16 ? 1 / (1 + std::sqrt(dec2)) : 1.0;
+      int block = -1;
+      for (int c = 0; c < m; ++c) {
+        if (d(c) < 0 && u(c) + t * d(c) <= 0) t = u(c) / -d(c), block = c;
+      }
+      u += t * d;
+      if (block >= 0) u(block) = 0;
+      std::vector<int> kept;
+      for (int c = 0; c < m; ++c) {
+        const int i = support_[c];
+        u_[i] = u(c) > 0 ? u(c) : 0;
+        if (u_[i] > 0)
+          kept.push_back(i);
+        else
+          in_support_[i] = 0;
+      }
+      support_.swap(kept);
+      if (dec2 < 1e-26 && block < 0) break;
+    }
+    Refresh();
+    return it;
+  }
+
   // One WA-TY step: towards the worst point j or away from the support
   // point with the smallest omega, whichever promises more.
   void Step(int j) {
@@ -195,8 +262,10 @@ class Khachiyan {
       if (away <= drop_beta) away = drop_beta, drop = true;
       // A drop that would make M singular is never optimal; skip it if
       // rounding says otherwise.
-      if (1 + away * (w - 1) > 1e-10) idx = k, beta = away;
-      else drop = false;
+      if (1 + away * (w - 1) > 1e-10)
+        idx = k, beta = away;
+      else
+        drop = false;
     }
     const Eigen::Vector4d g = minv_ * Lifted(idx);
     const double w = omega_[idx];
@@ -222,8 +291,8 @@ class Khachiyan {
       u_[idx] += beta;
       if (!in_support_[idx]) {
         in_support_[idx] = 1;
-        support_.insert(
-            std::lower_bound(support_.begin(), support_.end(), idx), idx);
+        support_.insert(std::lower_bound(support_.begin(), support_.end(), idx),
+                        idx);
       }
     }
   }
@@ -234,6 +303,7 @@ class Khachiyan {
   std::vector<int> support_;  // ascending
   Eigen::Matrix4d minv_;
   int argmax_ = 0;
+  int since_newton_ = 0;
 };
 
 double MaxNormalisedRadiusSquared(const Ellipsoid& e,
@@ -243,6 +313,29 @@ double MaxNormalisedRadiusSquared(const Ellipsoid& e,
     m = std::max(m, NormalisedRadiusSquared(e, p));
   }
   return m;
+}
+
+// The ellipsoid with shape matrix F F^T, given |det F|. The two large axes
+// and their directions come from the eigenvectors of F F^T; the smallest
+// axis from |det F| / (a b), the third direction as the cross product, since
+// the smallest eigenvalue of F F^T loses its relative accuracy for thin
+// objects (it is the square of the axis).
+Ellipsoid ShapeFromFactor(const Eigen::Vector3d& center,
+                          const Eigen::Matrix3d& factor, double abs_det) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(factor *
+                                                           factor.transpose());
+  const Eigen::Vector3d l = eig.eigenvalues();  // ascending
+  Ellipsoid e;
+  e.center = center;
+  e.R.col(0) = eig.eigenvectors().col(2);
+  e.R.col(1) = eig.eigenvectors().col(1);
+  e.R.col(2) = e.R.col(0).cross(e.R.col(1));
+  e.axes << std::sqrt(l(2)), std::sqrt(l(1)), abs_det / std::sqrt(l(2) * l(1));
+  if (eig.info() != Eigen::Success || !e.center.allFinite() ||
+      !e.R.allFinite() || !e.axes.allFinite() || !(e.axes(2) > 0)) {
+    throw Failure("MVEE: degenerate shape matrix");
+  }
+  return Canonical(e);
 }
 
 }  // namespace
@@ -272,7 +365,8 @@ MveeResult ComputeMvee(const std::vector<Eigen::Vector3d>& points,
 
   Khachiyan solver(y);
   solver.Start(core.indices);
-  const double log_det_l = std::log(std::abs(L.determinant()));
+  // |det L| from the triangular factor (B is orthonormal), accurate when thin.
+  const double log_det_l = (0.5 * core.R.diagonal()).array().abs().log().sum();
   // Stop at half the tolerance: the rest is headroom for the rescale.
   for (double target = 0.5 * options.volume_tol;; target *= 0.25) {
     const double omega_stop = 1 + 3 * std::pow(1 + target, 2.0 / 3.0);
@@ -284,10 +378,12 @@ MveeResult ComputeMvee(const std::vector<Eigen::Vector3d>& points,
     Eigen::Vector3d c;
     Eigen::Matrix3d s;
     solver.Moments(&c, &s);
-    const std::optional<Ellipsoid> e0 =
-        EllipsoidFromShape(core.origin + L * c, L * (3 * s) * L.transpose());
-    if (!e0) throw Failure("MVEE: degenerate shape matrix");
-    Ellipsoid e = Canonical(*e0);
+    // Shape L (3 S) L^T = F F^T with F = L C, C the Cholesky factor of 3 S;
+    // L = B R / 2 with B orthonormal, R and C triangular.
+    const Eigen::Matrix3d chol = (3 * s).llt().matrixL();
+    const double log_det_f = log_det_l + chol.diagonal().array().log().sum();
+    Ellipsoid e =
+        ShapeFromFactor(core.origin + L * c, L * chol, std::exp(log_det_f));
     // Rescale about the centre so that every input point is inside, checked
     // in the returned representation (tight: shrinks as well as grows).
     double m = MaxNormalisedRadiusSquared(e, points);
@@ -298,11 +394,9 @@ MveeResult ComputeMvee(const std::vector<Eigen::Vector3d>& points,
       e.axes *= std::sqrt(m) * (1 + kRescaleMargin);
       m = MaxNormalisedRadiusSquared(e, points);
     }
-    // Certified gap of the returned ellipsoid against the dual bound.
-    const double log_lower =
-        1.5 * std::log(3.0) + log_det_l + 0.5 * std::log(s.determinant());
-    result.volume_gap =
-        std::expm1(std::log(e.axes.prod()) - log_lower);
+    // Certified gap against the dual bound, which is the volume of the
+    // ellipsoid before the rescale: V3 |det F| = V3 3^(3/2) sqrt(det S_world).
+    result.volume_gap = std::expm1(std::log(e.axes.prod()) - log_det_f);
     result.ellipsoid = e;
     if (result.volume_gap <= options.volume_tol || target < 1e-14) break;
   }

@@ -1,16 +1,21 @@
 // Minimum-volume enclosing ellipsoid (MVEE) of a 3D point set.
 //
 // Method: the convex hull first (CGAL; only hull vertices can be support
-// points), then Khachiyan's algorithm with Todd-Yildirim away steps from a
-// Kumar-Yildirim initial core set, run to a tolerance far below the volume
-// target. Finally the ellipsoid is rescaled about its centre so that every
-// input point lies inside it, checked in the returned representation.
+// points), then Khachiyan's algorithm with Todd-Yildirim away steps (WA-TY)
+// from a Kumar-Yildirim initial core set, with Newton steps on the current
+// support every few iterations (active set; this is what makes it fast: tens
+// of iterations instead of thousands). It stops on Khachiyan's certificate,
+// max_i omega_i <= (d + 1)(1 + eps) with eps set from volume_tol. Finally the
+// ellipsoid is rescaled about its centre so that every input point lies
+// inside it, checked in the returned representation.
 //
-// Guarantees: every input point p satisfies NormalisedRadiusSquared(e, p) <= 1;
-// the volume is within options.volume_tol (relative) of the true minimum.
+// Guarantees: every input point p satisfies NormalisedRadiusSquared(e, p) <= 1
+// (exactly, in double arithmetic); the volume is within options.volume_tol
+// (relative) of the true minimum, certified by the dual bound. The result is
+// deterministic (fixed iteration order, ties to the lowest index).
 // Degenerate input (fewer than 4 distinct points, all points coplanar or
-// collinear, non-finite coordinates) throws occ::Error (kBadInput, field
-// "vertices"), never returns a NaN ellipsoid.
+// collinear, exactly or up to rounding, non-finite coordinates) throws
+// occ::Error (kBadInput, field "vertices"), never returns a NaN ellipsoid.
 #pragma once
 
 #include <Eigen/Core>
@@ -21,15 +26,17 @@
 namespace occ {
 
 struct MveeOptions {
-  // Relative volume gap to the minimum that the result must be within.
+  // Relative volume gap to the minimum that the result must be within, in
+  // [1e-12, 1] (else kBadInput, field "volume_tol").
   double volume_tol = 1e-5;
+  // WA-TY plus Newton steps; running out throws occ::Error (kFailure).
   int max_iterations = 100000;
 };
 
 struct MveeResult {
   Ellipsoid ellipsoid;  // canonical
   int hull_vertices = 0;
-  int iterations = 0;
+  int iterations = 0;  // WA-TY steps plus Newton steps
   // Certified upper bound on volume / min_volume - 1 at convergence.
   double volume_gap = 0;
 };
@@ -37,8 +44,12 @@ struct MveeResult {
 MveeResult ComputeMvee(const std::vector<Eigen::Vector3d>& points,
                        const MveeOptions& options = {});
 
-// Indices of the convex hull's vertices (CGAL), sorted ascending. Throws
-// occ::Error (kBadInput) for fewer than 4 distinct or coplanar points.
+// Indices of the convex hull's vertices (CGAL, exact predicates), sorted
+// ascending; of duplicated points only the lowest index. Throws occ::Error
+// (kBadInput, field "vertices") for non-finite coordinates, fewer than 4
+// distinct points, or points that are coplanar or collinear, exactly or up to
+// rounding (smallest singular value of the centred points below 1e-9 of the
+// largest).
 std::vector<int> ConvexHullVertices(const std::vector<Eigen::Vector3d>& points);
 
 }  // namespace occ

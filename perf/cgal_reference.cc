@@ -20,7 +20,8 @@ namespace occ {
 Ellipsoid CgalApproximateMvee(const std::vector<Eigen::Vector3d>& points,
                               double eps) {
   using Kernel = CGAL::Cartesian_d<double>;
-  using Traits = CGAL::Approximate_min_ellipsoid_d_traits_d<Kernel, CGAL::MP_Float>;
+  using Traits =
+      CGAL::Approximate_min_ellipsoid_d_traits_d<Kernel, CGAL::MP_Float>;
   using Point = Traits::Point;
   using Ame = CGAL::Approximate_min_ellipsoid_d<Traits>;
 
@@ -59,8 +60,7 @@ Ellipsoid CgalApproximateMvee(const std::vector<Eigen::Vector3d>& points,
   const Eigen::Matrix3d a_inv = a.inverse();
   const Eigen::Vector3d center = -0.5 * a_inv * b;
   const double level = alpha - ame.defining_scalar() + center.dot(a * center);
-  const std::optional<Ellipsoid> e =
-      EllipsoidFromShape(center, level * a_inv);
+  const std::optional<Ellipsoid> e = EllipsoidFromShape(center, level * a_inv);
   if (!e) {
     throw Failure("CGAL Approximate_min_ellipsoid_d gave a degenerate result");
   }

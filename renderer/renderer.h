@@ -141,6 +141,9 @@ class Renderer {
   // internally parallel over tiles (TBB). A bad view (size, samples, K):
   // occ::Error kBadInput.
   Frame Render(const ViewSpec& view) const;
+  // The same into *frame, reusing its buffers: no allocation when the image
+  // size and the labelled instances are unchanged (for loops over views).
+  void Render(const ViewSpec& view, Frame* frame) const;
 
   // Messages about inputs that were replaced by defaults (textures).
   const std::vector<std::string>& Warnings() const;

@@ -57,16 +57,18 @@ struct ModelSpec {
 };
 
 struct LibraryModel {
-  ModelSpec spec;                  // as resolved (variant 0 for files)
-  std::string file;                // the mesh file, "procedural:NAME" otherwise
+  ModelSpec spec;    // as resolved (variant 0 for files)
+  std::string file;  // the mesh file, "procedural:NAME" otherwise
   std::vector<TriangleMesh> parts;  // one per material, model frame (mm)
-  TriangleMesh mesh;               // all parts merged (see above)
-  double scale = 1;                // mm per file unit applied
+  TriangleMesh mesh;                // all parts merged (see above)
+  double scale = 1;                 // mm per file unit applied
   Eigen::Matrix3d up_rotation = Eigen::Matrix3d::Identity();  // file -> up
-  std::string content_hash;        // 32 hex digits over positions, triangles
-  Ellipsoid mvee;                  // of all vertices, model frame
-  std::vector<Eigen::Vector3d> hull;       // convex hull vertices
-  std::vector<Eigen::Vector2d> footprint;  // CCW convex hull of hull's x, y
+  std::string content_hash;           // 32 hex digits over positions, triangles
+  Ellipsoid mvee;                     // of all vertices, model frame
+  std::vector<Eigen::Vector3d> hull;  // convex hull vertices
+  // Seen from above: convex pieces covering every vertex's x, y, one per
+  // connected component, merged down to 6 (scenes/footprint.h).
+  std::vector<std::vector<Eigen::Vector2d>> footprint;
   double diameter = 0;  // max distance between two vertices (BOP), exact
   Eigen::Vector3d bbox_min = Eigen::Vector3d::Zero();  // BOP min_x, y, z
   Eigen::Vector3d bbox_max = Eigen::Vector3d::Zero();  // min + size_x, y, z

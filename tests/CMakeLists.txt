@@ -13,4 +13,6 @@ endfunction()
 
 add_subdirectory(geometry)
 add_subdirectory(scenes)
+add_subdirectory(dataset)
+add_subdirectory(renderer)
 add_subdirectory(apps)

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   app.fallthrough(false);
   occ::app::VerbTable verbs;
   occ::app::AddGeometryVerbs(app, verbs);
+  occ::app::AddGenerateVerbs(app, verbs);
   occ::app::AddPlannedVerbs(app, verbs);
   try {
     app.parse(argc, argv);

@@ -12,6 +12,7 @@ namespace occ::app {
 using VerbTable = std::map<const CLI::App*, std::function<int()>>;
 
 void AddGeometryVerbs(CLI::App& app, VerbTable& verbs);  // mvee, perf, demo
+void AddGenerateVerbs(CLI::App& app, VerbTable& verbs);  // generate
 void AddPlannedVerbs(CLI::App& app, VerbTable& verbs);   // later issues
 
 }  // namespace occ::app

@@ -30,16 +30,6 @@ void NotYet(CLI::App* sub, VerbTable& verbs, const std::string& issue) {
 
 void AddPlannedVerbs(CLI::App& app, VerbTable& verbs) {
   static Planned p;  // option storage for the lifetime of main()
-  CLI::App* gen = app.add_subcommand("generate", "Write a dataset (BOP layout)");
-  gen->add_option("--preset", p.preset, "Preset name (tiny, duck, cups, fruit, duck-train)");
-  gen->add_option("--config", p.config, "Scene config JSON");
-  gen->add_option("--out", p.out, "Output dataset folder")->required();
-  gen->add_option("--seed", p.seed, "64-bit seed");
-  gen->add_option("--threads", p.threads, "Worker threads");
-  gen->add_option("--shard", p.shard, "Shard I/N");
-  gen->add_flag("--force", p.force, "Replace an existing output folder");
-  NotYet(gen, verbs, "renderer and generator issue");
-
   CLI::App* det = app.add_subcommand("detect", "Run a bundled detector over a dataset");
   det->add_option("--data", p.data, "Dataset folder")->required();
   det->add_option("--method", p.method, "bbox, maskfit, ellipse-unc, oracle-noise")->required();

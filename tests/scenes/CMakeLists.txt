@@ -1,1 +1,5 @@
 occ_test(scenes_loader_test SOURCES loader_test.cc LIBS occ_scenes)
+occ_test(scenes_library_test SOURCES library_test.cc LIBS occ_scenes)
+occ_test(scenes_layout_test SOURCES layout_test.cc LIBS occ_scenes)
+occ_test(scenes_trajectory_test SOURCES trajectory_test.cc LIBS occ_scenes)
+occ_test(scenes_collision_test SOURCES collision_test.cc LIBS occ_scenes)

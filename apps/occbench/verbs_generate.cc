@@ -1,0 +1,90 @@
+// generate: a dataset from a preset or a config file.
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include "apps/occbench/verbs.h"
+#include "geometry/error.h"
+#include "generator/config.h"
+#include "generator/generator.h"
+#include "generator/progress.h"
+#include "generator/presets.h"
+
+namespace occ::app {
+namespace {
+
+struct GenerateArgs {
+  std::string preset, config, out, visibility;
+  unsigned long long seed = 0;
+  bool seed_set = false;
+  int threads = 0;
+  bool force = false;
+};
+
+// "MIN:MAX" with 0 <= MIN <= MAX <= 1.
+std::pair<double, double> ParseVisibility(const std::string& text) {
+  const size_t colon = text.find(':');
+  double lo = 0, hi = 0;
+  try {
+    if (colon == std::string::npos) throw std::invalid_argument("no colon");
+    size_t used = 0;
+    lo = std::stod(text.substr(0, colon), &used);
+    if (used != colon) throw std::invalid_argument("trailing");
+    const std::string rest = text.substr(colon + 1);
+    hi = std::stod(rest, &used);
+    if (used != rest.size()) throw std::invalid_argument("trailing");
+  } catch (const std::exception&) {
+    throw BadInput("", "--visibility", "expected MIN:MAX, got '" + text + "'");
+  }
+  if (!(lo >= 0 && lo <= hi && hi <= 1))
+    throw BadInput("", "--visibility", "expected 0 <= MIN <= MAX <= 1, got '" + text + "'");
+  return {lo, hi};
+}
+
+int RunGenerate(const GenerateArgs& a) {
+  if (a.preset.empty() == a.config.empty())
+    throw BadInput("", "--preset/--config", "give exactly one of --preset NAME or --config FILE");
+  GeneratorConfig config = a.preset.empty() ? LoadGeneratorConfig(a.config) : LoadPreset(a.preset);
+  if (a.seed_set) config.seed = a.seed;
+  if (!a.visibility.empty()) {
+    const auto r = ParseVisibility(a.visibility);
+    config.visibility.min = r.first;
+    config.visibility.max = r.second;
+    if (config.visibility.mode == VisibilityMode::kNone)
+      config.visibility.mode = VisibilityMode::kSequence;
+  }
+  GenerateOptions o;
+  o.out = a.out;
+  o.force = a.force;
+  o.threads = a.threads;
+  o.progress = ProgressWanted();
+  o.source = a.preset.empty() ? a.config : "preset:" + a.preset;
+  const GenerateSummary s = Generate(config, o);
+  std::printf("wrote %s: %d scenes, %d images, %d annotations in %.2f s (%.1f img/s)\n",
+              a.out.c_str(), s.scenes, s.images, s.annotations, s.seconds,
+              s.seconds > 0 ? s.images / s.seconds : 0.0);
+  std::printf("dataset: %s\n", s.dataset_hash.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void AddGenerateVerbs(CLI::App& app, VerbTable& verbs) {
+  static GenerateArgs g;
+  std::string presets;
+  for (const PresetText& p : Presets()) presets += "\n  " + p.name + ": " + p.description;
+  CLI::App* gen = app.add_subcommand(
+      "generate", "Write a dataset (BOP layout) from a preset or a config.\nPresets:" + presets);
+  gen->add_option("--preset", g.preset, "Preset name");
+  gen->add_option("--config", g.config, "Scene config JSON");
+  gen->add_option("--out", g.out, "Output dataset folder")->required();
+  gen->add_option("--seed", g.seed, "64-bit seed (overrides the config's)")
+      ->each([](const std::string&) { g.seed_set = true; });
+  gen->add_option("--threads", g.threads, "Worker threads (0: all cores)")
+      ->check(CLI::Range(0, 1024));
+  gen->add_option("--visibility", g.visibility, "Target visibility range MIN:MAX");
+  gen->add_flag("--force", g.force, "Replace an existing output dataset");
+  verbs[gen] = [] { return RunGenerate(g); };
+}
+
+}  // namespace occ::app

@@ -1,0 +1,26 @@
+# dataset/: the files on disk (SPEC section 3): BOP layout and occbench's
+# extensions, PNG and PLY writing, COCO export, manifest, atomic writing.
+# Depends on geometry/ only (SPEC section 1).
+find_package(PNG REQUIRED)
+find_package(OpenSSL REQUIRED)
+find_package(TBB REQUIRED)
+
+add_library(occ_dataset
+  atomic_io.cc
+  bop_scene.cc
+  coco.cc
+  dataset_info.cc
+  ellipse_gt.cc
+  json_util.cc
+  layout.cc
+  manifest.cc
+  models.cc
+  png_io.cc
+  scene_io.cc
+  sha256.cc
+  strict_json.cc
+)
+target_include_directories(occ_dataset PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(occ_dataset
+  PUBLIC occ_geometry nlohmann_json::nlohmann_json Eigen3::Eigen
+  PRIVATE PNG::PNG OpenSSL::Crypto TBB::tbb)

@@ -1,0 +1,216 @@
+#include "dataset/atomic_io.h"
+
+#include <fcntl.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <vector>
+
+#include "geometry/error.h"
+
+namespace occ {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+Error IoFailure(const fs::path& path, const std::string& what, int err) {
+  return Error(Error::Kind::kFailure, path.string(), "",
+               what + ": " + std::strerror(err));
+}
+
+// mkdtemp on "base<suffix>XXXXXX".
+fs::path MakeTempDir(const fs::path& base, const std::string& suffix) {
+  std::string templ = base.string() + suffix + "XXXXXX";
+  std::vector<char> buf(templ.begin(), templ.end());
+  buf.push_back('\0');
+  if (::mkdtemp(buf.data()) == nullptr) {
+    throw IoFailure(templ, "cannot create a temporary folder", errno);
+  }
+  return fs::path(buf.data());
+}
+
+bool Exists(const fs::path& path) {
+  std::error_code ec;
+  return fs::symlink_status(path, ec).type() != fs::file_type::not_found && !ec;
+}
+
+// rename(2) that refuses to replace an existing target where the system
+// supports it.
+int RenameNoReplace(const fs::path& from, const fs::path& to) {
+#ifdef RENAME_NOREPLACE
+  if (::renameat2(AT_FDCWD, from.c_str(), AT_FDCWD, to.c_str(),
+                  RENAME_NOREPLACE) == 0) {
+    return 0;
+  }
+  if (errno != EINVAL && errno != ENOSYS) return -1;
+#endif
+  return ::rename(from.c_str(), to.c_str());
+}
+
+}  // namespace
+
+std::string ReadFileBytes(const fs::path& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) {
+    throw BadInput(
+        path.string(), "",
+        std::string("cannot open for reading: ") + std::strerror(errno));
+  }
+  std::string out;
+  std::error_code ec;
+  const uintmax_t size = fs::file_size(path, ec);
+  if (!ec) out.reserve(static_cast<size_t>(size));
+  char buf[1 << 16];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof(buf), f)) > 0) out.append(buf, n);
+  const bool failed = std::ferror(f) != 0;
+  const int err = errno;
+  std::fclose(f);
+  if (failed) {
+    throw BadInput(path.string(), "",
+                   std::string("read error: ") + std::strerror(err));
+  }
+  return out;
+}
+
+void WriteFile(const fs::path& path, std::string_view bytes) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (f == nullptr) throw IoFailure(path, "cannot open for writing", errno);
+  const size_t written = std::fwrite(bytes.data(), 1, bytes.size(), f);
+  const int write_err = errno;
+  const int close_rc = std::fclose(f);
+  const int close_err = errno;
+  if (written != bytes.size()) throw IoFailure(path, "write error", write_err);
+  if (close_rc != 0) throw IoFailure(path, "write error", close_err);
+}
+
+void WriteFileAtomic(const fs::path& path, std::string_view bytes) {
+  static std::atomic<unsigned long> counter{0};
+  const fs::path tmp = path.string() + ".tmp." + std::to_string(::getpid()) +
+                       "." + std::to_string(counter++);
+  try {
+    WriteFile(tmp, bytes);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw IoFailure(path, "cannot rename the temporary file into place", err);
+  }
+}
+
+StagedDirectory::StagedDirectory(fs::path target, bool force,
+                                 std::string replace_marker)
+    : target_(std::move(target)),
+      force_(force),
+      replace_marker_(std::move(replace_marker)) {
+  if (!target_.has_filename() && target_ != target_.root_path()) {
+    target_ = target_.parent_path();  // "out/" -> "out"
+  }
+  if (target_.empty() || !target_.has_filename() || target_.filename() == "." ||
+      target_.filename() == "..") {
+    throw BadInput(target_.string(), "",
+                   "expected an output folder path that names a folder");
+  }
+  if (Exists(target_)) {
+    if (!force_) {
+      throw BadInput(target_.string(), "",
+                     "output folder already exists (pass --force to replace "
+                     "it)");
+    }
+    CheckReplaceable();
+  }
+  const fs::path parent =
+      target_.has_parent_path() ? target_.parent_path() : fs::path(".");
+  std::error_code ec;
+  fs::create_directories(parent, ec);
+  if (ec) {
+    throw Error(Error::Kind::kFailure, parent.string(), "",
+                "cannot create the output's parent folder: " + ec.message());
+  }
+  staging_ = MakeTempDir(target_, ".tmp-");
+}
+
+StagedDirectory::~StagedDirectory() {
+  if (!committed_ && !staging_.empty()) {
+    std::error_code ec;
+    fs::remove_all(staging_, ec);
+  }
+}
+
+void StagedDirectory::CheckReplaceable() const {
+  std::error_code ec;
+  if (!fs::is_directory(fs::symlink_status(target_, ec))) {
+    throw BadInput(target_.string(), "",
+                   "exists and is not a folder; refusing to replace it");
+  }
+  const fs::path canonical = fs::weakly_canonical(target_, ec);
+  const fs::path cwd = fs::current_path(ec);
+  if (canonical == canonical.root_path()) {
+    throw BadInput(target_.string(), "", "refusing to replace the root");
+  }
+  // Is canonical an ancestor of (or equal to) the current directory?
+  auto c = canonical.begin();
+  auto w = cwd.begin();
+  while (c != canonical.end() && w != cwd.end() && *c == *w) ++c, ++w;
+  if (c == canonical.end()) {
+    throw BadInput(target_.string(), "",
+                   "refusing to replace a folder that holds the current "
+                   "directory");
+  }
+  if (!replace_marker_.empty() && !fs::is_empty(target_, ec) &&
+      !Exists(target_ / replace_marker_)) {
+    throw BadInput(target_.string(), "",
+                   "exists and does not look like an earlier output (no " +
+                       replace_marker_ + "); refusing to replace it");
+  }
+}
+
+void StagedDirectory::Commit() {
+  if (committed_) return;
+  if (Exists(target_)) {
+    if (!force_) {
+      throw BadInput(target_.string(), "",
+                     "output folder appeared while writing (pass --force to "
+                     "replace it)");
+    }
+    CheckReplaceable();
+    // rename(2) onto an empty folder replaces it: mkdtemp reserves a name.
+    const fs::path aside = MakeTempDir(target_, ".old-");
+    if (::rename(target_.c_str(), aside.c_str()) != 0) {
+      const int err = errno;
+      std::error_code ec;
+      fs::remove(aside, ec);
+      throw IoFailure(target_, "cannot move the old output aside", err);
+    }
+    if (RenameNoReplace(staging_, target_) != 0) {
+      const int err = errno;
+      ::rename(aside.c_str(), target_.c_str());
+      throw IoFailure(target_, "cannot rename the new output into place", err);
+    }
+    committed_ = true;
+    std::error_code ec;
+    fs::remove_all(aside, ec);
+    return;
+  }
+  if (RenameNoReplace(staging_, target_) != 0) {
+    const int err = errno;
+    if (err == EEXIST || err == ENOTEMPTY) {
+      throw BadInput(target_.string(), "",
+                     "output folder appeared while writing");
+    }
+    throw IoFailure(target_, "cannot rename the new output into place", err);
+  }
+  committed_ = true;
+}
+
+}  // namespace occ

@@ -1,0 +1,32 @@
+// dataset.json: the configuration as resolved (every default filled in), the
+// seed and the occbench version that wrote the dataset.
+//
+//   {"config": {...}, "format": "occbench-dataset/1",
+//    "occbench_version": "0.1.0+abc", "seed": 42}
+//
+// Written indented, keys sorted (nlohmann's std::map order), so equal
+// configurations give equal bytes.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "dataset/json_util.h"
+
+namespace occ {
+
+inline constexpr char kDatasetFormat[] = "occbench-dataset/1";
+
+struct DatasetInfo {
+  Json config = Json::object();
+  uint64_t seed = 0;
+  std::string occbench_version;
+};
+
+std::string EncodeDatasetInfo(const DatasetInfo& info);
+// BadInput naming the file and field; a different "format" is refused.
+DatasetInfo DecodeDatasetInfo(const std::string& text, const std::string& file);
+DatasetInfo ReadDatasetInfo(const std::filesystem::path& path);
+
+}  // namespace occ

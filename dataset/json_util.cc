@@ -1,0 +1,281 @@
+#include "dataset/json_util.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+#include "dataset/atomic_io.h"
+#include "geometry/error.h"
+
+namespace occ {
+
+namespace {
+
+// Tracks where the parser is, to name the field of a syntax error.
+class PathTracker {
+ public:
+  bool OnEvent(int depth, Json::parse_event_t event, const Json& parsed) {
+    (void)depth;
+    using E = Json::parse_event_t;
+    switch (event) {
+      case E::object_start:
+        BeginValue();
+        frames_.push_back({false, -1, ""});
+        break;
+      case E::array_start:
+        BeginValue();
+        frames_.push_back({true, -1, ""});
+        break;
+      case E::key:
+        if (!frames_.empty() && parsed.is_string()) {
+          frames_.back().key = parsed.get<std::string>();
+        }
+        break;
+      case E::value:
+        BeginValue();
+        break;
+      case E::object_end:
+      case E::array_end:
+        if (!frames_.empty()) frames_.pop_back();
+        break;
+    }
+    return true;
+  }
+
+  // The path of the value being parsed when the error struck.
+  std::string Path() const {
+    std::string out;
+    for (size_t i = 0; i < frames_.size(); ++i) {
+      const Frame& f = frames_[i];
+      if (f.array) {
+        // The innermost list's failing element has not been counted yet.
+        const long index = i + 1 == frames_.size() ? f.index + 1 : f.index;
+        out += "[" + std::to_string(index) + "]";
+      } else if (!f.key.empty()) {
+        if (!out.empty()) out += ".";
+        out += f.key;
+      }
+    }
+    return out;
+  }
+
+ private:
+  struct Frame {
+    bool array;
+    long index;
+    std::string key;
+  };
+  void BeginValue() {
+    if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
+  }
+  std::vector<Frame> frames_;
+};
+
+std::string Quote(const std::string& key) { return Json(key).dump(); }
+
+}  // namespace
+
+Json ParseJson(const std::string& text, const std::string& file) {
+  PathTracker tracker;
+  try {
+    return Json::parse(
+        text, [&tracker](int depth, Json::parse_event_t event, Json& parsed) {
+          return tracker.OnEvent(depth, event, parsed);
+        });
+  } catch (const Json::exception& e) {  // parse_error, out_of_range (1e999)
+    std::string what = e.what();
+    const size_t bracket = what.find("] ");
+    if (what.rfind("[json.exception", 0) == 0 && bracket != std::string::npos) {
+      what = what.substr(bracket + 2);
+    }
+    throw BadInput(file, tracker.Path(), "not valid JSON: " + what);
+  }
+}
+
+Json LoadJsonFile(const std::filesystem::path& path) {
+  return ParseJson(ReadFileBytes(path), path.string());
+}
+
+std::string DumpMemberLines(
+    const std::vector<std::pair<std::string, Json>>& members) {
+  std::string out = "{\n";
+  for (size_t i = 0; i < members.size(); ++i) {
+    out += "  " + Quote(members[i].first) + ": " + members[i].second.dump();
+    out += i + 1 < members.size() ? ",\n" : "\n";
+  }
+  return out + "}\n";
+}
+
+std::string DumpElementLines(const std::vector<Json>& elements) {
+  std::string out = "[\n";
+  for (size_t i = 0; i < elements.size(); ++i) {
+    out += "  " + elements[i].dump();
+    out += i + 1 < elements.size() ? ",\n" : "\n";
+  }
+  return out + "]\n";
+}
+
+std::string JsonField::Child(const std::string& key) const {
+  return path_.empty() ? key : path_ + "." + key;
+}
+
+void JsonField::Fail(const std::string& expected) const {
+  throw BadInput(
+      file_, path_,
+      "expected " + expected + ", found " + std::string(value_->type_name()));
+}
+
+JsonField JsonField::operator[](const std::string& key) const {
+  if (!value_->is_object()) Fail("an object with member \"" + key + "\"");
+  const auto it = value_->find(key);
+  if (it == value_->end()) {
+    throw BadInput(file_, Child(key), "missing required field");
+  }
+  return JsonField(*it, file_, Child(key));
+}
+
+std::optional<JsonField> JsonField::Find(const std::string& key) const {
+  if (!value_->is_object()) Fail("an object");
+  const auto it = value_->find(key);
+  if (it == value_->end()) return std::nullopt;
+  return JsonField(*it, file_, Child(key));
+}
+
+size_t JsonField::Size() const {
+  if (!value_->is_array()) Fail("a list");
+  return value_->size();
+}
+
+JsonField JsonField::At(size_t i) const {
+  if (!value_->is_array() || i >= value_->size()) Fail("a longer list");
+  return JsonField((*value_)[i], file_, path_ + "[" + std::to_string(i) + "]");
+}
+
+std::vector<std::pair<int, JsonField>> JsonField::IdMembers() const {
+  if (!value_->is_object()) Fail("an object keyed by decimal ids");
+  std::vector<std::pair<int, JsonField>> out;
+  for (auto it = value_->begin(); it != value_->end(); ++it) {
+    const std::string& key = it.key();
+    const bool digits =
+        !key.empty() && key.size() <= 9 &&
+        key.find_first_not_of("0123456789") == std::string::npos &&
+        (key.size() == 1 || key[0] != '0');
+    if (!digits) {
+      throw BadInput(file_, Child(key),
+                     "expected a decimal id as key (\"0\", \"1\", ...)");
+    }
+    out.emplace_back(std::stoi(key), JsonField(*it, file_, Child(key)));
+  }
+  std::sort(out.begin(), out.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  return out;
+}
+
+double JsonField::Number() const {
+  if (!value_->is_number()) Fail("a finite number");
+  const double v = value_->get<double>();
+  if (!std::isfinite(v)) Fail("a finite number");
+  return v;
+}
+
+double JsonField::NumberIn(double lo, double hi) const {
+  const double v = Number();
+  if (!(v >= lo && v <= hi)) {
+    throw BadInput(file_, path_,
+                   "expected a number in [" + Json(lo).dump() + ", " +
+                       Json(hi).dump() + "], found " + value_->dump());
+  }
+  return v;
+}
+
+int64_t JsonField::Integer(int64_t lo, int64_t hi) const {
+  if (!value_->is_number_integer()) Fail("an integer");
+  bool in_range;
+  int64_t v = 0;
+  if (value_->is_number_unsigned()) {
+    const uint64_t u = value_->get<uint64_t>();
+    in_range = u <= static_cast<uint64_t>(std::numeric_limits<int64_t>::max());
+    v = static_cast<int64_t>(u);
+  } else {
+    v = value_->get<int64_t>();
+    in_range = true;
+  }
+  if (!in_range || v < lo || v > hi) {
+    throw BadInput(file_, path_,
+                   "expected an integer in [" + std::to_string(lo) + ", " +
+                       std::to_string(hi) + "], found " + value_->dump());
+  }
+  return v;
+}
+
+int JsonField::Int(int lo, int hi) const {
+  return static_cast<int>(Integer(lo, hi));
+}
+
+uint64_t JsonField::Uint64() const {
+  if (!value_->is_number_integer() ||
+      (!value_->is_number_unsigned() && value_->get<int64_t>() < 0)) {
+    Fail("a non-negative integer");
+  }
+  return value_->get<uint64_t>();
+}
+
+std::string JsonField::String() const {
+  if (!value_->is_string()) Fail("a string");
+  return value_->get<std::string>();
+}
+
+void JsonField::ReadNumbers(int n, double* out) const {
+  const std::string expected =
+      "a list of " + std::to_string(n) + " finite numbers";
+  if (!value_->is_array() || value_->size() != static_cast<size_t>(n)) {
+    if (value_->is_array()) {
+      throw BadInput(
+          file_, path_,
+          expected + ", found a list of " + std::to_string(value_->size()));
+    }
+    Fail(expected);
+  }
+  for (int i = 0; i < n; ++i) {
+    const Json& x = (*value_)[i];
+    if (!x.is_number() || !std::isfinite(x.get<double>())) {
+      throw BadInput(
+          file_, path_,
+          expected + ", found " + x.dump() + " at index " + std::to_string(i));
+    }
+    out[i] = x.get<double>();
+  }
+}
+
+Eigen::Matrix3d JsonField::Matrix3() const {
+  double v[9];
+  ReadNumbers(9, v);
+  Eigen::Matrix3d m;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) m(r, c) = v[3 * r + c];
+  }
+  return m;
+}
+
+Eigen::Matrix3d JsonField::Rotation(double tol) const {
+  const Eigen::Matrix3d R = Matrix3();
+  const double err =
+      (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (!(err <= tol) || R.determinant() <= 0) {
+    throw BadInput(file_, path_,
+                   "expected a rotation matrix (row-major, R^T R = I, det R "
+                   "= +1)");
+  }
+  return R;
+}
+
+Json JsonOut::Number(double v, const std::string& field) const {
+  if (!std::isfinite(v)) Fail(field, "non-finite value " + std::to_string(v));
+  return Json(v);
+}
+
+void JsonOut::Fail(const std::string& field, const std::string& message) const {
+  throw Error(Error::Kind::kFailure, file_, field, "cannot write: " + message);
+}
+
+}  // namespace occ

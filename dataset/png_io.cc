@@ -1,0 +1,338 @@
+#include "dataset/png_io.h"
+
+#include <png.h>
+
+#include <cmath>
+#include <csetjmp>
+#include <cstdio>
+#include <cstring>
+#include <new>
+
+#include "dataset/atomic_io.h"
+#include "geometry/error.h"
+
+namespace occ {
+
+namespace {
+
+// libpng reports errors through longjmp; nothing between setjmp and libpng
+// owns a C++ object with a destructor, so every owned buffer lives in the
+// caller's frame and is reached through a pointer.
+struct ErrorState {
+  char message[256] = {0};
+};
+
+void OnError(png_structp png, png_const_charp msg) {
+  auto* state = static_cast<ErrorState*>(png_get_error_ptr(png));
+  std::snprintf(state->message, sizeof(state->message), "%s", msg);
+  png_longjmp(png, 1);
+}
+
+void OnWarning(png_structp, png_const_charp) {}
+
+bool HostIsLittleEndian() {
+  const uint16_t one = 1;
+  uint8_t first;
+  std::memcpy(&first, &one, 1);
+  return first == 1;
+}
+
+void OnWrite(png_structp png, png_bytep data, png_size_t n) {
+  auto* out = static_cast<std::string*>(png_get_io_ptr(png));
+  try {
+    out->append(reinterpret_cast<const char*>(data), n);
+  } catch (const std::bad_alloc&) {
+    png_error(png, "out of memory");
+  }
+}
+
+void OnFlush(png_structp) {}
+
+struct EncodeJob {
+  int width, height, bit_depth, color_type;
+  const uint8_t* pixels;
+  size_t row_bytes;
+  PngOptions options;
+  std::string* out;
+};
+
+bool EncodeRaw(const EncodeJob& job, ErrorState* err) {
+  png_structp png =
+      png_create_write_struct(PNG_LIBPNG_VER_STRING, err, OnError, OnWarning);
+  if (png == nullptr) return false;
+  png_infop info = png_create_info_struct(png);
+  if (info == nullptr) {
+    png_destroy_write_struct(&png, nullptr);
+    return false;
+  }
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    return false;
+  }
+  png_set_write_fn(png, job.out, OnWrite, OnFlush);
+  png_set_IHDR(png, info, job.width, job.height, job.bit_depth, job.color_type,
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
+  if (job.options.zlib_level >= 0) {
+    png_set_compression_level(png, job.options.zlib_level);
+  }
+  if (job.options.up_filter) png_set_filter(png, 0, PNG_FILTER_UP);
+  png_write_info(png, info);
+  if (job.bit_depth == 16 && HostIsLittleEndian()) png_set_swap(png);
+  for (int y = 0; y < job.height; ++y) {
+    png_write_row(png, const_cast<png_bytep>(job.pixels + y * job.row_bytes));
+  }
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return true;
+}
+
+std::string Encode(int width, int height, int bit_depth, int color_type,
+                   int channels, const void* pixels, size_t size_bytes,
+                   const PngOptions& options) {
+  const size_t row_bytes =
+      static_cast<size_t>(width) * channels * (bit_depth / 8);
+  if (width <= 0 || height <= 0 || size_bytes != row_bytes * height) {
+    throw Failure("EncodePng: image of " + std::to_string(width) + "x" +
+                  std::to_string(height) + " with " +
+                  std::to_string(size_bytes) + " bytes of data");
+  }
+  if (options.zlib_level < -1 || options.zlib_level > 9) {
+    throw Failure("EncodePng: zlib level must be -1..9");
+  }
+  std::string out;
+  out.reserve(size_bytes / 2 + 1024);
+  ErrorState err;
+  const EncodeJob job{width,
+                      height,
+                      bit_depth,
+                      color_type,
+                      static_cast<const uint8_t*>(pixels),
+                      row_bytes,
+                      options,
+                      &out};
+  if (!EncodeRaw(job, &err)) {
+    throw Failure(std::string("PNG encoding failed: ") + err.message);
+  }
+  return out;
+}
+
+enum class Want { kRgb8, kGray8, kGray16 };
+
+struct Source {
+  const uint8_t* data;
+  size_t size;
+  size_t pos;
+};
+
+void OnRead(png_structp png, png_bytep out, png_size_t n) {
+  auto* src = static_cast<Source*>(png_get_io_ptr(png));
+  if (src->size - src->pos < n) png_error(png, "file is truncated");
+  std::memcpy(out, src->data + src->pos, n);
+  src->pos += n;
+}
+
+struct Decoded {
+  int width = 0, height = 0;
+  std::vector<uint8_t> pixels;
+  std::vector<png_bytep> rows;
+};
+
+const char* ColorTypeName(int color_type) {
+  switch (color_type) {
+    case PNG_COLOR_TYPE_GRAY:
+      return "greyscale";
+    case PNG_COLOR_TYPE_GRAY_ALPHA:
+      return "greyscale+alpha";
+    case PNG_COLOR_TYPE_PALETTE:
+      return "palette";
+    case PNG_COLOR_TYPE_RGB:
+      return "RGB";
+    case PNG_COLOR_TYPE_RGB_ALPHA:
+      return "RGBA";
+  }
+  return "unknown";
+}
+
+bool DecodeRaw(Source* src, Want want, Decoded* out, ErrorState* err) {
+  png_structp png =
+      png_create_read_struct(PNG_LIBPNG_VER_STRING, err, OnError, OnWarning);
+  if (png == nullptr) return false;
+  png_infop info = png_create_info_struct(png);
+  if (info == nullptr) {
+    png_destroy_read_struct(&png, nullptr, nullptr);
+    return false;
+  }
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  png_set_read_fn(png, src, OnRead);
+  png_set_user_limits(png, 1 << 16, 1 << 16);
+  png_read_info(png, info);
+  const int color_type = png_get_color_type(png, info);
+  const int bit_depth = png_get_bit_depth(png, info);
+  const bool grey = color_type == PNG_COLOR_TYPE_GRAY;
+  int channels = 1, bytes = 1;
+  if (want == Want::kRgb8) {
+    channels = 3;
+    if (color_type == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
+    if (color_type == PNG_COLOR_TYPE_GRAY ||
+        color_type == PNG_COLOR_TYPE_GRAY_ALPHA) {
+      if (bit_depth < 8) png_set_expand_gray_1_2_4_to_8(png);
+      png_set_gray_to_rgb(png);
+    }
+    if (bit_depth == 16) png_set_strip_16(png);
+    if (color_type & PNG_COLOR_MASK_ALPHA) png_set_strip_alpha(png);
+  } else if (want == Want::kGray8) {
+    if (!grey || bit_depth > 8) {
+      std::snprintf(err->message, sizeof(err->message),
+                    "expected an 8-bit greyscale PNG (a mask), found %d-bit %s",
+                    bit_depth, ColorTypeName(color_type));
+      png_destroy_read_struct(&png, &info, nullptr);
+      return false;
+    }
+    if (bit_depth < 8) png_set_expand_gray_1_2_4_to_8(png);
+  } else {
+    bytes = 2;
+    if (!grey || bit_depth != 16) {
+      std::snprintf(err->message, sizeof(err->message),
+                    "expected a 16-bit greyscale PNG (depth), found %d-bit %s",
+                    bit_depth, ColorTypeName(color_type));
+      png_destroy_read_struct(&png, &info, nullptr);
+      return false;
+    }
+    if (HostIsLittleEndian()) png_set_swap(png);
+  }
+  png_set_interlace_handling(png);
+  png_read_update_info(png, info);
+  out->width = static_cast<int>(png_get_image_width(png, info));
+  out->height = static_cast<int>(png_get_image_height(png, info));
+  const size_t row_bytes = static_cast<size_t>(out->width) * channels * bytes;
+  if (png_get_rowbytes(png, info) != row_bytes) {
+    png_error(png, "unexpected row size after conversion");
+  }
+  if (static_cast<size_t>(out->width) * out->height > (size_t{1} << 28)) {
+    png_error(png, "image too large");
+  }
+  // A bad_alloc must not cross libpng's frames: turn it into png_error.
+  bool allocated = true;
+  try {
+    out->pixels.resize(row_bytes * out->height);
+    out->rows.resize(out->height);
+  } catch (const std::bad_alloc&) {
+    allocated = false;
+  }
+  if (!allocated) png_error(png, "out of memory");
+  for (int y = 0; y < out->height; ++y) {
+    out->rows[y] = out->pixels.data() + y * row_bytes;
+  }
+  png_read_image(png, out->rows.data());
+  png_read_end(png, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  return true;
+}
+
+Decoded Decode(const std::string& bytes, Want want, const std::string& file) {
+  Source src{reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), 0};
+  if (bytes.size() < 8 ||
+      png_sig_cmp(reinterpret_cast<png_const_bytep>(bytes.data()), 0, 8) != 0) {
+    throw BadInput(file, "", "not a PNG file");
+  }
+  Decoded out;
+  ErrorState err;
+  if (!DecodeRaw(&src, want, &out, &err)) {
+    throw BadInput(file, "", std::string("bad PNG: ") + err.message);
+  }
+  out.rows.clear();
+  return out;
+}
+
+}  // namespace
+
+std::string EncodePng(const ImageRgb8& image, const PngOptions& options) {
+  return Encode(image.width, image.height, 8, PNG_COLOR_TYPE_RGB, 3,
+                image.data.data(), image.data.size(), options);
+}
+
+std::string EncodePng(const ImageGray8& image, const PngOptions& options) {
+  return Encode(image.width, image.height, 8, PNG_COLOR_TYPE_GRAY, 1,
+                image.data.data(), image.data.size(), options);
+}
+
+std::string EncodePng(const ImageGray16& image, const PngOptions& options) {
+  return Encode(image.width, image.height, 16, PNG_COLOR_TYPE_GRAY, 1,
+                image.data.data(), image.data.size() * 2, options);
+}
+
+void WritePng(const std::filesystem::path& path, const ImageRgb8& image,
+              const PngOptions& options) {
+  WriteFile(path, EncodePng(image, options));
+}
+
+void WritePng(const std::filesystem::path& path, const ImageGray8& image,
+              const PngOptions& options) {
+  WriteFile(path, EncodePng(image, options));
+}
+
+void WritePng(const std::filesystem::path& path, const ImageGray16& image,
+              const PngOptions& options) {
+  WriteFile(path, EncodePng(image, options));
+}
+
+ImageRgb8 DecodePngRgb8(const std::string& bytes, const std::string& file) {
+  Decoded d = Decode(bytes, Want::kRgb8, file);
+  return ImageRgb8{d.width, d.height, std::move(d.pixels)};
+}
+
+ImageGray8 DecodePngGray8(const std::string& bytes, const std::string& file) {
+  Decoded d = Decode(bytes, Want::kGray8, file);
+  return ImageGray8{d.width, d.height, std::move(d.pixels)};
+}
+
+ImageGray16 DecodePngGray16(const std::string& bytes, const std::string& file) {
+  Decoded d = Decode(bytes, Want::kGray16, file);
+  ImageGray16 out{d.width, d.height, {}};
+  out.data.resize(static_cast<size_t>(d.width) * d.height);
+  std::memcpy(out.data.data(), d.pixels.data(), d.pixels.size());
+  return out;
+}
+
+ImageRgb8 ReadPngRgb8(const std::filesystem::path& path) {
+  return DecodePngRgb8(ReadFileBytes(path), path.string());
+}
+
+ImageGray8 ReadPngGray8(const std::filesystem::path& path) {
+  return DecodePngGray8(ReadFileBytes(path), path.string());
+}
+
+ImageGray16 ReadPngGray16(const std::filesystem::path& path) {
+  return DecodePngGray16(ReadFileBytes(path), path.string());
+}
+
+ImageGray16 QuantiseDepth(int width, int height, const float* depth_mm,
+                          double depth_scale) {
+  if (!(depth_scale > 0) || !std::isfinite(depth_scale)) {
+    throw Failure("QuantiseDepth: depth_scale must be positive");
+  }
+  ImageGray16 out{width, height, {}};
+  const size_t n = static_cast<size_t>(width) * height;
+  out.data.resize(n);
+  const double inv = 1.0 / depth_scale;
+  for (size_t i = 0; i < n; ++i) {
+    const double d = depth_mm[i];
+    const double v = std::isfinite(d) && d > 0 ? std::round(d * inv) : 0.0;
+    out.data[i] = v <= 65535.0 ? static_cast<uint16_t>(v) : 0;
+  }
+  return out;
+}
+
+ImageGray8 MaskImage(int width, int height, const uint8_t* mask) {
+  ImageGray8 out{width, height, {}};
+  const size_t n = static_cast<size_t>(width) * height;
+  out.data.resize(n);
+  for (size_t i = 0; i < n; ++i) out.data[i] = mask[i] ? 255 : 0;
+  return out;
+}
+
+}  // namespace occ

@@ -1,0 +1,82 @@
+// PNG images of a dataset (libpng): 8-bit RGB (rgb/), 16-bit greyscale depth
+// (depth/) and 8-bit greyscale masks (mask/, mask_visib/, 0 or 255 as BOP).
+//
+// Writing is tuned for throughput: zlib level 1 and the "Up" filter on every
+// row, 4 to 18 times faster than libpng's defaults (zlib 6, adaptive
+// filters) for files 10 to 50% larger on 640x480 frames; see
+// tests/dataset/png_benchmark.cc. The bytes depend only on the pixels
+// and the options: no time stamp or text chunk is written.
+//
+// Depth: depth_mm = value * depth_scale (BOP; the scale is written per image
+// in scene_camera.json). kDefaultDepthScale = 0.1 mm, as several BOP sets,
+// covers 0.1 mm to 6553.5 mm; 0 means no depth (background, or beyond range).
+//
+// Reading names the file in every error (occ::Error kBadInput).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace occ {
+
+// Row-major, top row first, channels interleaved.
+struct ImageRgb8 {
+  int width = 0, height = 0;
+  std::vector<uint8_t> data;  // 3 * width * height
+};
+
+struct ImageGray8 {
+  int width = 0, height = 0;
+  std::vector<uint8_t> data;  // width * height
+};
+
+struct ImageGray16 {
+  int width = 0, height = 0;
+  std::vector<uint16_t> data;  // width * height, host byte order
+};
+
+struct PngOptions {
+  int zlib_level = 1;     // 0..9, or -1 for zlib's default (6)
+  bool up_filter = true;  // false: libpng's adaptive filter choice
+};
+
+inline constexpr double kDefaultDepthScale = 0.1;
+
+// The encoded file. Failure when the image is empty or its data has the
+// wrong size.
+std::string EncodePng(const ImageRgb8& image, const PngOptions& options = {});
+std::string EncodePng(const ImageGray8& image, const PngOptions& options = {});
+std::string EncodePng(const ImageGray16& image, const PngOptions& options = {});
+
+// EncodePng + WriteFile (no rename: for files inside a StagedDirectory).
+void WritePng(const std::filesystem::path& path, const ImageRgb8& image,
+              const PngOptions& options = {});
+void WritePng(const std::filesystem::path& path, const ImageGray8& image,
+              const PngOptions& options = {});
+void WritePng(const std::filesystem::path& path, const ImageGray16& image,
+              const PngOptions& options = {});
+
+// Decoding; `file` names the source in errors.
+// RGB: any 8-bit or 16-bit PNG; grey and palette images are expanded, alpha
+// is dropped, 16-bit channels are reduced to 8 bits.
+ImageRgb8 DecodePngRgb8(const std::string& bytes, const std::string& file);
+// Masks: greyscale of at most 8 bits (1, 2 and 4 bits are expanded).
+ImageGray8 DecodePngGray8(const std::string& bytes, const std::string& file);
+// Depth: exactly 16-bit greyscale.
+ImageGray16 DecodePngGray16(const std::string& bytes, const std::string& file);
+
+ImageRgb8 ReadPngRgb8(const std::filesystem::path& path);
+ImageGray8 ReadPngGray8(const std::filesystem::path& path);
+ImageGray16 ReadPngGray16(const std::filesystem::path& path);
+
+// value = round(depth_mm / depth_scale); 0 where depth_mm is not finite,
+// not positive, or rounds to more than 65535.
+ImageGray16 QuantiseDepth(int width, int height, const float* depth_mm,
+                          double depth_scale = kDefaultDepthScale);
+
+// 255 where mask is nonzero, else 0 (BOP mask PNGs).
+ImageGray8 MaskImage(int width, int height, const uint8_t* mask);
+
+}  // namespace occ

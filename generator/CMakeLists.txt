@@ -1,0 +1,14 @@
+# generator/: datasets from configs: visibility-controlled sampling, writing
+# views, COCO export.
+find_package(TBB REQUIRED)
+add_library(occ_generator
+  config.cc
+  presets.cc
+  annotate.cc
+  scene_plan.cc
+  progress.cc
+  generator.cc
+)
+target_include_directories(occ_generator PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(occ_generator PUBLIC occ_renderer occ_scenes occ_dataset
+  nlohmann_json::nlohmann_json PRIVATE TBB::tbb)

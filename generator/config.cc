@@ -1,0 +1,341 @@
+#include "generator/config.h"
+
+#include <cmath>
+
+#include "dataset/json_util.h"
+#include "dataset/strict_json.h"
+#include "generator/presets.h"
+
+namespace occ {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180;
+
+std::pair<int, int> IntRange(JsonReader& r, const std::string& key,
+                             std::pair<int, int> fallback, int min, int max) {
+  if (!r.Has(key)) return fallback;
+  const nlohmann::json& v = r.json().at(key);
+  std::pair<int, int> out;
+  if (v.is_number_integer()) {
+    out = {v.get<int>(), v.get<int>()};
+  } else if (v.is_array() && v.size() == 2 && v[0].is_number_integer() &&
+             v[1].is_number_integer()) {
+    out = {v[0].get<int>(), v[1].get<int>()};
+  } else {
+    throw r.Bad(key, "expected an integer or [min, max] integers, got " +
+                         v.dump());
+  }
+  if (out.first > out.second || out.first < min || out.second > max) {
+    throw r.Bad(key, "expected min <= max within [" + std::to_string(min) +
+                         ", " + std::to_string(max) + "]");
+  }
+  return out;
+}
+
+std::pair<double, double> CheckedRange(JsonReader& r, const std::string& key,
+                                       std::pair<double, double> fallback,
+                                       double min, double max) {
+  const auto v = r.Range(key, fallback);
+  if (v.first < min || v.second > max) {
+    throw r.Bad(key, "expected values within [" + std::to_string(min) + ", " +
+                         std::to_string(max) + "]");
+  }
+  return v;
+}
+
+Eigen::Vector3f Color(JsonReader& r, const std::string& key,
+                      const Eigen::Vector3f& fallback) {
+  const auto v = r.OptionalNumbers(key, 3);
+  if (!v) return fallback;
+  for (double x : *v)
+    if (x < 0 || x > 1) throw r.Bad(key, "expected [r, g, b] in [0, 1]");
+  return Eigen::Vector3f((*v)[0], (*v)[1], (*v)[2]);
+}
+
+ObjectGroup ParseGroup(JsonReader& r) {
+  ObjectGroup g;
+  const nlohmann::json* m = r.Has("model") ? &r.json().at("model") : nullptr;
+  if (m == nullptr) throw r.Bad("model", "missing (required field)");
+  if (m->is_string()) {
+    g.models = {m->get<std::string>()};
+  } else if (m->is_array() && !m->empty()) {
+    for (const auto& x : *m) {
+      if (!x.is_string()) throw r.Bad("model", "expected strings");
+      g.models.push_back(x.get<std::string>());
+    }
+  } else {
+    throw r.Bad("model", "expected a model name or path, or a list of them");
+  }
+  for (const std::string& s : g.models)
+    if (s.empty()) throw r.Bad("model", "expected a non-empty name or path");
+  g.size_mm = r.Positive("size_mm", g.size_mm);
+  g.count = IntRange(r, "count", g.count, 0, 1000);
+  const std::string role = r.Choice("role", "target", {"target", "distractor"});
+  g.role = role == "target" ? Role::kTarget : Role::kDistractor;
+  g.vary_shape = r.Bool("vary_shape", g.vary_shape);
+  g.up = r.Choice("up", "", {"", "+x", "-x", "+y", "-y", "+z", "-z"});
+  r.CheckNoUnknownKeys();
+  return g;
+}
+
+void ParseLayout(JsonReader& r, GeneratorConfig* c) {
+  LayoutParams& L = c->layout;
+  L.field = r.path();
+  const std::string kind = r.Choice("kind", "table", {"table", "pile", "canopy"});
+  L.kind = kind == "table" ? LayoutKind::kTable
+           : kind == "pile" ? LayoutKind::kPile
+                            : LayoutKind::kCanopy;
+  if (L.kind == LayoutKind::kTable) {
+    L.table.radius_mm = r.Positive("radius_mm", L.table.radius_mm);
+    L.table.gap_mm = r.Number("gap_mm", L.table.gap_mm);
+    if (L.table.gap_mm < 0) throw r.Bad("gap_mm", "expected >= 0");
+    L.table.compact = r.Bool("compact", L.table.compact);
+  } else if (L.kind == LayoutKind::kPile) {
+    L.pile.radius_mm = r.Positive("radius_mm", L.pile.radius_mm);
+  } else {
+    const auto h = r.OptionalNumbers("half_extent_mm", 3);
+    if (h) {
+      for (double x : *h)
+        if (!(x > 0)) throw r.Bad("half_extent_mm", "expected positive sizes");
+      L.canopy.half_extent_mm = Eigen::Vector3d((*h)[0], (*h)[1], (*h)[2]);
+    }
+    L.canopy.max_tilt_rad =
+        r.Number("max_tilt_deg", L.canopy.max_tilt_rad / kDeg) * kDeg;
+    L.canopy.leaves = static_cast<int>(r.Integer("leaves", L.canopy.leaves, 0, 2000));
+    c->leaf_size_mm = r.Positive("leaf_size_mm", c->leaf_size_mm);
+  }
+  if (L.kind != LayoutKind::kCanopy) {
+    L.ground_plane = r.Bool("ground_plane", L.ground_plane);
+    L.plane_color = Color(r, "plane_color", L.plane_color);
+  }
+  L.targets_first = r.Bool("targets_first", L.targets_first);
+  L.margin = r.Number("margin", L.margin);
+  if (L.margin < 0) throw r.Bad("margin", "expected >= 0");
+  L.max_attempts = static_cast<int>(r.Integer("max_attempts", L.max_attempts, 1, 100000));
+  L.max_restarts = static_cast<int>(r.Integer("max_restarts", L.max_restarts, 0, 1000));
+  r.CheckNoUnknownKeys();
+}
+
+void ParseCamera(JsonReader& r, CameraConfig* c) {
+  c->trajectory = r.Choice("trajectory", c->trajectory, {"orbit", "hemisphere"});
+  c->views = static_cast<int>(r.Integer("views", c->views, 1, 100000));
+  c->radius_mm = CheckedRange(r, "radius_mm", c->radius_mm, 1e-3, 1e7);
+  if (c->trajectory == "orbit") {
+    c->elevation_deg = CheckedRange(r, "elevation_deg", c->elevation_deg, -89.9, 89.9);
+    c->arc_deg = r.Number("arc_deg", c->arc_deg);
+    if (!(c->arc_deg > 0) || c->arc_deg > 360) throw r.Bad("arc_deg", "expected (0, 360]");
+  } else {
+    c->elevation_range_deg =
+        CheckedRange(r, "elevation_range_deg", c->elevation_range_deg, -89.9, 89.9);
+  }
+  c->look_at_offset_mm = r.Number("look_at_offset_mm", c->look_at_offset_mm);
+  if (auto j = r.OptionalObject("jitter")) {
+    CameraJitter& J = c->jitter;
+    J.position_mm = j->Number("position_mm", J.position_mm);
+    J.elevation_rad = j->Number("elevation_deg", J.elevation_rad / kDeg) * kDeg;
+    J.radius_mm = j->Number("radius_mm", J.radius_mm);
+    J.look_at_mm = j->Number("look_at_mm", J.look_at_mm);
+    J.roll_rad = j->Number("roll_deg", J.roll_rad / kDeg) * kDeg;
+    for (const char* k : {"position_mm", "elevation_deg", "radius_mm", "look_at_mm", "roll_deg"})
+      if (j->Number(k, 0) < 0) throw j->Bad(k, "expected a standard deviation >= 0");
+    j->CheckNoUnknownKeys();
+  }
+  r.CheckNoUnknownKeys();
+}
+
+void ParseVisibility(JsonReader& r, VisibilityConfig* v) {
+  const std::string mode = r.Choice("mode", "none", {"none", "sequence", "per-view"});
+  v->mode = mode == "none"       ? VisibilityMode::kNone
+            : mode == "sequence" ? VisibilityMode::kSequence
+                                 : VisibilityMode::kPerView;
+  const auto range = CheckedRange(r, "range", {v->min, v->max}, 0, 1);
+  v->min = range.first;
+  v->max = range.second;
+  v->candidates_factor = static_cast<int>(r.Integer("candidates_factor", v->candidates_factor, 1, 1000));
+  v->max_layouts = static_cast<int>(r.Integer("max_layouts", v->max_layouts, 1, 10000));
+  v->max_tries = static_cast<int>(r.Integer("max_tries", v->max_tries, 1, 100000));
+  v->min_visible_px = r.Number("min_visible_px", v->min_visible_px);
+  r.CheckNoUnknownKeys();
+}
+
+}  // namespace
+
+GeneratorConfig ParseGeneratorConfig(const nlohmann::json& j,
+                                     const std::string& file) {
+  GeneratorConfig c;
+  JsonReader r(j, file);
+  c.name = r.String("name", c.name);
+  c.split = r.String("split", c.split);
+  for (char ch : c.split)
+    if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-'))
+      throw r.Bad("split", "expected letters, digits, '_' or '-'");
+  if (c.split.empty()) throw r.Bad("split", "expected a non-empty name");
+  if (r.Has("seed")) {
+    const nlohmann::json& s = j.at("seed");
+    if (!s.is_number_unsigned() && !(s.is_number_integer() && s.get<int64_t>() >= 0))
+      throw r.Bad("seed", "expected a non-negative 64-bit integer");
+    c.seed = s.get<uint64_t>();
+  }
+  c.scenes = static_cast<int>(r.Integer("scenes", c.scenes, 1, 1000000));
+  if (auto im = r.OptionalObject("image")) {
+    c.width = static_cast<int>(im->Integer("width", c.width, 8, 16384));
+    c.height = static_cast<int>(im->Integer("height", c.height, 8, 16384));
+    c.hfov_deg = im->Number("hfov_deg", c.hfov_deg);
+    if (!(c.hfov_deg > 0 && c.hfov_deg < 179)) throw im->Bad("hfov_deg", "expected (0, 179)");
+    c.rgb_samples = static_cast<int>(im->Integer("rgb_samples", c.rgb_samples, 1, 8));
+    im->CheckNoUnknownKeys();
+  }
+  for (JsonReader& g : r.Array("objects")) c.objects.push_back(ParseGroup(g));
+  if (c.objects.empty()) throw r.Bad("objects", "expected at least one object group");
+  bool any_target = false;
+  for (const ObjectGroup& g : c.objects) any_target |= g.role == Role::kTarget && g.count.second > 0;
+  if (!any_target) throw r.Bad("objects", "expected at least one target");
+  if (auto l = r.OptionalObject("layout")) ParseLayout(*l, &c);
+  else c.layout.field = "layout";
+  if (auto cam = r.OptionalObject("camera")) ParseCamera(*cam, &c.camera);
+  if (auto v = r.OptionalObject("visibility")) ParseVisibility(*v, &c.visibility);
+  if (auto l = r.OptionalObject("light")) {
+    c.light.elevation_deg = CheckedRange(*l, "elevation_deg", c.light.elevation_deg, -90, 90);
+    c.light.intensity = CheckedRange(*l, "intensity", c.light.intensity, 0, 10);
+    c.light.ambient = l->Number("ambient", c.light.ambient);
+    c.light.color_jitter = l->Number("color_jitter", c.light.color_jitter);
+    if (c.light.ambient < 0 || c.light.ambient > 1) throw l->Bad("ambient", "expected [0, 1]");
+    if (c.light.color_jitter < 0 || c.light.color_jitter > 1) throw l->Bad("color_jitter", "expected [0, 1]");
+    l->CheckNoUnknownKeys();
+  }
+  if (auto b = r.OptionalObject("background")) {
+    const std::string kind = b->Choice("kind", "pattern", {"solid", "pattern", "images"});
+    c.background.kind = kind == "solid"     ? Background::Kind::kSolid
+                        : kind == "pattern" ? Background::Kind::kPattern
+                                            : Background::Kind::kImage;
+    c.background.color = Color(*b, "color", c.background.color);
+    c.background.folder = b->String("folder", "");
+    if (c.background.kind == Background::Kind::kImage && c.background.folder.empty())
+      throw b->Bad("folder", "expected a folder of images for kind \"images\"");
+    b->CheckNoUnknownKeys();
+  }
+  r.CheckNoUnknownKeys();
+  return c;
+}
+
+GeneratorConfig LoadGeneratorConfig(const std::string& path) {
+  return ParseGeneratorConfig(LoadJsonFile(path), path);
+}
+
+namespace {
+
+nlohmann::ordered_json Pair(const std::pair<double, double>& p) {
+  return nlohmann::ordered_json::array({p.first, p.second});
+}
+nlohmann::ordered_json Rgb(const Eigen::Vector3f& c) {
+  return nlohmann::ordered_json::array({c.x(), c.y(), c.z()});
+}
+
+}  // namespace
+
+nlohmann::ordered_json ToJson(const GeneratorConfig& c) {
+  nlohmann::ordered_json j;
+  j["name"] = c.name;
+  j["split"] = c.split;
+  j["seed"] = c.seed;
+  j["scenes"] = c.scenes;
+  j["image"] = {{"width", c.width}, {"height", c.height},
+                {"hfov_deg", c.hfov_deg}, {"rgb_samples", c.rgb_samples}};
+  auto& objs = j["objects"] = nlohmann::ordered_json::array();
+  for (const ObjectGroup& g : c.objects) {
+    nlohmann::ordered_json o;
+    o["model"] = g.models.size() == 1 ? nlohmann::ordered_json(g.models[0])
+                                      : nlohmann::ordered_json(g.models);
+    o["size_mm"] = g.size_mm;
+    o["count"] = {g.count.first, g.count.second};
+    o["role"] = g.role == Role::kTarget ? "target" : "distractor";
+    o["vary_shape"] = g.vary_shape;
+    o["up"] = g.up;
+    objs.push_back(o);
+  }
+  const LayoutParams& L = c.layout;
+  nlohmann::ordered_json l;
+  if (L.kind == LayoutKind::kTable) {
+    l = {{"kind", "table"}, {"radius_mm", L.table.radius_mm},
+         {"gap_mm", L.table.gap_mm}, {"compact", L.table.compact}};
+  } else if (L.kind == LayoutKind::kPile) {
+    l = {{"kind", "pile"}, {"radius_mm", L.pile.radius_mm}};
+  } else {
+    const Eigen::Vector3d& h = L.canopy.half_extent_mm;
+    l = {{"kind", "canopy"},
+         {"half_extent_mm", {h.x(), h.y(), h.z()}},
+         {"max_tilt_deg", L.canopy.max_tilt_rad / kDeg},
+         {"leaves", L.canopy.leaves},
+         {"leaf_size_mm", c.leaf_size_mm}};
+  }
+  if (L.kind != LayoutKind::kCanopy) {
+    l["ground_plane"] = L.ground_plane;
+    l["plane_color"] = Rgb(L.plane_color);
+  }
+  l["targets_first"] = L.targets_first;
+  l["margin"] = L.margin;
+  l["max_attempts"] = L.max_attempts;
+  l["max_restarts"] = L.max_restarts;
+  j["layout"] = l;
+  const CameraConfig& C = c.camera;
+  nlohmann::ordered_json cam = {{"trajectory", C.trajectory}, {"views", C.views},
+                                {"radius_mm", Pair(C.radius_mm)}};
+  if (C.trajectory == "orbit") {
+    cam["elevation_deg"] = Pair(C.elevation_deg);
+    cam["arc_deg"] = C.arc_deg;
+  } else {
+    cam["elevation_range_deg"] = Pair(C.elevation_range_deg);
+  }
+  cam["look_at_offset_mm"] = C.look_at_offset_mm;
+  cam["jitter"] = {{"position_mm", C.jitter.position_mm},
+                   {"elevation_deg", C.jitter.elevation_rad / kDeg},
+                   {"radius_mm", C.jitter.radius_mm},
+                   {"look_at_mm", C.jitter.look_at_mm},
+                   {"roll_deg", C.jitter.roll_rad / kDeg}};
+  j["camera"] = cam;
+  const VisibilityConfig& V = c.visibility;
+  j["visibility"] = {
+      {"mode", V.mode == VisibilityMode::kNone       ? "none"
+               : V.mode == VisibilityMode::kSequence ? "sequence"
+                                                     : "per-view"},
+      {"range", {V.min, V.max}},
+      {"candidates_factor", V.candidates_factor},
+      {"max_layouts", V.max_layouts},
+      {"max_tries", V.max_tries},
+      {"min_visible_px", V.min_visible_px}};
+  j["light"] = {{"elevation_deg", Pair(c.light.elevation_deg)},
+                {"intensity", Pair(c.light.intensity)},
+                {"ambient", c.light.ambient},
+                {"color_jitter", c.light.color_jitter}};
+  const BackgroundConfig& B = c.background;
+  j["background"] = {{"kind", B.kind == Background::Kind::kSolid     ? "solid"
+                              : B.kind == Background::Kind::kPattern ? "pattern"
+                                                                     : "images"},
+                     {"color", Rgb(B.color)},
+                     {"folder", B.folder}};
+  return j;
+}
+
+}  // namespace occ
+
+namespace occ {
+
+std::vector<std::string> PresetNames() {
+  std::vector<std::string> names;
+  for (const PresetText& p : Presets()) names.push_back(p.name);
+  return names;
+}
+
+GeneratorConfig LoadPreset(const std::string& name) {
+  for (const PresetText& p : Presets()) {
+    if (p.name == name) {
+      return ParseGeneratorConfig(nlohmann::json::parse(p.json),
+                                  "preset:" + name);
+    }
+  }
+  std::string names;
+  for (const PresetText& p : Presets()) names += (names.empty() ? "" : ", ") + p.name;
+  throw BadInput("", "--preset", "unknown preset '" + name + "' (expected one of: " + names + ")");
+}
+
+}  // namespace occ

@@ -1,0 +1,242 @@
+#include "generator/generator.h"
+
+#include <tbb/global_control.h>
+#include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+
+#include "dataset/atomic_io.h"
+#include "dataset/coco.h"
+#include "dataset/dataset_info.h"
+#include "dataset/layout.h"
+#include "dataset/manifest.h"
+#include "dataset/models.h"
+#include "dataset/png_io.h"
+#include "dataset/scene_io.h"
+#include "generator/progress.h"
+#include "generator/scene_plan.h"
+#include "occbench/version.h"
+
+namespace occ {
+namespace {
+
+namespace fs = std::filesystem;
+
+// What the encode stage leaves for one view.
+struct ViewResult {
+  ImageCamera camera;
+  std::vector<GtPose> poses;
+  std::vector<GtInfo> infos;
+  std::vector<GtEllipse> ellipses;
+  std::vector<CocoAnnotation> coco;  // ids filled in later
+};
+
+struct FrameJob {
+  int index = -1;
+  Frame frame;
+};
+
+void WriteView(const fs::path& scene_dir, int scene_id, int im_id,
+               const PlannedScene& scene, const Frame& frame, ViewResult* out) {
+  const Camera& cam = scene.views[im_id].camera;
+  const ViewAnnotation ann = AnnotateView(frame, cam, scene.instances);
+  const int W = frame.width, H = frame.height;
+  ImageRgb8 rgb;
+  rgb.width = W;
+  rgb.height = H;
+  rgb.data = frame.rgb;
+  WritePng(RgbPath(scene_dir, im_id), rgb);
+  WritePng(DepthPath(scene_dir, im_id),
+           QuantiseDepth(W, H, frame.depth.data(), kDefaultDepthScale));
+  for (size_t g = 0; g < scene.instances.size(); ++g) {
+    WritePng(MaskPath(scene_dir, im_id, static_cast<int>(g)),
+             MaskImage(W, H, ann.masks[g].data()));
+    WritePng(MaskVisibPath(scene_dir, im_id, static_cast<int>(g)),
+             MaskImage(W, H, ann.masks_visib[g].data()));
+  }
+  out->camera.camera = cam;
+  out->camera.depth_scale = kDefaultDepthScale;
+  out->poses = ann.poses;
+  out->infos = ann.infos;
+  out->ellipses = ann.ellipses;
+  for (size_t g = 0; g < scene.instances.size(); ++g) {
+    const GtInfo& info = ann.infos[g];
+    if (info.px_count_visib == 0) continue;
+    CocoAnnotation a;
+    a.image_id = CocoImageId(scene_id, im_id);
+    a.category_id = scene.instances[g].obj_id;
+    a.segmentation = EncodeRle(ann.masks_visib[g].data(), H, W);
+    // COCO boxes cover whole pixels ([x, x + w) in pixel-edge coordinates,
+    // as pycocotools' toBbox gives for the segmentation); BOP's span pixel
+    // centres (w = x_max - x_min).
+    a.bbox = {info.bbox_visib[0], info.bbox_visib[1], info.bbox_visib[2] + 1,
+              info.bbox_visib[3] + 1};
+    a.bbox_obj = info.bbox_obj == kNoBox
+                     ? info.bbox_obj
+                     : Box{info.bbox_obj[0], info.bbox_obj[1], info.bbox_obj[2] + 1,
+                           info.bbox_obj[3] + 1};
+    a.ellipse = ann.ellipses[g].ellipse;
+    a.visib_fract = info.visib_fract;
+    a.inst_id = scene.instances[g].inst_id;
+    out->coco.push_back(a);
+  }
+}
+
+void WriteModels(const fs::path& root, const ModelSet& models) {
+  fs::create_directories(root / kModelsDirName);
+  ModelsInfo info;
+  for (size_t k = 0; k < models.models.size(); ++k) {
+    const LibraryModel& m = *models.models[k];
+    const int obj_id = static_cast<int>(k) + 1;
+    PlyMesh ply;
+    ply.positions = m.mesh.positions;
+    ply.triangles = m.mesh.triangles;
+    ply.normals = m.mesh.normals;
+    ply.colors = m.mesh.colors;
+    ply.uvs = m.mesh.uvs;
+    if (!m.mesh.texture_path.empty() && m.mesh.texture_path[0] != '*' &&
+        fs::is_regular_file(m.mesh.texture_path)) {
+      const std::string name = "obj_" + Pad6(obj_id) +
+                               fs::path(m.mesh.texture_path).extension().string();
+      WriteFile(root / kModelsDirName / name, ReadFileBytes(m.mesh.texture_path));
+      ply.texture_file = name;
+    }
+    WriteFile(ModelPlyPath(root, obj_id), EncodePly(ply));
+    ModelInfo mi;
+    mi.diameter = m.diameter;
+    mi.min = m.bbox_min;
+    mi.size = m.bbox_max - m.bbox_min;
+    mi.mvee = m.mvee;
+    info[obj_id] = mi;
+  }
+  WriteFile(ModelsInfoPath(root), EncodeModelsInfo(info));
+}
+
+std::string ModelName(const LibraryModel& m) {
+  std::string name = m.spec.source;
+  const size_t slash = name.find_last_of('/');
+  if (slash != std::string::npos) name = name.substr(slash + 1);
+  if (m.spec.variant != 0) name += "-v" + std::to_string(m.spec.variant);
+  return name;
+}
+
+}  // namespace
+
+GenerateSummary Generate(const GeneratorConfig& config,
+                         const GenerateOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int threads =
+      options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+
+  ModelLibrary library;
+  const ModelSet models = ResolveModels(config, options.source, &library);
+  // Only after the config and models are known good does a folder appear.
+  StagedDirectory staged(options.out, options.force, kDatasetJsonName);
+  const fs::path root = staged.path();
+  Renderer renderer;
+  RenderModels render_models(&renderer);
+  PlanContext ctx{&config, options.source, &models, &renderer, &render_models};
+
+  GenerateSummary summary;
+  std::vector<CocoImage> coco_images;
+  std::vector<CocoAnnotation> coco_annotations;
+  Progress progress(options.progress, config.scenes * config.camera.views,
+                    "generate " + config.name);
+  for (int s = 0; s < config.scenes; ++s) {
+    const PlannedScene scene = PlanScene(ctx, s);
+    const fs::path scene_dir = SceneDir(root, config.split, s);
+    for (const char* sub : {"rgb", "depth", "mask", "mask_visib"})
+      fs::create_directories(scene_dir / sub);
+    const int n = static_cast<int>(scene.views.size());
+    std::vector<ViewResult> results(n);
+    std::atomic<int> next{0};
+    // Render in order (the renderer parallelises each frame over tiles);
+    // annotate, encode and write frames in parallel behind it.
+    tbb::parallel_pipeline(
+        static_cast<size_t>(2 * threads),
+        tbb::make_filter<void, std::shared_ptr<FrameJob>>(
+            tbb::filter_mode::serial_in_order,
+            [&](tbb::flow_control& fc) -> std::shared_ptr<FrameJob> {
+              const int i = next++;
+              if (i >= n) {
+                fc.stop();
+                return nullptr;
+              }
+              const PlannedView& view = scene.views[i];
+              renderer.SetLayout(render_models.Instances(scene.layout, view.extra));
+              ViewSpec spec;
+              spec.camera = view.camera;
+              spec.width = config.width;
+              spec.height = config.height;
+              spec.rgb_samples = config.rgb_samples;
+              spec.light = view.light;
+              spec.background = view.background;
+              auto job = std::make_shared<FrameJob>();
+              job->index = i;
+              job->frame = renderer.Render(spec);
+              return job;
+            }) &
+            tbb::make_filter<std::shared_ptr<FrameJob>, void>(
+                tbb::filter_mode::parallel, [&](std::shared_ptr<FrameJob> job) {
+                  WriteView(scene_dir, s, job->index, scene, job->frame,
+                            &results[job->index]);
+                }));
+    SceneAnnotations ann;
+    for (const AnnotatedInstance& a : scene.instances)
+      ann.ellipsoids.push_back({a.inst_id, a.obj_id, a.mvee_w});
+    for (int i = 0; i < n; ++i) {
+      ann.camera[i] = results[i].camera;
+      ann.gt[i] = results[i].poses;
+      ann.gt_info[i] = results[i].infos;
+      ann.gt_ellipse[i] = results[i].ellipses;
+      CocoImage im;
+      im.id = CocoImageId(s, i);
+      im.file_name = RgbPath(SceneDir("", config.split, s), i).generic_string();
+      im.width = config.width;
+      im.height = config.height;
+      im.scene_id = s;
+      im.im_id = i;
+      coco_images.push_back(im);
+      for (CocoAnnotation a : results[i].coco) {
+        a.id = static_cast<int64_t>(coco_annotations.size()) + 1;
+        coco_annotations.push_back(a);
+      }
+      summary.annotations += static_cast<int>(results[i].poses.size());
+    }
+    WriteSceneAnnotations(scene_dir, ann);
+    summary.images += n;
+    ++summary.scenes;
+    progress.Add(n);
+  }
+  progress.Finish();
+
+  WriteModels(root, models);
+  std::vector<CocoCategory> categories;
+  for (size_t k = 0; k < models.models.size(); ++k)
+    categories.push_back({static_cast<int>(k) + 1, ModelName(*models.models[k]), "object"});
+  Json info = {{"description", "occbench dataset " + config.name},
+               {"occbench_version", OCCBENCH_VERSION_STRING},
+               {"ellipse_convention",
+                "[cx, cy, a, b, theta] in occbench pixel-centre coordinates (pixel "
+                "(u, v) at integer u, v); add 0.5 to cx, cy for COCO's pixel-edge "
+                "coordinates"}};
+  fs::create_directories(root / kCocoDirName);
+  WriteFile(CocoInstancesPath(root, config.split),
+            BuildCocoInstances(coco_images, coco_annotations, categories, info).dump() + "\n");
+  DatasetInfo dinfo;
+  dinfo.config = Json::parse(ToJson(config).dump());
+  dinfo.seed = config.seed;
+  dinfo.occbench_version = OCCBENCH_VERSION_STRING;
+  WriteFile(root / kDatasetJsonName, EncodeDatasetInfo(dinfo));
+  summary.dataset_hash = WriteManifest(root);
+  staged.Commit();
+  summary.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return summary;
+}
+
+}  // namespace occ

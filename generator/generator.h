@@ -1,0 +1,36 @@
+// `occbench generate`: writes a dataset (SPEC section 3) from a config.
+//
+// The dataset is written into a staging folder beside --out and renamed into
+// place when whole; an existing output folder is refused unless force. Bytes
+// depend only on the config and the seed, never on the thread count.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+
+#include "generator/config.h"
+
+namespace occ {
+
+struct GenerateOptions {
+  std::string out;
+  bool force = false;
+  int threads = 0;  // 0: all cores
+  bool progress = false;  // a progress line on stderr (terminals only)
+  std::string source = "config";  // names the config in errors
+};
+
+struct GenerateSummary {
+  int scenes = 0;
+  int images = 0;
+  int annotations = 0;
+  double seconds = 0;
+  std::string dataset_hash;  // sha256 of MANIFEST.sha256
+};
+
+GenerateSummary Generate(const GeneratorConfig& config,
+                         const GenerateOptions& options);
+
+}  // namespace occ

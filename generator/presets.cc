@@ -1,0 +1,92 @@
+#include "generator/presets.h"
+
+namespace occ {
+
+const std::vector<PresetText>& Presets() {
+  static const std::vector<PresetText> kPresets = {
+      {"tiny", "tests: one scene, 4 objects, 8 views, 160x120", R"({
+  "name": "tiny", "split": "test", "seed": 1, "scenes": 1,
+  "image": {"width": 160, "height": 120, "hfov_deg": 60, "rgb_samples": 1},
+  "objects": [
+    {"model": "duck", "size_mm": 110, "count": 1, "role": "target"},
+    {"model": ["cup", "fruit", "teapot"], "size_mm": 100, "count": 3, "role": "distractor"}
+  ],
+  "layout": {"kind": "table", "radius_mm": 160, "compact": true, "targets_first": true},
+  "camera": {"trajectory": "orbit", "views": 8, "radius_mm": 420, "elevation_deg": 30},
+  "visibility": {"mode": "none"},
+  "background": {"kind": "pattern"}
+})"},
+      {"duck",
+       "the paper's Duck set: the duck among 3 to 5 distractors, one sequence "
+       "of 100 views at 640x480, duck visibility in [0.3, 0.6] in every view",
+       R"({
+  "name": "duck", "split": "test", "seed": 1, "scenes": 1,
+  "image": {"width": 640, "height": 480, "hfov_deg": 55, "rgb_samples": 2},
+  "objects": [
+    {"model": "duck", "size_mm": 110, "count": 1, "role": "target"},
+    {"model": ["cup", "teapot", "wuson", "fruit"], "size_mm": 120, "count": [3, 5], "role": "distractor"}
+  ],
+  "layout": {"kind": "table", "radius_mm": 180, "gap_mm": 4, "compact": true,
+             "targets_first": true},
+  "camera": {"trajectory": "hemisphere", "views": 100, "radius_mm": [520, 640],
+             "elevation_range_deg": [8, 35],
+             "jitter": {"position_mm": 8, "look_at_mm": 10, "roll_deg": 2}},
+  "visibility": {"mode": "sequence", "range": [0.3, 0.6], "candidates_factor": 6, "max_layouts": 30},
+  "background": {"kind": "pattern"}
+})"},
+      {"cups",
+       "the paper's Cup set: two scenes of 16 to 19 cups on a table, about 60 "
+       "views each",
+       R"({
+  "name": "cups", "split": "test", "seed": 1, "scenes": 2,
+  "image": {"width": 640, "height": 480, "hfov_deg": 55, "rgb_samples": 2},
+  "objects": [
+    {"model": "cup", "size_mm": 95, "count": [16, 19], "role": "target"}
+  ],
+  "layout": {"kind": "table", "radius_mm": 260, "gap_mm": 3, "compact": true},
+  "camera": {"trajectory": "orbit", "views": 60, "radius_mm": [650, 750],
+             "elevation_deg": [28, 40],
+             "jitter": {"position_mm": 10, "elevation_deg": 2, "look_at_mm": 10, "roll_deg": 1.5}},
+  "visibility": {"mode": "none"},
+  "background": {"kind": "pattern"}
+})"},
+      {"fruit",
+       "the SOF set: fruit clusters in a canopy with leaf occluders, 128x128 "
+       "crops around the clusters",
+       R"({
+  "name": "fruit", "split": "test", "seed": 1, "scenes": 8,
+  "image": {"width": 128, "height": 128, "hfov_deg": 40, "rgb_samples": 2},
+  "objects": [
+    {"model": "fruit", "size_mm": 75, "count": [4, 8], "role": "target"}
+  ],
+  "layout": {"kind": "canopy", "half_extent_mm": [90, 90, 90], "max_tilt_deg": 35,
+             "leaves": 30, "leaf_size_mm": 70},
+  "camera": {"trajectory": "hemisphere", "views": 24, "radius_mm": [480, 560],
+             "elevation_range_deg": [-30, 50],
+             "jitter": {"position_mm": 5, "look_at_mm": 8, "roll_deg": 5}},
+  "visibility": {"mode": "none"},
+  "light": {"elevation_deg": [40, 85], "intensity": [0.8, 1.0], "ambient": 0.35},
+  "background": {"kind": "pattern", "color": [0.35, 0.5, 0.3]}
+})"},
+      {"duck-train",
+       "training data for detectors: the duck with occluders redrawn for each "
+       "image until its visibility falls in [0.1, 1.0]",
+       R"({
+  "name": "duck-train", "split": "train", "seed": 1001, "scenes": 4,
+  "image": {"width": 640, "height": 480, "hfov_deg": 55, "rgb_samples": 1},
+  "objects": [
+    {"model": "duck", "size_mm": 110, "count": 1, "role": "target"},
+    {"model": ["cup", "teapot", "wuson", "fruit"], "size_mm": 120, "count": [2, 4], "role": "distractor"}
+  ],
+  "layout": {"kind": "table", "radius_mm": 220, "gap_mm": 4, "compact": true},
+  "camera": {"trajectory": "hemisphere", "views": 50, "radius_mm": [480, 700],
+             "elevation_range_deg": [5, 60],
+             "jitter": {"position_mm": 10, "look_at_mm": 15, "roll_deg": 5}},
+  "visibility": {"mode": "per-view", "range": [0.1, 1.0], "max_tries": 60},
+  "background": {"kind": "pattern"}
+})"},
+  };
+  return kPresets;
+}
+
+}  // namespace occ

@@ -1,0 +1,567 @@
+#include "generator/scene_plan.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+#include <Eigen/Geometry>
+
+#include "geometry/error.h"
+#include "geometry/random.h"
+#include "scenes/collision.h"
+#include "scenes/trajectory.h"
+
+namespace occ {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180;
+constexpr int kShapeVariants = 4;  // vary_shape: variants 1..4 per model
+// Sequence mode: candidates are first traced at 1/kCoarse resolution and
+// checked against the range widened by kCoarseSlack.
+constexpr int kCoarse = 3;
+constexpr double kCoarseSlack = 0.08;
+
+bool IsProcedural(const std::string& s) {
+  return s == "fruit" || s == "cup" || s == "leaf";
+}
+
+}  // namespace
+
+ModelSet ResolveModels(const GeneratorConfig& config, const std::string& file,
+                       ModelLibrary* library) {
+  ModelSet set;
+  for (size_t g = 0; g < config.objects.size(); ++g) {
+    const ObjectGroup& group = config.objects[g];
+    std::vector<std::vector<int>> pool;
+    for (size_t m = 0; m < group.models.size(); ++m) {
+      const std::string& source = group.models[m];
+      const int variants =
+          group.vary_shape && IsProcedural(source) ? kShapeVariants : 1;
+      std::vector<int> indices;
+      for (int v = 0; v < variants; ++v) {
+        ModelSpec spec;
+        spec.source = source;
+        spec.size_mm = group.size_mm;
+        spec.variant = variants > 1 ? v + 1 : 0;
+        spec.up = group.up;
+        std::shared_ptr<const LibraryModel> model;
+        try {
+          model = library->Get(spec);
+        } catch (const Error& e) {
+          const std::string field = "objects[" + std::to_string(g) + "].model" +
+                                    (group.models.size() > 1
+                                         ? "[" + std::to_string(m) + "]"
+                                         : "");
+          throw BadInput(file, field, e.what());
+        }
+        // The same model named twice keeps one obj_id.
+        auto it = std::find(set.models.begin(), set.models.end(), model);
+        if (it == set.models.end()) {
+          set.models.push_back(model);
+          indices.push_back(static_cast<int>(set.models.size()) - 1);
+        } else {
+          indices.push_back(static_cast<int>(it - set.models.begin()));
+        }
+      }
+      pool.push_back(indices);
+    }
+    set.group_models.push_back(pool);
+  }
+  if (config.layout.kind == LayoutKind::kCanopy && config.layout.canopy.leaves > 0) {
+    ModelSpec leaf;
+    leaf.source = "leaf";
+    leaf.size_mm = config.leaf_size_mm;
+    set.leaf = library->Get(leaf);
+  }
+  return set;
+}
+
+const std::vector<int>& RenderModels::Handles(const LibraryModel* model) {
+  auto it = handles_.find(model);
+  if (it != handles_.end()) return it->second;
+  std::vector<int> h;
+  for (const TriangleMesh& part : model->parts) h.push_back(renderer_->AddModel(part));
+  return handles_[model] = h;
+}
+
+int RenderModels::Static(const TriangleMesh* mesh) {
+  // Keyed by content: statics are rebuilt per scene but usually identical.
+  std::ostringstream key;
+  key.precision(17);
+  for (const auto& p : mesh->positions) key << p.x() << ',' << p.y() << ',' << p.z() << ';';
+  for (const auto& t : mesh->triangles) key << t.x() << ',' << t.y() << ',' << t.z() << ';';
+  key << mesh->base_color.x() << ',' << mesh->base_color.y() << ',' << mesh->base_color.z();
+  auto it = static_keys_.find(key.str());
+  if (it != static_keys_.end()) return it->second;
+  const int h = renderer_->AddModel(*mesh);
+  static_keys_[key.str()] = h;
+  return h;
+}
+
+std::vector<RenderInstance> RenderModels::Instances(
+    const Layout& layout, const std::vector<PlacedObject>& extra) {
+  std::vector<RenderInstance> out;
+  int inst_id = 0;
+  auto add = [&](const PlacedObject& o, bool allow_label) {
+    const int label = allow_label && o.annotated ? inst_id++ : -1;
+    for (int h : Handles(layout.models[o.model])) {
+      RenderInstance ri;
+      ri.model = h;
+      ri.R_m2w = o.R_m2w;
+      ri.t_m2w = o.t_m2w;
+      ri.label = label;
+      ri.bound = o.mvee_w;
+      out.push_back(ri);
+    }
+  };
+  for (const PlacedObject& o : layout.objects) add(o, true);
+  for (const PlacedObject& o : extra) add(o, false);
+  for (const TriangleMesh& s : layout.statics) {
+    RenderInstance ri;
+    ri.model = Static(&s);
+    out.push_back(ri);
+  }
+  return out;
+}
+
+namespace {
+
+// Errors from scenes/ name a field but no file: they are about the config.
+[[noreturn]] void Rethrow(const PlanContext& ctx, const Error& e,
+                          const std::string& prefix) {
+  if (!e.file().empty() || e.kind() != Error::Kind::kBadInput) throw e;
+  const std::string field =
+      e.field().rfind(prefix, 0) == 0 || prefix.empty() ? e.field() : prefix + e.field();
+  throw BadInput(ctx.file, field, e.message());
+}
+
+Layout Place(const PlanContext& ctx, const std::vector<LayoutItem>& items, Rng* rng) {
+  try {
+    return MakeLayout(items, ctx.config->layout, rng);
+  } catch (const Error& e) {
+    Rethrow(ctx, e, "");
+  }
+}
+
+std::vector<LayoutItem> DrawItems(const PlanContext& ctx, int scene_id,
+                                  bool distractors_as_items,
+                                  std::vector<int>* distractor_models) {
+  const GeneratorConfig& c = *ctx.config;
+  Rng rng(DeriveSeed(c.seed, scene_id, 0, Purpose::kLayout, 0));
+  // Count per model index, in first-drawn order, then grouped into items.
+  std::vector<std::pair<int, Role>> order;
+  std::map<std::pair<int, int>, int> counts;
+  for (size_t g = 0; g < c.objects.size(); ++g) {
+    const ObjectGroup& group = c.objects[g];
+    const int n = static_cast<int>(rng.UniformInt(group.count.first, group.count.second));
+    for (int k = 0; k < n; ++k) {
+      const auto& pool = ctx.models->group_models[g];
+      const auto& variants = pool[rng.UniformInt(0, pool.size() - 1)];
+      const int model = variants[rng.UniformInt(0, variants.size() - 1)];
+      if (group.role == Role::kDistractor && !distractors_as_items) {
+        distractor_models->push_back(model);
+        continue;
+      }
+      const auto key = std::make_pair(model, static_cast<int>(group.role));
+      if (counts[key]++ == 0) order.emplace_back(model, group.role);
+    }
+  }
+  std::vector<LayoutItem> items;
+  for (const auto& [model, role] : order) {
+    LayoutItem item;
+    item.model = ctx.models->models[model].get();
+    item.count = counts[{model, static_cast<int>(role)}];
+    item.role = role;
+    items.push_back(item);
+  }
+  return items;
+}
+
+Light DrawLight(const LightConfig& lc, Rng* rng) {
+  Light l;
+  const double el = rng->Uniform(lc.elevation_deg.first, lc.elevation_deg.second) * kDeg;
+  const double az = rng->Uniform(0, 2 * 3.14159265358979323846);
+  // direction_w is the direction the light travels (from the sky down).
+  l.direction_w = -Eigen::Vector3d(std::cos(el) * std::cos(az),
+                                   std::cos(el) * std::sin(az), std::sin(el));
+  const double I = rng->Uniform(lc.intensity.first, lc.intensity.second);
+  Eigen::Vector3f c;
+  for (int k = 0; k < 3; ++k)
+    c[k] = static_cast<float>(I * (1 + rng->Uniform(-lc.color_jitter, lc.color_jitter)));
+  l.color = c;
+  l.ambient = Eigen::Vector3f::Constant(static_cast<float>(lc.ambient));
+  return l;
+}
+
+std::vector<std::string> ImagesIn(const std::string& folder, const std::string& file) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(folder, ec)) {
+    const std::string ext = e.path().extension().string();
+    if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".PNG" ||
+        ext == ".JPG" || ext == ".exr" || ext == ".tif")
+      out.push_back(e.path().string());
+  }
+  if (ec || out.empty())
+    throw BadInput(file, "background.folder", "no images (png, jpg) in '" + folder + "'");
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+Background DrawBackground(const BackgroundConfig& bc, const std::string& file,
+                          Rng* rng) {
+  Background b;
+  b.kind = bc.kind;
+  const float j = static_cast<float>(rng->Uniform(-0.08, 0.08));
+  b.color = (bc.color + Eigen::Vector3f::Constant(j)).cwiseMax(0.f).cwiseMin(1.f);
+  b.color2 = (b.color * 0.6f).cwiseMax(0.f);
+  b.pattern_seed = rng->Next();
+  if (bc.kind == Background::Kind::kImage) {
+    const auto images = ImagesIn(bc.folder, file);
+    b.image_path = images[rng->UniformInt(0, images.size() - 1)];
+  }
+  return b;
+}
+
+std::vector<Camera> DrawCameras(const PlanContext& ctx, int scene_id, int attempt,
+                                int count, const Eigen::Vector3d& target) {
+  const GeneratorConfig& c = *ctx.config;
+  const CameraConfig& cc = c.camera;
+  Rng rng(DeriveSeed(c.seed, scene_id, attempt, Purpose::kCamera));
+  const Eigen::Matrix3d K = IntrinsicsFromFov(c.width, c.height, c.hfov_deg * kDeg);
+  Eigen::Vector3d look = target;
+  if (cc.look_at_offset_mm > 0)
+    look += Eigen::Vector3d(rng.Normal(), rng.Normal(), 0.3 * rng.Normal()) * cc.look_at_offset_mm;
+  const double radius = rng.Uniform(cc.radius_mm.first, cc.radius_mm.second);
+  try {
+  if (cc.trajectory == "orbit") {
+    OrbitParams p;
+    p.target = look;
+    p.radius_mm = radius;
+    p.elevation_rad = rng.Uniform(cc.elevation_deg.first, cc.elevation_deg.second) * kDeg;
+    p.views = count;
+    p.start_azimuth_rad = rng.Uniform(0, 2 * 3.14159265358979323846);
+    p.arc_rad = cc.arc_deg * kDeg;
+    p.jitter = cc.jitter;
+    return OrbitTrajectory(p, K, &rng);
+  }
+  HemisphereParams p;
+  p.target = look;
+  p.radius_mm = radius;
+  p.min_elevation_rad = cc.elevation_range_deg.first * kDeg;
+  p.max_elevation_rad = cc.elevation_range_deg.second * kDeg;
+  p.views = count;
+  p.jitter = cc.jitter;
+  return HemisphereTrajectory(p, K, &rng);
+  } catch (const Error& e) {
+    Rethrow(ctx, e, "camera.");
+  }
+}
+
+void CheckCameras(const PlanContext& ctx, int scene_id, const std::vector<Camera>& cams,
+                  const std::vector<Ellipsoid>& solids) {
+  for (size_t v = 0; v < cams.size(); ++v) {
+    if (auto hit = CameraInsideEllipsoid(cams[v], solids)) {
+      throw BadInput(ctx.file, "camera.radius_mm",
+                     "scene " + std::to_string(scene_id) + ": the camera of view " +
+                         std::to_string(v) + " is inside object " + std::to_string(*hit) +
+                         " (its MVEE); move the cameras further out");
+    }
+  }
+}
+
+std::vector<Ellipsoid> AllMvees(const Layout& layout, const std::vector<PlacedObject>& extra) {
+  std::vector<Ellipsoid> out;
+  for (const PlacedObject& o : layout.objects) out.push_back(o.mvee_w);
+  for (const PlacedObject& o : extra) out.push_back(o.mvee_w);
+  return out;
+}
+
+std::vector<AnnotatedInstance> Annotated(const Layout& layout, const ModelSet& models) {
+  std::vector<AnnotatedInstance> out;
+  for (const PlacedObject& o : layout.objects) {
+    if (!o.annotated) continue;
+    AnnotatedInstance a;
+    a.inst_id = static_cast<int>(out.size());
+    const LibraryModel* m = layout.models[o.model];
+    for (size_t k = 0; k < models.models.size(); ++k)
+      if (models.models[k].get() == m) a.obj_id = static_cast<int>(k) + 1;
+    a.R_m2w = o.R_m2w;
+    a.t_m2w = o.t_m2w;
+    a.mvee_w = o.mvee_w;
+    out.push_back(a);
+  }
+  return out;
+}
+
+std::vector<int> TargetPositions(const Layout& layout) {
+  std::vector<int> out;
+  int g = 0;
+  for (const PlacedObject& o : layout.objects) {
+    if (!o.annotated) continue;
+    if (o.role == Role::kTarget) out.push_back(g);
+    ++g;
+  }
+  return out;
+}
+
+// Visibility summary of the targets in one view: min and max over targets,
+// and whether every target qualifies.
+struct TargetCheck {
+  bool ok = true;
+  double lo = 1, hi = 0;
+};
+
+TargetCheck CheckTargets(const VisibilityConfig& vc, const std::vector<int>& targets,
+                         const std::vector<InstanceVisibility>& vis) {
+  TargetCheck t;
+  for (int g : targets) {
+    const InstanceVisibility& v = vis[g];
+    t.lo = std::min(t.lo, v.visib_fract);
+    t.hi = std::max(t.hi, v.visib_fract);
+    if (!v.has_ellipse || v.visib_fract < vc.min || v.visib_fract > vc.max ||
+        v.px_count_visib < vc.min_visible_px)
+      t.ok = false;
+  }
+  return t;
+}
+
+std::string RangeText(const VisibilityConfig& vc) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "[%.3g, %.3g]", vc.min, vc.max);
+  return buf;
+}
+
+// Visibility of every instance in one view. With coarse = k > 1 the view is
+// traced at 1/k of the resolution (the same field of view), for a cheap
+// first look at many candidate views.
+std::vector<InstanceVisibility> Measure(const PlanContext& ctx, const Layout& layout,
+                                        const std::vector<PlacedObject>& extra,
+                                        const std::vector<AnnotatedInstance>& inst,
+                                        const Camera& cam, int coarse = 1) {
+  ctx.renderer->SetLayout(ctx.render_models->Instances(layout, extra));
+  ViewSpec spec;
+  spec.camera = cam;
+  spec.width = ctx.config->width;
+  spec.height = ctx.config->height;
+  if (coarse > 1) {
+    spec.width = std::max(8, spec.width / coarse);
+    spec.height = std::max(8, spec.height / coarse);
+    const double sx = double(spec.width) / ctx.config->width;
+    const double sy = double(spec.height) / ctx.config->height;
+    // Pixel centres: u' + 0.5 = (u + 0.5) * sx.
+    Eigen::Matrix3d S = Eigen::Matrix3d::Identity();
+    S(0, 0) = sx;
+    S(1, 1) = sy;
+    S(0, 2) = 0.5 * sx - 0.5;
+    S(1, 2) = 0.5 * sy - 0.5;
+    spec.camera.K = S * cam.K;
+  }
+  spec.want_rgb = false;
+  spec.want_amodal = true;
+  return MeasureVisibility(ctx.renderer->Render(spec), cam, inst);
+}
+
+}  // namespace
+
+namespace {
+
+// Per-view occluders: the distractors rest on the table between the camera
+// and a target (the first one is aimed at it, the others anywhere in the
+// table's disc), their MVEEs clear of every other object's.
+std::vector<PlacedObject> DrawOccluders(const PlanContext& ctx, const Layout& layout,
+                                        const std::vector<int>& models,
+                                        const Camera& cam, int target_obj, Rng* rng) {
+  std::vector<PlacedObject> out;
+  const PlacedObject& target = layout.objects[target_obj];
+  const Eigen::Vector3d eye = cam.Centre();
+  Eigen::Vector2d to_cam = (eye - target.mvee_w.center).head<2>();
+  const double dist = to_cam.norm();
+  to_cam = dist > 1e-9 ? Eigen::Vector2d(to_cam / dist) : Eigen::Vector2d(1, 0);
+  const Eigen::Vector2d side(-to_cam.y(), to_cam.x());
+  std::vector<Ellipsoid> placed = AllMvees(layout, {});
+  for (size_t k = 0; k < models.size(); ++k) {
+    const LibraryModel* m = ctx.models->models[models[k]].get();
+    const double r_o = m->mvee.axes.x(), r_t = target.mvee_w.axes.x();
+    for (int attempt = 0; attempt < 40; ++attempt) {
+      Eigen::Vector2d xy;
+      if (k == 0) {
+        const double d = rng->Uniform(r_t + r_o, std::max(r_t + r_o, 0.5 * dist));
+        const double l = rng->Uniform(-1.2, 1.2) * (r_t + r_o);
+        xy = target.mvee_w.center.head<2>() + d * to_cam + l * side;
+      } else {
+        const double R = ctx.config->layout.table.radius_mm;
+        const double a = rng->Uniform(0, 2 * 3.14159265358979323846);
+        const double r = R * std::sqrt(rng->Uniform());
+        xy = Eigen::Vector2d(r * std::cos(a), r * std::sin(a));
+      }
+      const double yaw = rng->Uniform(0, 2 * 3.14159265358979323846);
+      PlacedObject o;
+      o.model = static_cast<int>(k);  // re-based below
+      o.role = Role::kOccluder;
+      o.annotated = false;
+      o.R_m2w = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      o.t_m2w = Eigen::Vector3d(xy.x(), xy.y(), 0);
+      o.mvee_w = TransformEllipsoid(m->mvee, o.R_m2w, o.t_m2w);
+      bool clear = NormalisedRadiusSquared(o.mvee_w, eye) > 1;
+      for (const Ellipsoid& e : placed) clear = clear && !EllipsoidsOverlap(o.mvee_w, e, 1e-3);
+      if (!clear) continue;
+      placed.push_back(o.mvee_w);
+      out.push_back(o);
+      break;
+    }
+  }
+  return out;
+}
+
+PlannedScene PlanPerView(const PlanContext& ctx, int scene_id) {
+  const GeneratorConfig& c = *ctx.config;
+  const VisibilityConfig& vc = c.visibility;
+  std::vector<int> distractors;
+  std::vector<LayoutItem> items = DrawItems(ctx, scene_id, false, &distractors);
+  Rng layout_rng(DeriveSeed(c.seed, scene_id, 0, Purpose::kLayout, 1));
+  PlannedScene scene;
+  scene.scene_id = scene_id;
+  scene.layout = Place(ctx, items, &layout_rng);
+  // Occluder models join the layout's model list so extras can index it.
+  const int base = static_cast<int>(scene.layout.models.size());
+  for (int m : distractors) scene.layout.models.push_back(ctx.models->models[m].get());
+  scene.instances = Annotated(scene.layout, *ctx.models);
+  const std::vector<int> targets = TargetPositions(scene.layout);
+  int target_obj = 0;
+  for (size_t i = 0; i < scene.layout.objects.size(); ++i)
+    if (scene.layout.objects[i].role == Role::kTarget) { target_obj = static_cast<int>(i); break; }
+  const std::vector<Camera> cams =
+      DrawCameras(ctx, scene_id, 0, c.camera.views, ClusterCentre(scene.layout));
+  CheckCameras(ctx, scene_id, cams, AllMvees(scene.layout, {}));
+  for (size_t v = 0; v < cams.size(); ++v) {
+    double best_gap = 1e9, best_lo = 0, best_hi = 0;
+    bool done = false;
+    for (int t = 0; t < vc.max_tries && !done; ++t) {
+      Rng rng(DeriveSeed(c.seed, scene_id, v, Purpose::kOccluders, t));
+      std::vector<int> local(distractors.size());
+      for (size_t k = 0; k < local.size(); ++k) local[k] = distractors[k];
+      std::vector<PlacedObject> extra =
+          DrawOccluders(ctx, scene.layout, local, cams[v], target_obj, &rng);
+      for (PlacedObject& o : extra) {
+        // DrawOccluders numbered them by position in `local`.
+        o.model = base + o.model;
+      }
+      const auto vis = Measure(ctx, scene.layout, extra, scene.instances, cams[v]);
+      const TargetCheck tc = CheckTargets(vc, targets, vis);
+      const double gap = std::max({0.0, vc.min - tc.lo, tc.hi - vc.max});
+      if (gap < best_gap) { best_gap = gap; best_lo = tc.lo; best_hi = tc.hi; }
+      if (!tc.ok) continue;
+      PlannedView view;
+      view.camera = cams[v];
+      view.extra = std::move(extra);
+      view.candidate = static_cast<int>(v);
+      Rng light_rng(DeriveSeed(c.seed, scene_id, v, Purpose::kLight));
+      view.light = DrawLight(c.light, &light_rng);
+      Rng bg_rng(DeriveSeed(c.seed, scene_id, v, Purpose::kBackground));
+      view.background = DrawBackground(c.background, ctx.file, &bg_rng);
+      scene.views.push_back(std::move(view));
+      done = true;
+    }
+    if (!done) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf,
+                    "scene %d, view %zu: no occluder draw in %d tries put every target's "
+                    "visibility in %s (closest: %.3f to %.3f)",
+                    scene_id, v, vc.max_tries, RangeText(vc).c_str(), best_lo, best_hi);
+      throw BadInput(ctx.file, "visibility.range", buf);
+    }
+  }
+  return scene;
+}
+
+PlannedScene PlanStatic(const PlanContext& ctx, int scene_id) {
+  const GeneratorConfig& c = *ctx.config;
+  const VisibilityConfig& vc = c.visibility;
+  const bool sequence = vc.mode == VisibilityMode::kSequence;
+  std::vector<int> unused;
+  const std::vector<LayoutItem> items = DrawItems(ctx, scene_id, true, &unused);
+  const int candidates = c.camera.views * (sequence ? vc.candidates_factor : 1);
+  const int attempts = sequence ? vc.max_layouts : 1;
+  int best_kept = -1;
+  double best_lo = 1, best_hi = 0;
+  for (int a = 0; a < attempts; ++a) {
+    Rng layout_rng(DeriveSeed(c.seed, scene_id, a, Purpose::kLayout, 1));
+    PlannedScene scene;
+    scene.scene_id = scene_id;
+    scene.layout = Place(ctx, items, &layout_rng);
+    scene.instances = Annotated(scene.layout, *ctx.models);
+    const std::vector<Camera> cams =
+        DrawCameras(ctx, scene_id, a, candidates, ClusterCentre(scene.layout));
+    CheckCameras(ctx, scene_id, cams, AllMvees(scene.layout, {}));
+    std::vector<int> kept;
+    if (!sequence) {
+      for (int v = 0; v < candidates; ++v) kept.push_back(v);
+    } else {
+      const std::vector<int> targets = TargetPositions(scene.layout);
+      double lo = 1, hi = 0;
+      // A coarse look at every candidate, then the exact check at full
+      // resolution for those near the range.
+      VisibilityConfig loose = vc;
+      loose.min = std::max(0.0, vc.min - kCoarseSlack);
+      loose.max = std::min(1.0, vc.max + kCoarseSlack);
+      loose.min_visible_px = 0;
+      for (int v = 0; v < candidates; ++v) {
+        const auto coarse =
+            Measure(ctx, scene.layout, {}, scene.instances, cams[v], kCoarse);
+        const TargetCheck tl = CheckTargets(loose, targets, coarse);
+        lo = std::min(lo, tl.lo);
+        hi = std::max(hi, tl.hi);
+        if (!tl.ok) continue;
+        const auto vis = Measure(ctx, scene.layout, {}, scene.instances, cams[v]);
+        const TargetCheck tc = CheckTargets(vc, targets, vis);
+        lo = std::min(lo, tc.lo);
+        hi = std::max(hi, tc.hi);
+        if (tc.ok) kept.push_back(v);
+      }
+      if (static_cast<int>(kept.size()) > best_kept) {
+        best_kept = static_cast<int>(kept.size());
+        best_lo = lo;
+        best_hi = hi;
+      }
+      if (static_cast<int>(kept.size()) < c.camera.views) continue;
+      // Thin evenly to `views`, keeping the order along the sequence.
+      std::vector<int> thinned;
+      const int K = static_cast<int>(kept.size()), N = c.camera.views;
+      for (int i = 0; i < N; ++i)
+        thinned.push_back(kept[N == 1 ? 0 : static_cast<int>(std::llround(double(i) * (K - 1) / (N - 1)))]);
+      kept = thinned;
+    }
+    // A static scene keeps one light and background along its sequence.
+    Rng light_rng(DeriveSeed(c.seed, scene_id, 0, Purpose::kLight));
+    const Light light = DrawLight(c.light, &light_rng);
+    Rng bg_rng(DeriveSeed(c.seed, scene_id, 0, Purpose::kBackground));
+    const Background bg = DrawBackground(c.background, ctx.file, &bg_rng);
+    for (int v : kept) {
+      PlannedView view;
+      view.camera = cams[v];
+      view.light = light;
+      view.background = bg;
+      view.candidate = v;
+      scene.views.push_back(view);
+    }
+    return scene;
+  }
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "scene %d: after %d layouts, at most %d of %d candidate views had every "
+                "target's visibility in %s (%d needed); target visibility reached %.3f to %.3f",
+                scene_id, attempts, best_kept, candidates, RangeText(vc).c_str(),
+                c.camera.views, best_lo, best_hi);
+  throw BadInput(ctx.file, "visibility.range", buf);
+}
+
+}  // namespace
+
+PlannedScene PlanScene(const PlanContext& ctx, int scene_id) {
+  if (ctx.config->visibility.mode == VisibilityMode::kPerView) return PlanPerView(ctx, scene_id);
+  return PlanStatic(ctx, scene_id);
+}
+
+}  // namespace occ

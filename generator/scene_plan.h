@@ -1,0 +1,84 @@
+// Planning one scene: its objects, layout, cameras, lights and the views
+// kept under the visibility control (SPEC section 2: every draw is a pure
+// function of (seed, scene, view, purpose)).
+//
+// Visibility modes:
+//  - none: the trajectory's views as drawn.
+//  - sequence: a static scene; candidate views (views x candidates_factor)
+//    are drawn along the trajectory and a view is kept only when every target
+//    has a GT ellipse and its visibility lies in the range; when too few
+//    qualify the layout is redrawn (up to max_layouts times). The kept views
+//    are thinned evenly to `views`, keeping their order along the sequence.
+//  - per-view: training style; the distractors become occluders redrawn for
+//    each image (resting on the table between the camera and a target) until
+//    every target's visibility falls in the range (up to max_tries draws).
+// When the range cannot be met: occ::Error kBadInput naming the config file,
+// the field "visibility.range", the scene, the range and what was reached.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "generator/annotate.h"
+#include "generator/config.h"
+#include "renderer/renderer.h"
+#include "scenes/layout.h"
+
+namespace occ {
+
+// The dataset's models: every model a config can place, with its obj_id.
+struct ModelSet {
+  std::vector<std::shared_ptr<const LibraryModel>> models;  // obj_id = index + 1
+  // Per config group: per pool entry, the variants' indices into `models`.
+  std::vector<std::vector<std::vector<int>>> group_models;
+  std::shared_ptr<const LibraryModel> leaf;  // canopy leaves, or null
+};
+
+ModelSet ResolveModels(const GeneratorConfig& config, const std::string& file,
+                       ModelLibrary* library);
+
+struct PlannedView {
+  Camera camera;
+  Light light;
+  Background background;
+  // Per-view occluders (per-view mode), unannotated, on top of the layout.
+  std::vector<PlacedObject> extra;
+  int candidate = 0;  // index along the candidate sequence
+};
+
+struct PlannedScene {
+  int scene_id = 0;
+  Layout layout;
+  std::vector<AnnotatedInstance> instances;  // inst_id order
+  std::vector<PlannedView> views;            // im_id order
+};
+
+// Renderer models for library models and static meshes, added once.
+class RenderModels {
+ public:
+  explicit RenderModels(Renderer* renderer) : renderer_(renderer) {}
+  const std::vector<int>& Handles(const LibraryModel* model);
+  int Static(const TriangleMesh* mesh);
+  // Instances of a layout plus per-view extras (labels = inst_ids).
+  std::vector<RenderInstance> Instances(const Layout& layout,
+                                        const std::vector<PlacedObject>& extra);
+
+ private:
+  Renderer* renderer_;
+  std::map<const LibraryModel*, std::vector<int>> handles_;
+  std::map<std::string, int> static_keys_;
+};
+
+struct PlanContext {
+  const GeneratorConfig* config = nullptr;
+  std::string file;  // config source, for errors
+  const ModelSet* models = nullptr;
+  Renderer* renderer = nullptr;
+  RenderModels* render_models = nullptr;
+};
+
+// Plans scene `scene_id`. Leaves the renderer's layout unspecified.
+PlannedScene PlanScene(const PlanContext& ctx, int scene_id);
+
+}  // namespace occ

@@ -1,0 +1,26 @@
+# renderer/: the Embree 3 scene and the passes of a view (RGB, depth, visible
+# labels, amodal masks). OpenImageIO (textures, backgrounds) stays inside
+# image.cc; Embree and TBB inside the passes.
+find_package(embree 3 REQUIRED)
+find_package(TBB REQUIRED)
+# Debian's OpenImageIOConfig.cmake stops CMake unless openimageio-tools is
+# installed (it checks /usr/bin/iconvert), so OpenImageIO comes through
+# pkg-config, under the name its config would give it.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET GLOBAL OpenImageIO)
+if(NOT TARGET OpenImageIO::OpenImageIO)
+  add_library(OpenImageIO::OpenImageIO ALIAS PkgConfig::OIIO)
+endif()
+
+add_library(occ_renderer
+  renderer.cc
+  rays.cc
+  visible_pass.cc
+  amodal_pass.cc
+  background.cc
+  image.cc
+)
+target_include_directories(occ_renderer PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(occ_renderer
+  PUBLIC occ_geometry occ_scenes
+  PRIVATE embree TBB::tbb OpenImageIO::OpenImageIO)

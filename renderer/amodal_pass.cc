@@ -1,0 +1,184 @@
+// The amodal pass: each labelled instance traced alone (its one-instance
+// scene) with occlusion packets, one ray per pixel centre of the image grid,
+// over the pixel box of its projected bound ellipse grown by one pixel;
+// pixels outside that grown ellipse are not traced (the silhouette of a mesh
+// lies inside the projection of any ellipsoid enclosing it).
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+#include "geometry/projection.h"
+#include "renderer/render_internal.h"
+
+namespace occ {
+namespace render {
+namespace {
+
+struct Job {
+  int instance = 0;
+  // Grown ellipse as a quadratic form in (u - cx, v - cy): inside when
+  // qa du^2 + 2 qb du dv + qc dv^2 <= 1. Unused when !use_ellipse.
+  bool use_ellipse = false;
+  double cx = 0, cy = 0, qa = 0, qb = 0, qc = 0;
+};
+
+struct TileRef {
+  int job;
+  int u0, v0;
+};
+
+// Sets the region of *mask and the job's ellipse from the instance's bound.
+void PlanRegion(const InstanceData& inst, const ViewSpec& view, Job* job,
+                AmodalMask* mask) {
+  const int W = view.width, H = view.height;
+  mask->x0 = 0;
+  mask->y0 = 0;
+  mask->w = W;
+  mask->h = H;
+  mask->complete = false;
+  if (!inst.bound) return;
+  const Projection proj = ProjectEllipsoid(*inst.bound, view.camera);
+  if (proj.status == ProjectionStatus::kBehindCamera) {
+    mask->w = mask->h = 0;
+    mask->complete = true;
+    return;
+  }
+  if (proj.status != ProjectionStatus::kEllipse || !proj.ellipse) return;
+  Ellipse e = *proj.ellipse;
+  e.a += 1.0;  // the ellipse with axes grown by d contains its d-offset
+  e.b += 1.0;
+  const Eigen::Vector4d box = BoundingBox(e);
+  if (!box.allFinite()) return;
+  const double u_lo = std::ceil(box[0]), u_hi = std::floor(box[0] + box[2]);
+  const double v_lo = std::ceil(box[1]), v_hi = std::floor(box[1] + box[3]);
+  // Clip to the image grown by its size on every side (at most 9 images of
+  // rays): beyond, the mask is marked incomplete.
+  const double clip_u0 = -W, clip_u1 = 2.0 * W - 1;
+  const double clip_v0 = -H, clip_v1 = 2.0 * H - 1;
+  const double cu0 = std::max(u_lo, clip_u0), cu1 = std::min(u_hi, clip_u1);
+  const double cv0 = std::max(v_lo, clip_v0), cv1 = std::min(v_hi, clip_v1);
+  bool complete = cu0 == u_lo && cu1 == u_hi && cv0 == v_lo && cv1 == v_hi;
+  if (cu1 < cu0 || cv1 < cv0) {
+    mask->w = mask->h = 0;
+    mask->complete = complete;
+    return;
+  }
+  mask->x0 = static_cast<int>(cu0);
+  mask->y0 = static_cast<int>(cv0);
+  mask->w = static_cast<int>(cu1 - cu0) + 1;
+  mask->h = static_cast<int>(cv1 - cv0) + 1;
+  mask->complete = complete;
+  const Eigen::Matrix2d S_inv = ShapeMatrix(e).inverse();
+  job->use_ellipse = true;
+  job->cx = e.cx;
+  job->cy = e.cy;
+  job->qa = S_inv(0, 0);
+  job->qb = S_inv(0, 1);
+  job->qc = S_inv(1, 1);
+}
+
+void TraceTile(const SceneRef& scene, const RayGen& rays, const Job& job,
+               const TileRef& tile, RTCIntersectContext* ctx, AmodalMask* m) {
+  const RTCScene alone = (*scene.instances)[job.instance].alone;
+  alignas(64) int valid[kPacket];
+  RTCRay16 ray;
+  const int u_end = std::min(tile.u0 + kTile, m->x0 + m->w);
+  const int v_end = std::min(tile.v0 + kTile, m->y0 + m->h);
+  for (int v0 = tile.v0; v0 < v_end; v0 += kPacketSide) {
+    for (int u0 = tile.u0; u0 < u_end; u0 += kPacketSide) {
+      rays.Fill(u0, v0, 0, 0, m->x0, m->y0, m->w, m->h, valid, &ray);
+      bool any = false;
+      for (int k = 0; k < kPacket; ++k) {
+        if (valid[k] && job.use_ellipse) {
+          const double du = u0 + (k & 3) - job.cx, dv = v0 + (k >> 2) - job.cy;
+          const double q = job.qa * du * du + 2 * job.qb * du * dv +
+                           job.qc * dv * dv;
+          if (q > 1.0) valid[k] = 0;
+        }
+        any = any || valid[k] != 0;
+      }
+      if (!any) continue;
+      rtcOccluded16(valid, alone, ctx, &ray);
+      for (int k = 0; k < kPacket; ++k) {
+        if (!valid[k] || !(ray.tfar[k] < 0)) continue;  // -inf when occluded
+        const int u = u0 + (k & 3), v = v0 + (k >> 2);
+        m->mask[static_cast<size_t>(v - m->y0) * m->w + (u - m->x0)] = 1;
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void RenderAmodalPass(const SceneRef& scene, const ViewSpec& view,
+                      const RayGen& rays, Frame* frame) {
+  const std::vector<InstanceData>& instances = *scene.instances;
+  std::vector<Job> jobs;
+  for (size_t i = 0; i < instances.size(); ++i) {
+    if (instances[i].label < 0) continue;
+    Job job;
+    job.instance = static_cast<int>(i);
+    jobs.push_back(job);
+  }
+  // Masks are reused in place (their buffers keep their capacity).
+  frame->amodal.resize(jobs.size());
+  for (size_t j = 0; j < jobs.size(); ++j) {
+    const InstanceData& inst = instances[jobs[j].instance];
+    AmodalMask& mask = frame->amodal[j];
+    mask.label = inst.label;
+    PlanRegion(inst, view, &jobs[j], &mask);
+    mask.mask.assign(static_cast<size_t>(mask.w) * mask.h, 0);
+  }
+  std::vector<TileRef> tiles;
+  for (size_t j = 0; j < jobs.size(); ++j) {
+    const AmodalMask& m = frame->amodal[j];
+    for (int v = m.y0; v < m.y0 + m.h; v += kTile)
+      for (int u = m.x0; u < m.x0 + m.w; u += kTile)
+        tiles.push_back({static_cast<int>(j), u, v});
+  }
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, tiles.size()),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      DenormalsOff ftz;
+                      RTCIntersectContext ctx;
+                      rtcInitIntersectContext(&ctx);
+                      // Not the coherent flag: see kOcclusionFlags.
+                      ctx.flags = kOcclusionFlags;
+                      for (size_t t = r.begin(); t < r.end(); ++t) {
+                        const TileRef& tile = tiles[t];
+                        TraceTile(scene, rays, jobs[tile.job], tile, &ctx,
+                                  &frame->amodal[tile.job]);
+                      }
+                    });
+  // Visible pixels belong to the silhouette by definition; a visible pixel
+  // outside the region means the bound did not enclose the instance.
+  std::unordered_map<int, int> index_of_label;
+  for (size_t j = 0; j < frame->amodal.size(); ++j)
+    index_of_label[frame->amodal[j].label] = static_cast<int>(j);
+  int last_label = -1, last_index = -1;
+  for (int v = 0; v < frame->height; ++v) {
+    for (int u = 0; u < frame->width; ++u) {
+      const int label =
+          frame->visible_label[static_cast<size_t>(v) * frame->width + u];
+      if (label < 0) continue;
+      if (label != last_label) {
+        last_label = label;
+        last_index = index_of_label.at(label);
+      }
+      AmodalMask& m = frame->amodal[last_index];
+      if (u < m.x0 || u >= m.x0 + m.w || v < m.y0 || v >= m.y0 + m.h) {
+        m.complete = false;
+        continue;
+      }
+      m.mask[static_cast<size_t>(v - m.y0) * m.w + (u - m.x0)] = 1;
+    }
+  }
+  for (AmodalMask& m : frame->amodal)
+    m.px_count_all = std::count(m.mask.begin(), m.mask.end(), uint8_t{1});
+}
+
+}  // namespace render
+}  // namespace occ

@@ -1,0 +1,41 @@
+// What a ray that hits nothing sees: a solid colour, a procedural pattern
+// (a pure function of the pixel position and Background::pattern_seed) or an
+// image scaled to cover the view.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+
+#include "renderer/image.h"
+#include "renderer/renderer.h"
+
+namespace occ {
+namespace render {
+
+class BackgroundShader {
+ public:
+  // image: the loaded Background::image_path for kImage (else unused).
+  BackgroundShader(const Background& background, int width, int height,
+                   const LinearImage* image);
+
+  // Linear RGB at continuous pixel position (u, v) (centres at integers).
+  Eigen::Vector3f At(float u, float v) const;
+
+ private:
+  float Pattern(float u, float v) const;  // mixing weight in [0, 1]
+
+  Background::Kind kind_;
+  Eigen::Vector3f color_, color2_;
+  const LinearImage* image_ = nullptr;
+  // kImage: texel = (u + 0.5 - width / 2) * scale_ + image size / 2.
+  float half_w_ = 0, half_h_ = 0, scale_ = 1;
+  // kPattern: parameters drawn from the seed.
+  uint64_t seed_ = 0;
+  float inv_cell_ = 1, octave_gain_ = 0.5f;
+  float stripe_kx_ = 0, stripe_ky_ = 0;
+  float check_ax_ = 0, check_ay_ = 0, check_bx_ = 0, check_by_ = 0;
+  float w_noise_ = 1, w_stripes_ = 0, w_checks_ = 0;
+};
+
+}  // namespace render
+}  // namespace occ

@@ -1,0 +1,116 @@
+#include "renderer/image.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace occ {
+namespace render {
+namespace {
+
+inline int Wrap(int i, int n) {
+  const int r = i % n;
+  return r < 0 ? r + n : r;
+}
+
+inline Eigen::Vector3f Mix4(const float* a, const float* b, const float* c,
+                            const float* d, float fx, float fy) {
+  Eigen::Vector3f out;
+  for (int k = 0; k < 3; ++k) {
+    const float top = a[k] + (b[k] - a[k]) * fx;
+    const float bottom = c[k] + (d[k] - c[k]) * fx;
+    out[k] = top + (bottom - top) * fy;
+  }
+  return out;
+}
+
+}  // namespace
+
+const uint8_t* SrgbTable() {
+  static const std::array<uint8_t, kSrgbTableSize> table = [] {
+    std::array<uint8_t, kSrgbTableSize> t{};
+    for (int i = 0; i < kSrgbTableSize; ++i) {
+      const float s = LinearToSrgb(static_cast<float>(i) / (kSrgbTableSize - 1));
+      t[i] = static_cast<uint8_t>(std::lround(std::clamp(s, 0.0f, 1.0f) * 255));
+    }
+    return t;
+  }();
+  return table.data();
+}
+
+Eigen::Vector3f LinearImage::SampleRepeat(float x, float y) const {
+  // Reduce to one period first (keeps huge UVs exact enough and in range).
+  x = std::isfinite(x) ? x - width * std::floor(x / width) : 0.0f;
+  y = std::isfinite(y) ? y - height * std::floor(y / height) : 0.0f;
+  const float fx0 = std::floor(x - 0.5f), fy0 = std::floor(y - 0.5f);
+  const int x0 = Wrap(static_cast<int>(fx0), width);
+  const int y0 = Wrap(static_cast<int>(fy0), height);
+  const int x1 = x0 + 1 == width ? 0 : x0 + 1;
+  const int y1 = y0 + 1 == height ? 0 : y0 + 1;
+  return Mix4(Texel(x0, y0), Texel(x1, y0), Texel(x0, y1), Texel(x1, y1),
+              x - 0.5f - fx0, y - 0.5f - fy0);
+}
+
+Eigen::Vector3f LinearImage::SampleClamp(float x, float y) const {
+  if (!std::isfinite(x)) x = 0.0f;
+  if (!std::isfinite(y)) y = 0.0f;
+  const float cx = std::clamp(x - 0.5f, 0.0f, static_cast<float>(width - 1));
+  const float cy = std::clamp(y - 0.5f, 0.0f, static_cast<float>(height - 1));
+  const int x0 = static_cast<int>(cx), y0 = static_cast<int>(cy);
+  const int x1 = std::min(x0 + 1, width - 1), y1 = std::min(y0 + 1, height - 1);
+  return Mix4(Texel(x0, y0), Texel(x1, y0), Texel(x0, y1), Texel(x1, y1),
+              cx - x0, cy - y0);
+}
+
+bool LoadLinearImage(const std::string& path, LinearImage* out,
+                     std::string* error) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) {
+    *error = OIIO::geterror();
+    if (error->empty()) *error = "OpenImageIO cannot open it";
+    return false;
+  }
+  const OIIO::ImageSpec spec = in->spec();
+  const int w = spec.width, h = spec.height, nch = spec.nchannels;
+  if (w <= 0 || h <= 0 || nch <= 0 || static_cast<int64_t>(w) * h > (1 << 28)) {
+    *error = "unsupported image size";
+    return false;
+  }
+  std::vector<float> pixels(static_cast<size_t>(w) * h * nch);
+  if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, pixels.data())) {
+    *error = in->geterror();
+    return false;
+  }
+  in->close();
+  const OIIO::TypeDesc::BASETYPE base =
+      static_cast<OIIO::TypeDesc::BASETYPE>(spec.format.basetype);
+  const bool is_float = base == OIIO::TypeDesc::FLOAT ||
+                        base == OIIO::TypeDesc::HALF ||
+                        base == OIIO::TypeDesc::DOUBLE;
+  out->width = w;
+  out->height = h;
+  out->rgb.resize(static_cast<size_t>(w) * h * 3);
+  for (size_t i = 0; i < static_cast<size_t>(w) * h; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      const float c = pixels[i * nch + std::min(k, nch >= 3 ? 2 : 0)];
+      out->rgb[3 * i + k] = is_float ? std::max(c, 0.0f) : SrgbToLinear(c);
+    }
+  }
+  return true;
+}
+
+float SrgbToLinear(float c) {
+  c = std::clamp(c, 0.0f, 1.0f);
+  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+float LinearToSrgb(float c) {
+  c = std::clamp(c, 0.0f, 1.0f);
+  return c <= 0.0031308f ? c * 12.92f
+                         : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+}
+
+}  // namespace render
+}  // namespace occ

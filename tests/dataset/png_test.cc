@@ -1,0 +1,172 @@
+// PNG round trips, determinism and errors; OpenImageIO decodes our files
+// independently of libpng's reader path used by png_io.
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "dataset/atomic_io.h"
+#include "dataset/png_io.h"
+#include "geometry/error.h"
+#include "tests/dataset/temp_dir.h"
+
+namespace occ {
+namespace {
+
+namespace fs = std::filesystem;
+
+ImageRgb8 TestRgb(int w, int h, uint32_t seed) {
+  std::mt19937 rng(seed);
+  ImageRgb8 im{w, h, std::vector<uint8_t>(3 * w * h)};
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      uint8_t* p = &im.data[3 * (y * w + x)];
+      p[0] = static_cast<uint8_t>(x);
+      p[1] = static_cast<uint8_t>(y * 3);
+      p[2] = static_cast<uint8_t>(rng());
+    }
+  }
+  return im;
+}
+
+ImageGray16 TestDepth(int w, int h) {
+  ImageGray16 im{w, h, std::vector<uint16_t>(w * h)};
+  for (int i = 0; i < w * h; ++i)
+    im.data[i] = static_cast<uint16_t>(i * 37 + 1);
+  im.data[0] = 0;
+  im.data[1] = 65535;
+  im.data[2] = 0x0102;  // byte order shows
+  return im;
+}
+
+// Pixels as OpenImageIO reads them (UINT8 or UINT16 per channel).
+template <typename T>
+std::vector<T> ReadWithOiio(const fs::path& path, int* w, int* h, int* ch) {
+  auto in = OIIO::ImageInput::open(path.string());
+  EXPECT_TRUE(in) << OIIO::geterror();
+  if (!in) return {};
+  const OIIO::ImageSpec& spec = in->spec();
+  *w = spec.width;
+  *h = spec.height;
+  *ch = spec.nchannels;
+  std::vector<T> out(static_cast<size_t>(*w) * *h * *ch);
+  const auto type =
+      sizeof(T) == 1 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16;
+  EXPECT_TRUE(in->read_image(0, 0, 0, *ch, type, out.data()));
+  in->close();
+  return out;
+}
+
+TEST(Png, RgbRoundTripAndIndependentDecode) {
+  test::TempDir dir;
+  const ImageRgb8 im = TestRgb(67, 45, 1);
+  const fs::path p = dir.path() / "rgb.png";
+  WritePng(p, im);
+  const ImageRgb8 back = ReadPngRgb8(p);
+  EXPECT_EQ(back.width, 67);
+  EXPECT_EQ(back.height, 45);
+  EXPECT_EQ(back.data, im.data);
+  int w, h, ch;
+  const auto oiio = ReadWithOiio<uint8_t>(p, &w, &h, &ch);
+  EXPECT_EQ(w, 67);
+  EXPECT_EQ(h, 45);
+  EXPECT_EQ(ch, 3);
+  EXPECT_EQ(oiio, im.data);
+}
+
+TEST(Png, DepthRoundTripIsBigEndianOnDisk) {
+  test::TempDir dir;
+  const ImageGray16 im = TestDepth(31, 17);
+  const fs::path p = dir.path() / "depth.png";
+  WritePng(p, im);
+  EXPECT_EQ(ReadPngGray16(p).data, im.data);
+  int w, h, ch;
+  const auto oiio = ReadWithOiio<uint16_t>(p, &w, &h, &ch);
+  EXPECT_EQ(ch, 1);
+  EXPECT_EQ(oiio, im.data);
+}
+
+TEST(Png, MaskRoundTrip) {
+  test::TempDir dir;
+  std::vector<uint8_t> bits(40 * 30);
+  for (size_t i = 0; i < bits.size(); ++i) bits[i] = (i % 7) < 3;
+  const ImageGray8 mask = MaskImage(40, 30, bits.data());
+  for (size_t i = 0; i < bits.size(); ++i) {
+    ASSERT_EQ(mask.data[i], bits[i] ? 255 : 0);
+  }
+  const fs::path p = dir.path() / "mask.png";
+  WritePng(p, mask);
+  EXPECT_EQ(ReadPngGray8(p).data, mask.data);
+  int w, h, ch;
+  EXPECT_EQ(ReadWithOiio<uint8_t>(p, &w, &h, &ch), mask.data);
+}
+
+TEST(Png, BytesAreDeterministicAndDependOnlyOnOptions) {
+  const ImageRgb8 im = TestRgb(64, 48, 2);
+  EXPECT_EQ(EncodePng(im), EncodePng(im));
+  const std::string fast = EncodePng(im);
+  const std::string standard = EncodePng(im, PngOptions{-1, false});
+  EXPECT_NE(fast, standard);
+  EXPECT_EQ(DecodePngRgb8(standard, "standard").data, im.data);
+  // No tIME or text chunk: the chunk sequence is IHDR, IDAT..., IEND.
+  for (const char* chunk : {"tIME", "tEXt", "zTXt", "iTXt"}) {
+    EXPECT_EQ(fast.find(chunk), std::string::npos) << chunk;
+  }
+}
+
+TEST(Png, WrongKindNamesTheFileAndWhatWasExpected) {
+  test::TempDir dir;
+  const fs::path p = dir.path() / "000003.png";
+  WritePng(p, TestRgb(8, 8, 3));
+  try {
+    ReadPngGray16(p);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
+    EXPECT_EQ(e.file(), p.string());
+    EXPECT_NE(e.message().find("16-bit greyscale"), std::string::npos);
+    EXPECT_NE(e.message().find("8-bit RGB"), std::string::npos);
+  }
+  EXPECT_THROW(ReadPngGray8(p), Error);
+  // The RGB reader expands grey images.
+  const ImageGray8 g{2, 1, {10, 200}};
+  const ImageRgb8 rgb = DecodePngRgb8(EncodePng(g), "g.png");
+  EXPECT_EQ(rgb.data, (std::vector<uint8_t>{10, 10, 10, 200, 200, 200}));
+}
+
+TEST(Png, TruncatedAndForeignFilesAreBadInput) {
+  const std::string bytes = EncodePng(TestRgb(32, 32, 4));
+  for (size_t n : {size_t{0}, size_t{7}, size_t{40}, bytes.size() / 2,
+                   bytes.size() - 13}) {
+    try {
+      DecodePngRgb8(bytes.substr(0, n), "cut.png");
+      FAIL() << n;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
+      EXPECT_EQ(e.file(), "cut.png");
+    }
+  }
+  EXPECT_THROW(DecodePngGray8("{\"json\": true}", "x.png"), Error);
+  test::TempDir dir;
+  EXPECT_THROW(ReadPngRgb8(dir.path() / "missing.png"), Error);
+}
+
+TEST(Png, EncodeRefusesInconsistentImage) {
+  ImageRgb8 im{4, 4, std::vector<uint8_t>(10)};
+  EXPECT_THROW(EncodePng(im), Error);
+  EXPECT_THROW(EncodePng(ImageGray8{}), Error);
+}
+
+TEST(Png, QuantiseDepthFollowsBopScale) {
+  const float nan = std::nanf("");
+  const float depth[6] = {0.f, -5.f, nan, 1234.56f, 6553.5f, 7000.f};
+  const ImageGray16 q = QuantiseDepth(6, 1, depth, 0.1);
+  EXPECT_EQ(q.data, (std::vector<uint16_t>{0, 0, 0, 12346, 65535, 0}));
+  const ImageGray16 mm = QuantiseDepth(6, 1, depth, 1.0);
+  EXPECT_EQ(mm.data[3], 1235);
+  EXPECT_EQ(mm.data[5], 7000);
+}
+
+}  // namespace
+}  // namespace occ
