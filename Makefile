@@ -10,6 +10,7 @@ APT_PACKAGES := build-essential cmake pkg-config git \
   libembree-dev libassimp-dev assimp-testmodels libopenimageio-dev \
   libeigen3-dev libopencv-dev libcgal-dev libgmp-dev libmpfr-dev \
   libceres-dev libtbb-dev nlohmann-json3-dev libcli11-dev \
+  libpng-dev libssl-dev libjpeg-dev \
   libgtest-dev libgmock-dev libbenchmark-dev
 
 .PHONY: all deps build demo test clean

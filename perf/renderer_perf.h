@@ -1,6 +1,8 @@
-// The renderer's perf cases: a duck scene at 640 x 480 (the duck among five
-// distractors from the bundled models, on a table plane), timed side by side
-// in one run:
+// The renderer's perf cases: a duck scene as the duck preset makes them
+// (640 x 480, 55 degrees of horizontal field of view, rgb_samples 2, a
+// pattern background; the duck, 110 mm, among four 120 mm distractors, cup,
+// teapot, Wuson and fruit, on a table plane, seen from 580 mm), timed side
+// by side in one run:
 //  (a) a bare Embree primary-ray loop written here (its own device, one BVH
 //      per model instanced into a top-level scene, as the renderer does; TBB
 //      tiles; rtcIntersect16 packets and, separately, rtcIntersect1), writing
@@ -13,10 +15,11 @@
 // render_duck_visible_ms, render_duck_frame_ms, render_duck_frame_shadows_ms,
 // render_duck_visible_rgb_ms and render_duck_visible_amodal_ms (the parts),
 // render_duck_visible_vs_bare and render_duck_frame_vs_bare (ratios to the
-// faster bare loop; targets <= 1.3 and <= 3), render_duck_frame_shadows_vs_bare,
-// render_duck_layout_us (SetLayout), render_duck_build_ms (every AddModel),
-// counts (threads, triangles, amodal rays) and render_duck_id_mismatch_px
-// (pixels where (a) and (b) disagree on the visible id; boundary rounding).
+// faster bare loop; targets <= 1.3 and <= 3),
+// render_duck_frame_shadows_vs_bare, render_duck_layout_us (SetLayout),
+// render_duck_build_ms (every AddModel), counts (threads, triangles, amodal
+// rays) and render_duck_id_mismatch_px (pixels where (a) and (b) disagree on
+// the visible id; boundary rounding).
 #pragma once
 
 #include <functional>
@@ -26,8 +29,8 @@
 
 namespace occ {
 
-using PerfFigure =
-    std::function<void(const std::string& name, double value, const char* unit)>;
+using PerfFigure = std::function<void(const std::string& name, double value,
+                                      const char* unit)>;
 
 // Runs the cases when options.filter is empty or "render_duck" contains it;
 // returns the number of cases run (0 or 1). Throws occ::Error when the

@@ -16,6 +16,7 @@ add_library(occ_renderer
   renderer.cc
   rays.cc
   visible_pass.cc
+  shade.cc
   amodal_pass.cc
   background.cc
   image.cc

@@ -1,8 +1,9 @@
 // The amodal pass: each labelled instance traced alone (its one-instance
 // scene) with occlusion packets, one ray per pixel centre of the image grid,
-// over the pixel box of its projected bound ellipse grown by one pixel;
-// pixels outside that grown ellipse are not traced (the silhouette of a mesh
-// lies inside the projection of any ellipsoid enclosing it).
+// over the pixel box of its projected bound ellipse grown by one pixel.
+// Pixels outside that grown ellipse are not traced (the silhouette of a mesh
+// lies inside the projection of any ellipsoid enclosing it), nor are pixels
+// where the visible pass saw the instance (they are in the silhouette).
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -29,6 +30,8 @@ struct Job {
 struct TileRef {
   int job;
   int u0, v0;
+  int64_t visible = 0;    // pixels set from the visible labels
+  int64_t traced_in = 0;  // pixels set by a ray
 };
 
 // Sets the region of *mask and the job's ellipse from the instance's bound.
@@ -81,25 +84,41 @@ void PlanRegion(const InstanceData& inst, const ViewSpec& view, Job* job,
   job->qc = S_inv(1, 1);
 }
 
+// Traces one tile of a mask region. Pixels where the instance is visible
+// are in the silhouette already and get no ray.
 void TraceTile(const SceneRef& scene, const RayGen& rays, const Job& job,
-               const TileRef& tile, RTCIntersectContext* ctx, AmodalMask* m) {
+               const Frame& frame, RTCIntersectContext* ctx, TileRef* tile,
+               AmodalMask* m) {
   const RTCScene alone = (*scene.instances)[job.instance].alone;
   alignas(64) int valid[kPacket];
   RTCRay16 ray;
-  const int u_end = std::min(tile.u0 + kTile, m->x0 + m->w);
-  const int v_end = std::min(tile.v0 + kTile, m->y0 + m->h);
-  for (int v0 = tile.v0; v0 < v_end; v0 += kPacketSide) {
-    for (int u0 = tile.u0; u0 < u_end; u0 += kPacketSide) {
+  const int u_end = std::min(tile->u0 + kTile, m->x0 + m->w);
+  const int v_end = std::min(tile->v0 + kTile, m->y0 + m->h);
+  for (int v0 = tile->v0; v0 < v_end; v0 += kPacketSide) {
+    for (int u0 = tile->u0; u0 < u_end; u0 += kPacketSide) {
       rays.Fill(u0, v0, 0, 0, m->x0, m->y0, m->w, m->h, valid, &ray);
       bool any = false;
       for (int k = 0; k < kPacket; ++k) {
-        if (valid[k] && job.use_ellipse) {
-          const double du = u0 + (k & 3) - job.cx, dv = v0 + (k >> 2) - job.cy;
-          const double q = job.qa * du * du + 2 * job.qb * du * dv +
-                           job.qc * dv * dv;
-          if (q > 1.0) valid[k] = 0;
+        if (!valid[k]) continue;
+        const int u = u0 + (k & 3), v = v0 + (k >> 2);
+        if (u >= 0 && u < frame.width && v >= 0 && v < frame.height &&
+            frame.visible_label[static_cast<size_t>(v) * frame.width + u] ==
+                m->label) {
+          m->mask[static_cast<size_t>(v - m->y0) * m->w + (u - m->x0)] = 1;
+          ++tile->visible;
+          valid[k] = 0;
+          continue;
         }
-        any = any || valid[k] != 0;
+        if (job.use_ellipse) {
+          const double du = u - job.cx, dv = v - job.cy;
+          const double q =
+              job.qa * du * du + 2 * job.qb * du * dv + job.qc * dv * dv;
+          if (q > 1.0) {
+            valid[k] = 0;
+            continue;
+          }
+        }
+        any = true;
       }
       if (!any) continue;
       rtcOccluded16(valid, alone, ctx, &ray);
@@ -107,6 +126,7 @@ void TraceTile(const SceneRef& scene, const RayGen& rays, const Job& job,
         if (!valid[k] || !(ray.tfar[k] < 0)) continue;  // -inf when occluded
         const int u = u0 + (k & 3), v = v0 + (k >> 2);
         m->mask[static_cast<size_t>(v - m->y0) * m->w + (u - m->x0)] = 1;
+        ++tile->traced_in;
       }
     }
   }
@@ -148,36 +168,34 @@ void RenderAmodalPass(const SceneRef& scene, const ViewSpec& view,
                       // Not the coherent flag: see kOcclusionFlags.
                       ctx.flags = kOcclusionFlags;
                       for (size_t t = r.begin(); t < r.end(); ++t) {
-                        const TileRef& tile = tiles[t];
-                        TraceTile(scene, rays, jobs[tile.job], tile, &ctx,
-                                  &frame->amodal[tile.job]);
+                        TileRef& tile = tiles[t];
+                        TraceTile(scene, rays, jobs[tile.job], *frame, &ctx,
+                                  &tile, &frame->amodal[tile.job]);
                       }
                     });
-  // Visible pixels belong to the silhouette by definition; a visible pixel
-  // outside the region means the bound did not enclose the instance.
+  std::vector<int64_t> visible_in_region(jobs.size(), 0);
+  for (AmodalMask& m : frame->amodal) m.px_count_all = 0;
+  for (const TileRef& tile : tiles) {
+    frame->amodal[tile.job].px_count_all += tile.visible + tile.traced_in;
+    visible_in_region[tile.job] += tile.visible;
+  }
+  // A visible pixel outside its region means the bound did not enclose the
+  // instance: its mask cannot hold the whole silhouette.
   std::unordered_map<int, int> index_of_label;
   for (size_t j = 0; j < frame->amodal.size(); ++j)
     index_of_label[frame->amodal[j].label] = static_cast<int>(j);
+  std::vector<int64_t> visible(jobs.size(), 0);
   int last_label = -1, last_index = -1;
-  for (int v = 0; v < frame->height; ++v) {
-    for (int u = 0; u < frame->width; ++u) {
-      const int label =
-          frame->visible_label[static_cast<size_t>(v) * frame->width + u];
-      if (label < 0) continue;
-      if (label != last_label) {
-        last_label = label;
-        last_index = index_of_label.at(label);
-      }
-      AmodalMask& m = frame->amodal[last_index];
-      if (u < m.x0 || u >= m.x0 + m.w || v < m.y0 || v >= m.y0 + m.h) {
-        m.complete = false;
-        continue;
-      }
-      m.mask[static_cast<size_t>(v - m.y0) * m.w + (u - m.x0)] = 1;
+  for (const int32_t label : frame->visible_label) {
+    if (label < 0) continue;
+    if (label != last_label) {
+      last_label = label;
+      last_index = index_of_label.at(label);
     }
+    ++visible[last_index];
   }
-  for (AmodalMask& m : frame->amodal)
-    m.px_count_all = std::count(m.mask.begin(), m.mask.end(), uint8_t{1});
+  for (size_t j = 0; j < jobs.size(); ++j)
+    if (visible[j] != visible_in_region[j]) frame->amodal[j].complete = false;
 }
 
 }  // namespace render

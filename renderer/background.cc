@@ -36,20 +36,13 @@ inline float LatticeValue(int x, int y, uint64_t seed) {
   return static_cast<float>(Mix64(key ^ seed) >> 40) * (1.0f / 16777216.0f);
 }
 
-// Smooth value noise in [0, 1): lattice values blended with smoothstep.
-float ValueNoise(float x, float y, uint64_t seed) {
-  const float fx = std::floor(x), fy = std::floor(y);
-  const int ix = static_cast<int>(fx), iy = static_cast<int>(fy);
-  float tx = x - fx, ty = y - fy;
-  tx = tx * tx * (3 - 2 * tx);
-  ty = ty * ty * (3 - 2 * ty);
-  const float a = LatticeValue(ix, iy, seed);
-  const float b = LatticeValue(ix + 1, iy, seed);
-  const float c = LatticeValue(ix, iy + 1, seed);
-  const float d = LatticeValue(ix + 1, iy + 1, seed);
-  const float top = a + (b - a) * tx, bottom = c + (d - c) * tx;
-  return top + (bottom - top) * ty;
+// floor() for |x| < 2^31, without a libm call.
+inline int FastFloor(float x) {
+  const int i = static_cast<int>(x);
+  return i - (x < static_cast<float>(i) ? 1 : 0);
 }
+
+inline float Smooth(float t) { return t * t * (3 - 2 * t); }
 
 }  // namespace
 
@@ -92,18 +85,59 @@ BackgroundShader::BackgroundShader(const Background& background, int width,
     w_noise_ /= sum;
     w_stripes_ /= sum;
     w_checks_ /= sum;
+    // Lattice values over the image (plus a pixel) once per view.
+    const float x0 = -1.0f * inv_cell_, x1 = (width + 1.0f) * inv_cell_;
+    const float y0 = -1.0f * inv_cell_, y1 = (height + 1.0f) * inv_cell_;
+    octaves_[0].Build(seed_, x0, x1, y0, y1);
+    octaves_[1].Build(seed_ + 1, 2.1f * x0 + 17.3f, 2.1f * x1 + 17.3f,
+                      2.1f * y0 + 5.7f, 2.1f * y1 + 5.7f);
   }
+}
+
+void BackgroundShader::Octave::Build(uint64_t s, float x0, float x1, float y0,
+                                    float y1) {
+  seed = s;
+  ix0 = FastFloor(x0);
+  iy0 = FastFloor(y0);
+  nx = FastFloor(x1) - ix0 + 2;
+  ny = FastFloor(y1) - iy0 + 2;
+  values.resize(static_cast<size_t>(nx) * ny);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
+      values[static_cast<size_t>(j) * nx + i] =
+          LatticeValue(ix0 + i, iy0 + j, seed);
+}
+
+float BackgroundShader::Octave::Noise(float x, float y) const {
+  const int ix = FastFloor(x), iy = FastFloor(y);
+  const float tx = Smooth(x - ix), ty = Smooth(y - iy);
+  float a, b, c, d;
+  const int i = ix - ix0, j = iy - iy0;
+  if (i >= 0 && j >= 0 && i + 1 < nx && j + 1 < ny) {
+    const float* row = &values[static_cast<size_t>(j) * nx + i];
+    a = row[0];
+    b = row[1];
+    c = row[nx];
+    d = row[nx + 1];
+  } else {  // outside the precomputed window: the same values, hashed
+    a = LatticeValue(ix, iy, seed);
+    b = LatticeValue(ix + 1, iy, seed);
+    c = LatticeValue(ix, iy + 1, seed);
+    d = LatticeValue(ix + 1, iy + 1, seed);
+  }
+  const float top = a + (b - a) * tx, bottom = c + (d - c) * tx;
+  return top + (bottom - top) * ty;
 }
 
 float BackgroundShader::Pattern(float u, float v) const {
   const float x = u * inv_cell_, y = v * inv_cell_;
-  const float noise = (ValueNoise(x, y, seed_) +
-                       octave_gain_ * ValueNoise(2.1f * x + 17.3f,
-                                                 2.1f * y + 5.7f, seed_ + 1)) /
-                      (1 + octave_gain_);
+  const float noise =
+      (octaves_[0].Noise(x, y) +
+       octave_gain_ * octaves_[1].Noise(2.1f * x + 17.3f, 2.1f * y + 5.7f)) /
+      (1 + octave_gain_);
   const float stripes = 0.5f + 0.5f * std::sin(stripe_kx_ * u + stripe_ky_ * v);
-  const int ca = static_cast<int>(std::floor(check_ax_ * u + check_ay_ * v));
-  const int cb = static_cast<int>(std::floor(check_bx_ * u + check_by_ * v));
+  const int ca = FastFloor(check_ax_ * u + check_ay_ * v);
+  const int cb = FastFloor(check_bx_ * u + check_by_ * v);
   const float checks = ((ca + cb) & 1) != 0 ? 1.0f : 0.0f;
   return std::clamp(
       w_noise_ * noise + w_stripes_ * stripes + w_checks_ * checks, 0.0f, 1.0f);
@@ -117,8 +151,9 @@ Eigen::Vector3f BackgroundShader::At(float u, float v) const {
       return color_ + (color2_ - color_) * Pattern(u, v);
     case Background::Kind::kImage:
       if (image_ == nullptr) return color_;
-      return image_->SampleClamp((u + 0.5f - half_w_) * scale_ + 0.5f * image_->width,
-                                 (v + 0.5f - half_h_) * scale_ + 0.5f * image_->height);
+      return image_->SampleClamp(
+          (u + 0.5f - half_w_) * scale_ + 0.5f * image_->width,
+          (v + 0.5f - half_h_) * scale_ + 0.5f * image_->height);
   }
   return color_;
 }

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <vector>
 
 #include "renderer/image.h"
 #include "renderer/renderer.h"
@@ -24,6 +25,16 @@ class BackgroundShader {
  private:
   float Pattern(float u, float v) const;  // mixing weight in [0, 1]
 
+  // One octave of value noise: hashed lattice values, precomputed over the
+  // view's window (outside it they are hashed on the fly, the same values).
+  struct Octave {
+    uint64_t seed = 0;
+    int ix0 = 0, iy0 = 0, nx = 0, ny = 0;
+    std::vector<float> values;
+    void Build(uint64_t s, float x0, float x1, float y0, float y1);
+    float Noise(float x, float y) const;
+  };
+
   Background::Kind kind_;
   Eigen::Vector3f color_, color2_;
   const LinearImage* image_ = nullptr;
@@ -35,6 +46,7 @@ class BackgroundShader {
   float stripe_kx_ = 0, stripe_ky_ = 0;
   float check_ax_ = 0, check_ay_ = 0, check_bx_ = 0, check_by_ = 0;
   float w_noise_ = 1, w_stripes_ = 0, w_checks_ = 0;
+  Octave octaves_[2];
 };
 
 }  // namespace render

@@ -10,11 +10,6 @@ namespace occ {
 namespace render {
 namespace {
 
-inline int Wrap(int i, int n) {
-  const int r = i % n;
-  return r < 0 ? r + n : r;
-}
-
 inline Eigen::Vector3f Mix4(const float* a, const float* b, const float* c,
                             const float* d, float fx, float fy) {
   Eigen::Vector3f out;
@@ -32,7 +27,8 @@ const uint8_t* SrgbTable() {
   static const std::array<uint8_t, kSrgbTableSize> table = [] {
     std::array<uint8_t, kSrgbTableSize> t{};
     for (int i = 0; i < kSrgbTableSize; ++i) {
-      const float s = LinearToSrgb(static_cast<float>(i) / (kSrgbTableSize - 1));
+      const float s =
+          LinearToSrgb(static_cast<float>(i) / (kSrgbTableSize - 1));
       t[i] = static_cast<uint8_t>(std::lround(std::clamp(s, 0.0f, 1.0f) * 255));
     }
     return t;
@@ -41,12 +37,18 @@ const uint8_t* SrgbTable() {
 }
 
 Eigen::Vector3f LinearImage::SampleRepeat(float x, float y) const {
-  // Reduce to one period first (keeps huge UVs exact enough and in range).
-  x = std::isfinite(x) ? x - width * std::floor(x / width) : 0.0f;
-  y = std::isfinite(y) ? y - height * std::floor(y / height) : 0.0f;
+  // Reduce to one period, [0, size] (the end included by rounding), so that
+  // the texel left of x - 0.5 is in [-1, size - 1]: no integer modulo.
+  if (!std::isfinite(x)) x = 0.0f;
+  if (!std::isfinite(y)) y = 0.0f;
+  x -= width * std::floor(x * (1.0f / width));
+  y -= height * std::floor(y * (1.0f / height));
   const float fx0 = std::floor(x - 0.5f), fy0 = std::floor(y - 0.5f);
-  const int x0 = Wrap(static_cast<int>(fx0), width);
-  const int y0 = Wrap(static_cast<int>(fy0), height);
+  int x0 = static_cast<int>(fx0), y0 = static_cast<int>(fy0);
+  if (x0 < 0) x0 += width;
+  if (x0 >= width) x0 -= width;
+  if (y0 < 0) y0 += height;
+  if (y0 >= height) y0 -= height;
   const int x1 = x0 + 1 == width ? 0 : x0 + 1;
   const int y1 = y0 + 1 == height ? 0 : y0 + 1;
   return Mix4(Texel(x0, y0), Texel(x1, y0), Texel(x0, y1), Texel(x1, y1),

@@ -48,6 +48,29 @@ void RayGen::Fill(int u0, int v0, float off_u, float off_v, int rx0, int ry0,
   }
 }
 
+void RayGen::FillPoints(const float* u, const float* v, const int* valid,
+                        RTCRay16* ray) const {
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  for (int k = 0; k < kPacket; ++k) {
+    // Invalid lanes get the ray through the principal point: finite values.
+    const float pu = valid[k] ? u[k] : cx, pv = valid[k] ? v[k] : cy;
+    const float y = (pv - cy) * inv_fy;
+    const float x = (pu - cx) * inv_fx - skew_over_fx * y;
+    ray->org_x[k] = org[0];
+    ray->org_y[k] = org[1];
+    ray->org_z[k] = org[2];
+    ray->dir_x[k] = col[0][0] * x + col[1][0] * y + col[2][0];
+    ray->dir_y[k] = col[0][1] * x + col[1][1] * y + col[2][1];
+    ray->dir_z[k] = col[0][2] * x + col[1][2] * y + col[2][2];
+    ray->tnear[k] = 0.0f;
+    ray->tfar[k] = kInf;
+    ray->time[k] = 0.0f;
+    ray->mask[k] = ~0u;
+    ray->id[k] = static_cast<unsigned>(k);
+    ray->flags[k] = 0;
+  }
+}
+
 // MXCSR bits: flush-to-zero (15) and denormals-are-zero (6).
 DenormalsOff::DenormalsOff() : saved_(_mm_getcsr()) {
   _mm_setcsr(saved_ | 0x8040u);

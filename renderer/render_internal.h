@@ -13,9 +13,9 @@
 #include <vector>
 
 #include "geometry/ellipsoid.h"
-#include "renderer/renderer.h"
 #include "renderer/background.h"
 #include "renderer/image.h"
+#include "renderer/renderer.h"
 
 namespace occ {
 namespace render {
@@ -44,6 +44,8 @@ struct ModelData {
   std::vector<Eigen::Vector2f> uvs;           // per vertex or empty
   Eigen::Vector3f base_color = Eigen::Vector3f(0.7f, 0.7f, 0.7f);
   std::shared_ptr<const LinearImage> texture;  // null: no texture
+  // False when shading needs only base_color and the face normal.
+  bool smooth_or_coloured = false;
 };
 
 // An instance of the current layout; its index is its geometry id (instID).
@@ -77,6 +79,11 @@ struct RayGen {
   // region origin (rx0, ry0), else 0. tnear 0, tfar infinity, mask ~0.
   void Fill(int u0, int v0, float off_u, float off_v, int rx0, int ry0,
             int w_lim, int h_lim, int* valid, RTCRay16* ray) const;
+
+  // Fills every lane with the ray through pixel position (u[k], v[k]) (the
+  // lanes valid[k] == 0 too, with whatever u[k], v[k] hold).
+  void FillPoints(const float* u, const float* v, const int* valid,
+                  RTCRay16* ray) const;
 };
 
 // Enables flush-to-zero and denormals-are-zero for the current thread while
@@ -93,10 +100,11 @@ class DenormalsOff {
 };
 
 // Visible labels, depth and (view.want_rgb) RGB of the whole image into
-// frame (already sized).
+// frame (already sized). instance_scratch: width * height ints, used when
+// supersampling (the instance index seen at each pixel centre, -1 none).
 void RenderVisiblePass(const SceneRef& scene, const ViewSpec& view,
                        const RayGen& rays, const BackgroundShader& background,
-                       Frame* frame);
+                       int32_t* instance_scratch, Frame* frame);
 
 // Amodal masks of every labelled instance into frame->amodal, after the
 // visible pass (visible pixels are merged into the masks).

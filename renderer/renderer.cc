@@ -25,9 +25,11 @@ struct Renderer::Impl {
   std::map<std::string, std::shared_ptr<const LinearImage>> textures;
   std::vector<std::string> warnings;
   std::string last_error;  // written by Embree's error callback
-  // Background images by path (Render is const; calls are serialised).
-  mutable std::mutex background_mutex;
+  // Render is const: its caches and scratch are guarded by one mutex, so
+  // calls from several threads are serialised, not corrupted.
+  mutable std::mutex render_mutex;
   mutable std::map<std::string, std::shared_ptr<const LinearImage>> backgrounds;
+  mutable std::vector<int32_t> instance_scratch;
 
   void Check(const char* what) {
     const RTCError code = rtcGetDeviceError(device);
@@ -63,7 +65,8 @@ struct Renderer::Impl {
 
   std::shared_ptr<const LinearImage> Texture(const std::string& path) {
     if (path[0] == '*') {
-      warnings.push_back(path + ": embedded texture skipped (base colour used)");
+      warnings.push_back(path +
+                         ": embedded texture skipped (base colour used)");
       return nullptr;
     }
     auto it = textures.find(path);
@@ -152,7 +155,8 @@ int Renderer::AddModel(const TriangleMesh& mesh) {
   model->face_normals.resize(nt);
   for (size_t t = 0; t < nt; ++t) {
     const Eigen::Vector3i& tri = mesh.triangles[t];
-    for (int k = 0; k < 3; ++k) indices[3 * t + k] = static_cast<unsigned>(tri[k]);
+    for (int k = 0; k < 3; ++k)
+      indices[3 * t + k] = static_cast<unsigned>(tri[k]);
     const Eigen::Vector3d nrm =
         (mesh.positions[tri[1]] - mesh.positions[tri[0]])
             .cross(mesh.positions[tri[2]] - mesh.positions[tri[0]]);
@@ -173,7 +177,11 @@ int Renderer::AddModel(const TriangleMesh& mesh) {
   model->uvs = mesh.uvs;
   model->colors = mesh.colors;
   model->base_color = mesh.base_color;
-  if (!mesh.texture_path.empty()) model->texture = impl_->Texture(mesh.texture_path);
+  if (!mesh.texture_path.empty())
+    model->texture = impl_->Texture(mesh.texture_path);
+  model->smooth_or_coloured = !model->normals.empty() ||
+                              !model->colors.empty() ||
+                              (model->texture && !model->uvs.empty());
   impl_->models.push_back(std::move(model));
   return static_cast<int>(impl_->models.size()) - 1;
 }
@@ -242,10 +250,10 @@ void Renderer::Render(const ViewSpec& view, Frame* out) const {
   if (!view.camera.R_w2c.allFinite() || !view.camera.t_w2c.allFinite())
     throw BadInput("", "view.camera", "R_w2c and t_w2c must be finite");
 
+  std::lock_guard<std::mutex> lock(impl_->render_mutex);
   std::shared_ptr<const LinearImage> bg_image;
   if (view.want_rgb && view.background.kind == Background::Kind::kImage) {
     const std::string& path = view.background.image_path;
-    std::lock_guard<std::mutex> lock(impl_->background_mutex);
     auto it = impl_->backgrounds.find(path);
     if (it == impl_->backgrounds.end()) {
       auto image = std::make_shared<LinearImage>();
@@ -272,7 +280,10 @@ void Renderer::Render(const ViewSpec& view, Frame* out) const {
   const render::RayGen rays(view.camera);
   const render::BackgroundShader background(view.background, view.width,
                                             view.height, bg_image.get());
-  render::RenderVisiblePass(scene, view, rays, background, &frame);
+  if (view.want_rgb && view.rgb_samples > 1)
+    impl_->instance_scratch.resize(pixels);
+  render::RenderVisiblePass(scene, view, rays, background,
+                            impl_->instance_scratch.data(), &frame);
   if (view.want_amodal) {
     render::RenderAmodalPass(scene, view, rays, &frame);
   } else {

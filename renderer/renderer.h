@@ -3,7 +3,11 @@
 // Each model's BVH is built once (AddModel) and instanced into a small
 // top-level scene per layout (SetLayout: a commit of instances only). A view
 // is traced with 16-wide coherent packets over TBB tiles, one ray through
-// every pixel centre for the masks and depth; RGB may supersample.
+// every pixel centre for the masks, depth and RGB. With rgb_samples = n > 1
+// the RGB of edge pixels (next to a pixel that shows another instance, the
+// background, or a depth jump over 2 %) is the mean of n x n samples on a
+// regular sub-pixel grid instead (adaptive antialiasing: interiors keep
+// their centre sample, which bilinear texture filtering already smooths).
 //
 // Conventions: pixels (u, v) at integer centres, u right, v down; camera as
 // geometry/projection.h (x_c = R_w2c x_w + t_w2c, OpenCV pinhole, K with the
@@ -21,15 +25,19 @@
 // and leave a line in Warnings().
 //
 // Amodal masks: every labelled instance is traced alone (a one-instance
-// scene sharing the model's BVH) with one ray per pixel centre of the image
-// grid, over the pixel box of the projected ellipse of its bound (grown by
-// one pixel), which may extend beyond the image: px_count_all counts the
+// scene sharing the model's BVH and the instance's transform) with one ray
+// per pixel centre of the image grid, over the pixel box of the projected
+// ellipse of its bound grown by one pixel (pixels outside that grown ellipse
+// get no ray), which may extend beyond the image: px_count_all counts the
 // whole silhouette, also outside the image. Pixels where the instance is
-// visible are always in its amodal mask (mask_visib is a subset of mask by
-// construction). Where the bound is not wholly in front of the camera (or
-// missing) the silhouette may be unbounded in pixels: the mask then covers
-// only the image (plus the visible pixels) and complete is false; a bound
-// wholly behind the camera gives an empty, complete mask.
+// visible are in its mask without a ray, so mask_visib is a subset of mask
+// by construction. complete is false, and px_count_all a lower bound, when
+// the region cannot hold the whole silhouette: the bound is missing, not
+// wholly in front of the camera (the silhouette may be unbounded in pixels:
+// the mask then covers the image only), its box reaches beyond the image
+// grown by its size on every side (the mask is clipped there), or a visible
+// pixel lies outside the box (the bound does not enclose the instance). A
+// bound wholly behind the camera gives an empty, complete mask.
 //
 // Output bytes depend only on the inputs, never on the number of threads.
 #pragma once
@@ -50,7 +58,8 @@ namespace occ {
 // An instance of a model in the layout: x_w = R_m2w x_m + t_m2w.
 struct RenderInstance {
   int model = 0;  // handle from Renderer::AddModel
-  Eigen::Matrix3d R_m2w = Eigen::Matrix3d::Identity();  // invertible (a rotation)
+  Eigen::Matrix3d R_m2w =
+      Eigen::Matrix3d::Identity();  // invertible (a rotation)
   Eigen::Vector3d t_m2w = Eigen::Vector3d::Zero();
   // >= 0: an annotated instance (its inst_id, unique in the layout); visible
   // labels and amodal masks are reported for it. -1: unannotated geometry
@@ -62,7 +71,8 @@ struct RenderInstance {
 };
 
 struct Light {
-  Eigen::Vector3d direction_w = Eigen::Vector3d(0, 0, -1);  // light travels along
+  Eigen::Vector3d direction_w =
+      Eigen::Vector3d(0, 0, -1);  // light travels along
   Eigen::Vector3f color = Eigen::Vector3f(1, 1, 1);
   Eigen::Vector3f ambient = Eigen::Vector3f(0.25f, 0.25f, 0.25f);
   bool cast_shadows = false;  // one shadow ray per lit RGB sample
@@ -71,8 +81,10 @@ struct Light {
 struct Background {
   enum class Kind { kSolid, kPattern, kImage };
   Kind kind = Kind::kSolid;
-  Eigen::Vector3f color = Eigen::Vector3f(0.5f, 0.5f, 0.5f);   // solid / pattern base
-  Eigen::Vector3f color2 = Eigen::Vector3f(0.3f, 0.3f, 0.3f);  // pattern second colour
+  Eigen::Vector3f color =
+      Eigen::Vector3f(0.5f, 0.5f, 0.5f);  // solid / pattern base
+  Eigen::Vector3f color2 =
+      Eigen::Vector3f(0.3f, 0.3f, 0.3f);  // pattern second colour
   // kPattern: smooth noise, stripes and checks mixed between color and
   // color2, every parameter a pure function of this seed.
   uint64_t pattern_seed = 0;
@@ -84,7 +96,8 @@ struct Background {
 struct ViewSpec {
   Camera camera;
   int width = 640, height = 480;
-  int rgb_samples = 1;  // supersampling per axis for RGB, 1..8 (1 = pixel centre)
+  int rgb_samples =
+      1;  // supersampling per axis for RGB, 1..8 (1 = pixel centre)
   bool want_rgb = true;
   bool want_amodal = true;
   Light light;
@@ -98,7 +111,8 @@ struct AmodalMask {
   // Region of the raster: pixels u in [x0, x0 + w), v in [y0, y0 + h).
   int x0 = 0, y0 = 0, w = 0, h = 0;
   std::vector<uint8_t> mask;  // w * h, row-major, 1 inside
-  int64_t px_count_all = 0;   // pixels of the silhouette, inside or outside the image
+  int64_t px_count_all =
+      0;  // pixels of the silhouette, inside or outside the image
   // False when the region could not cover the whole silhouette (the bound is
   // missing or not wholly in front of the camera): px_count_all is then a
   // lower bound (the pixels inside the image).
@@ -114,10 +128,13 @@ struct AmodalMask {
 
 struct Frame {
   int width = 0, height = 0;
-  std::vector<int32_t> visible_label;  // per pixel: label, or -1 (background or unlabelled)
-  std::vector<float> depth;            // per pixel z_c (mm), 0 = no hit
-  std::vector<uint8_t> rgb;            // width * height * 3, sRGB 8-bit (empty unless want_rgb)
-  std::vector<AmodalMask> amodal;      // labelled instances in layout order (empty unless want_amodal)
+  std::vector<int32_t>
+      visible_label;  // per pixel: label, or -1 (background or unlabelled)
+  std::vector<float> depth;  // per pixel z_c (mm), 0 = no hit
+  std::vector<uint8_t>
+      rgb;  // width * height * 3, sRGB 8-bit (empty unless want_rgb)
+  std::vector<AmodalMask>
+      amodal;  // labelled instances in layout order (empty unless want_amodal)
 };
 
 class Renderer {

@@ -1,224 +1,198 @@
-// The visible pass: one coherent 16-ray packet per 4 x 4 pixels for labels
-// and depth; RGB shaded from the same hits (1 sample) or from extra packets
-// at sub-pixel offsets (supersampling), with optional shadow packets.
+// The visible pass: one coherent 16-ray packet per 4 x 4 pixels for labels,
+// depth and the RGB of the pixel centre; then, when supersampling, edge
+// pixels (a different instance, a miss or a depth jump next to them) are
+// shaded again from rgb_samples^2 sub-pixel samples, packed 16 to a packet.
 #include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
 
-#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "renderer/render_internal.h"
+#include "renderer/shade.h"
 
 namespace occ {
 namespace render {
 namespace {
 
-struct LightTerms {
-  Eigen::Vector3f to_light = Eigen::Vector3f(0, 0, 1);  // unit
-  Eigen::Vector3f color = Eigen::Vector3f::Ones();
-  Eigen::Vector3f ambient = Eigen::Vector3f::Zero();
-  bool shadows = false;
-};
+// Neighbours on one instance whose depths differ by more than this fraction
+// are an edge (self-occlusion); a plane needs a grazing angle to get there.
+constexpr float kDepthEdge = 0.02f;
 
-inline Eigen::Vector3f SafeNormalized(const Eigen::Vector3f& v) {
-  const float n = v.norm();
-  return n > 0 ? Eigen::Vector3f(v / n) : v;
+template <typename Fn>
+void ForTiles(int width, int height, Fn&& fn) {
+  const int tiles_x = (width + kTile - 1) / kTile;
+  const int tiles_y = (height + kTile - 1) / kTile;
+  tbb::parallel_for(tbb::blocked_range2d<int>(0, tiles_y, 0, tiles_x),
+                    [&](const tbb::blocked_range2d<int>& r) {
+                      DenormalsOff ftz;
+                      for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty)
+                        for (int tx = r.cols().begin(); tx < r.cols().end();
+                             ++tx)
+                          fn(tx * kTile, ty * kTile);
+                    });
 }
 
-// Surface terms of one hit, all in world coordinates.
-struct SurfaceSample {
-  Eigen::Vector3f albedo;
-  Eigen::Vector3f ng;  // geometric normal towards the camera
-  float n_dot_l = 0;   // shading normal (towards the camera) . to_light, >= 0
-};
-
-SurfaceSample ShadeHit(const SceneRef& scene, const LightTerms& light,
-                       const RTCRayHit16& rh, int k) {
-  const InstanceData& inst = (*scene.instances)[rh.hit.instID[0][k]];
-  const ModelData& m = *(*scene.models)[inst.model];
-  const unsigned prim = rh.hit.primID[k];
-  const Eigen::Vector3i& tri = m.triangles[prim];
-  const float b1 = rh.hit.u[k], b2 = rh.hit.v[k], b0 = 1.0f - b1 - b2;
-  const Eigen::Vector3f d(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]);
-  SurfaceSample s;
-  s.ng = inst.normal_m2w * m.face_normals[prim];
-  if (s.ng.dot(d) > 0) s.ng = -s.ng;
-  Eigen::Vector3f n = s.ng;
-  if (!m.normals.empty()) {
-    n = SafeNormalized(inst.normal_m2w *
-                       (b0 * m.normals[tri[0]] + b1 * m.normals[tri[1]] +
-                        b2 * m.normals[tri[2]]));
-    if (n.dot(d) > 0) n = -n;
-  }
-  s.n_dot_l = std::max(0.0f, n.dot(light.to_light));
-  if (m.texture && !m.uvs.empty()) {
-    const Eigen::Vector2f uv =
-        b0 * m.uvs[tri[0]] + b1 * m.uvs[tri[1]] + b2 * m.uvs[tri[2]];
-    // assimp's v runs up from the image's bottom row.
-    s.albedo = m.texture->SampleRepeat(uv.x() * m.texture->width,
-                                       (1.0f - uv.y()) * m.texture->height);
-  } else if (!m.colors.empty()) {
-    s.albedo = b0 * m.colors[tri[0]] + b1 * m.colors[tri[1]] +
-               b2 * m.colors[tri[2]];
-  } else {
-    s.albedo = m.base_color;
-  }
-  return s;
+void InitContexts(RTCIntersectContext* primary, RTCIntersectContext* shadow) {
+  rtcInitIntersectContext(primary);
+  primary->flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  rtcInitIntersectContext(shadow);
+  shadow->flags = kOcclusionFlags;
 }
 
-// Shades the valid lanes of a traced packet and adds them to acc.
-void ShadePacket(const SceneRef& scene, const LightTerms& light,
-                 const BackgroundShader& background, const RTCRayHit16& rh,
-                 const int* valid, int u0, int v0, float off_u, float off_v,
-                 RTCIntersectContext* shadow_ctx, float (*acc)[3]) {
-  SurfaceSample s[kPacket];
-  alignas(64) int shadow_valid[kPacket];
-  RTCRay16 shadow;
-  bool any_shadow = false;
-  for (int k = 0; k < kPacket; ++k) {
-    shadow_valid[k] = 0;
-    if (!valid[k]) continue;
-    if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
-      const Eigen::Vector3f c = background.At(
-          static_cast<float>(u0 + (k & 3)) + off_u,
-          static_cast<float>(v0 + (k >> 2)) + off_v);
-      for (int i = 0; i < 3; ++i) acc[k][i] += c[i];
-      s[k].n_dot_l = -1;  // marks background
-      continue;
-    }
-    s[k] = ShadeHit(scene, light, rh, k);
-    if (light.shadows && s[k].n_dot_l > 0) {
-      const float t = rh.ray.tfar[k];
-      Eigen::Vector3f p(rh.ray.org_x[k] + t * rh.ray.dir_x[k],
-                        rh.ray.org_y[k] + t * rh.ray.dir_y[k],
-                        rh.ray.org_z[k] + t * rh.ray.dir_z[k]);
-      // Offset off the surface, scaled to the coordinates' magnitude.
-      const float eps = 2e-5f * (p.cwiseAbs().maxCoeff() + t) + 1e-4f;
-      p += eps * s[k].ng;
-      shadow.org_x[k] = p.x();
-      shadow.org_y[k] = p.y();
-      shadow.org_z[k] = p.z();
-      shadow.dir_x[k] = light.to_light.x();
-      shadow.dir_y[k] = light.to_light.y();
-      shadow.dir_z[k] = light.to_light.z();
-      shadow.tnear[k] = 0.0f;
-      shadow.tfar[k] = std::numeric_limits<float>::infinity();
-      shadow.time[k] = 0.0f;
-      shadow.mask[k] = ~0u;
-      shadow.id[k] = static_cast<unsigned>(k);
-      shadow.flags[k] = 0;
-      shadow_valid[k] = -1;
-      any_shadow = true;
-    }
-  }
-  if (any_shadow) rtcOccluded16(shadow_valid, scene.top, shadow_ctx, &shadow);
-  for (int k = 0; k < kPacket; ++k) {
-    if (!valid[k] || s[k].n_dot_l < 0) continue;
-    float direct = s[k].n_dot_l;
-    if (shadow_valid[k] && shadow.tfar[k] < 0) direct = 0;  // blocked
-    for (int i = 0; i < 3; ++i) {
-      acc[k][i] +=
-          s[k].albedo[i] * (light.ambient[i] + light.color[i] * direct);
-    }
+// Edge flags of the pixels [u0, u1) of row v, branch-free: a 4-neighbour
+// shows another instance (or a miss), or a depth jump on the same instance.
+// Neighbours beyond the image are the pixel itself.
+void EdgeRow(const int32_t* inst, const float* depth, int W, int H, int v,
+             int u0, int u1, uint8_t* out) {
+  const size_t row = static_cast<size_t>(v) * W;
+  const int32_t* ic = inst + row;
+  const int32_t* iu = v > 0 ? ic - W : ic;
+  const int32_t* id = v + 1 < H ? ic + W : ic;
+  const float* dc = depth + row;
+  const float* du = v > 0 ? dc - W : dc;
+  const float* dd = v + 1 < H ? dc + W : dc;
+  auto jump = [](float a, float b) {
+    return std::abs(a - b) > kDepthEdge * std::min(a, b);
+  };
+  for (int u = u0; u < u1; ++u) {
+    const int l = u > 0 ? u - 1 : u, r = u + 1 < W ? u + 1 : u;
+    const int32_t a = ic[u];
+    const float d = dc[u];
+    const bool other = (ic[l] != a) | (ic[r] != a) | (iu[u] != a) |
+                       (id[u] != a);
+    const bool jumps = (jump(d, dc[l]) | jump(d, dc[r]) | jump(d, du[u]) |
+                        jump(d, dd[u])) &
+                       (a >= 0);
+    out[u - u0] = static_cast<uint8_t>(other | jumps);
   }
 }
 
-inline void InitHit(RTCRayHit16* rh) {
-  for (int k = 0; k < kPacket; ++k) {
-    rh->hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-    rh->hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+// Edge pixels of one tile, shaded from spp x spp samples each.
+void AntialiasTile(const SceneRef& scene, const ViewSpec& view,
+                   const RayGen& rays, const BackgroundShader& background,
+                   const LightTerms& light, const int32_t* inst, int tu, int tv,
+                   Frame* frame) {
+  const int W = view.width, H = view.height, spp = view.rgb_samples;
+  const int tu1 = std::min(tu + kTile, W), tv1 = std::min(tv + kTile, H);
+  int edges[kTile * kTile];
+  int n_edges = 0;
+  uint8_t flags[kTile];
+  for (int v = tv; v < tv1; ++v) {
+    EdgeRow(inst, frame->depth.data(), W, H, v, tu, tu1, flags);
+    for (int u = tu; u < tu1; ++u)
+      if (flags[u - tu]) edges[n_edges++] = v * W + u;
   }
+  if (n_edges == 0) return;
+  RTCIntersectContext ctx, shadow_ctx;
+  InitContexts(&ctx, &shadow_ctx);
+  alignas(64) int valid[kPacket];
+  RTCRayHit16 rh;
+  float su[kPacket], sv[kPacket], lane_acc[kPacket][3];
+  int lane_edge[kPacket];
+  float acc[kTile * kTile][3];
+  for (int e = 0; e < n_edges; ++e) acc[e][0] = acc[e][1] = acc[e][2] = 0;
+  int lanes = 0;
+  auto flush = [&] {
+    for (int k = 0; k < kPacket; ++k) {
+      valid[k] = k < lanes ? -1 : 0;
+      lane_acc[k][0] = lane_acc[k][1] = lane_acc[k][2] = 0;
+    }
+    rays.FillPoints(su, sv, valid, &rh.ray);
+    InitHit(&rh);
+    rtcIntersect16(valid, scene.top, &ctx, &rh);
+    ShadePacket(scene, light, background, rh, valid, su, sv, &shadow_ctx,
+                lane_acc);
+    for (int k = 0; k < lanes; ++k)
+      for (int i = 0; i < 3; ++i) acc[lane_edge[k]][i] += lane_acc[k][i];
+    lanes = 0;
+  };
+  for (int e = 0; e < n_edges; ++e) {
+    const float u = static_cast<float>(edges[e] % W);
+    const float v = static_cast<float>(edges[e] / W);
+    for (int sy = 0; sy < spp; ++sy) {
+      for (int sx = 0; sx < spp; ++sx) {
+        su[lanes] = u + (sx + 0.5f) / spp - 0.5f;
+        sv[lanes] = v + (sy + 0.5f) / spp - 0.5f;
+        lane_edge[lanes] = e;
+        if (++lanes == kPacket) flush();
+      }
+    }
+  }
+  if (lanes > 0) flush();
+  const uint8_t* srgb = SrgbTable();
+  const float norm = 1.0f / static_cast<float>(spp * spp);
+  for (int e = 0; e < n_edges; ++e)
+    for (int i = 0; i < 3; ++i)
+      frame->rgb[3 * static_cast<size_t>(edges[e]) + i] =
+          LinearToSrgb8(srgb, acc[e][i] * norm);
 }
 
 }  // namespace
 
 void RenderVisiblePass(const SceneRef& scene, const ViewSpec& view,
                        const RayGen& rays, const BackgroundShader& background,
-                       Frame* frame) {
+                       int32_t* instance_scratch, Frame* frame) {
   const int W = view.width, H = view.height;
-  const int tiles_x = (W + kTile - 1) / kTile;
-  const int tiles_y = (H + kTile - 1) / kTile;
   std::vector<int32_t> labels(scene.instances->size());
   for (size_t i = 0; i < labels.size(); ++i)
     labels[i] = (*scene.instances)[i].label;
-  LightTerms light;
-  const Eigen::Vector3f dir = view.light.direction_w.cast<float>();
-  light.to_light = dir.norm() > 0 ? Eigen::Vector3f(-dir / dir.norm())
-                                  : Eigen::Vector3f::Zero();
-  light.color = view.light.color;
-  light.ambient = view.light.ambient;
-  light.shadows = view.light.cast_shadows;
-  const int spp = view.want_rgb ? view.rgb_samples : 0;
+  const LightTerms light(view.light);
+  const bool rgb = view.want_rgb;
+  const bool antialias = rgb && view.rgb_samples > 1;
   int32_t* out_label = frame->visible_label.data();
   float* out_depth = frame->depth.data();
-  uint8_t* out_rgb = view.want_rgb ? frame->rgb.data() : nullptr;
+  uint8_t* out_rgb = frame->rgb.data();
   const uint8_t* srgb = SrgbTable();
 
-  tbb::parallel_for(
-      tbb::blocked_range2d<int>(0, tiles_y, 0, tiles_x),
-      [&](const tbb::blocked_range2d<int>& r) {
-        DenormalsOff ftz;
-        RTCIntersectContext ctx;
-        rtcInitIntersectContext(&ctx);
-        ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-        RTCIntersectContext shadow_ctx;
-        rtcInitIntersectContext(&shadow_ctx);
-        shadow_ctx.flags = kOcclusionFlags;
-        alignas(64) int valid[kPacket];
-        RTCRayHit16 rh;      // the primary packet
-        RTCRayHit16 sub_rh;  // supersampled RGB packets
-        float acc[kPacket][3];
-        for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty) {
-          for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx) {
-            const int tu = tx * kTile, tv = ty * kTile;
-            const int tu1 = std::min(tu + kTile, W), tv1 = std::min(tv + kTile, H);
-            for (int v0 = tv; v0 < tv1; v0 += kPacketSide) {
-              for (int u0 = tu; u0 < tu1; u0 += kPacketSide) {
-                rays.Fill(u0, v0, 0, 0, 0, 0, W, H, valid, &rh.ray);
-                InitHit(&rh);
-                rtcIntersect16(valid, scene.top, &ctx, &rh);
-                for (int k = 0; k < kPacket; ++k) {
-                  if (!valid[k]) continue;
-                  const size_t px = static_cast<size_t>(v0 + (k >> 2)) * W +
-                                    (u0 + (k & 3));
-                  const bool hit = rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
-                  out_label[px] = hit ? labels[rh.hit.instID[0][k]] : -1;
-                  out_depth[px] = hit ? rh.ray.tfar[k] : 0.0f;
-                }
-                if (spp == 0) continue;
-                for (int k = 0; k < kPacket; ++k)
-                  acc[k][0] = acc[k][1] = acc[k][2] = 0;
-                if (spp == 1) {
-                  ShadePacket(scene, light, background, rh, valid, u0, v0, 0,
-                              0, &shadow_ctx, acc);
-                } else {
-                  for (int sy = 0; sy < spp; ++sy) {
-                    for (int sx = 0; sx < spp; ++sx) {
-                      const float ou = (sx + 0.5f) / spp - 0.5f;
-                      const float ov = (sy + 0.5f) / spp - 0.5f;
-                      rays.Fill(u0, v0, ou, ov, 0, 0, W, H, valid, &sub_rh.ray);
-                      InitHit(&sub_rh);
-                      rtcIntersect16(valid, scene.top, &ctx, &sub_rh);
-                      ShadePacket(scene, light, background, sub_rh, valid, u0,
-                                  v0, ou, ov, &shadow_ctx, acc);
-                    }
-                  }
-                }
-                const float norm = 1.0f / static_cast<float>(spp * spp);
-                for (int k = 0; k < kPacket; ++k) {
-                  if (!valid[k]) continue;
-                  const size_t px = static_cast<size_t>(v0 + (k >> 2)) * W +
-                                    (u0 + (k & 3));
-                  for (int i = 0; i < 3; ++i)
-                    out_rgb[3 * px + i] = LinearToSrgb8(srgb, acc[k][i] * norm);
-                }
-              }
-            }
-          }
+  ForTiles(W, H, [&](int tu, int tv) {
+    RTCIntersectContext ctx, shadow_ctx;
+    InitContexts(&ctx, &shadow_ctx);
+    alignas(64) int valid[kPacket];
+    RTCRayHit16 rh;
+    float su[kPacket], sv[kPacket], acc[kPacket][3];
+    const int tu1 = std::min(tu + kTile, W), tv1 = std::min(tv + kTile, H);
+    for (int v0 = tv; v0 < tv1; v0 += kPacketSide) {
+      for (int u0 = tu; u0 < tu1; u0 += kPacketSide) {
+        rays.Fill(u0, v0, 0, 0, 0, 0, W, H, valid, &rh.ray);
+        InitHit(&rh);
+        rtcIntersect16(valid, scene.top, &ctx, &rh);
+        for (int k = 0; k < kPacket; ++k) {
+          if (!valid[k]) continue;
+          const size_t px =
+              static_cast<size_t>(v0 + (k >> 2)) * W + (u0 + (k & 3));
+          const bool hit = rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+          out_label[px] = hit ? labels[rh.hit.instID[0][k]] : -1;
+          out_depth[px] = hit ? rh.ray.tfar[k] : 0.0f;
+          if (antialias)
+            instance_scratch[px] =
+                hit ? static_cast<int32_t>(rh.hit.instID[0][k]) : -1;
         }
-      });
+        if (!rgb) continue;
+        for (int k = 0; k < kPacket; ++k) {
+          su[k] = static_cast<float>(u0 + (k & 3));
+          sv[k] = static_cast<float>(v0 + (k >> 2));
+          acc[k][0] = acc[k][1] = acc[k][2] = 0;
+        }
+        ShadePacket(scene, light, background, rh, valid, su, sv, &shadow_ctx,
+                    acc);
+        for (int k = 0; k < kPacket; ++k) {
+          if (!valid[k]) continue;
+          const size_t px =
+              static_cast<size_t>(v0 + (k >> 2)) * W + (u0 + (k & 3));
+          for (int i = 0; i < 3; ++i)
+            out_rgb[3 * px + i] = LinearToSrgb8(srgb, acc[k][i]);
+        }
+      }
+    }
+  });
+  // Edges read their neighbours' ids and depths: after the whole first pass.
+  if (antialias) {
+    ForTiles(W, H, [&](int tu, int tv) {
+      AntialiasTile(scene, view, rays, background, light, instance_scratch, tu,
+                    tv, frame);
+    });
+  }
 }
 
 }  // namespace render

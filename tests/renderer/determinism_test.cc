@@ -25,8 +25,9 @@ Frame RenderWithThreads(int threads) {
   for (int i = 0; i < 6; ++i) {
     RenderInstance inst;
     inst.model = i % 2 == 0 ? sphere : box;
-    inst.R_m2w = Eigen::AngleAxisd(0.7 * i, Eigen::Vector3d(1, 1, 2).normalized())
-                     .toRotationMatrix();
+    inst.R_m2w =
+        Eigen::AngleAxisd(0.7 * i, Eigen::Vector3d(1, 1, 2).normalized())
+            .toRotationMatrix();
     inst.t_m2w = Eigen::Vector3d(60 * std::cos(1.1 * i), 60 * std::sin(1.1 * i),
                                  45 + 5 * i);
     inst.label = 10 + i;
@@ -40,8 +41,8 @@ Frame RenderWithThreads(int threads) {
   ViewSpec view;
   view.width = 203;  // not a multiple of the tile size
   view.height = 151;
-  view.camera = test::LookAt({250, -380, 260}, {0, 0, 40}, {0, 0, 1}, 260,
-                             101.5, 75);
+  view.camera =
+      test::LookAt({250, -380, 260}, {0, 0, 40}, {0, 0, 1}, 260, 101.5, 75);
   view.rgb_samples = 2;
   view.light.direction_w = {-0.4, 0.3, -1};
   view.light.cast_shadows = true;

@@ -40,7 +40,8 @@ struct Models {
   RenderInstance Wall() const {  // unlabelled, behind everything
     RenderInstance i;
     i.model = plane;
-    i.R_m2w = Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    i.R_m2w =
+        Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
     i.t_m2w = {0, 300, 0};
     return i;
   }
@@ -78,7 +79,8 @@ TEST(Occlusion, VisibleLabelsHonourDepthOrder) {
       EXPECT_GT(all.depth[p], 700.0f);  // the unlabelled wall, still in depth
       ++wall;
     } else {
-      EXPECT_FLOAT_EQ(all.depth[p], expected == 1 ? box.depth[p] : sphere.depth[p]);
+      EXPECT_FLOAT_EQ(all.depth[p],
+                      expected == 1 ? box.depth[p] : sphere.depth[p]);
     }
   }
   EXPECT_GT(occluded, 500);
@@ -141,8 +143,8 @@ TEST(Amodal, ExtendsBeyondTheImageBorder) {
   const int margin = 70;
   ViewSpec small = View(200, 150, 300, 100, 75);
   small.want_amodal = true;
-  ViewSpec big = View(200 + 2 * margin, 150 + 2 * margin, 300, 100 + margin,
-                      75 + margin);
+  ViewSpec big =
+      View(200 + 2 * margin, 150 + 2 * margin, 300, 100 + margin, 75 + margin);
   big.want_amodal = true;
   const Eigen::Vector3d c(170, 0, 0);
   m.renderer.SetLayout({m.Sphere(c, 3)});

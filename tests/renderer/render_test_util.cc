@@ -17,9 +17,9 @@ TriangleMesh MakeSphere(double radius, int rings, int segments) {
     const double th = pi * i / rings;
     for (int j = 0; j < segments; ++j) {
       const double ph = 2 * pi * j / segments;
-      m.positions.push_back(radius * Eigen::Vector3d(std::sin(th) * std::cos(ph),
-                                                     std::sin(th) * std::sin(ph),
-                                                     std::cos(th)));
+      m.positions.push_back(
+          radius * Eigen::Vector3d(std::sin(th) * std::cos(ph),
+                                   std::sin(th) * std::sin(ph), std::cos(th)));
     }
   }
   m.positions.push_back({0, 0, -radius});
@@ -109,8 +109,8 @@ void WriteRgbImage(const std::string& path, int width, int height,
   auto out = OIIO::ImageOutput::create(path);
   if (!out) throw std::runtime_error("cannot create " + path);
   OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
-  if (!out->open(path, spec) ||
-      !out->write_image(OIIO::TypeDesc::UINT8, rgb) || !out->close())
+  if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgb) ||
+      !out->close())
     throw std::runtime_error("cannot write " + path);
 }
 

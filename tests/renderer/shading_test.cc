@@ -21,7 +21,8 @@ std::array<int, 3> Pixel(const Frame& f, int u, int v) {
 void ExpectRgbNear(const std::array<int, 3>& got, const Eigen::Vector3d& linear,
                    int tol, const std::string& where) {
   for (int k = 0; k < 3; ++k)
-    EXPECT_NEAR(got[k], test::SrgbByte(linear[k]), tol) << where << " channel " << k;
+    EXPECT_NEAR(got[k], test::SrgbByte(linear[k]), tol)
+        << where << " channel " << k;
 }
 
 std::string TempPath(const std::string& name) {
@@ -35,8 +36,8 @@ ViewSpec Oblique(int w, int h) {
   v.width = w;
   v.height = h;
   v.want_amodal = false;
-  v.camera = test::LookAt({0, -300, 400}, {0, 0, 0}, {0, 0, 1}, 300, w / 2.0,
-                          h / 2.0);
+  v.camera =
+      test::LookAt({0, -300, 400}, {0, 0, 0}, {0, 0, 1}, 300, w / 2.0, h / 2.0);
   return v;
 }
 
@@ -59,7 +60,8 @@ TEST(Shading, LambertPlaneEqualsAmbientPlusDiffuse) {
     view.light.color = color.cast<float>();
     view.background.color = {0.05f, 0.9f, 0.05f};
     const Frame f = r.Render(view);
-    const double n_dot_l = std::max(0.0, Eigen::Vector3d::UnitZ().dot(-dir.normalized()));
+    const double n_dot_l =
+        std::max(0.0, Eigen::Vector3d::UnitZ().dot(-dir.normalized()));
     const Eigen::Vector3d expected =
         albedo.cwiseProduct(ambient + color * n_dot_l);
     int plane_px = 0, bg_px = 0;
@@ -146,12 +148,14 @@ TEST(Shading, ShadowRaysDarkenWhatTheLightCannotSee) {
                 Eigen::Vector3d::Constant(0.5), 1, "lit");
   view.light.cast_shadows = false;
   const Frame g = r.Render(view);
-  ExpectRgbNear(Pixel(g, 80, 60), Eigen::Vector3d::Constant(0.5), 1, "no shadows");
+  ExpectRgbNear(Pixel(g, 80, 60), Eigen::Vector3d::Constant(0.5), 1,
+                "no shadows");
 }
 
 TEST(Shading, TextureIsSampledAtTheInterpolatedUv) {
   // 2 x 2 texture, row 0 on top: red, green / blue, white.
-  const uint8_t texels[12] = {200, 30, 30, 30, 200, 30, 30, 30, 200, 220, 220, 220};
+  const uint8_t texels[12] = {200, 30, 30,  30,  200, 30,
+                              30,  30, 200, 220, 220, 220};
   const std::string path = TempPath("texture.png");
   test::WriteRgbImage(path, 2, 2, texels);
   Renderer r;

@@ -109,7 +109,8 @@ TEST(Depth, EqualsAnalyticRaySphereZ) {
         continue;
       }
       if (value > -0.2) continue;  // grazing rays near the silhouette
-      const double z = test::RaySphereDepth(s.view.camera, u, v, s.center, kRadius);
+      const double z =
+          test::RaySphereDepth(s.view.camera, u, v, s.center, kRadius);
       ASSERT_GT(z, 0);
       // The inscribed mesh lies within 0.01 mm inside the sphere, so the
       // ray meets it at most 0.01 / cos(incidence) behind the sphere.

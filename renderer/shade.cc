@@ -1,0 +1,150 @@
+// Shading of traced packets: Lambert plus ambient, texture, vertex colour or
+// base colour, optional shadow packets; misses see the background.
+#include "renderer/shade.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace occ {
+namespace render {
+
+LightTerms::LightTerms(const Light& l)
+    : color(l.color), ambient(l.ambient), shadows(l.cast_shadows) {
+  const Eigen::Vector3f dir = l.direction_w.cast<float>();
+  const float n = dir.norm();
+  to_light = n > 0 ? Eigen::Vector3f(-dir / n) : Eigen::Vector3f::Zero();
+}
+
+namespace {
+
+inline Eigen::Vector3f SafeNormalized(const Eigen::Vector3f& v) {
+  const float n = v.norm();
+  return n > 0 ? Eigen::Vector3f(v / n) : v;
+}
+
+// Shading terms of the packet's hits, all in world coordinates.
+struct PacketTerms {
+  float albedo[3][kPacket];
+  float ng[3][kPacket];    // geometric normal towards the camera
+  float n_dot_l[kPacket];  // shading normal . to_light, >= 0; -1: background
+};
+
+// Writes lane k's terms; returns true when they hold for every hit on the
+// same triangle of the same instance (a flat, uniformly coloured model: the
+// camera sees each triangle from one side).
+inline bool ShadeHit(const SceneRef& scene, const LightTerms& light,
+                     const RTCRayHit16& rh, int k, PacketTerms* out) {
+  const InstanceData& inst = (*scene.instances)[rh.hit.instID[0][k]];
+  const ModelData& m = *(*scene.models)[inst.model];
+  const unsigned prim = rh.hit.primID[k];
+  const Eigen::Vector3f d(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]);
+  Eigen::Vector3f ng = inst.normal_m2w * m.face_normals[prim];
+  if (ng.dot(d) > 0) ng = -ng;
+  for (int i = 0; i < 3; ++i) out->ng[i][k] = ng[i];
+  Eigen::Vector3f albedo = m.base_color;
+  float n_dot_l = ng.dot(light.to_light);
+  if (m.smooth_or_coloured) {
+    const Eigen::Vector3i& tri = m.triangles[prim];
+    const float b1 = rh.hit.u[k], b2 = rh.hit.v[k], b0 = 1.0f - b1 - b2;
+    if (!m.normals.empty()) {
+      Eigen::Vector3f n = SafeNormalized(
+          inst.normal_m2w * (b0 * m.normals[tri[0]] + b1 * m.normals[tri[1]] +
+                             b2 * m.normals[tri[2]]));
+      if (n.dot(d) > 0) n = -n;
+      n_dot_l = n.dot(light.to_light);
+    }
+    if (m.texture && !m.uvs.empty()) {
+      const Eigen::Vector2f uv =
+          b0 * m.uvs[tri[0]] + b1 * m.uvs[tri[1]] + b2 * m.uvs[tri[2]];
+      // assimp's v runs up from the image's bottom row.
+      albedo = m.texture->SampleRepeat(uv.x() * m.texture->width,
+                                       (1.0f - uv.y()) * m.texture->height);
+    } else if (!m.colors.empty()) {
+      albedo =
+          b0 * m.colors[tri[0]] + b1 * m.colors[tri[1]] + b2 * m.colors[tri[2]];
+    }
+  }
+  out->n_dot_l[k] = std::max(0.0f, n_dot_l);
+  for (int i = 0; i < 3; ++i) out->albedo[i][k] = albedo[i];
+  return !m.smooth_or_coloured;
+}
+
+inline void CopyLane(int from, int to, PacketTerms* s) {
+  for (int i = 0; i < 3; ++i) {
+    s->albedo[i][to] = s->albedo[i][from];
+    s->ng[i][to] = s->ng[i][from];
+  }
+  s->n_dot_l[to] = s->n_dot_l[from];
+}
+
+}  // namespace
+
+void ShadePacket(const SceneRef& scene, const LightTerms& light,
+                 const BackgroundShader& background, const RTCRayHit16& rh,
+                 const int* valid, const float* su, const float* sv,
+                 RTCIntersectContext* shadow_ctx, float (*acc)[3]) {
+  PacketTerms s;
+  alignas(64) int shadow_valid[kPacket];
+  RTCRay16 shadow;
+  bool any_shadow = false;
+  // The last flat triangle shaded, whose terms later lanes may copy.
+  unsigned flat_inst = RTC_INVALID_GEOMETRY_ID, flat_prim = 0;
+  int flat_lane = 0;
+  for (int k = 0; k < kPacket; ++k) {
+    shadow_valid[k] = 0;
+    s.n_dot_l[k] = -1;  // background or invalid
+    if (!valid[k]) continue;
+    if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
+      const Eigen::Vector3f c = background.At(su[k], sv[k]);
+      for (int i = 0; i < 3; ++i) acc[k][i] += c[i];
+      continue;
+    }
+    const unsigned inst = rh.hit.instID[0][k], prim = rh.hit.primID[k];
+    if (inst == flat_inst && prim == flat_prim) {
+      CopyLane(flat_lane, k, &s);
+    } else if (ShadeHit(scene, light, rh, k, &s)) {
+      flat_inst = inst;
+      flat_prim = prim;
+      flat_lane = k;
+    }
+    if (light.shadows && s.n_dot_l[k] > 0) {
+      const float t = rh.ray.tfar[k];
+      float p[3] = {rh.ray.org_x[k] + t * rh.ray.dir_x[k],
+                    rh.ray.org_y[k] + t * rh.ray.dir_y[k],
+                    rh.ray.org_z[k] + t * rh.ray.dir_z[k]};
+      // Offset off the surface, scaled to the coordinates' magnitude.
+      const float scale =
+          std::max({std::abs(p[0]), std::abs(p[1]), std::abs(p[2])});
+      const float eps = 2e-5f * (scale + t) + 1e-4f;
+      shadow.org_x[k] = p[0] + eps * s.ng[0][k];
+      shadow.org_y[k] = p[1] + eps * s.ng[1][k];
+      shadow.org_z[k] = p[2] + eps * s.ng[2][k];
+      shadow.dir_x[k] = light.to_light.x();
+      shadow.dir_y[k] = light.to_light.y();
+      shadow.dir_z[k] = light.to_light.z();
+      shadow.tnear[k] = 0.0f;
+      shadow.tfar[k] = std::numeric_limits<float>::infinity();
+      shadow.time[k] = 0.0f;
+      shadow.mask[k] = ~0u;
+      shadow.id[k] = static_cast<unsigned>(k);
+      shadow.flags[k] = 0;
+      shadow_valid[k] = -1;
+      any_shadow = true;
+    }
+  }
+  if (any_shadow) rtcOccluded16(shadow_valid, scene.top, shadow_ctx, &shadow);
+  for (int k = 0; k < kPacket; ++k) {
+    if (s.n_dot_l[k] < 0) continue;
+    float direct = s.n_dot_l[k];
+    if (shadow_valid[k] && shadow.tfar[k] < 0) direct = 0;  // blocked
+    for (int i = 0; i < 3; ++i) {
+      acc[k][i] +=
+          s.albedo[i][k] * (light.ambient[i] + light.color[i] * direct);
+    }
+  }
+}
+
+}  // namespace render
+}  // namespace occ

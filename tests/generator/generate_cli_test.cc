@@ -1,0 +1,131 @@
+// `occbench generate` as a user runs it: determinism across thread counts,
+// and bad configs exiting 2 with the file and field named and no output left.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunResult {
+  int status = -1;
+  std::string out;
+};
+
+RunResult Occbench(const std::string& args) {
+  const std::string cmd = std::string("timeout 300 '") + OCC_BINARY + "' " + args + " 2>&1";
+  RunResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+  return r;
+}
+
+std::string ReadText(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
+fs::path Temp(const std::string& name) {
+  const fs::path p = fs::path(::testing::TempDir()) / name;
+  fs::remove_all(p);
+  return p;
+}
+
+TEST(Generate, SameManifestWithOneAndTwoThreads) {
+  const fs::path a = Temp("occ_det_1"), b = Temp("occ_det_2");
+  ASSERT_EQ(Occbench("generate --preset tiny --threads 1 --out " + a.string()).status, 0);
+  ASSERT_EQ(Occbench("generate --preset tiny --threads 2 --out " + b.string()).status, 0);
+  const std::string ma = ReadText(a / "MANIFEST.sha256");
+  EXPECT_FALSE(ma.empty());
+  EXPECT_EQ(ma, ReadText(b / "MANIFEST.sha256"));
+  // Another seed gives another dataset.
+  const fs::path c = Temp("occ_det_3");
+  ASSERT_EQ(Occbench("generate --preset tiny --seed 7 --out " + c.string()).status, 0);
+  EXPECT_NE(ma, ReadText(c / "MANIFEST.sha256"));
+  // An existing output is refused without --force, replaced with it.
+  const RunResult again = Occbench("generate --preset tiny --out " + a.string());
+  EXPECT_EQ(again.status, 2) << again.out;
+  EXPECT_EQ(Occbench("generate --preset tiny --force --out " + a.string()).status, 0);
+  EXPECT_EQ(ReadText(a / "MANIFEST.sha256"), ma);
+  for (const auto& p : {a, b, c}) fs::remove_all(p);
+}
+
+// A valid config (the tiny preset's) with one field changed.
+std::string TinyWith(const std::string& objects, const std::string& extra = "") {
+  return R"({"name": "t", "scenes": 1, "seed": 3,
+    "image": {"width": 96, "height": 72, "hfov_deg": 60, "rgb_samples": 1},
+    "objects": )" + objects + R"(,
+    "layout": {"kind": "table", "radius_mm": 160},
+    "camera": {"trajectory": "orbit", "views": 4, "radius_mm": 450, "elevation_deg": 30})" +
+         extra + "}";
+}
+
+const char* kGoodObjects =
+    R"([{"model": "duck", "size_mm": 110}, {"model": "cup", "size_mm": 90, "count": 2, "role": "distractor"}])";
+
+struct BadCase {
+  const char* name;
+  std::string config;
+  const char* field;  // must appear in the message
+};
+
+TEST(Generate, BadConfigsExitTwoNamingFileAndFieldAndLeaveNothing) {
+  const std::string models = OCC_MODELS_DIR;
+  const std::vector<BadCase> cases = {
+      {"unknown_key", TinyWith(kGoodObjects, R"(, "colour": 3)"), "colour"},
+      {"unknown_nested_key", TinyWith(kGoodObjects, R"(, "visibility": {"mode": "none", "rnage": [0, 1]})"),
+       "visibility.rnage"},
+      {"wrong_type", TinyWith(R"([{"model": "duck", "size_mm": "big"}])"), "objects[0].size_mm"},
+      {"missing_mesh", TinyWith(R"([{"model": "/no/such/mesh.obj", "size_mm": 50}])"), "objects[0].model"},
+      {"rejected_mesh", TinyWith(R"([{"model": ")" + models +
+                                 R"(/glTF2/MissingBin/BoxTextured.gltf", "size_mm": 50}])"),
+       "objects[0].model"},
+      {"camera_inside", R"({"scenes": 1, "image": {"width": 64, "height": 48},
+         "objects": [{"model": "cup", "size_mm": 300}],
+         "layout": {"kind": "table", "radius_mm": 400},
+         "camera": {"trajectory": "orbit", "views": 4, "radius_mm": 20, "elevation_deg": 10}})",
+       "camera.radius_mm"},
+      {"impossible_visibility", TinyWith(kGoodObjects,
+          R"(, "visibility": {"mode": "sequence", "range": [0.0, 0.001], "max_layouts": 2, "candidates_factor": 2})"),
+       "visibility.range"},
+      {"not_json", "{\"scenes\": 1,", ""},
+  };
+  for (const BadCase& c : cases) {
+    SCOPED_TRACE(c.name);
+    const fs::path cfg = Temp(std::string("occ_bad_") + c.name + ".json");
+    {
+      std::ofstream f(cfg);
+      f << c.config;
+    }
+    const fs::path out = Temp(std::string("occ_bad_out_") + c.name);
+    const RunResult r = Occbench("generate --config " + cfg.string() + " --out " + out.string());
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_NE(r.out.find(cfg.string()), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(c.field), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(out)) << r.out;
+    // No staging folder left beside it either.
+    for (const auto& e : fs::directory_iterator(out.parent_path()))
+      EXPECT_EQ(e.path().filename().string().find(out.filename().string() + ".tmp"),
+                std::string::npos)
+          << e.path();
+    fs::remove(cfg);
+  }
+}
+
+TEST(Generate, VisibilityOverrideAndBadPreset) {
+  EXPECT_EQ(Occbench("generate --preset nope --out /tmp/x").status, 2);
+  EXPECT_EQ(Occbench("generate --preset tiny --visibility 0.9:0.1 --out /tmp/x").status, 2);
+  EXPECT_EQ(Occbench("generate --out /tmp/x").status, 2);
+}
+
+}  // namespace

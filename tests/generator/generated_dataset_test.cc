@@ -1,0 +1,262 @@
+// A generated dataset checked against independent truth: masks against the
+// GT ellipses, the counts and boxes against the written masks, depth against
+// rays cast by brute force through the models' triangles, and the poses
+// against the world ellipsoids.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+
+#include "dataset/layout.h"
+#include "dataset/manifest.h"
+#include "dataset/models.h"
+#include "dataset/png_io.h"
+#include "dataset/scene_io.h"
+#include "generator/config.h"
+#include "generator/generator.h"
+#include "renderer/renderer.h"
+#include "tests/generator/ply_reader.h"
+
+namespace occ {
+namespace {
+
+namespace fs = std::filesystem;
+
+// One tiny dataset for all tests of this file.
+class GeneratedTiny : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fs::path(::testing::TempDir()) / "occ_gen_tiny");
+    fs::remove_all(*dir_);
+    config_ = new GeneratorConfig(LoadPreset("tiny"));
+    GenerateOptions o;
+    o.out = dir_->string();
+    o.threads = 2;
+    Generate(*config_, o);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+    delete config_;
+  }
+  static fs::path SceneDirOf(int s) { return SceneDir(*dir_, config_->split, s); }
+  static fs::path* dir_;
+  static GeneratorConfig* config_;
+};
+fs::path* GeneratedTiny::dir_ = nullptr;
+GeneratorConfig* GeneratedTiny::config_ = nullptr;
+
+TEST_F(GeneratedTiny, ManifestVerifiesWithSha256sum) {
+  const std::string cmd = "cd '" + dir_->string() + "' && sha256sum -c --quiet MANIFEST.sha256";
+  EXPECT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_TRUE(VerifyManifest(*dir_).ok());
+}
+
+TEST_F(GeneratedTiny, CountsAndBoxesAgreeWithTheMasks) {
+  const SceneAnnotations a = ReadSceneAnnotations(SceneDirOf(0));
+  ASSERT_EQ(a.gt.size(), static_cast<size_t>(config_->camera.views));
+  for (const auto& [im, infos] : a.gt_info) {
+    for (size_t g = 0; g < infos.size(); ++g) {
+      const ImageGray8 mask = ReadPngGray8(MaskPath(SceneDirOf(0), im, g));
+      const ImageGray8 vis = ReadPngGray8(MaskVisibPath(SceneDirOf(0), im, g));
+      int64_t n_mask = 0, n_vis = 0;
+      int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
+      for (int v = 0; v < mask.height; ++v) {
+        for (int u = 0; u < mask.width; ++u) {
+          const bool m = mask.data[v * mask.width + u] != 0;
+          const bool s = vis.data[v * vis.width + u] != 0;
+          n_mask += m;
+          n_vis += s;
+          EXPECT_FALSE(s && !m) << "mask_visib outside mask at " << u << "," << v;
+          if (s) {
+            x0 = std::min(x0, u);
+            y0 = std::min(y0, v);
+            x1 = std::max(x1, u);
+            y1 = std::max(y1, v);
+          }
+        }
+      }
+      const GtInfo& info = infos[g];
+      EXPECT_EQ(info.px_count_valid, n_mask);
+      EXPECT_EQ(info.px_count_visib, n_vis);
+      EXPECT_GE(info.px_count_all, info.px_count_valid);
+      if (info.px_count_all > 0) {
+        EXPECT_DOUBLE_EQ(info.visib_fract, double(n_vis) / info.px_count_all);
+      }
+      if (n_vis > 0) {
+        EXPECT_EQ(info.bbox_visib, (Box{x0, y0, x1 - x0, y1 - y0}));
+      } else {
+        EXPECT_EQ(info.bbox_visib, kNoBox);
+      }
+      EXPECT_DOUBLE_EQ(a.gt_ellipse.at(im)[g].visib_fract, info.visib_fract);
+    }
+  }
+}
+
+TEST_F(GeneratedTiny, AmodalMasksLieInsideTheirGtEllipses) {
+  const SceneAnnotations a = ReadSceneAnnotations(SceneDirOf(0));
+  int checked = 0;
+  for (const auto& [im, ellipses] : a.gt_ellipse) {
+    for (size_t g = 0; g < ellipses.size(); ++g) {
+      if (!ellipses[g].ellipse) continue;
+      // Pixel centres of a mask may stick out of the exact outline by at most
+      // the half-diagonal of a pixel: test against the ellipse grown by 0.75.
+      Ellipse grown = *ellipses[g].ellipse;
+      grown.a += 0.75;
+      grown.b += 0.75;
+      const ImageGray8 mask = ReadPngGray8(MaskPath(SceneDirOf(0), im, g));
+      for (int v = 0; v < mask.height; ++v)
+        for (int u = 0; u < mask.width; ++u)
+          if (mask.data[v * mask.width + u]) {
+            EXPECT_LE(ImplicitValue(grown, Eigen::Vector2d(u, v)), 0)
+                << "image " << im << " gt " << g << " pixel " << u << "," << v;
+            ++checked;
+          }
+    }
+  }
+  EXPECT_GT(checked, 1000);
+}
+
+TEST_F(GeneratedTiny, PosesComposeToTheWorldEllipsoids) {
+  const SceneAnnotations a = ReadSceneAnnotations(SceneDirOf(0));
+  for (const auto& [im, poses] : a.gt) {
+    const Camera& cam = a.camera.at(im).camera;
+    for (size_t g = 0; g < poses.size(); ++g) {
+      const InstanceEllipsoid& world = a.ellipsoids[a.gt_ellipse.at(im)[g].inst_id];
+      EXPECT_EQ(world.obj_id, poses[g].obj_id);
+      // R_m2w = R_w2c^T R_m2c, t_m2w = R_w2c^T (t_m2c - t_w2c).
+      const Eigen::Matrix3d R = cam.R_w2c.transpose() * poses[g].R_m2c;
+      const Eigen::Vector3d t = cam.R_w2c.transpose() * (poses[g].t_m2c - cam.t_w2c);
+      // The model's MVEE (from models_info.json) under that pose.
+      const ModelsInfo info = ReadModelsInfo(ModelsInfoPath(*dir_));
+      const Ellipsoid& m = info.at(poses[g].obj_id).mvee;
+      const Eigen::Vector3d c = R * m.center + t;
+      EXPECT_LT((c - world.ellipsoid.center).norm(), 1e-6);
+      const Eigen::Matrix3d A = R * m.ShapeMatrix() * R.transpose();
+      EXPECT_LT((A - world.ellipsoid.ShapeMatrix()).norm(), 1e-6 * A.norm());
+    }
+  }
+}
+
+// A fine triangulation of an ellipsoid (its own code path: the GT ellipse
+// comes from conic algebra, this silhouette from ray casting).
+TriangleMesh EllipsoidMesh(const Ellipsoid& e, int rings = 200, int segs = 400) {
+  TriangleMesh m;
+  for (int i = 0; i <= rings; ++i) {
+    const double th = kPi * i / rings;
+    for (int k = 0; k < segs; ++k) {
+      const double ph = 2 * kPi * k / segs;
+      const Eigen::Vector3d u(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph),
+                              std::cos(th));
+      // Circumscribe rather than inscribe: vertices slightly outside so the
+      // facets do not cut into the ellipsoid by more than ~1e-4 of its size.
+      m.positions.push_back(e.center + e.R * e.axes.cwiseProduct(u) * 1.0001);
+    }
+  }
+  for (int i = 0; i < rings; ++i)
+    for (int k = 0; k < segs; ++k) {
+      const int a = i * segs + k, b = i * segs + (k + 1) % segs;
+      m.triangles.emplace_back(a, a + segs, b);
+      m.triangles.emplace_back(b, a + segs, b + segs);
+    }
+  return m;
+}
+
+TEST_F(GeneratedTiny, GtEllipseIsTheSilhouetteOfTheMveeRenderedAsGeometry) {
+  const SceneAnnotations a = ReadSceneAnnotations(SceneDirOf(0));
+  Renderer r;
+  std::vector<int> handles;
+  for (const InstanceEllipsoid& e : a.ellipsoids)
+    handles.push_back(r.AddModel(EllipsoidMesh(e.ellipsoid)));
+  int boundary_checked = 0;
+  for (const auto& [im, ellipses] : a.gt_ellipse) {
+    for (size_t g = 0; g < ellipses.size(); ++g) {
+      if (!ellipses[g].ellipse) continue;
+      RenderInstance ri;
+      ri.model = handles[ellipses[g].inst_id];
+      ri.label = 0;
+      ri.bound = a.ellipsoids[ellipses[g].inst_id].ellipsoid;
+      r.SetLayout({ri});
+      ViewSpec spec;
+      spec.camera = a.camera.at(im).camera;
+      spec.width = config_->width;
+      spec.height = config_->height;
+      spec.want_rgb = false;
+      const Frame f = r.Render(spec);
+      const Ellipse& e = *ellipses[g].ellipse;
+      Ellipse inner = e, outer = e;
+      inner.a -= 1; inner.b -= 1; outer.a += 1; outer.b += 1;
+      for (int v = 0; v < f.height; ++v)
+        for (int u = 0; u < f.width; ++u) {
+          const bool in = f.visible_label[v * f.width + u] == 0;
+          const Eigen::Vector2d p(u, v);
+          if (in) {
+            EXPECT_LE(ImplicitValue(outer, p), 0) << u << "," << v;
+          }
+          if (inner.b > 0 && ImplicitValue(inner, p) <= 0) {
+            EXPECT_TRUE(in) << u << "," << v;
+          }
+          if (std::abs(ImplicitValue(e, p)) < 0.1) ++boundary_checked;
+        }
+    }
+  }
+  EXPECT_GT(boundary_checked, 100);
+}
+
+// Möller-Trumbore: distance along the ray to the triangle, or -1.
+double RayTriangle(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                   const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                   const Eigen::Vector3d& c) {
+  const Eigen::Vector3d e1 = b - a, e2 = c - a, p = d.cross(e2);
+  const double det = e1.dot(p);
+  if (std::abs(det) < 1e-14) return -1;
+  const Eigen::Vector3d s = o - a;
+  const double u = s.dot(p) / det;
+  if (u < 0 || u > 1) return -1;
+  const Eigen::Vector3d q = s.cross(e1);
+  const double v = d.dot(q) / det;
+  if (v < 0 || u + v > 1) return -1;
+  return e2.dot(q) / det;
+}
+
+TEST_F(GeneratedTiny, DepthAgreesWithBruteForceRays) {
+  const SceneAnnotations a = ReadSceneAnnotations(SceneDirOf(0));
+  int checked = 0;
+  for (const auto& [im, poses] : a.gt) {
+    if (im % 3 != 0) continue;  // a few images suffice
+    const Camera& cam = a.camera.at(im).camera;
+    const ImageGray16 depth = ReadPngGray16(DepthPath(SceneDirOf(0), im));
+    const double scale = a.camera.at(im).depth_scale;
+    for (size_t g = 0; g < poses.size(); ++g) {
+      const test::PlyModel ply = test::ReadPly(ModelPlyPath(*dir_, poses[g].obj_id));
+      const ImageGray8 vis = ReadPngGray8(MaskVisibPath(SceneDirOf(0), im, g));
+      int taken = 0;
+      for (int i = 0; i < vis.width * vis.height && taken < 25; i += 7) {
+        if (!vis.data[i]) continue;
+        ++taken;
+        const int u = i % vis.width, v = i / vis.width;
+        // The ray in camera coordinates, the model in camera coordinates.
+        const Eigen::Vector3d d = cam.K.inverse() * Eigen::Vector3d(u, v, 1);
+        double best = 1e300;
+        for (const auto& t : ply.triangles) {
+          const auto P = [&](int k) {
+            return Eigen::Vector3d(poses[g].R_m2c * ply.positions[t[k]] + poses[g].t_m2c);
+          };
+          const double s = RayTriangle(Eigen::Vector3d::Zero(), d, P(0), P(1), P(2));
+          if (s > 0) best = std::min(best, s);
+        }
+        ASSERT_LT(best, 1e300) << "no hit at " << u << "," << v;
+        // d has z = 1, so the ray parameter is z_c.
+        EXPECT_NEAR(depth.data[i] * scale, best, 0.5 * scale + 1e-3 * best)
+            << "image " << im << " pixel " << u << "," << v;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 20);
+}
+
+}  // namespace
+}  // namespace occ
