@@ -18,3 +18,5 @@ target_link_libraries(dataset_png_benchmark PRIVATE occ_dataset
                       OpenImageIO::OpenImageIO)
 target_compile_definitions(dataset_png_benchmark PRIVATE
                            OCC_MODELS_DIR="${OCCBENCH_MODELS_DIR}")
+
+occ_test(dataset_detections_test SOURCES detections_file_test.cc LIBS occ_dataset)
