@@ -7,6 +7,7 @@ add_library(occ_geometry
   offsets.cc
   convex_hull.cc
   mvee.cc
+  mvee2d.cc
   ellipse_iou.cc
   ellipsoid_iou.cc
 )
