@@ -12,6 +12,7 @@ add_library(occ_dataset
   dataset_info.cc
   detections_file.cc
   ellipse_gt.cc
+  estimates_file.cc
   json_util.cc
   layout.cc
   manifest.cc

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <map>
+#include <string>
 
 namespace occ::app {
 
@@ -14,5 +15,11 @@ using VerbTable = std::map<const CLI::App*, std::function<int()>>;
 void AddGeometryVerbs(CLI::App& app, VerbTable& verbs);  // mvee, perf, demo
 void AddGenerateVerbs(CLI::App& app, VerbTable& verbs);  // generate
 void AddPlannedVerbs(CLI::App& app, VerbTable& verbs);   // later issues
+void AddEstimateVerbs(CLI::App& app, VerbTable& verbs);  // estimate, estimate-sweep
+
+// score --estimates: O3D, axis-angle and position errors (SPEC section 6)
+// into an occbench-result/1 file; `command` is recorded in it.
+int RunScoreEstimates(const std::string& data, const std::string& estimates,
+                      const std::string& out, const std::string& command);
 
 }  // namespace occ::app

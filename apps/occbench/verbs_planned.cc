@@ -38,15 +38,6 @@ void AddPlannedVerbs(CLI::App& app, VerbTable& verbs) {
   det->add_option("--masks", p.masks, "Instance masks from an outside folder");
   NotYet(det, verbs, "detector issue");
 
-  CLI::App* est = app.add_subcommand("estimate", "Multi-view ellipsoid estimation");
-  est->add_option("--data", p.data, "Dataset folder")->required();
-  est->add_option("--detections", p.detections, "Detections file")->required();
-  est->add_option("--method", p.method, "bbox-plus, ellipse-plus, e-var, evar-kl")->required();
-  est->add_option("--views", p.views, "Keep K views");
-  est->add_option("--view-ratio", p.view_ratio, "Keep a ratio of the views");
-  est->add_option("--out", p.out, "Estimates file")->required();
-  NotYet(est, verbs, "estimator issue");
-
   CLI::App* score = app.add_subcommand("score", "Score detections or estimates");
   score->add_option("--data", p.data, "Dataset folder")->required();
   score->add_option("--detections", p.detections, "Detections file");

@@ -20,3 +20,5 @@ target_compile_definitions(dataset_png_benchmark PRIVATE
                            OCC_MODELS_DIR="${OCCBENCH_MODELS_DIR}")
 
 occ_test(dataset_detections_test SOURCES detections_file_test.cc LIBS occ_dataset)
+
+occ_test(dataset_estimates_test SOURCES estimates_file_test.cc LIBS occ_dataset)

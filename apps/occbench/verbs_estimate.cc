@@ -1,0 +1,395 @@
+// estimate: multi-view ellipsoids from a detections file; estimate-sweep: the
+// four methods over view ratios 1, 1/2, 1/4 (and K views) on one or more
+// datasets, printed as the paper's two 3D tables; RunScoreEstimates behind
+// `score --estimates`.
+#include <tbb/global_control.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "apps/occbench/verbs.h"
+#include "bench/score3d.h"
+#include "dataset/atomic_io.h"
+#include "dataset/estimates_file.h"
+#include "dataset/manifest.h"
+#include "dataset/strict_json.h"
+#include "estimator/estimator.h"
+#include "estimator/tracks.h"
+#include "geometry/error.h"
+
+namespace occ::app {
+namespace {
+
+struct LoadedDataset {
+  std::string dir, name, hash;
+  std::map<int, SceneAnnotations> scenes;
+  int width = 0, height = 0;
+};
+
+LoadedDataset LoadDataset(const std::string& dir) {
+  LoadedDataset d;
+  d.dir = dir;
+  d.hash = DatasetHash(dir);
+  d.scenes = ReadAllScenes(dir);
+  std::tie(d.width, d.height) = DatasetImageSize(dir);
+  d.name = std::filesystem::path(dir).filename().string();
+  if (d.name.empty()) {
+    d.name = std::filesystem::path(dir).parent_path().filename().string();
+  }
+  return d;
+}
+
+std::optional<std::vector<double>> Numbers(JsonReader& r, const char* key,
+                                           size_t n) {
+  if (!r.Has(key)) return std::nullopt;
+  return r.Numbers(key, n);
+}
+
+// occbench-detections/1 (SPEC section 5) as the estimators read it; strict
+// about the fields they use, every error naming the entry.
+std::vector<DetectionInput> ReadDetections(const std::string& path,
+                                           const std::string& dataset_hash,
+                                           std::string* method) {
+  const Json root = ParseJson(ReadFileBytes(path), path);
+  JsonReader r(root, path);
+  const std::string format = r.String("format");
+  if (format != "occbench-detections/1") {
+    throw r.Bad("format",
+                "expected \"occbench-detections/1\", got \"" + format + "\"");
+  }
+  *method = r.String("method");
+  const std::string hash = r.String("dataset");
+  if (hash != dataset_hash) {
+    throw r.Bad("dataset", "made for dataset " + hash + ", not this one (" +
+                               dataset_hash + ")");
+  }
+  std::vector<DetectionInput> out;
+  for (JsonReader& e : r.Array("detections")) {
+    DetectionInput d;
+    d.scene_id = static_cast<int>(e.Integer("scene_id"));
+    d.im_id = static_cast<int>(e.Integer("im_id"));
+    d.obj_id = static_cast<int>(e.Integer("obj_id"));
+    d.score = e.Number("score");
+    const std::vector<double> b = e.Numbers("bbox", 4);
+    d.bbox = Eigen::Vector4d(b[0], b[1], b[2], b[3]);
+    if (auto v = Numbers(e, "ellipse", 5)) {
+      const Ellipse el{(*v)[0], (*v)[1], (*v)[2], (*v)[3], (*v)[4]};
+      if (!(el.a > 0 && el.b > 0)) throw e.Bad("ellipse", "expected a, b > 0");
+      d.ellipse = Canonical(el);
+    }
+    if (auto v = Numbers(e, "Q", 3)) {
+      if (!((*v)[2] > 0)) throw e.Bad("Q", "expected Ql > 0");
+      d.q = Square{(*v)[0], (*v)[1], (*v)[2]};
+    }
+    if (auto v = Numbers(e, "offsets", 6)) {
+      Offsets o{};
+      std::copy(v->begin(), v->end(), o.begin());
+      d.offsets = o;
+    }
+    if (auto v = Numbers(e, "sigma", 6)) {
+      std::array<double, 6> s{};
+      for (int k = 0; k < 6; ++k) {
+        if (!((*v)[k] >= 0)) throw e.Bad("sigma", "expected sigmas >= 0");
+        s[k] = (*v)[k];
+      }
+      d.sigma = s;
+    }
+    if (e.Has("sigma_obs")) {
+      d.sigma_obs = e.Number("sigma_obs");
+      if (!(*d.sigma_obs >= 0)) throw e.Bad("sigma_obs", "expected >= 0");
+    }
+    if (e.Has("inst_id")) d.inst_id = static_cast<int>(e.Integer("inst_id"));
+    if (d.offsets && !d.q) throw e.Bad("Q", "offsets need their square Q");
+    out.push_back(d);
+  }
+  return out;
+}
+
+struct EstimateArgs {
+  std::string data, detections, method, out;
+  int views = 0, threads = 0;
+  double view_ratio = 0;
+  long long view_seed = -1;
+};
+
+ViewSelection Selection(int views, double ratio, long long seed) {
+  ViewSelection s;
+  s.views = views;
+  s.view_ratio = ratio;
+  if (seed >= 0) s.view_seed = static_cast<uint64_t>(seed);
+  if (const std::string p = s.Problem(); !p.empty()) {
+    throw BadInput("", "--views/--view-ratio", p);
+  }
+  return s;
+}
+
+EstimationMethod Method(const std::string& name) {
+  const std::optional<EstimationMethod> m = ParseEstimationMethod(name);
+  if (!m) {
+    throw BadInput("", "--method",
+                   "expected bbox-plus, ellipse-plus, e-var or evar-kl, got '" +
+                       name + "'");
+  }
+  return *m;
+}
+
+struct RunSummary {
+  EstimatesFile file;
+  double seconds = 0;
+  int tracks = 0, ok = 0;
+};
+
+RunSummary RunEstimation(const LoadedDataset& d,
+                         const std::vector<DetectionInput>& dets,
+                         const std::string& det_path, EstimationMethod method,
+                         const ViewSelection& sel) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const TrackSet ts =
+      BuildTracks(dets, d.scenes, sel, method, d.width, d.height, det_path);
+  const std::vector<EstimateOutcome> outs = EstimateAll(method, ts.tracks);
+  RunSummary r;
+  r.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+          .count();
+  EstimatesFile& f = r.file;
+  f.method = ToString(method);
+  f.dataset = d.hash;
+  f.params = {{"detections", det_path},
+              {"views", sel.views},
+              {"view_ratio", sel.view_ratio},
+              {"view_seed", sel.view_seed ? Json(*sel.view_seed) : Json()},
+              {"unassociated_detections", ts.unassociated}};
+  f.views = ts.views;
+  for (size_t i = 0; i < outs.size(); ++i) {
+    const Track& t = ts.tracks[i];
+    if (outs[i].ok) {
+      f.estimates.push_back({t.scene_id, t.inst_id, t.obj_id, outs[i].ellipsoid,
+                             outs[i].views_used});
+    } else {
+      f.failed.push_back({t.scene_id, t.inst_id, t.obj_id, outs[i].reason,
+                          outs[i].views_used});
+    }
+  }
+  r.tracks = static_cast<int>(outs.size());
+  r.ok = static_cast<int>(f.estimates.size());
+  return r;
+}
+
+std::unique_ptr<tbb::global_control> Threads(int threads) {
+  if (threads <= 0) return nullptr;
+  return std::make_unique<tbb::global_control>(
+      tbb::global_control::max_allowed_parallelism, threads);
+}
+
+int RunEstimate(const EstimateArgs& a) {
+  const EstimationMethod method = Method(a.method);
+  const ViewSelection sel = Selection(a.views, a.view_ratio, a.view_seed);
+  const auto limit = Threads(a.threads);
+  const LoadedDataset d = LoadDataset(a.data);
+  std::string det_method;
+  const std::vector<DetectionInput> dets =
+      ReadDetections(a.detections, d.hash, &det_method);
+  RunSummary r = RunEstimation(d, dets, a.detections, method, sel);
+  r.file.params["detections_method"] = det_method;
+  WriteEstimates(a.out, r.file);
+  std::printf("wrote %s: %s estimated %d of %d instances in %.3f s\n",
+              a.out.c_str(), ToString(method), r.ok, r.tracks, r.seconds);
+  return 0;
+}
+
+// Tables I and II of the paper: rows the methods, columns dataset x setting.
+struct Cell {
+  double O3D = 0, angle = 0, pos = 0;
+  int estimable = 0, failed = 0;
+};
+
+struct SweepArgs {
+  std::vector<std::string> data, detections;
+  std::string out;
+  int views = 0, threads = 0;
+};
+
+std::string Fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f", v);
+  return buf;
+}
+
+int RunSweep(const SweepArgs& a) {
+  if (a.data.empty() || a.data.size() != a.detections.size()) {
+    throw BadInput("", "--data/--detections",
+                   "give one --detections file per --data folder, in order");
+  }
+  const auto limit = Threads(a.threads);
+  struct Setting {
+    std::string label;
+    ViewSelection sel;
+  };
+  std::vector<Setting> settings = {{"1", {}}, {"1/2", {}}, {"1/4", {}}};
+  settings[1].sel.view_ratio = 0.5;
+  settings[2].sel.view_ratio = 0.25;
+  if (a.views > 0) {
+    settings.push_back({"K=" + std::to_string(a.views), {}});
+    settings.back().sel.views = a.views;
+  }
+  const std::vector<EstimationMethod> methods = AllEstimationMethods();
+  // cells[dataset][setting][method]
+  std::vector<std::vector<std::vector<Cell>>> cells;
+  std::vector<std::string> names;
+  if (!a.out.empty()) std::filesystem::create_directories(a.out);
+  for (size_t di = 0; di < a.data.size(); ++di) {
+    const LoadedDataset d = LoadDataset(a.data[di]);
+    names.push_back(d.name);
+    std::string det_method;
+    const std::vector<DetectionInput> dets =
+        ReadDetections(a.detections[di], d.hash, &det_method);
+    cells.emplace_back();
+    for (const Setting& s : settings) {
+      cells.back().emplace_back();
+      for (EstimationMethod m : methods) {
+        RunSummary r = RunEstimation(d, dets, a.detections[di], m, s.sel);
+        const Score3d sc = ScoreEstimates(r.file, d.scenes);
+        cells.back().back().push_back(
+            {sc.O3D, sc.angle_deg, sc.position_mm, sc.estimable, sc.failed});
+        std::fprintf(stderr,
+                     "%s %s views %s: O3D %.2f (%d estimable, %d "
+                     "failed) in %.3f s\n",
+                     d.name.c_str(), ToString(m), s.label.c_str(), sc.O3D,
+                     sc.estimable, sc.failed, r.seconds);
+        if (!a.out.empty()) {
+          std::string label = s.label;
+          for (char& c : label) c = (c == '/' || c == '=') ? '_' : c;
+          WriteEstimates(
+              std::filesystem::path(a.out) /
+                  (d.name + "_" + ToString(m) + "_" + label + ".json"),
+              r.file);
+        }
+      }
+    }
+  }
+  // Table I: O3D; Table II: axis-angle and position errors.
+  std::string t1 = "Average O3D (%)\n\n| method |", sep = "|---|";
+  for (const std::string& n : names) {
+    for (const Setting& s : settings) {
+      t1 += " " + n + " " + s.label + " |";
+      sep += "---:|";
+    }
+  }
+  t1 += "\n" + sep + "\n";
+  std::string t2 = "Average axis-angle error (deg) / position error (mm)\n\n"
+                   "| method |",
+              sep2 = "|---|";
+  for (const std::string& n : names) {
+    for (const char* metric : {"angle", "pos"}) {
+      for (const Setting& s : settings) {
+        t2 += " " + n + " " + metric + " " + s.label + " |";
+        sep2 += "---:|";
+      }
+    }
+  }
+  t2 += "\n" + sep2 + "\n";
+  for (size_t m = 0; m < methods.size(); ++m) {
+    t1 += std::string("| ") + ToString(methods[m]) + " |";
+    t2 += std::string("| ") + ToString(methods[m]) + " |";
+    for (size_t di = 0; di < names.size(); ++di) {
+      for (size_t s = 0; s < settings.size(); ++s) {
+        t1 += " " + Fmt(cells[di][s][m].O3D) + " |";
+      }
+      for (size_t s = 0; s < settings.size(); ++s) {
+        t2 += " " + Fmt(cells[di][s][m].angle) + " |";
+      }
+      for (size_t s = 0; s < settings.size(); ++s) {
+        t2 += " " + Fmt(cells[di][s][m].pos) + " |";
+      }
+    }
+    t1 += "\n";
+    t2 += "\n";
+  }
+  std::string counts = "\nEstimable instances / failed per setting:";
+  for (size_t di = 0; di < names.size(); ++di) {
+    for (size_t s = 0; s < settings.size(); ++s) {
+      counts += " " + names[di] + " " + settings[s].label + ": " +
+                std::to_string(cells[di][s][0].estimable) + " (failed";
+      for (size_t m = 0; m < methods.size(); ++m) {
+        counts += " " + std::to_string(cells[di][s][m].failed);
+      }
+      counts += ")";
+    }
+  }
+  const std::string tables = t1 + "\n" + t2 + counts + "\n";
+  std::cout << tables;
+  if (!a.out.empty()) {
+    WriteFileAtomic(std::filesystem::path(a.out) / "tables3d.md", tables);
+  }
+  return 0;
+}
+
+}  // namespace
+
+int RunScoreEstimates(const std::string& data, const std::string& estimates,
+                      const std::string& out, const std::string& command) {
+  const LoadedDataset d = LoadDataset(data);
+  const EstimatesFile f = ReadEstimates(estimates);
+  CheckEstimatesMatch(f, estimates, d.hash, d.scenes);
+  const Score3d s = ScoreEstimates(f, d.scenes);
+  Json result;
+  result["format"] = "occbench-result/1";
+  result["task"] = "estimation3d";
+  result["method"] = f.method;
+  result["dataset"] = d.hash;
+  result["params"] = f.params;
+  result["metrics"] = MetricsJson(s);
+  result["breakdowns"] = {{"per_instance", PerInstanceJson(s)}};
+  result["command"] = command;
+  WriteFileAtomic(out, result.dump(2) + "\n");
+  std::printf(
+      "%s: O3D %.2f, angle %.2f deg, position %.2f mm over %d "
+      "estimable instances (%d failed)\n",
+      f.method.c_str(), s.O3D, s.angle_deg, s.position_mm, s.estimable,
+      s.failed);
+  return 0;
+}
+
+void AddEstimateVerbs(CLI::App& app, VerbTable& verbs) {
+  static EstimateArgs e;
+  CLI::App* est =
+      app.add_subcommand("estimate",
+                         "Multi-view ellipsoid estimation (known cameras, "
+                         "association by inst_id)");
+  est->add_option("--data", e.data, "Dataset folder")->required();
+  est->add_option("--detections", e.detections, "Detections file")->required();
+  est->add_option("--method", e.method,
+                  "bbox-plus, ellipse-plus, e-var, evar-kl")
+      ->required();
+  auto* k = est->add_option("--views", e.views,
+                            "Keep K views spread evenly along each sequence");
+  auto* r = est->add_option("--view-ratio", e.view_ratio,
+                            "Keep round(R N) views spread evenly");
+  k->excludes(r);
+  est->add_option("--view-seed", e.view_seed,
+                  "Draw the kept views at random with this seed instead");
+  est->add_option("--threads", e.threads, "Worker threads (0: all cores)");
+  est->add_option("--out", e.out, "Estimates file")->required();
+  verbs[est] = [] { return RunEstimate(e); };
+
+  static SweepArgs s;
+  CLI::App* sw = app.add_subcommand(
+      "estimate-sweep",
+      "The four estimators over view ratios 1, 1/2, 1/4 (and K views) on one "
+      "or more datasets, printed as the paper's two 3D tables side by side");
+  sw->add_option("--data", s.data, "Dataset folder (repeatable)")->required();
+  sw->add_option("--detections", s.detections,
+                 "Detections file per dataset (repeatable, same order)")
+      ->required();
+  sw->add_option("--views", s.views, "Also keep K views");
+  sw->add_option("--threads", s.threads, "Worker threads (0: all cores)");
+  sw->add_option("--out", s.out, "Folder for the estimates and tables3d.md");
+  verbs[sw] = [] { return RunSweep(s); };
+}
+
+}  // namespace occ::app

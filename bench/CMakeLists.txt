@@ -1,0 +1,7 @@
+# bench/: scoring (2D and 3D), sweeps, results (SPEC section 1): depends on
+# dataset/ and geometry/ only.
+add_library(occ_bench
+  score3d.cc
+)
+target_include_directories(occ_bench PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(occ_bench PUBLIC occ_dataset occ_geometry)

@@ -1,0 +1,30 @@
+// Ceres refinements from an initial ellipsoid (private to estimator/).
+//
+// Parameters: angle-axis rotation (3), centre (3, mm), log semi-axes (3).
+// A step that puts the ellipsoid across a camera's principal plane is
+// rejected (its residuals are not evaluated: the projection would be a
+// phantom). One problem per object, solved single-threaded (the caller
+// parallelises over objects), Levenberg-Marquardt with dense QR.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "estimator/estimator.h"
+
+namespace occ::internal {
+
+// e-var (with_kl false) and evar-kl (with_kl true): eq. 12 without or with
+// its divergence term.
+std::optional<Ellipsoid> RefineOffsets(const Track& track,
+                                       const Ellipsoid& init, bool with_kl,
+                                       const EstimatorOptions& options,
+                                       std::string* reason);
+
+// bbox-plus: the four edges of the projected ellipse's box, clipped to the
+// image when its size is known, against the detected box (pixels).
+std::optional<Ellipsoid> RefineBoxes(const Track& track, const Ellipsoid& init,
+                                     const EstimatorOptions& options,
+                                     std::string* reason);
+
+}  // namespace occ::internal

@@ -1,0 +1,2 @@
+occ_test(bench_score3d_test SOURCES score3d_test.cc LIBS occ_bench)
+target_include_directories(bench_score3d_test PRIVATE ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,111 @@
+// Exact synthetic tracks for estimator tests: a known ellipsoid seen by
+// cameras on a ring around it, looking at (near) its centre, with the
+// projected ellipses computed here from the definition C* = P Q* P^T
+// (independent of the estimators' own projection code).
+#pragma once
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <random>
+
+#include "estimator/estimator.h"
+#include "geometry/ellipsoid.h"
+#include "geometry/projection.h"
+
+namespace occ::test {
+
+inline Eigen::Matrix3d RandomRotation(std::mt19937_64& rng) {
+  std::normal_distribution<double> N(0, 1);
+  Eigen::Quaterniond q(N(rng), N(rng), N(rng), N(rng));
+  return q.normalized().toRotationMatrix();
+}
+
+inline Ellipsoid RandomObject(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> U(0, 1);
+  Ellipsoid e;
+  e.center = Eigen::Vector3d(U(rng) - 0.5, U(rng) - 0.5, U(rng)) * 100;
+  e.axes =
+      Eigen::Vector3d(20 + 40 * U(rng), 15 + 30 * U(rng), 10 + 20 * U(rng));
+  e.R = RandomRotation(rng);
+  return Canonical(e);
+}
+
+// A camera at `eye` looking at `target` (OpenCV: z forward, y down).
+inline Camera LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
+                     double f = 600, double cx = 320, double cy = 240) {
+  const Eigen::Vector3d z = (target - eye).normalized();
+  Eigen::Vector3d x = z.cross(Eigen::Vector3d(0, 0, 1));
+  if (x.norm() < 1e-6) x = Eigen::Vector3d(1, 0, 0);
+  x.normalize();
+  const Eigen::Vector3d y = z.cross(x);
+  Camera cam;
+  cam.R_w2c.row(0) = x.transpose();
+  cam.R_w2c.row(1) = y.transpose();
+  cam.R_w2c.row(2) = z.transpose();
+  cam.t_w2c = -cam.R_w2c * eye;
+  cam.K << f, 0, cx, 0, f, cy, 0, 0, 1;
+  return cam;
+}
+
+// The exact ellipse by the definition (dual conic normalised to C*(2,2) = -1,
+// centre -C*(0:2, 2), shape C*(0:2, 0:2) + c c^T, eigen-decomposed).
+inline Ellipse ExactEllipse(const Ellipsoid& e, const Camera& cam) {
+  Eigen::Matrix4d Z = Eigen::Matrix4d::Identity();
+  Z.topLeftCorner<3, 3>() = e.R;
+  Z.topRightCorner<3, 1>() = e.center;
+  const Eigen::Vector4d d(e.axes(0) * e.axes(0), e.axes(1) * e.axes(1),
+                          e.axes(2) * e.axes(2), -1);
+  const Eigen::Matrix4d Qs = Z * d.asDiagonal() * Z.transpose();
+  Eigen::Matrix3d C = cam.P() * Qs * cam.P().transpose();
+  C /= -C(2, 2);
+  const Eigen::Vector2d c = -C.topRightCorner<2, 1>();
+  const Eigen::Matrix2d S = C.topLeftCorner<2, 2>() + c * c.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(S);
+  Ellipse out;
+  out.cx = c.x();
+  out.cy = c.y();
+  out.a = std::sqrt(eig.eigenvalues()(1));
+  out.b = std::sqrt(eig.eigenvalues()(0));
+  const Eigen::Vector2d v = eig.eigenvectors().col(1);
+  out.theta = WrapAxisAngle(std::atan2(v.y(), v.x()));
+  return out;
+}
+
+// n cameras on a ring of radius r at height h above the object, looking at
+// points jittered around it. Each view: the exact ellipse, its box, and a Q
+// from a box shrunk towards one corner (as if partly occluded), offsets
+// exact on that Q, sigmas and sigma_obs varying with the view.
+inline Track RingTrack(const Ellipsoid& gt, int n, std::mt19937_64& rng,
+                       double r = 450, double h = 250, double arc = 2 * kPi) {
+  std::uniform_real_distribution<double> U(0, 1);
+  Track t;
+  t.width = 640;
+  t.height = 480;
+  for (int i = 0; i < n; ++i) {
+    const double phi = arc * i / n + 0.1 * U(rng);
+    const Eigen::Vector3d eye =
+        gt.center + Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi),
+                                    h * (0.6 + 0.8 * U(rng)));
+    const Eigen::Vector3d target =
+        gt.center + Eigen::Vector3d(U(rng) - 0.5, U(rng) - 0.5, 0) * 60;
+    Observation o;
+    o.im_id = i;
+    o.camera = LookAt(eye, target);
+    const Ellipse e = ExactEllipse(gt, o.camera);
+    o.ellipse = e;
+    o.bbox = BoundingBox(e);
+    const double keep = 0.5 + 0.5 * U(rng);
+    const Eigen::Vector4d vis(o.bbox(0), o.bbox(1), keep * o.bbox(2),
+                              keep * o.bbox(3));
+    o.q = SquareFromBox(vis);
+    o.offsets = OffsetsFromEllipse(e, *o.q);
+    o.sigma = std::array<double, 6>{0.01, 0.01, 0.02, 0.02, 0.01, 0.03};
+    for (double& s : *o.sigma) s *= 1 + U(rng);
+    o.sigma_obs = 0.01 * (1 + U(rng));
+    t.views.push_back(o);
+  }
+  return t;
+}
+
+}  // namespace occ::test
