@@ -1,6 +1,10 @@
 # bench/: scoring (2D and 3D), sweeps, results (SPEC section 1): depends on
 # dataset/ and geometry/ only.
 add_library(occ_bench
+  calibration.cc
+  result_file.cc
+  score2d.cc
+  score2d_report.cc
   score3d.cc
 )
 target_include_directories(occ_bench PUBLIC ${PROJECT_SOURCE_DIR})

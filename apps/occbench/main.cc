@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   occ::app::VerbTable verbs;
   occ::app::AddGeometryVerbs(app, verbs);
   occ::app::AddGenerateVerbs(app, verbs);
+  occ::app::AddDetectVerbs(app, verbs);
   occ::app::AddEstimateVerbs(app, verbs);
   occ::app::AddPlannedVerbs(app, verbs);
   try {

@@ -15,6 +15,7 @@ using VerbTable = std::map<const CLI::App*, std::function<int()>>;
 void AddGeometryVerbs(CLI::App& app, VerbTable& verbs);  // mvee, perf, demo
 void AddGenerateVerbs(CLI::App& app, VerbTable& verbs);  // generate
 void AddPlannedVerbs(CLI::App& app, VerbTable& verbs);   // later issues
+void AddDetectVerbs(CLI::App& app, VerbTable& verbs);    // detect, train-detector, score
 void AddEstimateVerbs(CLI::App& app, VerbTable& verbs);  // estimate, estimate-sweep
 
 // score --estimates: O3D, axis-angle and position errors (SPEC section 6)

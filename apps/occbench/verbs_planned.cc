@@ -30,22 +30,6 @@ void NotYet(CLI::App* sub, VerbTable& verbs, const std::string& issue) {
 
 void AddPlannedVerbs(CLI::App& app, VerbTable& verbs) {
   static Planned p;  // option storage for the lifetime of main()
-  CLI::App* det = app.add_subcommand("detect", "Run a bundled detector over a dataset");
-  det->add_option("--data", p.data, "Dataset folder")->required();
-  det->add_option("--method", p.method, "bbox, maskfit, ellipse-unc, oracle-noise")->required();
-  det->add_option("--out", p.out, "Detections file")->required();
-  det->add_option("--model", p.model, "Detector model JSON (ellipse-unc)");
-  det->add_option("--masks", p.masks, "Instance masks from an outside folder");
-  NotYet(det, verbs, "detector issue");
-
-  CLI::App* score = app.add_subcommand("score", "Score detections or estimates");
-  score->add_option("--data", p.data, "Dataset folder")->required();
-  score->add_option("--detections", p.detections, "Detections file");
-  score->add_option("--estimates", p.estimates, "Estimates file");
-  score->add_option("--by", p.by, "Breakdown (visibility)");
-  score->add_option("--out", p.out, "Result file")->required();
-  NotYet(score, verbs, "detector and estimator issues");
-
   CLI::App* sweep = app.add_subcommand("sweep", "Run a grid of generate, detect, estimate, score");
   sweep->add_option("--config", p.config, "Sweep config JSON")->required();
   sweep->add_option("--out", p.out, "Results folder")->required();
@@ -68,11 +52,6 @@ void AddPlannedVerbs(CLI::App& app, VerbTable& verbs) {
   CLI::App* verify = app.add_subcommand("verify", "Check a dataset's manifest and formats");
   verify->add_option("--data", p.data, "Dataset folder")->required();
   NotYet(verify, verbs, "leaderboard issue");
-
-  CLI::App* train = app.add_subcommand("train-detector", "Fit the ellipse-unc model");
-  train->add_option("--data", p.data, "Training dataset folder")->required();
-  train->add_option("--out", p.out, "Model JSON")->required();
-  NotYet(train, verbs, "detector issue");
 
   CLI::App* merge = app.add_subcommand("merge", "Merge dataset shards");
   merge->add_option("--out", p.out, "Merged dataset folder")->required();

@@ -1,2 +1,4 @@
 occ_test(bench_score3d_test SOURCES score3d_test.cc LIBS occ_bench)
 target_include_directories(bench_score3d_test PRIVATE ${PROJECT_SOURCE_DIR})
+occ_test(bench_score2d_test SOURCES score2d_test.cc calibration_result_test.cc
+         LIBS occ_bench)

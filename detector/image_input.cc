@@ -1,0 +1,77 @@
+#include "detector/image_input.h"
+
+#include "dataset/layout.h"
+#include "dataset/png_io.h"
+#include "geometry/error.h"
+
+namespace occ {
+
+ImageInput LoadImageInput(const std::filesystem::path& scene_dir,
+                          const std::filesystem::path& masks_root,
+                          const SceneAnnotations& scene, int scene_id,
+                          int im_id) {
+  namespace fs = std::filesystem;
+  ImageInput in;
+  in.scene_id = scene_id;
+  in.im_id = im_id;
+  const ImageCamera& cam = scene.camera.at(im_id);
+  in.K = cam.camera.K;
+  const fs::path depth_path = DepthPath(scene_dir, im_id);
+  const ImageGray16 depth = ReadPngGray16(depth_path);
+  in.width = depth.width;
+  in.height = depth.height;
+  const size_t n = size_t(in.width) * in.height;
+  in.depth_mm.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    in.depth_mm[i] = static_cast<float>(depth.data[i] * cam.depth_scale);
+  }
+  in.label.assign(n, -1);
+  // Outside masks mirror the dataset's relative scene path.
+  fs::path mask_scene = scene_dir;
+  if (!masks_root.empty()) {
+    mask_scene = masks_root / scene_dir.parent_path().filename() /
+                 scene_dir.filename();
+  }
+  const std::vector<GtPose>& gts = scene.gt.at(im_id);
+  const std::vector<GtEllipse>& ids = scene.gt_ellipse.at(im_id);
+  for (size_t g = 0; g < gts.size(); ++g) {
+    const fs::path path = MaskVisibPath(mask_scene, im_id, static_cast<int>(g));
+    if (!masks_root.empty() && !fs::exists(path)) continue;
+    const ImageGray8 m = ReadPngGray8(path);
+    if (m.width != in.width || m.height != in.height) {
+      throw BadInput(path.string(), "",
+                     "mask is " + std::to_string(m.width) + "x" +
+                         std::to_string(m.height) + ", depth is " +
+                         std::to_string(in.width) + "x" +
+                         std::to_string(in.height));
+    }
+    InstanceMask im;
+    im.gt_index = static_cast<int>(g);
+    im.obj_id = gts[g].obj_id;
+    im.inst_id = ids[g].inst_id;
+    const int index = static_cast<int>(in.masks.size());
+    for (size_t i = 0; i < n; ++i) {
+      if (!m.data[i]) continue;
+      const int32_t prev = in.label[i];
+      // A pixel claimed twice (outside masks may overlap) stays with the
+      // earlier mask; the later one does not get it.
+      if (prev >= 0) continue;
+      in.label[i] = index;
+      im.pixels.push_back(static_cast<int>(i));
+    }
+    if (im.pixels.empty()) continue;
+    im.x0 = in.width;
+    im.y0 = in.height;
+    for (int p : im.pixels) {
+      const int u = p % in.width, v = p / in.width;
+      im.x0 = std::min(im.x0, u);
+      im.x1 = std::max(im.x1, u);
+      im.y0 = std::min(im.y0, v);
+      im.y1 = std::max(im.y1, v);
+    }
+    in.masks.push_back(std::move(im));
+  }
+  return in;
+}
+
+}  // namespace occ

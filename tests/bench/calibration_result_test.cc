@@ -1,0 +1,93 @@
+// Calibration shares and Spearman's rank correlation against hand-computed
+// values; occbench-result/1 round trips and the reproducing command's quoting.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "bench/calibration.h"
+#include "bench/result_file.h"
+#include "geometry/error.h"
+
+namespace occ {
+namespace {
+
+TEST(Calibration, SpearmanByHand) {
+  // Ranks (1,2,3,4) against (1,3,2,4): 1 - 6 * 2 / (4 * 15) = 0.8.
+  EXPECT_NEAR(SpearmanCorrelation({1, 2, 3, 4}, {10, 30, 20, 40}), 0.8, 1e-12);
+  // Ties take average ranks: (1.5, 1.5, 3) against (1, 2, 3): 1.5 / sqrt(3).
+  EXPECT_NEAR(SpearmanCorrelation({5, 5, 7}, {1, 2, 3}), 1.5 / std::sqrt(3.0),
+              1e-12);
+  EXPECT_NEAR(SpearmanCorrelation({1, 2, 3}, {3, 2, 1}), -1, 1e-12);
+  EXPECT_TRUE(std::isnan(SpearmanCorrelation({1}, {1})));
+  EXPECT_TRUE(std::isnan(SpearmanCorrelation({1, 1}, {1, 2})));
+}
+
+TEST(Calibration, SharesWithinOneSigma) {
+  // Four GTs, each detected with its GT offsets plus a known dx error; the
+  // sigmas put exactly 3 of the 4 errors inside one sigma for dx, all for
+  // the other offsets (errors 0).
+  std::vector<GtItem> gts;
+  std::vector<Detection> dets;
+  const double err[4] = {0.001, -0.002, 0.003, -0.004};
+  for (int k = 0; k < 4; ++k) {
+    GtItem g;
+    g.im_id = k;
+    g.obj_id = 1;
+    g.ellipse = Ellipse{100, 100, 40, 20, 0.2};
+    gts.push_back(g);
+    Detection d;
+    d.im_id = k;
+    d.obj_id = 1;
+    d.bbox = {70, 80, 60, 40};
+    d.q = SquareFromBox(d.bbox);
+    Offsets o = OffsetsFromEllipse(g.ellipse, *d.q);
+    o[kDx] += err[k];
+    d.offsets = o;
+    d.ellipse = EllipseFromOffsets(o, *d.q);
+    d.sigma = {{0.0035, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9}};
+    d.sigma_obs = std::abs(err[k]);
+    dets.push_back(d);
+  }
+  const Calibration c = CalibrateDetections(gts, dets);
+  EXPECT_EQ(c.matched, 4);
+  EXPECT_EQ(c.with_sigma, 4);
+  EXPECT_DOUBLE_EQ(c.within_one_sigma[kDx], 0.75);
+  for (int j = 1; j < 6; ++j) EXPECT_DOUBLE_EQ(c.within_one_sigma[j], 1) << j;
+  // sigma_obs = |dx error|, and the divergence grows with it.
+  EXPECT_NEAR(c.spearman, 1, 1e-12);
+}
+
+TEST(ResultFile, RoundTripAndRefusals) {
+  ResultFile r;
+  r.task = "detection2d";
+  r.method = "maskfit";
+  r.dataset = "abc";
+  r.metrics = {{"AP_star", 51.5}, {"MR80", nullptr}};
+  r.command = "occbench score --data d --out r.json";
+  const std::string text = EncodeResult(r);
+  const ResultFile s = DecodeResult(text, "r.json");
+  EXPECT_EQ(EncodeResult(s), text);
+  EXPECT_EQ(s.metrics["AP_star"], 51.5);
+  EXPECT_TRUE(s.metrics["MR80"].is_null());
+  r.metrics["AP80"] = std::nan("");
+  EXPECT_THROW(EncodeResult(r), Error);
+  std::string wrong = text;
+  wrong.replace(wrong.find("detection2d"), 11, "detection9d");
+  try {
+    DecodeResult(wrong, "r.json");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.field(), "task");
+  }
+}
+
+TEST(ResultFile, ShellCommandQuotesWhatAShellWouldSplit) {
+  EXPECT_EQ(ShellCommand({"occbench", "score", "--data", "/tmp/a b", "--out",
+                          "it's.json", "--by", "visibility"}),
+            "occbench score --data '/tmp/a b' --out 'it'\\''s.json' --by "
+            "visibility");
+  EXPECT_EQ(ShellCommand({"x", ""}), "x ''");
+}
+
+}  // namespace
+}  // namespace occ
