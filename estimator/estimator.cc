@@ -111,21 +111,21 @@ std::optional<Ellipsoid> BoxInit(const Track& track,
   std::vector<Eigen::Vector4d> planes;
   const bool known = track.width > 0 && track.height > 0;
   for (const Observation& o : track.views) {
-    const Eigen::Vector4d& b = o.bbox;
+    const Eigen::Vector4d edges = BoxEdges(o.bbox);
     P.push_back(o.camera.P());
-    centres.emplace_back(b(0) + b(2) / 2, b(1) + b(3) / 2);
-    sizes.push_back(std::sqrt(b(2) * b(3)) / 2);
-    const double edges[4] = {b(0), b(1), b(0) + b(2), b(1) + b(3)};
+    centres.emplace_back((edges(0) + edges(2)) / 2, (edges(1) + edges(3)) / 2);
+    sizes.push_back(std::sqrt((edges(2) - edges(0)) * (edges(3) - edges(1))) /
+                    2);
     const double lo = -0.5, hi[2] = {track.width - 0.5, track.height - 0.5};
     for (int k = 0; k < 4; ++k) {
       const int axis = k % 2;
-      if (known && (edges[k] <= lo + options.border_px ||
-                    edges[k] >= hi[axis] - options.border_px)) {
+      if (known && (edges(k) <= lo + options.border_px ||
+                    edges(k) >= hi[axis] - options.border_px)) {
         continue;  // truncated by the image border: not tangent
       }
       // The line u = edge (axis 0) or v = edge (axis 1).
-      const Eigen::Vector3d l = axis == 0 ? Eigen::Vector3d(1, 0, -edges[k])
-                                          : Eigen::Vector3d(0, 1, -edges[k]);
+      const Eigen::Vector3d l = axis == 0 ? Eigen::Vector3d(1, 0, -edges(k))
+                                          : Eigen::Vector3d(0, 1, -edges(k));
       planes.push_back(P.back().transpose() * l);
     }
   }
@@ -174,10 +174,14 @@ std::vector<EstimationMethod> AllEstimationMethods() {
   return out;
 }
 
+Eigen::Vector4d BoxEdges(const Eigen::Vector4d& b) {
+  return {b(0) - 0.5, b(1) - 0.5, b(0) + b(2) + 0.5, b(1) + b(3) + 0.5};
+}
+
 std::string MissingInput(EstimationMethod method, const Observation& o) {
   switch (method) {
     case EstimationMethod::kBboxPlus:
-      if (!(o.bbox(2) > 0 && o.bbox(3) > 0)) return "bbox";
+      if (!(o.bbox(2) >= 0 && o.bbox(3) >= 0)) return "bbox";
       return "";
     case EstimationMethod::kEllipsePlus:
       if (!o.ellipse && !(o.offsets && o.q)) return "ellipse";

@@ -51,7 +51,9 @@ inline constexpr int kMinViews = 3;
 struct Observation {
   int im_id = 0;
   Camera camera;
-  Eigen::Vector4d bbox = Eigen::Vector4d::Zero();  // [x, y, w, h] (px)
+  // [x, y, w, h] in BOP's convention (as bbox_visib): x, y the centre of the
+  // first pixel, w, h the distance to the last one's (BoxEdges).
+  Eigen::Vector4d bbox = Eigen::Vector4d::Zero();
   std::optional<Ellipse> ellipse;
   std::optional<Square> q;
   std::optional<Offsets> offsets;
@@ -84,6 +86,10 @@ struct EstimateOutcome {
   std::vector<int> views_used;  // im_ids of the observations used
   std::string note;  // e.g. the initialisation used when not closed form
 };
+
+// The continuous extent [u0, v0, u1, v1] of a BOP box's pixels:
+// [x - 0.5, y - 0.5, x + w + 0.5, y + h + 0.5] (pixel centres at integers).
+Eigen::Vector4d BoxEdges(const Eigen::Vector4d& bbox);
 
 // What a method needs from each observation, checked before estimating:
 // empty when the track has it all, else the first missing field's name.

@@ -199,8 +199,8 @@ std::optional<Ellipsoid> RefineBoxes(const Track& track, const Ellipsoid& init,
   for (const Observation& o : track.views) {
     auto* cost = new BoxCost;
     cost->P = RowMajorP(o.camera);
-    cost->det = {o.bbox(0), o.bbox(1), o.bbox(0) + o.bbox(2),
-                 o.bbox(1) + o.bbox(3)};
+    const Eigen::Vector4d edges = BoxEdges(o.bbox);
+    cost->det = {edges(0), edges(1), edges(2), edges(3)};
     // Pixel centres at integers: the image spans [-0.5, W - 0.5].
     cost->clip = track.width > 0 && track.height > 0;
     cost->lo[0] = cost->lo[1] = -0.5;

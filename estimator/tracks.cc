@@ -7,7 +7,7 @@
 namespace occ {
 namespace {
 
-Observation ToObservation(const DetectionInput& d, const Camera& camera) {
+Observation ToObservation(const Detection& d, const Camera& camera) {
   Observation o;
   o.im_id = d.im_id;
   o.camera = camera;
@@ -27,7 +27,7 @@ Observation ToObservation(const DetectionInput& d, const Camera& camera) {
 
 }  // namespace
 
-TrackSet BuildTracks(const std::vector<DetectionInput>& detections,
+TrackSet BuildTracks(const std::vector<Detection>& detections,
                      const std::map<int, SceneAnnotations>& scenes,
                      const ViewSelection& selection, EstimationMethod method,
                      int width, int height, const std::string& file) {
@@ -57,7 +57,7 @@ TrackSet BuildTracks(const std::vector<DetectionInput>& detections,
   // Best detection per (track, image).
   std::map<std::pair<size_t, int>, size_t> best;
   for (size_t i = 0; i < detections.size(); ++i) {
-    const DetectionInput& d = detections[i];
+    const Detection& d = detections[i];
     const std::string field = "detections[" + std::to_string(i) + "]";
     auto scene = scenes.find(d.scene_id);
     if (scene == scenes.end()) {
@@ -101,7 +101,7 @@ TrackSet BuildTracks(const std::vector<DetectionInput>& detections,
     if (!fresh && d.score > detections[it->second].score) it->second = i;
   }
   for (const auto& [key, i] : best) {  // image order within each track
-    const DetectionInput& d = detections[i];
+    const Detection& d = detections[i];
     out.tracks[key.first].views.push_back(
         ToObservation(d, scenes.at(d.scene_id).camera.at(d.im_id).camera));
   }

@@ -14,24 +14,12 @@
 #include <string>
 #include <vector>
 
+#include "dataset/detections_file.h"
 #include "dataset/scene_io.h"
 #include "estimator/estimator.h"
 #include "estimator/view_selection.h"
 
 namespace occ {
-
-// One detection as the estimators read it (a detections file entry).
-struct DetectionInput {
-  int scene_id = 0, im_id = 0, obj_id = 0;
-  double score = 0;
-  Eigen::Vector4d bbox = Eigen::Vector4d::Zero();
-  std::optional<Ellipse> ellipse;
-  std::optional<Square> q;
-  std::optional<Offsets> offsets;
-  std::optional<std::array<double, 6>> sigma;
-  std::optional<double> sigma_obs;
-  std::optional<int> inst_id;
-};
 
 struct TrackSet {
   std::vector<Track> tracks;
@@ -42,10 +30,10 @@ struct TrackSet {
 
 // BadInput naming `file` and "detections[i]" (its field) when a detection
 // does not match the dataset (unknown scene, image or instance, obj_id not
-// the instance's) or lacks what `method` reads (MissingInput), and naming
-// the option for an invalid selection. width and height: the image size
-// (0 when unknown).
-TrackSet BuildTracks(const std::vector<DetectionInput>& detections,
+// the instance's; CheckDetectionsMatch checks more) or lacks what `method`
+// reads (MissingInput), and naming the option for an invalid selection. width
+// and height: the image size (0 when unknown).
+TrackSet BuildTracks(const std::vector<Detection>& detections,
                      const std::map<int, SceneAnnotations>& scenes,
                      const ViewSelection& selection, EstimationMethod method,
                      int width, int height, const std::string& file);

@@ -13,11 +13,12 @@
 #include <vector>
 
 #include "apps/occbench/verbs.h"
+#include "bench/result_file.h"
 #include "bench/score3d.h"
 #include "dataset/atomic_io.h"
+#include "dataset/detections_file.h"
 #include "dataset/estimates_file.h"
 #include "dataset/manifest.h"
-#include "dataset/strict_json.h"
 #include "estimator/estimator.h"
 #include "estimator/tracks.h"
 #include "geometry/error.h"
@@ -44,70 +45,12 @@ LoadedDataset LoadDataset(const std::string& dir) {
   return d;
 }
 
-std::optional<std::vector<double>> Numbers(JsonReader& r, const char* key,
-                                           size_t n) {
-  if (!r.Has(key)) return std::nullopt;
-  return r.Numbers(key, n);
-}
-
-// occbench-detections/1 (SPEC section 5) as the estimators read it; strict
-// about the fields they use, every error naming the entry.
-std::vector<DetectionInput> ReadDetections(const std::string& path,
-                                           const std::string& dataset_hash,
-                                           std::string* method) {
-  const Json root = ParseJson(ReadFileBytes(path), path);
-  JsonReader r(root, path);
-  const std::string format = r.String("format");
-  if (format != "occbench-detections/1") {
-    throw r.Bad("format",
-                "expected \"occbench-detections/1\", got \"" + format + "\"");
-  }
-  *method = r.String("method");
-  const std::string hash = r.String("dataset");
-  if (hash != dataset_hash) {
-    throw r.Bad("dataset", "made for dataset " + hash + ", not this one (" +
-                               dataset_hash + ")");
-  }
-  std::vector<DetectionInput> out;
-  for (JsonReader& e : r.Array("detections")) {
-    DetectionInput d;
-    d.scene_id = static_cast<int>(e.Integer("scene_id"));
-    d.im_id = static_cast<int>(e.Integer("im_id"));
-    d.obj_id = static_cast<int>(e.Integer("obj_id"));
-    d.score = e.Number("score");
-    const std::vector<double> b = e.Numbers("bbox", 4);
-    d.bbox = Eigen::Vector4d(b[0], b[1], b[2], b[3]);
-    if (auto v = Numbers(e, "ellipse", 5)) {
-      const Ellipse el{(*v)[0], (*v)[1], (*v)[2], (*v)[3], (*v)[4]};
-      if (!(el.a > 0 && el.b > 0)) throw e.Bad("ellipse", "expected a, b > 0");
-      d.ellipse = Canonical(el);
-    }
-    if (auto v = Numbers(e, "Q", 3)) {
-      if (!((*v)[2] > 0)) throw e.Bad("Q", "expected Ql > 0");
-      d.q = Square{(*v)[0], (*v)[1], (*v)[2]};
-    }
-    if (auto v = Numbers(e, "offsets", 6)) {
-      Offsets o{};
-      std::copy(v->begin(), v->end(), o.begin());
-      d.offsets = o;
-    }
-    if (auto v = Numbers(e, "sigma", 6)) {
-      std::array<double, 6> s{};
-      for (int k = 0; k < 6; ++k) {
-        if (!((*v)[k] >= 0)) throw e.Bad("sigma", "expected sigmas >= 0");
-        s[k] = (*v)[k];
-      }
-      d.sigma = s;
-    }
-    if (e.Has("sigma_obs")) {
-      d.sigma_obs = e.Number("sigma_obs");
-      if (!(*d.sigma_obs >= 0)) throw e.Bad("sigma_obs", "expected >= 0");
-    }
-    if (e.Has("inst_id")) d.inst_id = static_cast<int>(e.Integer("inst_id"));
-    if (d.offsets && !d.q) throw e.Bad("Q", "offsets need their square Q");
-    out.push_back(d);
-  }
-  return out;
+// The detections file, checked against the dataset (BadInput naming the
+// entry when it does not match).
+DetectionsFile LoadDetections(const std::string& path, const LoadedDataset& d) {
+  DetectionsFile f = ReadDetections(path);
+  CheckDetectionsMatch(f, path, d.hash, d.scenes);
+  return f;
 }
 
 struct EstimateArgs {
@@ -145,7 +88,7 @@ struct RunSummary {
 };
 
 RunSummary RunEstimation(const LoadedDataset& d,
-                         const std::vector<DetectionInput>& dets,
+                         const std::vector<Detection>& dets,
                          const std::string& det_path, EstimationMethod method,
                          const ViewSelection& sel) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -191,11 +134,9 @@ int RunEstimate(const EstimateArgs& a) {
   const ViewSelection sel = Selection(a.views, a.view_ratio, a.view_seed);
   const auto limit = Threads(a.threads);
   const LoadedDataset d = LoadDataset(a.data);
-  std::string det_method;
-  const std::vector<DetectionInput> dets =
-      ReadDetections(a.detections, d.hash, &det_method);
-  RunSummary r = RunEstimation(d, dets, a.detections, method, sel);
-  r.file.params["detections_method"] = det_method;
+  const DetectionsFile dets = LoadDetections(a.detections, d);
+  RunSummary r = RunEstimation(d, dets.detections, a.detections, method, sel);
+  r.file.params["detections_method"] = dets.method;
   WriteEstimates(a.out, r.file);
   std::printf("wrote %s: %s estimated %d of %d instances in %.3f s\n",
               a.out.c_str(), ToString(method), r.ok, r.tracks, r.seconds);
@@ -205,7 +146,7 @@ int RunEstimate(const EstimateArgs& a) {
 // Tables I and II of the paper: rows the methods, columns dataset x setting.
 struct Cell {
   double O3D = 0, angle = 0, pos = 0;
-  int estimable = 0, failed = 0;
+  int estimable = 0, estimated = 0, failed = 0;
 };
 
 struct SweepArgs {
@@ -214,7 +155,7 @@ struct SweepArgs {
   int views = 0, threads = 0;
 };
 
-std::string Fmt(double v) {
+std::string Fmt(double v) {  // one decimal, as the paper's tables
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1f", v);
   return buf;
@@ -245,17 +186,16 @@ int RunSweep(const SweepArgs& a) {
   for (size_t di = 0; di < a.data.size(); ++di) {
     const LoadedDataset d = LoadDataset(a.data[di]);
     names.push_back(d.name);
-    std::string det_method;
-    const std::vector<DetectionInput> dets =
-        ReadDetections(a.detections[di], d.hash, &det_method);
+    const DetectionsFile det_file = LoadDetections(a.detections[di], d);
+    const std::vector<Detection>& dets = det_file.detections;
     cells.emplace_back();
     for (const Setting& s : settings) {
       cells.back().emplace_back();
       for (EstimationMethod m : methods) {
         RunSummary r = RunEstimation(d, dets, a.detections[di], m, s.sel);
         const Score3d sc = ScoreEstimates(r.file, d.scenes);
-        cells.back().back().push_back(
-            {sc.O3D, sc.angle_deg, sc.position_mm, sc.estimable, sc.failed});
+        cells.back().back().push_back({sc.O3D, sc.angle_deg, sc.position_mm,
+                                       sc.estimable, sc.estimated, sc.failed});
         std::fprintf(stderr,
                      "%s %s views %s: O3D %.2f (%d estimable, %d "
                      "failed) in %.3f s\n",
@@ -298,13 +238,16 @@ int RunSweep(const SweepArgs& a) {
     t2 += std::string("| ") + ToString(methods[m]) + " |";
     for (size_t di = 0; di < names.size(); ++di) {
       for (size_t s = 0; s < settings.size(); ++s) {
-        t1 += " " + Fmt(cells[di][s][m].O3D) + " |";
+        const Cell& c = cells[di][s][m];
+        t1 += " " + (c.estimable ? Fmt(c.O3D) : "-") + " |";
       }
       for (size_t s = 0; s < settings.size(); ++s) {
-        t2 += " " + Fmt(cells[di][s][m].angle) + " |";
+        const Cell& c = cells[di][s][m];
+        t2 += " " + (c.estimated ? Fmt(c.angle) : "-") + " |";
       }
       for (size_t s = 0; s < settings.size(); ++s) {
-        t2 += " " + Fmt(cells[di][s][m].pos) + " |";
+        const Cell& c = cells[di][s][m];
+        t2 += " " + (c.estimated ? Fmt(c.pos) : "-") + " |";
       }
     }
     t1 += "\n";
@@ -337,16 +280,19 @@ int RunScoreEstimates(const std::string& data, const std::string& estimates,
   const EstimatesFile f = ReadEstimates(estimates);
   CheckEstimatesMatch(f, estimates, d.hash, d.scenes);
   const Score3d s = ScoreEstimates(f, d.scenes);
-  Json result;
-  result["format"] = "occbench-result/1";
-  result["task"] = "estimation3d";
-  result["method"] = f.method;
-  result["dataset"] = d.hash;
-  result["params"] = f.params;
-  result["metrics"] = MetricsJson(s);
-  result["breakdowns"] = {{"per_instance", PerInstanceJson(s)}};
-  result["command"] = command;
-  WriteFileAtomic(out, result.dump(2) + "\n");
+  ResultFile result;
+  result.task = "estimation3d";
+  result.method = f.method;
+  result.dataset = d.hash;
+  result.params = {{"estimates", estimates},
+                   {"estimation", f.params},
+                   {"min_views", kMinEstimableViews},
+                   {"min_visib_fract", kMinEstimableVisibility}};
+  result.metrics = MetricsJson(s);
+  result.extra = {{"per_instance", PerInstanceJson(s)}};
+  result.command = command;
+  result.occbench_version = OCCBENCH_VERSION;
+  WriteResult(out, result);
   std::printf(
       "%s: O3D %.2f, angle %.2f deg, position %.2f mm over %d "
       "estimable instances (%d failed)\n",

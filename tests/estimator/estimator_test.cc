@@ -123,7 +123,7 @@ TEST(ClosedForm, PlanesExactInAnyFrame) {
   const Track t = test::RingTrack(gt, 5, rng);
   std::vector<Eigen::Vector4d> planes;
   for (const Observation& o : t.views) {
-    const Eigen::Vector4d& b = o.bbox;
+    const Eigen::Vector4d b = BoundingBox(*o.ellipse);
     const Eigen::Vector3d lines[4] = {{1, 0, -b(0)},
                                       {0, 1, -b(1)},
                                       {1, 0, -(b(0) + b(2))},
@@ -166,7 +166,7 @@ TEST(Failures, OneCameraCentreIsDegenerate) {
     o.camera = test::LookAt(
         eye, gt.center + Eigen::Vector3d(0, 8.0 * i - 20, 5.0 * i - 10));
     o.ellipse = test::ExactEllipse(gt, o.camera);
-    o.bbox = BoundingBox(*o.ellipse);
+    o.bbox = test::BopBox(BoundingBox(*o.ellipse));
     o.offsets = OffsetsFromEllipse(*o.ellipse, *o.q);
   }
   for (EstimationMethod m : AllEstimationMethods()) {
@@ -209,12 +209,12 @@ TEST(BboxPlus, TruncatedBoxes) {
     const Ellipse e0 = *o.ellipse;
     o.camera.K(0, 2) += -e0.cx + 0.3 * BoundingBox(e0)(2) / 2;
     const Ellipse e = test::ExactEllipse(gt, o.camera);
-    Eigen::Vector4d b = BoundingBox(e);
+    Eigen::Vector4d b = BoundingBox(e);  // continuous
     ASSERT_LT(b(0), -0.5);
-    b(2) += b(0) + 0.5;
+    b(2) += b(0) + 0.5;  // clipped at the image's left edge, u = -0.5
     b(0) = -0.5;
     o.ellipse = e;
-    o.bbox = b;
+    o.bbox = test::BopBox(b);
     o.offsets = OffsetsFromEllipse(e, *o.q);
     ++truncated;
   }

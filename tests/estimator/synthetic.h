@@ -72,6 +72,12 @@ inline Ellipse ExactEllipse(const Ellipsoid& e, const Camera& cam) {
   return out;
 }
 
+// The BOP box (bbox_visib convention, BoxEdges) of a continuous extent
+// [x, y, w, h].
+inline Eigen::Vector4d BopBox(const Eigen::Vector4d& c) {
+  return {c(0) + 0.5, c(1) + 0.5, c(2) - 1, c(3) - 1};
+}
+
 // n cameras on a ring of radius r at height h above the object, looking at
 // points jittered around it. Each view: the exact ellipse, its box, and a Q
 // from a box shrunk towards one corner (as if partly occluded), offsets
@@ -94,10 +100,10 @@ inline Track RingTrack(const Ellipsoid& gt, int n, std::mt19937_64& rng,
     o.camera = LookAt(eye, target);
     const Ellipse e = ExactEllipse(gt, o.camera);
     o.ellipse = e;
-    o.bbox = BoundingBox(e);
+    const Eigen::Vector4d box = BoundingBox(e);
+    o.bbox = BopBox(box);
     const double keep = 0.5 + 0.5 * U(rng);
-    const Eigen::Vector4d vis(o.bbox(0), o.bbox(1), keep * o.bbox(2),
-                              keep * o.bbox(3));
+    const Eigen::Vector4d vis(box(0), box(1), keep * box(2), keep * box(3));
     o.q = SquareFromBox(vis);
     o.offsets = OffsetsFromEllipse(e, *o.q);
     o.sigma = std::array<double, 6>{0.01, 0.01, 0.02, 0.02, 0.01, 0.03};
