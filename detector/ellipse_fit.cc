@@ -15,6 +15,22 @@ Ellipse FromParams(const Params& p) {
   return {p[0], p[1], std::exp(p[2]), std::exp(p[3]), p[4]};
 }
 
+// RadialDistance with the ellipse's trigonometry done once.
+struct Radial {
+  explicit Radial(const Ellipse& e)
+      : cx(e.cx), cy(e.cy), ia(1 / e.a), ib(1 / e.b), c(std::cos(e.theta)),
+        s(std::sin(e.theta)), minab(std::min(e.a, e.b)) {}
+  double operator()(const Eigen::Vector2d& p) const {
+    const double dx = p.x() - cx, dy = p.y() - cy;
+    const double y1 = c * dx + s * dy, y2 = -s * dx + c * dy;
+    const double len2 = y1 * y1 + y2 * y2;
+    const double rho2 = y1 * y1 * ia * ia + y2 * y2 * ib * ib;
+    if (!(rho2 > 0)) return -minab;
+    return std::sqrt(len2) * (1 - 1 / std::sqrt(rho2));
+  }
+  double cx, cy, ia, ib, c, s, minab;
+};
+
 struct Problem {
   std::vector<Eigen::Vector2d> free, hull;
   std::vector<double> weight;  // IRLS weights of the free points
@@ -23,12 +39,12 @@ struct Problem {
   int Size() const { return static_cast<int>(free.size() + hull.size()) + 2; }
 
   void Residuals(const Params& p, Eigen::VectorXd* r) const {
-    const Ellipse e = FromParams(p);
+    const Radial dist(FromParams(p));
     int k = 0;
     for (size_t i = 0; i < free.size(); ++i)
-      (*r)[k++] = weight[i] * RadialDistance(e, free[i]);
+      (*r)[k++] = weight[i] * dist(free[i]);
     for (const Eigen::Vector2d& h : hull)
-      (*r)[k++] = outside * std::max(0.0, RadialDistance(e, h));
+      (*r)[k++] = outside * std::max(0.0, dist(h));
     (*r)[k++] = prior * (p[2] - la0);
     (*r)[k++] = prior * (p[3] - lb0);
   }
@@ -39,13 +55,7 @@ double Sum2(const Eigen::VectorXd& r) { return r.squaredNorm(); }
 }  // namespace
 
 double RadialDistance(const Ellipse& e, const Eigen::Vector2d& p) {
-  const double c = std::cos(e.theta), s = std::sin(e.theta);
-  const double dx = p.x() - e.cx, dy = p.y() - e.cy;
-  const double y1 = c * dx + s * dy, y2 = -s * dx + c * dy;
-  const double len = std::hypot(y1, y2);
-  const double rho = std::hypot(y1 / e.a, y2 / e.b);
-  if (!(rho > 0)) return -std::min(e.a, e.b);
-  return len * (1 - 1 / rho);
+  return Radial(e)(p);
 }
 
 EllipseFit FitVisibleEllipse(const Silhouette& s, const FitOptions& o) {
@@ -74,9 +84,9 @@ EllipseFit FitVisibleEllipse(const Silhouette& s, const FitOptions& o) {
     double lambda = 1e-3;
     for (int it = 0; it < o.iterations; ++it) {
       // IRLS weights (Huber) at the current ellipse.
-      const Ellipse e = FromParams(p);
+      const Radial dist(FromParams(p));
       for (size_t i = 0; i < pr.free.size(); ++i) {
-        const double d = std::abs(RadialDistance(e, pr.free[i]));
+        const double d = std::abs(dist(pr.free[i]));
         pr.weight[i] = d <= o.huber_px ? 1.0 : std::sqrt(o.huber_px / d);
       }
       pr.Residuals(p, &r);
@@ -93,8 +103,8 @@ EllipseFit FitVisibleEllipse(const Silhouette& s, const FitOptions& o) {
       }
       const Eigen::Matrix<double, 5, 5> JtJ = J.transpose() * J;
       const Params g = J.transpose() * r;
-      bool improved = false;
-      for (int tries = 0; tries < 8 && !improved; ++tries) {
+      bool accepted = false, improved = false;
+      for (int tries = 0; tries < 8 && !accepted; ++tries) {
         Eigen::Matrix<double, 5, 5> A = JtJ;
         A.diagonal() += lambda * (JtJ.diagonal().array() + 1e-9).matrix();
         const Params step = A.ldlt().solve(-g);
@@ -104,10 +114,12 @@ EllipseFit FitVisibleEllipse(const Silhouette& s, const FitOptions& o) {
           continue;
         }
         pr.Residuals(q, &rt);
-        if (Sum2(rt) < cost) {
+        const double c2 = Sum2(rt);
+        if (c2 < cost) {
           p = q;
           lambda = std::max(1e-7, lambda * 0.3);
-          improved = true;
+          accepted = true;
+          improved = c2 < cost * (1 - 1e-7);  // else converged
         } else {
           lambda *= 10;
         }
@@ -134,8 +146,9 @@ EllipseFit FitVisibleEllipse(const Silhouette& s, const FitOptions& o) {
   double sum2 = 0;
   bool sector[16] = {};
   const double c = std::cos(out.ellipse.theta), sn = std::sin(out.ellipse.theta);
+  const Radial dist(out.ellipse);
   for (const Eigen::Vector2d& f : s.free) {
-    const double d = RadialDistance(out.ellipse, f);
+    const double d = dist(f);
     sum2 += d * d;
     const double dx = f.x() - out.ellipse.cx, dy = f.y() - out.ellipse.cy;
     const double t = std::atan2((-sn * dx + c * dy) / out.ellipse.b,

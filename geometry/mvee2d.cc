@@ -70,19 +70,81 @@ Mvee2dResult ComputeMvee2d(const std::vector<Eigen::Vector2d>& points,
     const Eigen::Vector2d p = (points[hull[k]] - mean) / scale;
     q[k] = Eigen::Vector3d(p.x(), p.y(), 1);
   }
-  // Khachiyan (d = 2, lifted dimension 3) with Todd-Yildirim away steps.
+  // Khachiyan (d = 2, lifted dimension 3) with Todd-Yildirim away steps,
+  // from the extreme points in u and v, polished every few steps by Newton's
+  // method on the support (as geometry/mvee.cc): WA-TY alone needs tens of
+  // thousands of steps on the near-cocircular hulls of pixel masks.
   // Area gap <= (1 + eps)^(3/2) - 1 roughly; eps = area_tol / 2 suffices.
   const double dim = 3, eps = options.area_tol / 2;
-  std::vector<double> u(n, 1.0 / n), omega(n);
+  std::vector<double> u(n, 0.0), omega(n);
+  {
+    int ext[4] = {0, 0, 0, 0};
+    for (int k = 1; k < n; ++k) {
+      if (q[k].x() < q[ext[0]].x()) ext[0] = k;
+      if (q[k].x() > q[ext[1]].x()) ext[1] = k;
+      if (q[k].y() < q[ext[2]].y()) ext[2] = k;
+      if (q[k].y() > q[ext[3]].y()) ext[3] = k;
+    }
+    for (int k : ext) u[k] = 1;
+    int distinct = 0;
+    for (double w : u) distinct += w > 0;
+    if (distinct < 3) {  // hull vertices are never collinear: take them all
+      std::fill(u.begin(), u.end(), 1.0);
+      distinct = n;
+    }
+    for (double& w : u) w /= distinct;
+  }
+  auto refresh = [&](Eigen::Matrix3d* Xi) {
+    Eigen::Matrix3d X = Eigen::Matrix3d::Zero();
+    for (int k = 0; k < n; ++k)
+      if (u[k] > 0) X += u[k] * q[k] * q[k].transpose();
+    *Xi = X.inverse();
+    for (int k = 0; k < n; ++k) omega[k] = q[k].dot(*Xi * q[k]);
+  };
+  // Newton on max log det X(u) over the simplex face of the support.
+  auto polish = [&]() {
+    for (int it = 0; it < 12; ++it) {
+      std::vector<int> S;
+      for (int k = 0; k < n; ++k)
+        if (u[k] > 0) S.push_back(k);
+      const int m = static_cast<int>(S.size());
+      Eigen::Matrix<double, 3, Eigen::Dynamic> Q(3, m);
+      Eigen::VectorXd w(m);
+      for (int a = 0; a < m; ++a) Q.col(a) = q[S[a]], w(a) = u[S[a]];
+      const Eigen::Matrix3d X = Q * w.asDiagonal() * Q.transpose();
+      const Eigen::MatrixXd K = Q.transpose() * X.inverse() * Q;
+      const Eigen::VectorXd g = K.diagonal();
+      if ((g.array() - dim).abs().maxCoeff() < 1e-13) break;
+      const Eigen::MatrixXd P = K.cwiseAbs2();
+      Eigen::MatrixXd Pr = P;
+      Pr.diagonal().array() += 1e-13 * P.diagonal().maxCoeff();
+      const Eigen::LDLT<Eigen::MatrixXd> ldlt(Pr);
+      const Eigen::VectorXd a = ldlt.solve(g);
+      const Eigen::VectorXd b = ldlt.solve(Eigen::VectorXd::Ones(m));
+      const Eigen::VectorXd d = a - (a.sum() / b.sum()) * b;
+      const double dec2 = d.dot(P * d);
+      if (!(dec2 >= 0) || !d.allFinite()) break;
+      double t = dec2 > 1.0 / 16 ? 1 / (1 + std::sqrt(dec2)) : 1.0;
+      int block = -1;
+      for (int c = 0; c < m; ++c) {
+        if (d(c) < 0 && w(c) + t * d(c) <= 0) t = w(c) / -d(c), block = c;
+      }
+      w += t * d;
+      if (block >= 0) w(block) = 0;
+      for (int c = 0; c < m; ++c) u[S[c]] = w(c) > 0 ? w(c) : 0;
+      if (dec2 < 1e-26 && block < 0) break;
+    }
+    double total = 0;
+    for (double x : u) total += x;
+    for (double& x : u) x /= total;
+  };
   Mvee2dResult out;
   out.hull_vertices = n;
-  for (;; ++out.iterations) {
-    Eigen::Matrix3d X = Eigen::Matrix3d::Zero();
-    for (int k = 0; k < n; ++k) X += u[k] * q[k] * q[k].transpose();
-    const Eigen::Matrix3d Xi = X.inverse();
+  Eigen::Matrix3d Xi;
+  refresh(&Xi);
+  for (int since_polish = 0;; ++out.iterations) {
     int jmax = 0, jmin = -1;
     for (int k = 0; k < n; ++k) {
-      omega[k] = q[k].dot(Xi * q[k]);
       if (omega[k] > omega[jmax]) jmax = k;
       if (u[k] > 0 && (jmin < 0 || omega[k] < omega[jmin])) jmin = k;
     }
@@ -100,7 +162,12 @@ Mvee2dResult ComputeMvee2d(const std::vector<Eigen::Vector2d>& points,
     }
     for (double& w : u) w *= 1 - tau;
     u[j] += tau;
-    if (u[j] < 0) u[j] = 0;
+    if (u[j] < 1e-300) u[j] = 0;
+    if (++since_polish >= 16) {
+      polish();
+      since_polish = 0;
+    }
+    refresh(&Xi);
   }
   Eigen::Vector2d c = Eigen::Vector2d::Zero();
   for (int k = 0; k < n; ++k) c += u[k] * q[k].head<2>();

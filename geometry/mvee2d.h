@@ -3,7 +3,9 @@
 //
 // Method: the convex hull (Andrew's monotone chain; only hull vertices can
 // support the ellipse), then Khachiyan's algorithm with Todd-Yildirim away
-// steps on the lifted points (p, 1), stopped by Khachiyan's certificate
+// steps on the lifted points (p, 1) from the extreme points in u and v,
+// polished every 16 steps by Newton's method on the support (tens of steps
+// instead of tens of thousands on pixel masks), stopped by Khachiyan's certificate
 // max_i omega_i <= 3 (1 + eps), eps from area_tol. The ellipse is finally
 // rescaled about its centre so that every input point lies inside it
 // (ImplicitValue <= 0 in the returned representation).
