@@ -1,6 +1,7 @@
 #include "dataset/png_io.h"
 
 #include <png.h>
+#include <zlib.h>
 
 #include <cmath>
 #include <csetjmp>
@@ -77,6 +78,7 @@ bool EncodeRaw(const EncodeJob& job, ErrorState* err) {
     png_set_compression_level(png, job.options.zlib_level);
   }
   if (job.options.up_filter) png_set_filter(png, 0, PNG_FILTER_UP);
+  if (job.options.rle) png_set_compression_strategy(png, Z_RLE);
   png_write_info(png, info);
   if (job.bit_depth == 16 && HostIsLittleEndian()) png_set_swap(png);
   for (int y = 0; y < job.height; ++y) {
@@ -331,7 +333,9 @@ ImageGray8 MaskImage(int width, int height, const uint8_t* mask) {
   ImageGray8 out{width, height, {}};
   const size_t n = static_cast<size_t>(width) * height;
   out.data.resize(n);
-  for (size_t i = 0; i < n; ++i) out.data[i] = mask[i] ? 255 : 0;
+  uint8_t* o = out.data.data();
+  for (size_t i = 0; i < n; ++i)  // branch-free: vectorises
+    o[i] = static_cast<uint8_t>(-static_cast<int>(mask[i] != 0));
   return out;
 }
 

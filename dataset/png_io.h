@@ -40,6 +40,9 @@ struct ImageGray16 {
 struct PngOptions {
   int zlib_level = 1;     // 0..9, or -1 for zlib's default (6)
   bool up_filter = true;  // false: libpng's adaptive filter choice
+  // zlib's Z_RLE strategy (runs only, no string matching): several times
+  // faster on masks, whose rows are long runs, at about the same size.
+  bool rle = false;
 };
 
 inline constexpr double kDefaultDepthScale = 0.1;

@@ -51,11 +51,13 @@ void WriteView(const fs::path& scene_dir, int scene_id, int im_id,
   WritePng(RgbPath(scene_dir, im_id), rgb);
   WritePng(DepthPath(scene_dir, im_id),
            QuantiseDepth(W, H, frame.depth.data(), kDefaultDepthScale));
+  PngOptions masks;
+  masks.rle = true;
   for (size_t g = 0; g < scene.instances.size(); ++g) {
     WritePng(MaskPath(scene_dir, im_id, static_cast<int>(g)),
-             MaskImage(W, H, ann.masks[g].data()));
+             MaskImage(W, H, ann.masks[g].data()), masks);
     WritePng(MaskVisibPath(scene_dir, im_id, static_cast<int>(g)),
-             MaskImage(W, H, ann.masks_visib[g].data()));
+             MaskImage(W, H, ann.masks_visib[g].data()), masks);
   }
   out->camera.camera = cam;
   out->camera.depth_scale = kDefaultDepthScale;

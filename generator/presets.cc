@@ -17,21 +17,21 @@ const std::vector<PresetText>& Presets() {
   "background": {"kind": "pattern"}
 })"},
       {"duck",
-       "the paper's Duck set: the duck among 3 to 5 distractors, one sequence "
+       "the paper's Duck set: the duck among 5 or 6 distractors, one sequence "
        "of 100 views at 640x480, duck visibility in [0.3, 0.6] in every view",
        R"({
   "name": "duck", "split": "test", "seed": 1, "scenes": 1,
   "image": {"width": 640, "height": 480, "hfov_deg": 55, "rgb_samples": 2},
   "objects": [
     {"model": "duck", "size_mm": 110, "count": 1, "role": "target"},
-    {"model": ["cup", "teapot", "wuson", "fruit"], "size_mm": 120, "count": [3, 5], "role": "distractor"}
+    {"model": ["cup", "teapot", "wuson", "fruit"], "size_mm": 130, "count": [5, 6], "role": "distractor"}
   ],
-  "layout": {"kind": "table", "radius_mm": 180, "gap_mm": 4, "compact": true,
+  "layout": {"kind": "table", "radius_mm": 200, "gap_mm": 4, "compact": true,
              "targets_first": true},
   "camera": {"trajectory": "hemisphere", "views": 100, "radius_mm": [520, 640],
-             "elevation_range_deg": [8, 35],
+             "elevation_range_deg": [5, 25],
              "jitter": {"position_mm": 8, "look_at_mm": 10, "roll_deg": 2}},
-  "visibility": {"mode": "sequence", "range": [0.3, 0.6], "candidates_factor": 6, "max_layouts": 30},
+  "visibility": {"mode": "sequence", "range": [0.3, 0.6], "candidates_factor": 5, "max_layouts": 30},
   "background": {"kind": "pattern"}
 })"},
       {"cups",

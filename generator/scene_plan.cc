@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <sstream>
 #include <Eigen/Geometry>
 
@@ -21,6 +22,7 @@ constexpr int kShapeVariants = 4;  // vary_shape: variants 1..4 per model
 // checked against the range widened by kCoarseSlack.
 constexpr int kCoarse = 3;
 constexpr double kCoarseSlack = 0.08;
+constexpr double kCoarseMargin = 0.02;
 
 bool IsProcedural(const std::string& s) {
   return s == "fruit" || s == "cup" || s == "leaf";
@@ -501,12 +503,16 @@ PlannedScene PlanStatic(const PlanContext& ctx, int scene_id) {
     } else {
       const std::vector<int> targets = TargetPositions(scene.layout);
       double lo = 1, hi = 0;
-      // A coarse look at every candidate, then the exact check at full
-      // resolution for those near the range.
+      // A coarse look at every candidate keeps those near the range ...
       VisibilityConfig loose = vc;
       loose.min = std::max(0.0, vc.min - kCoarseSlack);
       loose.max = std::min(1.0, vc.max + kCoarseSlack);
       loose.min_visible_px = 0;
+      VisibilityConfig tight = vc;  // coarse estimate well inside the range
+      tight.min = vc.min + kCoarseMargin;
+      tight.max = vc.max - kCoarseMargin;
+      tight.min_visible_px = 0;
+      std::vector<int> near, inside;
       for (int v = 0; v < candidates; ++v) {
         const auto coarse =
             Measure(ctx, scene.layout, {}, scene.instances, cams[v], kCoarse);
@@ -514,24 +520,56 @@ PlannedScene PlanStatic(const PlanContext& ctx, int scene_id) {
         lo = std::min(lo, tl.lo);
         hi = std::max(hi, tl.hi);
         if (!tl.ok) continue;
-        const auto vis = Measure(ctx, scene.layout, {}, scene.instances, cams[v]);
-        const TargetCheck tc = CheckTargets(vc, targets, vis);
-        lo = std::min(lo, tc.lo);
-        hi = std::max(hi, tc.hi);
-        if (tc.ok) kept.push_back(v);
+        near.push_back(v);
+        if (CheckTargets(tight, targets, coarse).ok) inside.push_back(v);
       }
-      if (static_cast<int>(kept.size()) > best_kept) {
-        best_kept = static_cast<int>(kept.size());
+      // ... then views spread evenly along the sequence are drawn from them
+      // (first from those whose coarse estimate lies well inside the range,
+      // then from all near it) and checked exactly at full resolution; a
+      // view that fails leaves the pool and the spread is drawn again. Only
+      // the views kept and the failures pay for a full-resolution check.
+      const int N = c.camera.views;
+      std::map<int, bool> exact;  // candidate -> passes the exact check
+      for (const std::vector<int>* tier : {&inside, &near}) {
+        std::vector<int> pool;
+        for (int v : *tier)
+          if (!exact.count(v) || exact[v]) pool.push_back(v);
+        while (kept.empty() && static_cast<int>(pool.size()) >= N) {
+          std::vector<int> pick;
+          const int K = static_cast<int>(pool.size());
+          for (int i = 0; i < N; ++i)
+            pick.push_back(pool[N == 1 ? 0
+                                       : static_cast<int>(std::llround(
+                                             double(i) * (K - 1) / (N - 1)))]);
+          bool all = true;
+          for (int v : pick) {
+            auto it = exact.find(v);
+            if (it == exact.end()) {
+              const auto vis =
+                  Measure(ctx, scene.layout, {}, scene.instances, cams[v]);
+              const TargetCheck tc = CheckTargets(vc, targets, vis);
+              lo = std::min(lo, tc.lo);
+              hi = std::max(hi, tc.hi);
+              it = exact.emplace(v, tc.ok).first;
+            }
+            all = all && it->second;
+          }
+          if (all) kept = pick;
+          std::vector<int> rest;
+          for (int v : pool)
+            if (!exact.count(v) || exact[v]) rest.push_back(v);
+          pool = rest;
+        }
+        if (!kept.empty()) break;
+      }
+      int passing = 0;
+      for (int v : near) passing += !exact.count(v) || exact[v];
+      if (kept.empty() && passing > best_kept) {
+        best_kept = passing;
         best_lo = lo;
         best_hi = hi;
       }
-      if (static_cast<int>(kept.size()) < c.camera.views) continue;
-      // Thin evenly to `views`, keeping the order along the sequence.
-      std::vector<int> thinned;
-      const int K = static_cast<int>(kept.size()), N = c.camera.views;
-      for (int i = 0; i < N; ++i)
-        thinned.push_back(kept[N == 1 ? 0 : static_cast<int>(std::llround(double(i) * (K - 1) / (N - 1)))]);
-      kept = thinned;
+      if (kept.empty()) continue;
     }
     // A static scene keeps one light and background along its sequence.
     Rng light_rng(DeriveSeed(c.seed, scene_id, 0, Purpose::kLight));
@@ -550,7 +588,7 @@ PlannedScene PlanStatic(const PlanContext& ctx, int scene_id) {
   }
   char buf[256];
   std::snprintf(buf, sizeof buf,
-                "scene %d: after %d layouts, at most %d of %d candidate views had every "
+                "scene %d: after %d layouts, at most about %d of %d candidate views had every "
                 "target's visibility in %s (%d needed); target visibility reached %.3f to %.3f",
                 scene_id, attempts, best_kept, candidates, RangeText(vc).c_str(),
                 c.camera.views, best_lo, best_hi);

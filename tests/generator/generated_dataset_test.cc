@@ -8,6 +8,9 @@
 #include <cmath>
 #include <filesystem>
 #include <memory>
+#include <string>
+
+#include <unistd.h>
 
 #include "dataset/layout.h"
 #include "dataset/manifest.h"
@@ -28,7 +31,10 @@ namespace fs = std::filesystem;
 class GeneratedTiny : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::path(::testing::TempDir()) / "occ_gen_tiny");
+    // ctest runs each test in its own process, several at once: one folder
+    // per process.
+    dir_ = new fs::path(fs::path(::testing::TempDir()) /
+                        ("occ_gen_tiny_" + std::to_string(::getpid())));
     fs::remove_all(*dir_);
     config_ = new GeneratorConfig(LoadPreset("tiny"));
     GenerateOptions o;
