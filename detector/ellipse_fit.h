@@ -21,8 +21,8 @@ namespace occ {
 struct FitOptions {
   int min_free = 8;             // free points needed to fit
   double min_free_share = 0.08;
-  int max_points = 240;         // free points used (evenly subsampled)
-  int iterations = 25;
+  int max_points = 160;         // free points used (evenly subsampled)
+  int iterations = 20;
   double huber_px = 1.5;
   double outside_weight = 4;    // per hull point outside
   double prior_weight = 0.5;    // pixels per unit of log-axis change, x a

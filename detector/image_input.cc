@@ -1,5 +1,7 @@
 #include "detector/image_input.h"
 
+#include <cstring>
+
 #include "dataset/layout.h"
 #include "dataset/png_io.h"
 #include "geometry/error.h"
@@ -50,8 +52,18 @@ ImageInput LoadImageInput(const std::filesystem::path& scene_dir,
     im.obj_id = gts[g].obj_id;
     im.inst_id = ids[g].inst_id;
     const int index = static_cast<int>(in.masks.size());
+    const uint8_t* px = m.data.data();
     for (size_t i = 0; i < n; ++i) {
-      if (!m.data[i]) continue;
+      // Masks are mostly empty: skip zero bytes eight at a time.
+      if ((i & 7) == 0 && i + 8 <= n) {
+        uint64_t word;
+        std::memcpy(&word, px + i, 8);
+        if (word == 0) {
+          i += 7;
+          continue;
+        }
+      }
+      if (!px[i]) continue;
       const int32_t prev = in.label[i];
       // A pixel claimed twice (outside masks may overlap) stays with the
       // earlier mask; the later one does not get it.

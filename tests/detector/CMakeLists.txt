@@ -1,3 +1,7 @@
 occ_test(detector_test SOURCES detector_test.cc LIBS occ_detector)
 occ_test(detector_cli_test SOURCES detect_cli_test.cc LIBS occ_dataset)
 add_dependencies(detector_cli_test occbench)
+
+# A benchmark program, not a test (STYLE: never timed tests).
+add_executable(detector_benchmark detector_benchmark.cc)
+target_link_libraries(detector_benchmark PRIVATE occ_detector)
