@@ -140,7 +140,9 @@ namespace {
 
 Layout Place(const PlanContext& ctx, const std::vector<LayoutItem>& items, Rng* rng) {
   try {
-    return MakeLayout(items, ctx.config->layout, rng);
+    LayoutParams params = ctx.config->layout;
+    params.canopy.leaf = ctx.models->leaf.get();
+    return MakeLayout(items, params, rng);
   } catch (const Error& e) {
     Rethrow(ctx, e, "");
   }
