@@ -25,24 +25,16 @@ std::array<double, 12> RowMajorP(const Camera& camera) {
   return out;
 }
 
-// The ellipsoid's projection from the parameter block.
-template <typename T>
-bool ProjectParams(const T* x, const double* P, ConicShape<T>* s) {
-  using std::exp;
-  T R[9];
-  ceres::AngleAxisToRotationMatrix(x, ceres::RowMajorAdapter3x3(R));
-  const T ax2[3] = {exp(T(2) * x[6]), exp(T(2) * x[7]), exp(T(2) * x[8])};
-  return ProjectToShape(R, x + 3, ax2, P, s);
-}
-
+// One view's residuals from the ellipsoid's rotation R (row-major), centre
+// c and squared semi-axes ax2.
 template <bool kWithKl>
 struct OffsetCost {
   static constexpr int kResiduals = kWithKl ? 7 : 6;
 
   template <typename T>
-  bool operator()(const T* x, T* r) const {
+  bool operator()(const T* R, const T* c, const T* ax2, T* r) const {
     ConicShape<T> s;
-    if (!ProjectParams(x, P.data(), &s)) return false;
+    if (!ProjectToShape(R, c, ax2, P.data(), &s)) return false;
     T off[6];
     if (!ShapeToOffsets(s, q, off)) return false;
     for (int k = 0; k < 6; ++k) {
@@ -63,25 +55,75 @@ struct OffsetCost {
 };
 
 struct BoxCost {
+  static constexpr int kResiduals = 4;
+
   template <typename T>
-  bool operator()(const T* x, T* r) const {
+  bool operator()(const T* R, const T* c, const T* ax2, T* r) const {
     using std::sqrt;
     ConicShape<T> s;
-    if (!ProjectParams(x, P.data(), &s)) return false;
+    if (!ProjectToShape(R, c, ax2, P.data(), &s)) return false;
     const T hw = sqrt(s.s00), hh = sqrt(s.s11);
     T edge[4] = {s.cx - hw, s.cy - hh, s.cx + hw, s.cy + hh};
     for (int k = 0; k < 4; ++k) {
-      if (clip)
+      if (clip) {
         edge[k] = std::min(std::max(edge[k], T(lo[k % 2])), T(hi[k % 2]));
+      }
       r[k] = edge[k] - T(det[k]);
     }
     return true;
   }
 
   std::array<double, 12> P;
-  std::array<double, 4> det;  // x0, y0, x1, y1
+  std::array<double, 4> det;  // u0, v0, u1, v1
   bool clip = false;
   double lo[2] = {0, 0}, hi[2] = {0, 0};
+};
+
+// Every view in one residual block, so that the rotation and the axes are
+// computed once per evaluation; forward-mode derivatives (Jets) over the 9
+// parameters when the Jacobian is wanted.
+template <typename ViewCost>
+class BatchCost : public ceres::CostFunction {
+ public:
+  explicit BatchCost(std::vector<ViewCost> views) : views_(std::move(views)) {
+    set_num_residuals(ViewCost::kResiduals * static_cast<int>(views_.size()));
+    mutable_parameter_block_sizes()->push_back(9);
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const double* x = parameters[0];
+    if (jacobians == nullptr || jacobians[0] == nullptr) {
+      return Run(x, residuals);
+    }
+    using J = ceres::Jet<double, 9>;
+    J xj[9];
+    for (int i = 0; i < 9; ++i) xj[i] = J(x[i], i);
+    std::vector<J> r(num_residuals());
+    if (!Run(xj, r.data())) return false;
+    for (int i = 0; i < num_residuals(); ++i) {
+      residuals[i] = r[i].a;
+      for (int k = 0; k < 9; ++k) jacobians[0][9 * i + k] = r[i].v[k];
+    }
+    return true;
+  }
+
+ private:
+  template <typename T>
+  bool Run(const T* x, T* r) const {
+    using std::exp;
+    T R[9];
+    ceres::AngleAxisToRotationMatrix(x, ceres::RowMajorAdapter3x3(R));
+    const T ax2[3] = {exp(T(2) * x[6]), exp(T(2) * x[7]), exp(T(2) * x[8])};
+    for (size_t v = 0; v < views_.size(); ++v) {
+      if (!views_[v](R, x + 3, ax2, r + ViewCost::kResiduals * v)) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  std::vector<ViewCost> views_;
 };
 
 Params ToParams(const Ellipsoid& e) {
@@ -117,12 +159,12 @@ std::optional<Ellipsoid> Solve(ceres::Problem& problem, Params& x,
                                const EstimatorOptions& options,
                                std::string* reason) {
   ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
+  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   so.max_num_iterations = options.max_iterations;
   so.num_threads = 1;
   so.logging_type = ceres::SILENT;
   so.minimizer_progress_to_stdout = false;
-  so.function_tolerance = 1e-10;
+  so.function_tolerance = 1e-8;
   so.parameter_tolerance = 1e-10;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
@@ -155,13 +197,14 @@ std::optional<Ellipsoid> RefineOffsets(const Track& track,
                                        const EstimatorOptions& options,
                                        std::string* reason) {
   Params x = ToParams(init);
-  ceres::Problem problem;
+  std::vector<OffsetCost<true>> views;
   for (const Observation& o : track.views) {
-    const Offsets det =
-        o.offsets ? *o.offsets : OffsetsFromEllipse(*o.ellipse, *o.q);
-    std::array<double, 6> inv_sigma;
+    OffsetCost<true> v;
+    v.P = RowMajorP(o.camera);
+    v.q = *o.q;
+    v.det = o.offsets ? *o.offsets : OffsetsFromEllipse(*o.ellipse, *o.q);
     for (int k = 0; k < 6; ++k) {
-      inv_sigma[k] = 1 / std::max((*o.sigma)[k], options.min_sigma);
+      v.inv_sigma[k] = 1 / std::max((*o.sigma)[k], options.min_sigma);
     }
     const std::optional<Ellipse> detected =
         o.offsets ? EllipseFromOffsets(*o.offsets, *o.q) : o.ellipse;
@@ -170,23 +213,22 @@ std::optional<Ellipsoid> RefineOffsets(const Track& track,
       return std::nullopt;
     }
     if (with_kl) {
-      auto* cost = new OffsetCost<true>{
-          RowMajorP(o.camera),
-          *o.q,
-          det,
-          inv_sigma,
-          GaussianOfEllipse(*detected),
-          1 / std::max(*o.sigma_obs, options.min_sigma_obs)};
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<OffsetCost<true>, 7, 9>(cost),
-          nullptr, x.data());
-    } else {
-      auto* cost = new OffsetCost<false>{RowMajorP(o.camera), *o.q, det,
-                                         inv_sigma,           {},   0};
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<OffsetCost<false>, 6, 9>(cost),
-          nullptr, x.data());
+      v.gauss = GaussianOfEllipse(*detected);
+      v.inv_sigma_obs = 1 / std::max(*o.sigma_obs, options.min_sigma_obs);
     }
+    views.push_back(v);
+  }
+  ceres::Problem problem;
+  if (with_kl) {
+    problem.AddResidualBlock(new BatchCost<OffsetCost<true>>(std::move(views)),
+                             nullptr, x.data());
+  } else {
+    std::vector<OffsetCost<false>> plain;
+    for (const OffsetCost<true>& v : views) {
+      plain.push_back({v.P, v.q, v.det, v.inv_sigma, {}, 0});
+    }
+    problem.AddResidualBlock(new BatchCost<OffsetCost<false>>(std::move(plain)),
+                             nullptr, x.data());
   }
   return Solve(problem, x, options, reason);
 }
@@ -195,21 +237,22 @@ std::optional<Ellipsoid> RefineBoxes(const Track& track, const Ellipsoid& init,
                                      const EstimatorOptions& options,
                                      std::string* reason) {
   Params x = ToParams(init);
-  ceres::Problem problem;
+  std::vector<BoxCost> views;
   for (const Observation& o : track.views) {
-    auto* cost = new BoxCost;
-    cost->P = RowMajorP(o.camera);
+    BoxCost v;
+    v.P = RowMajorP(o.camera);
     const Eigen::Vector4d edges = BoxEdges(o.bbox);
-    cost->det = {edges(0), edges(1), edges(2), edges(3)};
+    v.det = {edges(0), edges(1), edges(2), edges(3)};
     // Pixel centres at integers: the image spans [-0.5, W - 0.5].
-    cost->clip = track.width > 0 && track.height > 0;
-    cost->lo[0] = cost->lo[1] = -0.5;
-    cost->hi[0] = track.width - 0.5;
-    cost->hi[1] = track.height - 0.5;
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<BoxCost, 4, 9>(cost), nullptr,
-        x.data());
+    v.clip = track.width > 0 && track.height > 0;
+    v.lo[0] = v.lo[1] = -0.5;
+    v.hi[0] = track.width - 0.5;
+    v.hi[1] = track.height - 0.5;
+    views.push_back(v);
   }
+  ceres::Problem problem;
+  problem.AddResidualBlock(new BatchCost<BoxCost>(std::move(views)), nullptr,
+                           x.data());
   return Solve(problem, x, options, reason);
 }
 

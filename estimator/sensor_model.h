@@ -93,16 +93,15 @@ bool ShapeToOffsets(const ConicShape<T>& s, const Square& q, T* off) {
   return true;
 }
 
-// Eq. 3 in offset units: (rho(pi (g - p))) / pi.
+// Eq. 3 in offset units: rho(pi (g - p)) / pi, i.e. g - p shifted by a
+// whole number into (-1/2, 1/2] (the same value and derivative as the
+// atan2 form, without its transcendental functions).
 template <typename T>
 T RectifiedThetaDiff(const T& g, const T& p) {
-  using std::atan2;
-  using std::cos;
-  using std::sin;
-  const T phi = T(kPi) * (g - p);
-  const T sn = sin(phi), cs = cos(phi);
-  const T r = cs >= T(0) ? atan2(sn, cs) : atan2(-sn, -cs);
-  return r / T(kPi);
+  T d = g - p;
+  while (d > T(0.5)) d -= T(1);
+  while (d <= T(-0.5)) d += T(1);
+  return d;
 }
 
 // The detection's Gaussian (eq. 8's N_p), precomputed.

@@ -18,6 +18,19 @@ Track NoisyTrack(uint64_t seed, int views) {
   Track t = test::RingTrack(gt, views, rng, 600, 300);
   std::normal_distribution<double> N(0, 1);
   for (Observation& o : t.views) {
+    const Ellipse exact = *o.ellipse;
+    const Offsets clean = *o.offsets;
+    // sigma_obs as the oracle-noise detector reports it: the RMS divergence
+    // between the exact and the noisy ellipse under this noise.
+    double sum = 0;
+    for (int draw = 0; draw < 32; ++draw) {
+      Offsets d = clean;
+      for (int k = 0; k < 6; ++k) d[k] += (*o.sigma)[k] * N(rng);
+      const std::optional<Ellipse> e = EllipseFromOffsets(d, *o.q);
+      const double kl = e ? NormalisedDivergence(exact, *e, *o.q) : 0;
+      sum += kl * kl;
+    }
+    o.sigma_obs = std::sqrt(sum / 32);
     for (int k = 0; k < 6; ++k) (*o.offsets)[k] += (*o.sigma)[k] * N(rng);
     o.ellipse = EllipseFromOffsets(*o.offsets, *o.q);
     const Eigen::Vector4d b = BoundingBox(*o.ellipse);
