@@ -113,12 +113,16 @@ UncModel TrainUncModel(const std::vector<TrainingSample>& samples,
   UncModel m;
   m.mean[0] = 0;
   m.scale[0] = 1;
+  double wsum = 0;
+  for (const auto& t : samples) wsum += t.weight;
+  if (!(wsum > 0)) throw BadInput("", "samples", "weights sum to zero");
   for (int k = 1; k < F; ++k) {
     double s = 0, s2 = 0;
-    for (const auto& t : samples) s += t.features[k];
-    const double mu = s / n;
-    for (const auto& t : samples) s2 += (t.features[k] - mu) * (t.features[k] - mu);
-    const double sd = std::sqrt(s2 / n);
+    for (const auto& t : samples) s += t.weight * t.features[k];
+    const double mu = s / wsum;
+    for (const auto& t : samples)
+      s2 += t.weight * (t.features[k] - mu) * (t.features[k] - mu);
+    const double sd = std::sqrt(s2 / wsum);
     m.mean[k] = mu;
     m.scale[k] = sd > 1e-9 ? sd : 1;
   }
@@ -132,10 +136,10 @@ UncModel TrainUncModel(const std::vector<TrainingSample>& samples,
     double r2 = 0;
     for (int i = 0; i < n; ++i) {
       r[i] = OffsetErrors(samples[i].gt, samples[i].fit)[j];
-      r2 += r[i] * r[i];
+      r2 += samples[i].weight * r[i] * r[i];
     }
     Eigen::VectorXd x = Eigen::VectorXd::Zero(2 * F);
-    x[F] = std::log(r2 / n + 1e-12);
+    x[F] = std::log(r2 / wsum + 1e-12);
     auto objective = [&](const Eigen::VectorXd& x, Eigen::VectorXd* g) {
       g->setZero(2 * F);
       double total = 0;
@@ -146,14 +150,15 @@ UncModel TrainUncModel(const std::vector<TrainingSample>& samples,
           alpha += x[F + k] * z[i][k];
         }
         const KlTerm t = OffsetKlLoss(r[i] - corr, ClampAlpha(alpha));
-        total += t.value;
+        const double w = samples[i].weight;
+        total += w * t.value;
         for (int k = 0; k < F; ++k) {
-          (*g)[k] -= t.d_e * z[i][k];
-          (*g)[F + k] += t.d_alpha * z[i][k];
+          (*g)[k] -= w * t.d_e * z[i][k];
+          (*g)[F + k] += w * t.d_alpha * z[i][k];
         }
       }
-      total /= n;
-      *g /= n;
+      total /= wsum;
+      *g /= wsum;
       for (int k = 1; k < F; ++k) {
         total += o.ridge * (x[k] * x[k] + x[F + k] * x[F + k]);
         (*g)[k] += 2 * o.ridge * x[k];
@@ -174,10 +179,10 @@ UncModel TrainUncModel(const std::vector<TrainingSample>& samples,
     const UncPrediction p = PredictUnc(m, samples[i].features, samples[i].fit);
     const auto e = EllipseFromOffsets(p.offsets, samples[i].q);
     d[i] = e ? NormalisedDivergence(samples[i].gt_ellipse, *e, samples[i].q) : 1;
-    dsum += ObservationKlLoss(d[i], 0).value;
+    dsum += samples[i].weight * ObservationKlLoss(d[i], 0).value;
   }
   Eigen::VectorXd u = Eigen::VectorXd::Zero(F);
-  u[0] = std::log(2 * dsum / n + 1e-12);
+  u[0] = std::log(2 * dsum / wsum + 1e-12);
   auto obs = [&](const Eigen::VectorXd& u, Eigen::VectorXd* g) {
     g->setZero(F);
     double total = 0;
@@ -185,11 +190,11 @@ UncModel TrainUncModel(const std::vector<TrainingSample>& samples,
       double alpha = 0;
       for (int k = 0; k < F; ++k) alpha += u[k] * z[i][k];
       const KlTerm t = ObservationKlLoss(d[i], ClampAlpha(alpha));
-      total += t.value;
-      for (int k = 0; k < F; ++k) (*g)[k] += t.d_alpha * z[i][k];
+      total += samples[i].weight * t.value;
+      for (int k = 0; k < F; ++k) (*g)[k] += samples[i].weight * t.d_alpha * z[i][k];
     }
-    total /= n;
-    *g /= n;
+    total /= wsum;
+    *g /= wsum;
     for (int k = 1; k < F; ++k) {
       total += o.ridge * u[k] * u[k];
       (*g)[k] += 2 * o.ridge * u[k];

@@ -6,7 +6,7 @@
 //   offsets  d_j   = d_fit_j + w_j . f        (dtheta wrapped to (-1/2, 1/2])
 //   sigma_j        = exp(alpha_j / 2),  alpha_j = v_j . f   (eq. 5)
 //   sigma_obs      = exp(alpha_d / 2),  alpha_d = u . f
-// Training minimises the mean KL losses plus a small ridge: eq. 6 (smooth L1
+// Training minimises the weighted mean KL losses plus a small ridge: eq. 6 (smooth L1
 // form) per offset, the error z_g - z_p rectified by eq. 3 for dtheta, over
 // (w_j, v_j) jointly; then eq. 8 over u, with the divergence (eq. 4 then the
 // Gaussian KL) of the corrected ellipse to the GT, smooth L1 as in eq. 6 (so
@@ -62,6 +62,7 @@ UncPrediction PredictUnc(const UncModel& m, const Features& f,
                          const Offsets& fit);
 
 struct TrainingSample {
+  double weight = 1;  // in the mean loss (train-detector balances datasets)
   Features features{};
   Offsets fit{}, gt{};  // on the same Q
   Ellipse gt_ellipse;

@@ -57,15 +57,26 @@ int RunDetect(const DetectArgs& a) {
 }
 
 int RunTrain(const TrainArgs& a, const std::string& command) {
-  std::vector<TrainingSample> samples;
+  std::vector<std::vector<TrainingSample>> sets;
   Json datasets = Json::array();
+  size_t total = 0;
   for (const std::string& d : a.data) {
-    const std::vector<TrainingSample> s = CollectTrainingSamples(d, a.threads);
-    samples.insert(samples.end(), s.begin(), s.end());
+    sets.push_back(CollectTrainingSamples(d, a.threads));
+    const std::vector<TrainingSample>& s = sets.back();
+    total += s.size();
     datasets.push_back({{"path", d}, {"dataset", DatasetHash(d)},
                         {"instances", s.size()}});
   }
+  // Each dataset weighs the same in the loss, however many instances it has.
+  std::vector<TrainingSample> samples;
+  for (std::vector<TrainingSample>& s : sets) {
+    for (TrainingSample& t : s) {
+      t.weight = double(total) / (sets.size() * s.size());
+      samples.push_back(t);
+    }
+  }
   UncModel m = TrainUncModel(samples);
+  m.training["balance"] = "each dataset weighs the same";
   m.training["datasets"] = datasets;
   m.training["command"] = command;
   WriteModel(a.out, m);
