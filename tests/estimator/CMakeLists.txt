@@ -10,3 +10,8 @@ add_executable(estimator_benchmark estimator_benchmark.cc)
 target_include_directories(estimator_benchmark PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(estimator_benchmark PRIVATE occ_estimator TBB::tbb
                       benchmark::benchmark)
+
+# The verbs as a user runs them (needs the occbench executable).
+occ_test(estimator_cli_test SOURCES estimate_cli_test.cc
+  LIBS nlohmann_json::nlohmann_json)
+add_dependencies(estimator_cli_test occbench)
