@@ -279,8 +279,9 @@ Score2d ScoreDetections(const std::vector<Detection>& dets,
     const int n = static_cast<int>(std::ceil(1 / o.bin_width - 1e-9));
     for (int k = 0; k < n; ++k) {
       VisibilityBin b;
-      b.lo = k * o.bin_width;
-      b.hi = k + 1 == n ? 1.0 : (k + 1) * o.bin_width;
+      // Edges rounded to 1e-9 so that 3 * 0.1 reads 0.3 in result files.
+      b.lo = std::round(k * o.bin_width * 1e9) / 1e9;
+      b.hi = k + 1 == n ? 1.0 : std::round((k + 1) * o.bin_width * 1e9) / 1e9;
       b.metrics = Evaluate2d(gts, dets, out.images, b.lo, b.hi, o);
       out.bins.push_back(b);
     }
