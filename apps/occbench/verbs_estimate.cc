@@ -318,7 +318,8 @@ void AddEstimateVerbs(CLI::App& app, VerbTable& verbs) {
                             "Keep round(R N) views spread evenly");
   k->excludes(r);
   est->add_option("--view-seed", e.view_seed,
-                  "Draw the kept views at random with this seed instead");
+                  "With --views or --view-ratio: draw the kept views at random "
+                  "with this seed instead of spreading them evenly");
   est->add_option("--threads", e.threads, "Worker threads (0: all cores)");
   est->add_option("--out", e.out, "Estimates file")->required();
   verbs[est] = [] { return RunEstimate(e); };
