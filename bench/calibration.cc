@@ -13,7 +13,8 @@ namespace {
 std::vector<double> AverageRanks(const std::vector<double>& x) {
   std::vector<int> idx(x.size());
   std::iota(idx.begin(), idx.end(), 0);
-  std::stable_sort(idx.begin(), idx.end(), [&](int a, int b) { return x[a] < x[b]; });
+  std::stable_sort(idx.begin(), idx.end(),
+                   [&](int a, int b) { return x[a] < x[b]; });
   std::vector<double> r(x.size());
   for (size_t i = 0; i < idx.size();) {
     size_t j = i;

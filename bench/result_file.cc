@@ -83,7 +83,8 @@ ResultFile ReadResult(const std::filesystem::path& path) {
 
 std::string ShellCommand(const std::vector<std::string>& argv) {
   static const std::string kSafe =
-      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_./:=+,@%-";
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_./"
+      ":=+,@%-";
   std::string out;
   for (const std::string& a : argv) {
     if (!out.empty()) out += ' ';
@@ -92,7 +93,8 @@ std::string ShellCommand(const std::vector<std::string>& argv) {
       continue;
     }
     out += '\'';
-    for (char c : a) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    for (char c : a)
+      out += c == '\'' ? std::string("'\\''") : std::string(1, c);
     out += '\'';
   }
   return out;

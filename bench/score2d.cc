@@ -18,7 +18,7 @@ using Key = std::tuple<int, int, int>;  // scene, image, obj
 // One image and class: its GTs, its detections (score order, capped) and
 // their IoUs and angle errors.
 struct Group {
-  std::vector<int> gt, det;  // indices into the inputs
+  std::vector<int> gt, det;            // indices into the inputs
   std::vector<double> iou, angle_deg;  // det-major [d * G + g]
 };
 
@@ -33,7 +33,8 @@ Groups MakeGroups(const std::vector<GtItem>& gts,
     out.by_key[{gts[g].scene_id, gts[g].im_id, gts[g].obj_id}].gt.push_back(g);
   }
   for (int d = 0; d < static_cast<int>(dets.size()); ++d) {
-    out.by_key[{dets[d].scene_id, dets[d].im_id, dets[d].obj_id}].det.push_back(d);
+    out.by_key[{dets[d].scene_id, dets[d].im_id, dets[d].obj_id}].det.push_back(
+        d);
   }
   for (auto& [key, grp] : out.by_key) {
     std::stable_sort(grp.det.begin(), grp.det.end(), [&](int a, int b) {
@@ -215,7 +216,8 @@ Metrics2d Evaluate2d(const std::vector<GtItem>& gts,
     for (const auto& [key, grp] : groups.by_key) {
       if (!npig.count(std::get<2>(key))) continue;
       std::vector<bool> ig(grp.gt.size());
-      for (size_t j = 0; j < grp.gt.size(); ++j) ig[j] = ignored(gts[grp.gt[j]]);
+      for (size_t j = 0; j < grp.gt.size(); ++j)
+        ig[j] = ignored(gts[grp.gt[j]]);
       const std::vector<Outcome> st = MatchGroup(
           grp, ig, [&](size_t i, size_t j) { return pass(grp, i, j); });
       auto& list = ranked[std::get<2>(key)];
@@ -226,9 +228,9 @@ Metrics2d Evaluate2d(const std::vector<GtItem>& gts,
     std::vector<double> aps, mrs;
     for (const auto& [cls, n] : npig) {
       std::vector<Ranked>& r = ranked[cls];
-      std::stable_sort(r.begin(), r.end(), [](const Ranked& a, const Ranked& b) {
-        return a.score > b.score;
-      });
+      std::stable_sort(
+          r.begin(), r.end(),
+          [](const Ranked& a, const Ranked& b) { return a.score > b.score; });
       aps.push_back(AveragePrecision(r, n));
       if (want_mr) mrs.push_back(MissRate(r, n, num_images));
     }
@@ -237,11 +239,9 @@ Metrics2d Evaluate2d(const std::vector<GtItem>& gts,
   };
   for (double t : o.iou_thresholds) {
     double ap = kNaN, mr = kNaN;
-    evaluate(
-        [t](const Group& g, size_t i, size_t j) {
-          return g.iou[i * g.gt.size() + j] >= t;
-        },
-        true, &ap, &mr);
+    evaluate([t](const Group& g, size_t i,
+                 size_t j) { return g.iou[i * g.gt.size() + j] >= t; },
+             true, &ap, &mr);
     m.ap.push_back(ap);
     m.mr.push_back(mr);
     if (std::abs(t - 0.8) < 1e-12) {
@@ -263,7 +263,8 @@ Metrics2d Evaluate2d(const std::vector<GtItem>& gts,
   m.AP_star = Mean(m.ap);
   m.MR_star = Mean(m.mr);
   m.APtheta_star = Mean(m.ap_theta);
-  if (m.classes == 0) m.AP_star = m.MR_star = m.APtheta_star = m.AP80 = m.MR80 = kNaN;
+  if (m.classes == 0)
+    m.AP_star = m.MR_star = m.APtheta_star = m.AP80 = m.MR80 = kNaN;
   return m;
 }
 

@@ -6,11 +6,11 @@
 //  - AP (COCO): per image and class the detections in descending score (a
 //    stable sort: ties keep file order), at most max_dets; each takes the
 //    unmatched GT of highest IoU that passes the criterion (ties to the later
-//    GT, as COCO), non-ignored GTs before ignored ones. Per class, all images' detections in descending
-//    score (stable; ties in image order); precision made monotone, sampled
-//    at the 101 recalls 0, 0.01, ..., 1 (the first point reaching each
-//    recall; 0 beyond the last); AP is the mean over the classes with at
-//    least one counted GT, in percent.
+//    GT, as COCO), non-ignored GTs before ignored ones. Per class, all images'
+//    detections in descending score (stable; ties in image order); precision
+//    made monotone, sampled at the 101 recalls 0, 0.01, ..., 1 (the first point
+//    reaching each recall; 0 beyond the last); AP is the mean over the classes
+//    with at least one counted GT, in percent.
 //  - Criteria: IoU >= t for t in 0.70:0.05:0.90 (AP_star the mean, AP80);
 //    for APtheta, IoU >= 0.7 and an axis-angle error (eq. 3, degrees) <= t
 //    for t in 45, 35, 25, 15, 5 (APtheta_star the mean).
@@ -48,13 +48,13 @@ struct Score2dOptions {
   std::vector<double> iou_thresholds = {0.70, 0.75, 0.80, 0.85, 0.90};
   std::vector<double> angle_thresholds_deg = {45, 35, 25, 15, 5};
   double angle_iou = 0.7;
-  int max_dets = 100;        // per image and class, as COCO
-  double bin_width = 0;      // > 0: visibility bins [0, w), [w, 2w), ...
+  int max_dets = 100;    // per image and class, as COCO
+  double bin_width = 0;  // > 0: visibility bins [0, w), [w, 2w), ...
 };
 
 struct Metrics2d {
-  int gts = 0;         // counted (non-ignored) GTs
-  int classes = 0;     // classes with a counted GT
+  int gts = 0;                           // counted (non-ignored) GTs
+  int classes = 0;                       // classes with a counted GT
   std::vector<double> ap, mr, ap_theta;  // per threshold, percent
   double AP_star = 0, AP80 = 0, MR_star = 0, MR80 = 0, APtheta_star = 0;
 };

@@ -19,12 +19,16 @@ Json List(const std::vector<double>& v) {
 }
 
 Json MetricsJson(const Metrics2d& m) {
-  return {{"AP_star", Num(m.AP_star)},      {"AP80", Num(m.AP80)},
-          {"MR_star", Num(m.MR_star)},      {"MR80", Num(m.MR80)},
+  return {{"AP_star", Num(m.AP_star)},
+          {"AP80", Num(m.AP80)},
+          {"MR_star", Num(m.MR_star)},
+          {"MR80", Num(m.MR80)},
           {"APtheta_star", Num(m.APtheta_star)},
-          {"AP_per_iou", List(m.ap)},       {"MR_per_iou", List(m.mr)},
+          {"AP_per_iou", List(m.ap)},
+          {"MR_per_iou", List(m.mr)},
           {"APtheta_per_angle", List(m.ap_theta)},
-          {"gts", m.gts},                   {"classes", m.classes}};
+          {"gts", m.gts},
+          {"classes", m.classes}};
 }
 
 std::string Cell(double v) {
@@ -97,9 +101,12 @@ ResultFile DetectionResult(const DetectionScoreRun& run,
         {"matched", c.matched},
         {"with_sigma", c.with_sigma},
         {"within_one_sigma",
-         {{"dx", c.within_one_sigma[0]}, {"dy", c.within_one_sigma[1]},
-          {"da", c.within_one_sigma[2]}, {"db", c.within_one_sigma[3]},
-          {"dtheta", c.within_one_sigma[4]}, {"ds", c.within_one_sigma[5]}}},
+         {{"dx", c.within_one_sigma[0]},
+          {"dy", c.within_one_sigma[1]},
+          {"da", c.within_one_sigma[2]},
+          {"db", c.within_one_sigma[3]},
+          {"dtheta", c.within_one_sigma[4]},
+          {"ds", c.within_one_sigma[5]}}},
         {"with_sigma_obs", c.with_sigma_obs},
         {"spearman_sigma_obs_divergence", Num(c.spearman)},
         {"mean_divergence", Num(c.mean_divergence)}};

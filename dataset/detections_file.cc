@@ -25,13 +25,13 @@ Json EntryJson(const Detection& d, const JsonOut& out,
   j["bbox"] = out.Matrix(d.bbox.transpose(), name + ".bbox");
   if (d.ellipse) {
     const Ellipse& e = *d.ellipse;
-    j["ellipse"] = out.Matrix(Eigen::Matrix<double, 1, 5>(e.cx, e.cy, e.a,
-                                                          e.b, e.theta),
-                              name + ".ellipse");
+    j["ellipse"] =
+        out.Matrix(Eigen::Matrix<double, 1, 5>(e.cx, e.cy, e.a, e.b, e.theta),
+                   name + ".ellipse");
   }
   if (d.q) {
-    j["Q"] = out.Matrix(Eigen::RowVector3d(d.q->x, d.q->y, d.q->l),
-                        name + ".Q");
+    j["Q"] =
+        out.Matrix(Eigen::RowVector3d(d.q->x, d.q->y, d.q->l), name + ".Q");
   }
   auto six = [&](const std::array<double, 6>& v, const std::string& field) {
     return out.Matrix(Eigen::Map<const Eigen::Matrix<double, 1, 6>>(v.data()),
@@ -39,7 +39,8 @@ Json EntryJson(const Detection& d, const JsonOut& out,
   };
   if (d.offsets) j["offsets"] = six(*d.offsets, "offsets");
   if (d.sigma) j["sigma"] = six(*d.sigma, "sigma");
-  if (d.sigma_obs) j["sigma_obs"] = out.Number(*d.sigma_obs, name + ".sigma_obs");
+  if (d.sigma_obs)
+    j["sigma_obs"] = out.Number(*d.sigma_obs, name + ".sigma_obs");
   if (d.inst_id) j["inst_id"] = *d.inst_id;
   return j;
 }
@@ -173,9 +174,9 @@ void CheckDetectionsMatch(const DetectionsFile& f, const std::string& file,
     const std::string name = EntryName(i);
     auto scene = scenes.find(d.scene_id);
     if (scene == scenes.end()) {
-      throw BadInput(file, name + ".scene_id",
-                     "scene " + std::to_string(d.scene_id) +
-                         " is not in the dataset");
+      throw BadInput(
+          file, name + ".scene_id",
+          "scene " + std::to_string(d.scene_id) + " is not in the dataset");
     }
     auto gts = scene->second.gt.find(d.im_id);
     if (gts == scene->second.gt.end()) {
@@ -184,9 +185,9 @@ void CheckDetectionsMatch(const DetectionsFile& f, const std::string& file,
                          std::to_string(d.scene_id));
     }
     if (!objects.count(d.obj_id)) {
-      throw BadInput(file, name + ".obj_id",
-                     "object " + std::to_string(d.obj_id) +
-                         " is not in the dataset");
+      throw BadInput(
+          file, name + ".obj_id",
+          "object " + std::to_string(d.obj_id) + " is not in the dataset");
     }
     if (!d.inst_id) continue;
     const auto& ell = scene->second.gt_ellipse.at(d.im_id);
@@ -212,8 +213,8 @@ void CheckDetectionsMatch(const DetectionsFile& f, const std::string& file,
 }
 
 Ellipse InscribedEllipse(const Eigen::Vector4d& b) {
-  return Canonical({b[0] + b[2] / 2, b[1] + b[3] / 2, (b[2] + 1) / 2,
-                    (b[3] + 1) / 2, 0});
+  return Canonical(
+      {b[0] + b[2] / 2, b[1] + b[3] / 2, (b[2] + 1) / 2, (b[3] + 1) / 2, 0});
 }
 
 Ellipse DetectionEllipse(const Detection& d) {

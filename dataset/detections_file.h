@@ -17,8 +17,8 @@
 // within 1e-6 of 1). An ellipse is read with any a, b > 0 and returned
 // canonical. Reading is strict: a wrong format tag, unknown keys, a missing
 // field, wrong types, non-finite numbers (a Python-written NaN is not JSON),
-// axes <= 0, negative box sides and negative sigmas are BadInput naming the file and
-// the entry's field ("detections[3].ellipse").
+// axes <= 0, negative box sides and negative sigmas are BadInput naming the
+// file and the entry's field ("detections[3].ellipse").
 #pragma once
 
 #include <Eigen/Core>

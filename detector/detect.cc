@@ -30,7 +30,8 @@ struct Dataset {
 Dataset LoadAnnotations(const std::filesystem::path& dir) {
   Dataset d;
   d.dirs = ListScenes(dir);
-  for (const auto& [id, path] : d.dirs) d.scenes[id] = ReadSceneAnnotations(path);
+  for (const auto& [id, path] : d.dirs)
+    d.scenes[id] = ReadSceneAnnotations(path);
   for (const auto& [id, s] : d.scenes) {
     for (const auto& [im, cam] : s.camera) {
       d.images.push_back({id, im, &d.dirs.at(id), &s});
@@ -99,9 +100,9 @@ DetectionsFile RunDetector(const std::filesystem::path& dir,
       }
     }
   });
-  const double seconds = std::chrono::duration<double>(
-                             std::chrono::steady_clock::now() - t0)
-                             .count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+          .count();
   for (auto& v : per_image) {
     f.detections.insert(f.detections.end(), v.begin(), v.end());
   }

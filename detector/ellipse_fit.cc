@@ -18,8 +18,13 @@ Ellipse FromParams(const Params& p) {
 // RadialDistance with the ellipse's trigonometry done once.
 struct Radial {
   explicit Radial(const Ellipse& e)
-      : cx(e.cx), cy(e.cy), ia(1 / e.a), ib(1 / e.b), c(std::cos(e.theta)),
-        s(std::sin(e.theta)), minab(std::min(e.a, e.b)) {}
+      : cx(e.cx),
+        cy(e.cy),
+        ia(1 / e.a),
+        ib(1 / e.b),
+        c(std::cos(e.theta)),
+        s(std::sin(e.theta)),
+        minab(std::min(e.a, e.b)) {}
   double operator()(const Eigen::Vector2d& p) const {
     const double dx = p.x() - cx, dy = p.y() - cy;
     const double y1 = c * dx + s * dy, y2 = -s * dx + c * dy;
@@ -61,7 +66,8 @@ double RadialDistance(const Ellipse& e, const Eigen::Vector2d& p) {
 EllipseFit FitVisibleEllipse(const Silhouette& s, const FitOptions& o) {
   EllipseFit out;
   Problem pr;
-  for (int i : ConvexHull2d(s.region_points)) pr.hull.push_back(s.region_points[i]);
+  for (int i : ConvexHull2d(s.region_points))
+    pr.hull.push_back(s.region_points[i]);
   out.hull_points = static_cast<int>(pr.hull.size());
   out.mvee = ComputeMvee2d(pr.hull).ellipse;
   out.ellipse = out.mvee;
@@ -69,7 +75,8 @@ EllipseFit FitVisibleEllipse(const Silhouette& s, const FitOptions& o) {
   const double share = s.edges() > 0 ? double(nfree) / s.edges() : 0;
   const size_t stride =
       std::max<size_t>(1, (s.free.size() + o.max_points - 1) / o.max_points);
-  for (size_t i = 0; i < s.free.size(); i += stride) pr.free.push_back(s.free[i]);
+  for (size_t i = 0; i < s.free.size(); i += stride)
+    pr.free.push_back(s.free[i]);
   if (nfree >= o.min_free && share >= o.min_free_share) {
     Params p(out.mvee.cx, out.mvee.cy, std::log(out.mvee.a),
              std::log(out.mvee.b), out.mvee.theta);
@@ -145,7 +152,8 @@ EllipseFit FitVisibleEllipse(const Silhouette& s, const FitOptions& o) {
   // Fit quality.
   double sum2 = 0;
   bool sector[16] = {};
-  const double c = std::cos(out.ellipse.theta), sn = std::sin(out.ellipse.theta);
+  const double c = std::cos(out.ellipse.theta),
+               sn = std::sin(out.ellipse.theta);
   const Radial dist(out.ellipse);
   for (const Eigen::Vector2d& f : s.free) {
     const double d = dist(f);

@@ -19,22 +19,22 @@
 namespace occ {
 
 struct FitOptions {
-  int min_free = 8;             // free points needed to fit
+  int min_free = 8;  // free points needed to fit
   double min_free_share = 0.08;
-  int max_points = 160;         // free points used (evenly subsampled)
+  int max_points = 160;  // free points used (evenly subsampled)
   int iterations = 20;
   double huber_px = 1.5;
-  double outside_weight = 4;    // per hull point outside
-  double prior_weight = 0.5;    // pixels per unit of log-axis change, x a
+  double outside_weight = 4;  // per hull point outside
+  double prior_weight = 0.5;  // pixels per unit of log-axis change, x a
 };
 
 struct EllipseFit {
   Ellipse mvee;     // of the visible region
   Ellipse ellipse;  // the fit (mvee when not fitted), covers the region
   bool fitted = false;
-  double rms_px = 0;      // RMS radial distance of the free points
-  double coverage = 0;    // share of 16 sectors (the fit's parametric angle)
-                          // holding a free point
+  double rms_px = 0;    // RMS radial distance of the free points
+  double coverage = 0;  // share of 16 sectors (the fit's parametric angle)
+                        // holding a free point
   int hull_points = 0;
 };
 

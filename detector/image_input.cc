@@ -31,8 +31,8 @@ ImageInput LoadImageInput(const std::filesystem::path& scene_dir,
   // Outside masks mirror the dataset's relative scene path.
   fs::path mask_scene = scene_dir;
   if (!masks_root.empty()) {
-    mask_scene = masks_root / scene_dir.parent_path().filename() /
-                 scene_dir.filename();
+    mask_scene =
+        masks_root / scene_dir.parent_path().filename() / scene_dir.filename();
   }
   const std::vector<GtPose>& gts = scene.gt.at(im_id);
   const std::vector<GtEllipse>& ids = scene.gt_ellipse.at(im_id);

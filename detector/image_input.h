@@ -22,7 +22,7 @@ struct InstanceMask {
   int gt_index = 0;  // GGGGGG
   int obj_id = 0;
   int inst_id = 0;
-  std::vector<int> pixels;  // v * width + u, ascending
+  std::vector<int> pixels;               // v * width + u, ascending
   int x0 = 0, y0 = 0, x1 = -1, y1 = -1;  // bounding pixels (inclusive)
   // BOP's bbox_visib of the mask: [x0, y0, x1 - x0, y1 - y0].
   Eigen::Vector4d Box() const {

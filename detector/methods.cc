@@ -19,10 +19,14 @@ Method ParseMethod(const std::string& name) {
 
 const char* MethodName(Method m) {
   switch (m) {
-    case Method::kBbox: return "bbox";
-    case Method::kMaskfit: return "maskfit";
-    case Method::kEllipseUnc: return "ellipse-unc";
-    case Method::kOracleNoise: return "oracle-noise";
+    case Method::kBbox:
+      return "bbox";
+    case Method::kMaskfit:
+      return "maskfit";
+    case Method::kEllipseUnc:
+      return "ellipse-unc";
+    case Method::kOracleNoise:
+      return "oracle-noise";
   }
   return "?";
 }
@@ -39,9 +43,8 @@ std::optional<FitResult> FitInstance(const ImageInput& image, int mask_index) {
   return r;
 }
 
-std::optional<Detection> DetectInstance(const ImageInput& image,
-                                        int mask_index, Method method,
-                                        const UncModel* model) {
+std::optional<Detection> DetectInstance(const ImageInput& image, int mask_index,
+                                        Method method, const UncModel* model) {
   const InstanceMask& m = image.masks.at(mask_index);
   Detection d;
   d.scene_id = image.scene_id;
@@ -87,8 +90,8 @@ std::optional<Detection> DetectInstance(const ImageInput& image,
 }
 
 const UncModel& DefaultUncModel() {
-  static const UncModel model =
-      DecodeModel(kDefaultUncModelJson, "detector/models/ellipse_unc_default.json");
+  static const UncModel model = DecodeModel(
+      kDefaultUncModelJson, "detector/models/ellipse_unc_default.json");
   return model;
 }
 

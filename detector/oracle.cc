@@ -59,7 +59,8 @@ std::vector<Detection> OracleDetections(const SceneAnnotations& scene,
     Rng rng(DeriveSeed(seed, scene_id, im_id, Purpose::kDetectorNoise, g));
     Offsets drawn;
     std::optional<Ellipse> e;
-    for (int tries = 0; tries < 16 && !e; ++tries) e = Draw(gt, sd, q, rng, &drawn);
+    for (int tries = 0; tries < 16 && !e; ++tries)
+      e = Draw(gt, sd, q, rng, &drawn);
     if (!e) continue;
     d.ellipse = *e;
     d.offsets = drawn;

@@ -24,16 +24,16 @@ namespace occ {
 enum class EdgeKind { kFree = 0, kOccluded = 1, kBorder = 2 };
 
 struct SilhouetteOptions {
-  double min_step_mm = 4;   // depth step that makes a neighbour nearer
-  double rel_step = 0.01;   // ... relative to the pixel's depth
-  int reach = 2;            // neighbours looked at along each edge normal
+  double min_step_mm = 4;  // depth step that makes a neighbour nearer
+  double rel_step = 0.01;  // ... relative to the pixel's depth
+  int reach = 2;           // neighbours looked at along each edge normal
 };
 
 struct Silhouette {
   std::vector<Eigen::Vector2d> free, occluded, border;  // edge midpoints
-  std::vector<Eigen::Vector2d> region_points;  // all edge midpoints
-  int area = 0;                 // mask pixels
-  double median_depth_mm = 0;   // of the mask pixels with depth; 0 if none
+  std::vector<Eigen::Vector2d> region_points;           // all edge midpoints
+  int area = 0;                                         // mask pixels
+  double median_depth_mm = 0;  // of the mask pixels with depth; 0 if none
   int edges() const {
     return static_cast<int>(free.size() + occluded.size() + border.size());
   }

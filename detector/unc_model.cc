@@ -11,10 +11,10 @@
 namespace occ {
 
 const char* const kFeatureNames[kNumFeatures] = {
-    "bias",          "free_share",      "occluded_share", "border_share",
-    "rms_over_Ql",   "coverage",        "log_area_fit",   "log_area_mvee",
-    "log_fit_mvee",  "fit_s",           "log_aspect",     "log_size_mm",
-    "log_Ql",        "fitted"};
+    "bias",         "free_share", "occluded_share", "border_share",
+    "rms_over_Ql",  "coverage",   "log_area_fit",   "log_area_mvee",
+    "log_fit_mvee", "fit_s",      "log_aspect",     "log_size_mm",
+    "log_Ql",       "fitted"};
 
 namespace {
 
@@ -57,8 +57,8 @@ Features ComputeFeatures(const Silhouette& s, const EllipseFit& fit,
   f[8] = std::log(fit.ellipse.area() / fit.mvee.area());
   f[9] = q.l / el;
   f[10] = std::log(fit.ellipse.b / fit.ellipse.a);
-  f[11] = s.median_depth_mm > 0 ? std::log(el * s.median_depth_mm / fx / 100)
-                                : 0;
+  f[11] =
+      s.median_depth_mm > 0 ? std::log(el * s.median_depth_mm / fx / 100) : 0;
   f[12] = std::log(q.l / 100);
   f[13] = fit.fitted ? 1 : 0;
   return f;
@@ -178,7 +178,8 @@ UncModel TrainUncModel(const std::vector<TrainingSample>& samples,
   for (int i = 0; i < n; ++i) {
     const UncPrediction p = PredictUnc(m, samples[i].features, samples[i].fit);
     const auto e = EllipseFromOffsets(p.offsets, samples[i].q);
-    d[i] = e ? NormalisedDivergence(samples[i].gt_ellipse, *e, samples[i].q) : 1;
+    d[i] =
+        e ? NormalisedDivergence(samples[i].gt_ellipse, *e, samples[i].q) : 1;
     dsum += samples[i].weight * ObservationKlLoss(d[i], 0).value;
   }
   Eigen::VectorXd u = Eigen::VectorXd::Zero(F);
@@ -191,7 +192,8 @@ UncModel TrainUncModel(const std::vector<TrainingSample>& samples,
       for (int k = 0; k < F; ++k) alpha += u[k] * z[i][k];
       const KlTerm t = ObservationKlLoss(d[i], ClampAlpha(alpha));
       total += samples[i].weight * t.value;
-      for (int k = 0; k < F; ++k) (*g)[k] += samples[i].weight * t.d_alpha * z[i][k];
+      for (int k = 0; k < F; ++k)
+        (*g)[k] += samples[i].weight * t.d_alpha * z[i][k];
     }
     total /= wsum;
     *g /= wsum;
@@ -211,9 +213,9 @@ UncModel TrainUncModel(const std::vector<TrainingSample>& samples,
 std::string EncodeModel(const UncModel& m) {
   const JsonOut out("detector model");
   auto row = [&](const Features& f, const std::string& field) {
-    return out.Matrix(Eigen::Map<const Eigen::Matrix<double, 1, kNumFeatures>>(
-                          f.data()),
-                      field);
+    return out.Matrix(
+        Eigen::Map<const Eigen::Matrix<double, 1, kNumFeatures>>(f.data()),
+        field);
   };
   Json j;
   j["format"] = kModelFormat;
@@ -276,7 +278,8 @@ UncModel DecodeModel(const std::string& text, const std::string& file) {
     }
     for (int j = 0; j < 6; ++j) {
       const Json wrap = {{"row", rows[j]}};
-      JsonReader rr(wrap, file, std::string(key) + "[" + std::to_string(j) + "]");
+      JsonReader rr(wrap, file,
+                    std::string(key) + "[" + std::to_string(j) + "]");
       (std::string(key) == "correction" ? m.correction : m.log_var)[j] =
           read(rr, "row");
     }

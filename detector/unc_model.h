@@ -6,11 +6,11 @@
 //   offsets  d_j   = d_fit_j + w_j . f        (dtheta wrapped to (-1/2, 1/2])
 //   sigma_j        = exp(alpha_j / 2),  alpha_j = v_j . f   (eq. 5)
 //   sigma_obs      = exp(alpha_d / 2),  alpha_d = u . f
-// Training minimises the weighted mean KL losses plus a small ridge: eq. 6 (smooth L1
-// form) per offset, the error z_g - z_p rectified by eq. 3 for dtheta, over
-// (w_j, v_j) jointly; then eq. 8 over u, with the divergence (eq. 4 then the
-// Gaussian KL) of the corrected ellipse to the GT, smooth L1 as in eq. 6 (so
-// for divergences below 1, sigma_obs^2 estimates the mean squared
+// Training minimises the weighted mean KL losses plus a small ridge: eq. 6
+// (smooth L1 form) per offset, the error z_g - z_p rectified by eq. 3 for
+// dtheta, over (w_j, v_j) jointly; then eq. 8 over u, with the divergence (eq.
+// 4 then the Gaussian KL) of the corrected ellipse to the GT, smooth L1 as in
+// eq. 6 (so for divergences below 1, sigma_obs^2 estimates the mean squared
 // divergence). L-BFGS from a fixed start: deterministic.
 #pragma once
 

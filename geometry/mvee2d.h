@@ -5,9 +5,9 @@
 // support the ellipse), then Khachiyan's algorithm with Todd-Yildirim away
 // steps on the lifted points (p, 1) from the extreme points in u and v,
 // polished every 16 steps by Newton's method on the support (tens of steps
-// instead of tens of thousands on pixel masks), stopped by Khachiyan's certificate
-// max_i omega_i <= 3 (1 + eps), eps from area_tol. The ellipse is finally
-// rescaled about its centre so that every input point lies inside it
+// instead of tens of thousands on pixel masks), stopped by Khachiyan's
+// certificate max_i omega_i <= 3 (1 + eps), eps from area_tol. The ellipse is
+// finally rescaled about its centre so that every input point lies inside it
 // (ImplicitValue <= 0 in the returned representation).
 //
 // Deterministic (fixed order, ties to the lowest index). Fewer than 3 points

@@ -64,8 +64,8 @@ int RunTrain(const TrainArgs& a, const std::string& command) {
     sets.push_back(CollectTrainingSamples(d, a.threads));
     const std::vector<TrainingSample>& s = sets.back();
     total += s.size();
-    datasets.push_back({{"path", d}, {"dataset", DatasetHash(d)},
-                        {"instances", s.size()}});
+    datasets.push_back(
+        {{"path", d}, {"dataset", DatasetHash(d)}, {"instances", s.size()}});
   }
   // Each dataset weighs the same in the loss, however many instances it has.
   std::vector<TrainingSample> samples;
@@ -87,9 +87,12 @@ int RunTrain(const TrainArgs& a, const std::string& command) {
     const auto e = OffsetErrors(t.gt, p.offsets);
     for (int j = 0; j < 6; ++j) inside[j] += std::abs(e[j]) <= p.sigma[j];
   }
-  std::printf("wrote %s: trained on %zu instances; in-sample share within 1 "
-              "sigma:", a.out.c_str(), samples.size());
-  for (int j = 0; j < 6; ++j) std::printf(" %.3f", double(inside[j]) / samples.size());
+  std::printf(
+      "wrote %s: trained on %zu instances; in-sample share within 1 "
+      "sigma:",
+      a.out.c_str(), samples.size());
+  for (int j = 0; j < 6; ++j)
+    std::printf(" %.3f", double(inside[j]) / samples.size());
   std::printf("\n");
   return 0;
 }
@@ -124,23 +127,34 @@ std::string Quoted(std::vector<std::string> argv) { return ShellCommand(argv); }
 
 void AddDetectVerbs(CLI::App& app, VerbTable& verbs) {
   static DetectArgs d;
-  CLI::App* det = app.add_subcommand("detect", "Run a bundled detector over a dataset");
+  CLI::App* det =
+      app.add_subcommand("detect", "Run a bundled detector over a dataset");
   det->add_option("--data", d.data, "Dataset folder")->required();
-  det->add_option("--method", d.method, "bbox, maskfit, ellipse-unc, oracle-noise")->required();
+  det->add_option("--method", d.method,
+                  "bbox, maskfit, ellipse-unc, oracle-noise")
+      ->required();
   det->add_option("--out", d.out, "Detections file")->required();
-  det->add_option("--model", d.model, "Detector model JSON (ellipse-unc; default: bundled)");
+  det->add_option("--model", d.model,
+                  "Detector model JSON (ellipse-unc; default: bundled)");
   det->add_option("--masks", d.masks,
-                  "Instance masks from an outside folder (MASKS/SPLIT/SSSSSS/mask_visib/IIIIII_GGGGGG.png)");
-  det->add_option("--noise", d.noise, "oracle-noise: noise scale (0: exact GT)");
+                  "Instance masks from an outside folder "
+                  "(MASKS/SPLIT/SSSSSS/mask_visib/IIIIII_GGGGGG.png)");
+  det->add_option("--noise", d.noise,
+                  "oracle-noise: noise scale (0: exact GT)");
   det->add_option("--seed", d.seed, "oracle-noise: 64-bit seed");
-  det->add_option("--threads", d.threads, "Worker threads (0: all cores)")->check(CLI::Range(0, 1024));
+  det->add_option("--threads", d.threads, "Worker threads (0: all cores)")
+      ->check(CLI::Range(0, 1024));
   verbs[det] = [] { return RunDetect(d); };
 
   static TrainArgs t;
-  CLI::App* train = app.add_subcommand("train-detector", "Fit the ellipse-unc model (KL losses, paper eq. 6 and 8)");
-  train->add_option("--data", t.data, "Training dataset folder (repeatable)")->required();
+  CLI::App* train = app.add_subcommand(
+      "train-detector",
+      "Fit the ellipse-unc model (KL losses, paper eq. 6 and 8)");
+  train->add_option("--data", t.data, "Training dataset folder (repeatable)")
+      ->required();
   train->add_option("--out", t.out, "Model JSON")->required();
-  train->add_option("--threads", t.threads, "Worker threads (0: all cores)")->check(CLI::Range(0, 1024));
+  train->add_option("--threads", t.threads, "Worker threads (0: all cores)")
+      ->check(CLI::Range(0, 1024));
   verbs[train] = [] {
     std::vector<std::string> argv = {"occbench", "train-detector"};
     for (const std::string& x : t.data) argv.insert(argv.end(), {"--data", x});
@@ -149,17 +163,21 @@ void AddDetectVerbs(CLI::App& app, VerbTable& verbs) {
   };
 
   static ScoreArgs s;
-  CLI::App* score = app.add_subcommand("score", "Score detections or estimates");
+  CLI::App* score =
+      app.add_subcommand("score", "Score detections or estimates");
   score->add_option("--data", s.data, "Dataset folder")->required();
   score->add_option("--detections", s.detections, "Detections file");
   score->add_option("--estimates", s.estimates, "Estimates file");
   score->add_option("--by", s.by, "Breakdown (visibility)");
-  score->add_option("--bin-width", s.bin_width, "Visibility bin width (default 0.1)");
+  score->add_option("--bin-width", s.bin_width,
+                    "Visibility bin width (default 0.1)");
   score->add_option("--out", s.out, "Result file")->required();
   verbs[score] = [] {
     std::vector<std::string> argv = {"occbench", "score", "--data", s.data};
-    if (!s.detections.empty()) argv.insert(argv.end(), {"--detections", s.detections});
-    if (!s.estimates.empty()) argv.insert(argv.end(), {"--estimates", s.estimates});
+    if (!s.detections.empty())
+      argv.insert(argv.end(), {"--detections", s.detections});
+    if (!s.estimates.empty())
+      argv.insert(argv.end(), {"--estimates", s.estimates});
     if (!s.by.empty()) {
       char w[32];
       std::snprintf(w, sizeof w, "%.15g", s.bin_width);

@@ -34,13 +34,15 @@ std::string Quote(const std::string& s) {
 }
 
 RunResult Occbench(const std::string& args) {
-  const std::string cmd = "timeout 300 " + Quote(OCC_BINARY) + " " + args + " 2>&1";
+  const std::string cmd =
+      "timeout 300 " + Quote(OCC_BINARY) + " " + args + " 2>&1";
   RunResult r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
   std::array<char, 4096> buf;
   size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0)
+    r.out.append(buf.data(), n);
   const int st = pclose(p);
   if (WIFEXITED(st)) r.status = WEXITSTATUS(st);
   return r;
@@ -49,10 +51,11 @@ RunResult Occbench(const std::string& args) {
 class DetectCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    std::string templ = (fs::temp_directory_path() / "occ_detect_test_XXXXXX").string();
+    std::string templ =
+        (fs::temp_directory_path() / "occ_detect_test_XXXXXX").string();
     root_ = new fs::path(::mkdtemp(templ.data()));
-    const RunResult r =
-        Occbench("generate --preset tiny --out " + Quote(Data()) + " --threads 2");
+    const RunResult r = Occbench("generate --preset tiny --out " +
+                                 Quote(Data()) + " --threads 2");
     ASSERT_EQ(r.status, 0) << r.out;
   }
   static void TearDownTestSuite() {
@@ -61,7 +64,9 @@ class DetectCli : public ::testing::Test {
     delete root_;
   }
   static std::string Data() { return (*root_ / "tiny").string(); }
-  static std::string Path(const std::string& name) { return (*root_ / name).string(); }
+  static std::string Path(const std::string& name) {
+    return (*root_ / name).string();
+  }
   static RunResult Detect(const std::string& method, const std::string& out,
                           const std::string& extra = "") {
     return Occbench("detect --data " + Quote(Data()) + " --method " + method +
@@ -92,7 +97,8 @@ TEST_F(DetectCli, EveryMethodIsDeterministicOverThreads) {
 TEST_F(DetectCli, OracleAtNoiseZeroIsTheGtAndScoresPerfectly) {
   ASSERT_EQ(Detect("oracle-noise", "oracle0.json", "--noise 0").status, 0);
   const DetectionsFile f = ReadDetections(Path("oracle0.json"));
-  const SceneAnnotations s = ReadSceneAnnotations(fs::path(Data()) / "test" / "000000");
+  const SceneAnnotations s =
+      ReadSceneAnnotations(fs::path(Data()) / "test" / "000000");
   size_t k = 0;
   for (const auto& [im, ells] : s.gt_ellipse) {
     for (size_t g = 0; g < ells.size(); ++g) {
@@ -107,9 +113,10 @@ TEST_F(DetectCli, OracleAtNoiseZeroIsTheGtAndScoresPerfectly) {
     }
   }
   EXPECT_EQ(k, f.detections.size());
-  const RunResult r = Occbench("score --data " + Quote(Data()) + " --detections " +
-                               Quote(Path("oracle0.json")) + " --by visibility --out " +
-                               Quote(Path("oracle0_result.json")));
+  const RunResult r =
+      Occbench("score --data " + Quote(Data()) + " --detections " +
+               Quote(Path("oracle0.json")) + " --by visibility --out " +
+               Quote(Path("oracle0_result.json")));
   ASSERT_EQ(r.status, 0) << r.out;
   const Json j = LoadJsonFile(Path("oracle0_result.json"));
   EXPECT_EQ(j["format"], "occbench-result/1");
@@ -118,7 +125,8 @@ TEST_F(DetectCli, OracleAtNoiseZeroIsTheGtAndScoresPerfectly) {
   EXPECT_DOUBLE_EQ(j["metrics"]["APtheta_star"].get<double>(), 100);
   EXPECT_LT(j["metrics"]["MR_star"].get<double>(), 1e-6);
   EXPECT_EQ(j["breakdowns"]["visibility"].size(), 10u);
-  EXPECT_NE(j["command"].get<std::string>().find("--by visibility"), std::string::npos);
+  EXPECT_NE(j["command"].get<std::string>().find("--by visibility"),
+            std::string::npos);
 }
 
 TEST_F(DetectCli, OutsideMasksInTheSameNaming) {
@@ -130,7 +138,8 @@ TEST_F(DetectCli, OutsideMasksInTheSameNaming) {
     fs::copy_file(MaskVisibPath(fs::path(Data()) / "test" / "000000", 0, g),
                   MaskVisibPath(masks / "test" / "000000", 0, g));
   }
-  const RunResult r = Detect("maskfit", "outside.json", "--masks " + Quote(masks.string()));
+  const RunResult r =
+      Detect("maskfit", "outside.json", "--masks " + Quote(masks.string()));
   ASSERT_EQ(r.status, 0) << r.out;
   const DetectionsFile f = ReadDetections(Path("outside.json"));
   ASSERT_FALSE(f.detections.empty());
@@ -181,8 +190,9 @@ TEST_F(DetectCli, BrokenDetectionsFilesExitTwoNamingEntryAndField) {
     SCOPED_TRACE(cases[i].second);
     const std::string file = Path("bad" + std::to_string(i) + ".json");
     WriteFileAtomic(file, cases[i].first);
-    const RunResult r = Occbench("score --data " + Quote(Data()) + " --detections " +
-                                 Quote(file) + " --out " + Quote(Path("bad_result.json")));
+    const RunResult r =
+        Occbench("score --data " + Quote(Data()) + " --detections " +
+                 Quote(file) + " --out " + Quote(Path("bad_result.json")));
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_NE(r.out.find(cases[i].second), std::string::npos) << r.out;
     EXPECT_NE(r.out.find(file), std::string::npos) << r.out;
@@ -191,8 +201,8 @@ TEST_F(DetectCli, BrokenDetectionsFilesExitTwoNamingEntryAndField) {
 }
 
 TEST_F(DetectCli, TrainDetectorWritesAModelThatDetectUses) {
-  const RunResult t = Occbench("train-detector --data " + Quote(Data()) + " --out " +
-                               Quote(Path("model.json")));
+  const RunResult t = Occbench("train-detector --data " + Quote(Data()) +
+                               " --out " + Quote(Path("model.json")));
   ASSERT_EQ(t.status, 0) << t.out;
   const RunResult d =
       Detect("ellipse-unc", "unc.json", "--model " + Quote(Path("model.json")));
@@ -202,7 +212,9 @@ TEST_F(DetectCli, TrainDetectorWritesAModelThatDetectUses) {
     ASSERT_TRUE(x.sigma && x.sigma_obs);
     for (double s : *x.sigma) EXPECT_GT(s, 0);
   }
-  EXPECT_EQ(Detect("bbox", "x.json", "--model " + Quote(Path("model.json"))).status, 2);
+  EXPECT_EQ(
+      Detect("bbox", "x.json", "--model " + Quote(Path("model.json"))).status,
+      2);
   EXPECT_EQ(Detect("nonsense", "x.json").status, 2);
 }
 
