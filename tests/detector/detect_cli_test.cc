@@ -204,6 +204,16 @@ TEST_F(DetectCli, TrainDetectorWritesAModelThatDetectUses) {
   const RunResult t = Occbench("train-detector --data " + Quote(Data()) +
                                " --out " + Quote(Path("model.json")));
   ASSERT_EQ(t.status, 0) << t.out;
+  // Training is deterministic, whatever the thread count.
+  const RunResult t1 =
+      Occbench("train-detector --threads 1 --data " + Quote(Data()) +
+               " --out " + Quote(Path("model1.json")));
+  ASSERT_EQ(t1.status, 0) << t1.out;
+  Json m2 = LoadJsonFile(Path("model.json"));
+  Json m1 = LoadJsonFile(Path("model1.json"));
+  m2["training"].erase("command");  // names its own --out
+  m1["training"].erase("command");
+  EXPECT_EQ(m1.dump(), m2.dump());
   const RunResult d =
       Detect("ellipse-unc", "unc.json", "--model " + Quote(Path("model.json")));
   ASSERT_EQ(d.status, 0) << d.out;
