@@ -1,6 +1,6 @@
 # renderer/: the Embree 3 scene and the passes of a view (RGB, depth, visible
 # labels, amodal masks). OpenImageIO (textures, backgrounds) stays inside
-# image.cc; Embree and TBB inside the passes.
+# the image_oiio module; Embree and TBB inside the passes.
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
 # Debian's OpenImageIOConfig.cmake stops CMake unless openimageio-tools is
@@ -24,4 +24,13 @@ add_library(occ_renderer
 target_include_directories(occ_renderer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_renderer
   PUBLIC occ_geometry occ_scenes
-  PRIVATE embree TBB::tbb OpenImageIO::OpenImageIO)
+  PRIVATE embree TBB::tbb ${CMAKE_DL_LIBS})
+
+# OpenImageIO is loaded on demand (see image_oiio.h): a module of its own,
+# found by its build path.
+add_library(occ_image_oiio MODULE image_oiio.cc)
+target_include_directories(occ_image_oiio PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(occ_image_oiio PRIVATE OpenImageIO::OpenImageIO)
+add_dependencies(occ_renderer occ_image_oiio)
+set_source_files_properties(image.cc PROPERTIES COMPILE_DEFINITIONS
+  "OCC_IMAGE_OIIO_MODULE=\"$<TARGET_FILE:occ_image_oiio>\"")

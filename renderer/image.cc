@@ -1,10 +1,13 @@
 #include "renderer/image.h"
 
-#include <OpenImageIO/imageio.h>
+#include <dlfcn.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <mutex>
+
+#include "renderer/image_oiio.h"
 
 namespace occ {
 namespace render {
@@ -66,31 +69,56 @@ Eigen::Vector3f LinearImage::SampleClamp(float x, float y) const {
               cx - x0, cy - y0);
 }
 
+namespace {
+
+// The OpenImageIO module, loaded once (see image_oiio.h).
+struct OiioModule {
+  decltype(&occ_oiio_read) read = nullptr;
+  decltype(&occ_oiio_free) free = nullptr;
+  std::string error;
+};
+
+const OiioModule& Oiio() {
+  static const OiioModule module = [] {
+    OiioModule m;
+    void* handle = dlopen(OCC_IMAGE_OIIO_MODULE, RTLD_NOW | RTLD_LOCAL);
+    if (!handle) {
+      const char* e = dlerror();
+      m.error = std::string("cannot load the image reader ") +
+                OCC_IMAGE_OIIO_MODULE + ": " + (e ? e : "dlopen failed");
+      return m;
+    }
+    m.read = reinterpret_cast<decltype(&occ_oiio_read)>(
+        dlsym(handle, "occ_oiio_read"));
+    m.free = reinterpret_cast<decltype(&occ_oiio_free)>(
+        dlsym(handle, "occ_oiio_free"));
+    if (!m.read || !m.free) {
+      m.read = nullptr;
+      m.error = std::string("the image reader ") + OCC_IMAGE_OIIO_MODULE +
+                " lacks occ_oiio_read/occ_oiio_free";
+    }
+    return m;  // the handle stays open for the life of the process
+  }();
+  return module;
+}
+
+}  // namespace
+
 bool LoadLinearImage(const std::string& path, LinearImage* out,
                      std::string* error) {
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) {
-    *error = OIIO::geterror();
-    if (error->empty()) *error = "OpenImageIO cannot open it";
+  const OiioModule& oiio = Oiio();
+  if (!oiio.read) {
+    *error = oiio.error;
     return false;
   }
-  const OIIO::ImageSpec spec = in->spec();
-  const int w = spec.width, h = spec.height, nch = spec.nchannels;
-  if (w <= 0 || h <= 0 || nch <= 0 || static_cast<int64_t>(w) * h > (1 << 28)) {
-    *error = "unsupported image size";
+  int w = 0, h = 0, nch = 0, is_float = 0;
+  float* pixels = nullptr;
+  char message[512] = {0};
+  if (!oiio.read(path.c_str(), &w, &h, &nch, &is_float, &pixels, message,
+                 sizeof message)) {
+    *error = message[0] ? message : "OpenImageIO cannot read it";
     return false;
   }
-  std::vector<float> pixels(static_cast<size_t>(w) * h * nch);
-  if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, pixels.data())) {
-    *error = in->geterror();
-    return false;
-  }
-  in->close();
-  const OIIO::TypeDesc::BASETYPE base =
-      static_cast<OIIO::TypeDesc::BASETYPE>(spec.format.basetype);
-  const bool is_float = base == OIIO::TypeDesc::FLOAT ||
-                        base == OIIO::TypeDesc::HALF ||
-                        base == OIIO::TypeDesc::DOUBLE;
   out->width = w;
   out->height = h;
   out->rgb.resize(static_cast<size_t>(w) * h * 3);
@@ -100,6 +128,7 @@ bool LoadLinearImage(const std::string& path, LinearImage* out,
       out->rgb[3 * i + k] = is_float ? std::max(c, 0.0f) : SrgbToLinear(c);
     }
   }
+  oiio.free(pixels);
   return true;
 }
 

@@ -23,7 +23,7 @@ struct LinearImage {
   Eigen::Vector3f SampleClamp(float x, float y) const;
 };
 
-// Reads any image OpenImageIO reads; 8- and 16-bit integer images are taken
+// Reads any image OpenImageIO reads (through the module of image_oiio.h); 8- and 16-bit integer images are taken
 // as sRGB and linearised, float images as linear. One channel is grey, the
 // fourth (alpha) is ignored. Returns false and sets *error when unreadable.
 bool LoadLinearImage(const std::string& path, LinearImage* out,
