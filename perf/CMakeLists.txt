@@ -5,9 +5,10 @@ add_library(occ_perf
   perf.cc
   cgal_reference.cc
   renderer_perf.cc
+  estimator_perf.cc
 )
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
 target_include_directories(occ_perf PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_perf PUBLIC occ_geometry occ_scenes occ_renderer
-  PRIVATE CGAL::CGAL embree TBB::tbb)
+  PRIVATE occ_estimator CGAL::CGAL embree TBB::tbb)

@@ -9,6 +9,7 @@
 #include "geometry/iou.h"
 #include "geometry/mvee.h"
 #include "perf/cgal_reference.h"
+#include "perf/estimator_perf.h"
 #include "perf/renderer_perf.h"
 #include "perf/timing.h"
 #include "scenes/bundled_models.h"
@@ -115,6 +116,10 @@ int RunPerf(const PerfOptions& options, std::ostream& out) {
   int cases = 0;
   cases += MveeCases(options, p);
   cases += IouCases(options, p);
+  cases += EstimatorPerfCases(
+      options, [&p](const std::string& name, double value, const char* unit) {
+        p.Figure(name, value, unit);
+      });
   cases += RendererPerfCases(
       options, [&p](const std::string& name, double value, const char* unit) {
         p.Figure(name, value, unit);
