@@ -19,16 +19,15 @@ find_package(nlohmann_json 3.9 REQUIRED)
 find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
 
-# One version string for the code, carried into every output file.
-execute_process(COMMAND git describe --always --dirty --abbrev=12
-                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE OCCBENCH_GIT OUTPUT_STRIP_TRAILING_WHITESPACE
-                ERROR_QUIET)
-if(NOT OCCBENCH_GIT)
-  set(OCCBENCH_GIT "unknown")
-endif()
-set(OCCBENCH_VERSION_STRING "${PROJECT_VERSION}+${OCCBENCH_GIT}")
-configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/generated/occbench/version.h)
+# One version string for the code, carried into every output file: written
+# at every build (not only at configure) by cmake/version.cmake.
+set(OCCBENCH_VERSION_HEADER ${PROJECT_BINARY_DIR}/generated/occbench/version.h)
+add_custom_target(occ_version ALL
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+          -DOUTPUT=${OCCBENCH_VERSION_HEADER} -DPROJECT_VERSION=${PROJECT_VERSION}
+          -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${OCCBENCH_VERSION_HEADER}
+  COMMENT "occbench version")
 include_directories(${PROJECT_BINARY_DIR}/generated)
 
 enable_testing()

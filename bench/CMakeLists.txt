@@ -9,3 +9,4 @@ add_library(occ_bench
 )
 target_include_directories(occ_bench PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_bench PUBLIC occ_dataset occ_geometry)
+add_dependencies(occ_bench occ_version)

@@ -12,3 +12,4 @@ add_library(occ_generator
 target_include_directories(occ_generator PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_generator PUBLIC occ_renderer occ_scenes occ_dataset
   nlohmann_json::nlohmann_json PRIVATE TBB::tbb)
+add_dependencies(occ_generator occ_version)

@@ -337,14 +337,21 @@ std::string RangeText(const VisibilityConfig& vc) {
   return buf;
 }
 
-// Visibility of every instance in one view. With coarse = k > 1 the view is
+// Visibility of the targets (inst_ids `targets`) in one view; the other
+// instances still occlude but are traced as unlabelled geometry (no amodal
+// pass), and their entries say nothing. With coarse = k > 1 the view is
 // traced at 1/k of the resolution (the same field of view), for a cheap
 // first look at many candidate views.
 std::vector<InstanceVisibility> Measure(const PlanContext& ctx, const Layout& layout,
                                         const std::vector<PlacedObject>& extra,
                                         const std::vector<AnnotatedInstance>& inst,
+                                        const std::vector<int>& targets,
                                         const Camera& cam, int coarse = 1) {
-  ctx.renderer->SetLayout(ctx.render_models->Instances(layout, extra));
+  std::vector<RenderInstance> ri = ctx.render_models->Instances(layout, extra);
+  for (RenderInstance& r : ri)
+    if (r.label >= 0 && std::find(targets.begin(), targets.end(), r.label) == targets.end())
+      r.label = -1;
+  ctx.renderer->SetLayout(ri);
   ViewSpec spec;
   spec.camera = cam;
   spec.width = ctx.config->width;
@@ -452,7 +459,7 @@ PlannedScene PlanPerView(const PlanContext& ctx, int scene_id) {
         // DrawOccluders numbered them by position in `local`.
         o.model = base + o.model;
       }
-      const auto vis = Measure(ctx, scene.layout, extra, scene.instances, cams[v]);
+      const auto vis = Measure(ctx, scene.layout, extra, scene.instances, targets, cams[v]);
       const TargetCheck tc = CheckTargets(vc, targets, vis);
       const double gap = std::max({0.0, vc.min - tc.lo, tc.hi - vc.max});
       if (gap < best_gap) { best_gap = gap; best_lo = tc.lo; best_hi = tc.hi; }
@@ -517,7 +524,7 @@ PlannedScene PlanStatic(const PlanContext& ctx, int scene_id) {
       std::vector<int> near, inside;
       for (int v = 0; v < candidates; ++v) {
         const auto coarse =
-            Measure(ctx, scene.layout, {}, scene.instances, cams[v], kCoarse);
+            Measure(ctx, scene.layout, {}, scene.instances, targets, cams[v], kCoarse);
         const TargetCheck tl = CheckTargets(loose, targets, coarse);
         lo = std::min(lo, tl.lo);
         hi = std::max(hi, tl.hi);
@@ -548,7 +555,7 @@ PlannedScene PlanStatic(const PlanContext& ctx, int scene_id) {
             auto it = exact.find(v);
             if (it == exact.end()) {
               const auto vis =
-                  Measure(ctx, scene.layout, {}, scene.instances, cams[v]);
+                  Measure(ctx, scene.layout, {}, scene.instances, targets, cams[v]);
               const TargetCheck tc = CheckTargets(vc, targets, vis);
               lo = std::min(lo, tc.lo);
               hi = std::max(hi, tc.hi);

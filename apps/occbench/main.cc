@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "apps/occbench/verbs.h"
+#include "occbench/version.h"
 #include "geometry/error.h"
 
 int main(int argc, char** argv) {

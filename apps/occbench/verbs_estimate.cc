@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "apps/occbench/verbs.h"
+#include "occbench/version.h"
 #include "bench/result_file.h"
 #include "bench/score3d.h"
 #include "dataset/atomic_io.h"
