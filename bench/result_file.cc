@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "dataset/atomic_io.h"
+#include "dataset/method_file.h"
 #include "dataset/strict_json.h"
 #include "geometry/error.h"
 
@@ -54,11 +55,7 @@ std::string EncodeResult(const ResultFile& r) {
 ResultFile DecodeResult(const std::string& text, const std::string& file) {
   const Json root = ParseJson(text, file);
   JsonReader r(root, file);
-  const std::string format = r.String("format");
-  if (format != kResultFormat) {
-    throw r.Bad("format", std::string("expected \"") + kResultFormat +
-                              "\", got \"" + format + "\"");
-  }
+  CheckFormatTag(r, kResultFormat);
   ResultFile out;
   out.task = r.Choice("task", "", {"detection2d", "estimation3d"});
   out.method = r.String("method");

@@ -16,6 +16,7 @@ add_library(occ_dataset
   json_util.cc
   layout.cc
   manifest.cc
+  method_file.cc
   models.cc
   png_io.cc
   scene_io.cc

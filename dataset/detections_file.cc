@@ -4,6 +4,7 @@
 #include <set>
 
 #include "dataset/atomic_io.h"
+#include "dataset/method_file.h"
 #include "dataset/strict_json.h"
 #include "geometry/error.h"
 #include "geometry/iou.h"
@@ -129,11 +130,7 @@ DetectionsFile DecodeDetections(const std::string& text,
                                 const std::string& file) {
   const Json root = ParseJson(text, file);
   JsonReader r(root, file);
-  const std::string format = r.String("format");
-  if (format != kDetectionsFormat) {
-    throw r.Bad("format", std::string("expected \"") + kDetectionsFormat +
-                              "\", got \"" + format + "\"");
-  }
+  CheckFormatTag(r, kDetectionsFormat);
   DetectionsFile f;
   f.method = r.String("method");
   f.dataset = r.String("dataset");
@@ -160,11 +157,7 @@ DetectionsFile ReadDetections(const std::filesystem::path& path) {
 void CheckDetectionsMatch(const DetectionsFile& f, const std::string& file,
                           const std::string& dataset_hash,
                           const std::map<int, SceneAnnotations>& scenes) {
-  if (f.dataset != dataset_hash) {
-    throw BadInput(file, "dataset",
-                   "made for dataset " + f.dataset + ", not this one (" +
-                       dataset_hash + ")");
-  }
+  CheckSameDataset(f.dataset, file, dataset_hash);
   std::set<int> objects;
   for (const auto& [scene_id, s] : scenes) {
     for (const InstanceEllipsoid& e : s.ellipsoids) objects.insert(e.obj_id);

@@ -8,6 +8,7 @@
 #include "dataset/atomic_io.h"
 #include "dataset/dataset_info.h"
 #include "dataset/layout.h"
+#include "dataset/method_file.h"
 #include "dataset/strict_json.h"
 #include "geometry/error.h"
 
@@ -145,11 +146,7 @@ EstimatesFile DecodeEstimates(const std::string& text,
   const Json root = ParseJson(text, file);
   JsonReader r(root, file);
   EstimatesFile f;
-  const std::string format = r.String("format");
-  if (format != kEstimatesFormat) {
-    throw r.Bad("format", std::string("expected \"") + kEstimatesFormat +
-                              "\", got \"" + format + "\"");
-  }
+  CheckFormatTag(r, kEstimatesFormat);
   f.method = r.String("method");
   f.dataset = r.String("dataset");
   if (!std::regex_match(f.dataset, std::regex("[0-9a-f]{64}"))) {
@@ -270,11 +267,7 @@ std::pair<int, int> DatasetImageSize(const std::filesystem::path& dataset) {
 void CheckEstimatesMatch(const EstimatesFile& f, const std::string& file,
                          const std::string& dataset_hash,
                          const std::map<int, SceneAnnotations>& scenes) {
-  if (f.dataset != dataset_hash) {
-    throw BadInput(file, "dataset",
-                   "made for dataset " + f.dataset + ", not this one (" +
-                       dataset_hash + ")");
-  }
+  CheckSameDataset(f.dataset, file, dataset_hash);
   auto check_views = [&](const std::string& field, int scene_id,
                          const std::vector<int>& ids) {
     const SceneAnnotations& s = scenes.at(scene_id);
