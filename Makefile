@@ -11,7 +11,8 @@ APT_PACKAGES := build-essential cmake pkg-config git \
   libeigen3-dev libopencv-dev libcgal-dev libgmp-dev libmpfr-dev \
   libceres-dev libtbb-dev nlohmann-json3-dev libcli11-dev \
   libpng-dev libssl-dev libjpeg-dev \
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev \
+  chromium slurm-wlm munge
 
 .PHONY: all deps build demo test clean
 

@@ -20,7 +20,9 @@ int main(int argc, char** argv) {
   occ::app::AddGenerateVerbs(app, verbs);
   occ::app::AddDetectVerbs(app, verbs);
   occ::app::AddEstimateVerbs(app, verbs);
-  occ::app::AddPlannedVerbs(app, verbs);
+  occ::app::AddSweepVerbs(app, verbs);
+  occ::app::AddShowVerbs(app, verbs);
+  occ::app::AddMergeVerbs(app, verbs);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

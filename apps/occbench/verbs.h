@@ -14,12 +14,17 @@ using VerbTable = std::map<const CLI::App*, std::function<int()>>;
 
 void AddGeometryVerbs(CLI::App& app, VerbTable& verbs);  // mvee, perf, demo
 void AddGenerateVerbs(CLI::App& app, VerbTable& verbs);  // generate
-void AddPlannedVerbs(CLI::App& app, VerbTable& verbs);   // later issues
+void AddSweepVerbs(CLI::App& app, VerbTable& verbs);     // sweep, leaderboard
+void AddShowVerbs(CLI::App& app, VerbTable& verbs);      // show, verify
+void AddMergeVerbs(CLI::App& app, VerbTable& verbs);     // merge
 void AddDetectVerbs(CLI::App& app, VerbTable& verbs);    // detect, train-detector, score
 void AddEstimateVerbs(CLI::App& app, VerbTable& verbs);  // estimate, estimate-sweep
 
 // score --estimates: O3D, axis-angle and position errors (SPEC section 6)
 // into an occbench-result/1 file; `command` is recorded in it.
+// A verb not implemented yet: running it prints so and exits 1.
+void NotYetAvailable(CLI::App* sub, VerbTable& verbs, const std::string& issue);
+
 int RunScoreEstimates(const std::string& data, const std::string& estimates,
                       const std::string& out, const std::string& command);
 
