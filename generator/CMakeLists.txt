@@ -1,5 +1,5 @@
 # generator/: datasets from configs: visibility-controlled sampling, writing
-# views, COCO export.
+# views, COCO export, shards and their merge, sharded runs on Slurm.
 find_package(TBB REQUIRED)
 add_library(occ_generator
   config.cc
@@ -8,8 +8,11 @@ add_library(occ_generator
   scene_plan.cc
   progress.cc
   generator.cc
+  shard.cc
+  merge.cc
+  slurm_generate.cc
 )
 target_include_directories(occ_generator PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(occ_generator PUBLIC occ_renderer occ_scenes occ_dataset
+target_link_libraries(occ_generator PUBLIC occ_renderer occ_scenes occ_dataset occ_cluster
   nlohmann_json::nlohmann_json PRIVATE TBB::tbb)
 add_dependencies(occ_generator occ_version)

@@ -146,9 +146,14 @@ GenerateSummary Generate(const GeneratorConfig& config,
   GenerateSummary summary;
   std::vector<CocoImage> coco_images;
   std::vector<CocoAnnotation> coco_annotations;
-  Progress progress(options.progress, config.scenes * config.camera.views,
-                    "generate " + config.name);
-  for (int s = 0; s < config.scenes; ++s) {
+  const std::vector<int> scene_ids =
+      options.shard ? ShardScenes(*options.shard, config.scenes) : ShardScenes({0, 1}, config.scenes);
+  Progress progress(options.progress, static_cast<int>(scene_ids.size()) * config.camera.views,
+                    "generate " + config.name +
+                        (options.shard ? " shard " + std::to_string(options.shard->index) + "/" +
+                                             std::to_string(options.shard->count)
+                                       : std::string()));
+  for (const int s : scene_ids) {
     const PlannedScene scene = PlanScene(ctx, s);
     const fs::path scene_dir = SceneDir(root, config.split, s);
     for (const char* sub : {"rgb", "depth", "mask", "mask_visib"})
@@ -235,6 +240,18 @@ GenerateSummary Generate(const GeneratorConfig& config,
   dinfo.occbench_version = OCCBENCH_VERSION_STRING;
   WriteFile(root / kDatasetJsonName, EncodeDatasetInfo(dinfo));
   summary.dataset_hash = WriteManifest(root);
+  if (options.shard) {
+    // The completion marker, last: what the shard is.
+    ShardRecord record;
+    record.shard = *options.shard;
+    record.seed = config.seed;
+    record.occbench_version = OCCBENCH_VERSION_STRING;
+    record.config = dinfo.config;
+    record.split = config.split;
+    record.scenes = scene_ids;
+    record.manifest_sha256 = summary.dataset_hash;
+    WriteFile(root / kShardRecordName, EncodeShardRecord(record));
+  }
   staged.Commit();
   summary.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

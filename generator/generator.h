@@ -2,7 +2,8 @@
 //
 // The dataset is written into a staging folder beside --out and renamed into
 // place when whole; an existing output folder is refused unless force. Bytes
-// depend only on the config and the seed, never on the thread count.
+// depend only on the config and the seed, never on the thread count. With a
+// shard, the folder holds that shard's scenes (see generator/shard.h).
 #pragma once
 
 #include <cstdint>
@@ -11,6 +12,7 @@
 #include <utility>
 
 #include "generator/config.h"
+#include "generator/shard.h"
 
 namespace occ {
 
@@ -20,6 +22,9 @@ struct GenerateOptions {
   int threads = 0;  // 0: all cores
   bool progress = false;  // a progress line on stderr (terminals only)
   std::string source = "config";  // names the config in errors
+  // Shard I/N (generator/shard.h): only the scenes s with s mod N = I, and a
+  // shard record (shard.json) written last. Unset: the whole dataset.
+  std::optional<ShardSpec> shard;
 };
 
 struct GenerateSummary {

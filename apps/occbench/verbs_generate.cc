@@ -1,5 +1,6 @@
 // generate: a dataset from a preset or a config file.
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <string>
 
@@ -9,6 +10,8 @@
 #include "generator/generator.h"
 #include "generator/progress.h"
 #include "generator/presets.h"
+#include "generator/shard.h"
+#include "generator/slurm_generate.h"
 
 namespace occ::app {
 namespace {
@@ -19,6 +22,12 @@ struct GenerateArgs {
   bool seed_set = false;
   int threads = 0;
   bool force = false;
+  std::string shard;  // "I/N"
+  // Scale-out: --launcher slurm --shards N [--partition P] [--time T].
+  std::string launcher, partition, time_limit;
+  int shards = 0;
+  bool dry_run = false, resume = false;
+  double poll = 2;
 };
 
 // "MIN:MAX" with 0 <= MIN <= MAX <= 1.
@@ -53,7 +62,46 @@ int RunGenerate(const GenerateArgs& a) {
     if (config.visibility.mode == VisibilityMode::kNone)
       config.visibility.mode = VisibilityMode::kSequence;
   }
+  if (!a.launcher.empty()) {
+    if (!a.shard.empty())
+      throw BadInput("", "--shard", "not with --launcher (the launcher picks the shards)");
+    if (a.shards < 1) throw BadInput("", "--shards", "--launcher slurm needs --shards N (N >= 1)");
+    SlurmGenerateOptions so;
+    so.out = a.out;
+    so.shards = a.shards;
+    so.force = a.force;
+    so.resume = a.resume;
+    so.dry_run = a.dry_run;
+    so.partition = a.partition;
+    so.time_limit = a.time_limit;
+    so.threads = a.threads;
+    so.poll_seconds = a.poll;
+    so.progress = ProgressWanted();
+    std::error_code ec;
+    const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+    if (ec) throw Failure("cannot find the occbench executable (/proc/self/exe): " + ec.message());
+    so.executable = self.string();
+    if (!a.preset.empty()) {
+      so.generate_args = {"--preset", a.preset};
+    } else {
+      so.generate_args = {"--config", std::filesystem::absolute(a.config).lexically_normal().string()};
+    }
+    if (a.seed_set) {
+      so.generate_args.push_back("--seed");
+      so.generate_args.push_back(std::to_string(a.seed));
+    }
+    if (!a.visibility.empty()) {
+      so.generate_args.push_back("--visibility");
+      so.generate_args.push_back(a.visibility);
+    }
+    return GenerateOnSlurm(config, so, std::cout);
+  }
+  for (const auto& [given, name] :
+       {std::pair<bool, const char*>{a.shards != 0, "--shards"}, {!a.partition.empty(), "--partition"},
+        {!a.time_limit.empty(), "--time"}, {a.dry_run, "--dry-run"}, {a.resume, "--resume"}})
+    if (given) throw BadInput("", name, "only with --launcher slurm");
   GenerateOptions o;
+  if (!a.shard.empty()) o.shard = ParseShardSpec(a.shard);
   o.out = a.out;
   o.force = a.force;
   o.threads = a.threads;
@@ -84,6 +132,20 @@ void AddGenerateVerbs(CLI::App& app, VerbTable& verbs) {
       ->check(CLI::Range(0, 1024));
   gen->add_option("--visibility", g.visibility, "Target visibility range MIN:MAX");
   gen->add_flag("--force", g.force, "Replace an existing output dataset");
+  gen->add_option("--shard", g.shard,
+                  "I/N: write only shard I of N (scenes I, I+N, ...) with a shard record, for "
+                  "`occbench merge`");
+  gen->add_option("--launcher", g.launcher,
+                  "Run as shards on a cluster: 'slurm' (an sbatch array job, then merge)")
+      ->check(CLI::IsMember({"slurm"}));
+  gen->add_option("--shards", g.shards, "Shards (array tasks) for --launcher")
+      ->check(CLI::Range(1, 100000));
+  gen->add_option("--partition", g.partition, "Slurm partition (default: the cluster's)");
+  gen->add_option("--time", g.time_limit, "Slurm time limit per task, e.g. 30 or 2:00:00");
+  gen->add_flag("--dry-run", g.dry_run, "Print the sbatch script instead of submitting it");
+  gen->add_flag("--resume", g.resume,
+                "Keep the complete shards in OUT.shards, resubmit the missing ones, merge");
+  gen->add_option("--poll", g.poll, "Seconds between squeue polls")->check(CLI::Range(0.05, 600.0));
   verbs[gen] = [] { return RunGenerate(g); };
 }
 
