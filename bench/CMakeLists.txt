@@ -6,6 +6,12 @@ add_library(occ_bench
   score2d.cc
   score2d_report.cc
   score3d.cc
+  process.cc
+  sweep.cc
+  sweep_config.cc
+  sweep_bundled.cc
+  leaderboard.cc
+  leaderboard_html.cc
 )
 target_include_directories(occ_bench PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_bench PUBLIC occ_dataset occ_geometry)

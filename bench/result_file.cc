@@ -48,6 +48,9 @@ std::string EncodeResult(const ResultFile& r) {
   j["extra"] = r.extra;
   j["command"] = r.command;
   j["occbench_version"] = r.occbench_version;
+  j["status"] = r.status;
+  if (!r.error.empty()) j["error"] = r.error;
+  j["timing"] = r.timing;
   CheckFinite(j, "");
   return j.dump(2) + "\n";
 }
@@ -66,6 +69,9 @@ ResultFile DecodeResult(const std::string& text, const std::string& file) {
   out.extra = ObjectMember(r, "extra");
   out.command = r.String("command");
   out.occbench_version = r.String("occbench_version", "");
+  out.status = r.Choice("status", "ok", {"ok", "failed"});
+  out.error = r.String("error", "");
+  out.timing = ObjectMember(r, "timing");
   r.CheckNoUnknownKeys();
   return out;
 }

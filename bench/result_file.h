@@ -9,7 +9,11 @@
 //    "breakdowns": {...},    e.g. {"visibility": [{"range": [lo, hi], ...}]}
 //    "extra": {...},         anything else (calibration, per instance)
 //    "command": "occbench score --data ... --out ...",  reproduces the file
-//    "occbench_version": "0.1.0+abc"}
+//    "occbench_version": "0.1.0+abc",
+//    "status": "ok" | "failed", "error": "...",   a sweep cell that failed
+//                            has no metrics and says why
+//    "timing": {"generate_s": ..., ...}}   seconds per step; the only
+//                            member that changes when a cell is rerun
 //
 // Written indented with sorted keys (nlohmann's map order), so equal results
 // give equal bytes; non-finite numbers are refused (kFailure naming the
@@ -36,6 +40,9 @@ struct ResultFile {
   Json extra = Json::object();
   std::string command;
   std::string occbench_version;
+  std::string status = "ok";  // "ok" or "failed"
+  std::string error;          // why, when failed
+  Json timing = Json::object();
 };
 
 std::string EncodeResult(const ResultFile& r);

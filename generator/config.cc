@@ -219,7 +219,26 @@ GeneratorConfig ParseGeneratorConfig(const nlohmann::json& j,
 }
 
 GeneratorConfig LoadGeneratorConfig(const std::string& path) {
-  return ParseGeneratorConfig(LoadJsonFile(path), path);
+  nlohmann::json j = LoadJsonFile(path);
+  if (j.is_object() && j.contains("preset")) {
+    // {"preset": NAME, ...}: the preset with the rest merged into it as a
+    // JSON merge patch (RFC 7386: objects merge, anything else replaces,
+    // null deletes).
+    const nlohmann::json& name = j.at("preset");
+    const PresetText* base = nullptr;
+    for (const PresetText& p : Presets())
+      if (name.is_string() && p.name == name.get<std::string>()) base = &p;
+    if (!base) {
+      std::string names;
+      for (const PresetText& p : Presets()) names += (names.empty() ? "" : ", ") + p.name;
+      throw BadInput(path, "preset", "expected one of: " + names);
+    }
+    nlohmann::json merged = nlohmann::json::parse(base->json);
+    j.erase("preset");
+    merged.merge_patch(j);
+    return ParseGeneratorConfig(merged, path);
+  }
+  return ParseGeneratorConfig(j, path);
 }
 
 namespace {

@@ -84,6 +84,8 @@ struct GeneratorConfig {
 // Parses and validates; `file` names the source in errors.
 GeneratorConfig ParseGeneratorConfig(const nlohmann::json& j,
                                      const std::string& file);
+// A file holding {"preset": NAME, ...} starts from that preset and merges
+// the rest into it (JSON merge patch): {"preset": "duck", "scenes": 2}.
 GeneratorConfig LoadGeneratorConfig(const std::string& path);
 
 // The resolved config as JSON (every field, defaults filled in).

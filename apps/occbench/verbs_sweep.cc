@@ -1,21 +1,105 @@
-// sweep and leaderboard (SPEC section 4).
+// sweep and leaderboard (SPEC section 4): argument parsing and dispatch to
+// bench/sweep.h and bench/leaderboard.h.
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
 #include <string>
+#include <vector>
 
 #include "apps/occbench/verbs.h"
+#include "bench/leaderboard.h"
+#include "bench/sweep.h"
+#include "geometry/error.h"
+#include "occbench/version.h"
 
 namespace occ::app {
+namespace {
+
+struct SweepArgs {
+  std::string config, out;
+  std::vector<std::string> datasets;
+  int threads = 0;
+  bool force = false, list = false;
+};
+
+struct LeaderboardArgs {
+  std::string results, out;
+};
+
+// This executable, so that the steps run the same occbench.
+std::string SelfExe() {
+  std::error_code ec;
+  const std::filesystem::path p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) throw Failure("cannot find the occbench executable (/proc/self/exe)");
+  return p.string();
+}
+
+int RunSweepVerb(const SweepArgs& a) {
+  if (a.list) {
+    for (const BundledSweep& b : BundledSweeps()) {
+      std::printf("%s: %s\n", b.name.c_str(), b.description.c_str());
+    }
+    return 0;
+  }
+  if (a.config.empty() || a.out.empty()) {
+    throw BadInput("", "--config/--out", "give --config FILE|NAME and --out DIR");
+  }
+  const SweepConfig config = LoadSweepConfig(a.config);
+  SweepOptions o;
+  o.out = a.out;
+  o.exe = SelfExe();
+  o.version = OCCBENCH_VERSION;
+  o.threads = a.threads;
+  o.force = a.force;
+  o.progress = isatty(2);
+  o.datasets = a.datasets;
+  const SweepSummary s = RunSweep(config, o);
+  std::printf(
+      "sweep %s: %d cells (%d rewritten, %d failed); steps: %d ran, %d "
+      "unchanged, %d failed; %.1f s\nresults: %s\n",
+      config.name.c_str(), s.cells, s.cells_rerun, s.cells_failed, s.steps_run,
+      s.steps_skipped, s.steps_failed, s.seconds,
+      (std::filesystem::path(a.out) / "results").c_str());
+  for (const std::string& f : s.failed) std::printf("FAILED %s\n", f.c_str());
+  return s.cells_failed > 0 ? 1 : 0;
+}
+
+int RunLeaderboardVerb(const LeaderboardArgs& a) {
+  const LeaderboardTables t = WriteLeaderboard(a.results, a.out);
+  std::cout << t.markdown;
+  std::printf("\nwrote %s\n",
+              std::filesystem::absolute(std::filesystem::path(a.out) / "index.html")
+                  .lexically_normal()
+                  .c_str());
+  return 0;
+}
+
+}  // namespace
 
 void AddSweepVerbs(CLI::App& app, VerbTable& verbs) {
-  static std::string config, out, results, lb_out;
-  CLI::App* sweep = app.add_subcommand("sweep", "Run a grid of generate, detect, estimate, score");
-  sweep->add_option("--config", config, "Sweep config JSON")->required();
-  sweep->add_option("--out", out, "Results folder")->required();
-  NotYetAvailable(sweep, verbs, "leaderboard issue");
+  static SweepArgs s;
+  std::string names;
+  for (const BundledSweep& b : BundledSweeps()) names += (names.empty() ? "" : ", ") + b.name;
+  CLI::App* sweep = app.add_subcommand(
+      "sweep",
+      "Run a grid of generate, detect, estimate and score; unchanged cells are "
+      "skipped. Bundled configs: " + names);
+  sweep->add_option("--config", s.config, "Sweep config JSON, or a bundled name");
+  sweep->add_option("--out", s.out, "Sweep folder (results in OUT/results)");
+  sweep->add_option("--dataset", s.datasets, "Run only the cells of this dataset (repeatable)");
+  sweep->add_option("--threads", s.threads, "Worker threads per step (0: all cores)")
+      ->check(CLI::Range(0, 1024));
+  sweep->add_flag("--force", s.force, "Rerun every step, even unchanged ones");
+  sweep->add_flag("--list", s.list, "List the bundled sweep configs");
+  verbs[sweep] = [] { return RunSweepVerb(s); };
 
+  static LeaderboardArgs l;
   CLI::App* lb = app.add_subcommand("leaderboard", "index.html, leaderboard.md, leaderboard.csv");
-  lb->add_option("--results", results, "Results folder")->required();
-  lb->add_option("--out", lb_out, "Output folder")->required();
-  NotYetAvailable(lb, verbs, "leaderboard issue");
+  lb->add_option("--results", l.results, "Results folder (searched recursively)")->required();
+  lb->add_option("--out", l.out, "Output folder")->required();
+  verbs[lb] = [] { return RunLeaderboardVerb(l); };
 }
 
 }  // namespace occ::app

@@ -1,0 +1,301 @@
+// Leaderboard: collecting result files, grouping them, Markdown and CSV.
+#include "bench/leaderboard.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+
+#include "bench/leaderboard_model.h"
+#include "dataset/atomic_io.h"
+#include "geometry/error.h"
+
+namespace occ {
+
+namespace fs = std::filesystem;
+
+std::vector<LeaderboardEntry> CollectResults(const fs::path& dir) {
+  if (!fs::is_directory(dir)) {
+    throw BadInput(dir.string(), "--results", "expected a folder of result files");
+  }
+  std::vector<fs::path> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.is_regular_file() && e.path().extension() == ".json") files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  std::vector<LeaderboardEntry> out;
+  for (const fs::path& f : files) {
+    const std::string text = ReadFileBytes(f);
+    // Only files that say they are results; detections, estimates and
+    // anything else in the folder are not ours to judge here.
+    if (text.find(kResultFormat) == std::string::npos) continue;
+    Json j;
+    try {
+      j = Json::parse(text);
+    } catch (const std::exception&) {
+      continue;  // not JSON at all: not a result file
+    }
+    if (!j.is_object() || j.value("format", "") != kResultFormat) continue;
+    out.push_back({fs::relative(f, dir), DecodeResult(text, f.string())});
+  }
+  return out;
+}
+
+namespace lb {
+
+double Metric(const Row& r, const char* key) {
+  const Json& m = r.entry->result.metrics;
+  if (!m.contains(key) || !m.at(key).is_number()) return std::nan("");
+  return m.at(key).get<double>();
+}
+
+std::string Fmt(double v) {
+  if (!std::isfinite(v)) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f", v);
+  return buf;
+}
+
+namespace {
+
+std::string RatioLabel(double r) {
+  if (r == 1) return "1";
+  const double inv = 1 / r;
+  if (std::abs(inv - std::round(inv)) < 1e-9) {
+    return "1/" + std::to_string(static_cast<int>(std::round(inv)));
+  }
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", r);
+  return buf;
+}
+
+// The view setting of an estimation result: a sweep's params, else the
+// estimates file's own (what an outside method's `score` recorded).
+void ViewSetting(const Json& params, Row& row) {
+  const Json* p = &params;
+  if (!params.contains("views") && params.contains("estimation")) {
+    p = &params.at("estimation");
+  }
+  const Json& vc = p->contains("view_count") ? p->at("view_count")
+                   : p->contains("views")    ? p->at("views")
+                                             : Json();
+  if (vc.is_number_integer() && vc.get<int>() > 0) {
+    row.view_count = vc.get<int>();
+    row.views_label = "K=" + std::to_string(row.view_count);
+    return;
+  }
+  const double r = p->contains("view_ratio") && p->at("view_ratio").is_number()
+                       ? p->at("view_ratio").get<double>()
+                       : 0;
+  row.view_ratio = r > 0 ? r : 1;
+  row.views_label = RatioLabel(row.view_ratio);
+}
+
+}  // namespace
+
+Model BuildModel(const std::vector<LeaderboardEntry>& entries,
+                 const std::string& results_href) {
+  Model m;
+  m.results_href = results_href;
+  // (task order, dataset hash) -> table; a failed cell whose dataset was
+  // never made has no hash and gets a table of its own dataset name.
+  std::map<std::pair<int, std::string>, Table> tables;
+  std::map<std::pair<int, std::string>, size_t> first_seen;  // table order
+  std::map<std::string, int> command_index;
+  for (const LeaderboardEntry& e : entries) {
+    const ResultFile& r = e.result;
+    const Json& p = r.params;
+    const std::string name = p.value("dataset_name", "");
+    const std::string key = r.dataset.empty() ? "unmade:" + name : r.dataset;
+    const std::pair<int, std::string> tk = {r.task == "detection2d" ? 0 : 1, key};
+    first_seen.emplace(tk, first_seen.size());
+    Table& t = tables[tk];
+    t.task = r.task;
+    t.dataset_hash = r.dataset;
+    if (!name.empty() && t.title.find(name) == std::string::npos) {
+      t.title += (t.title.empty() ? "" : ", ") + name;
+    }
+    if (p.contains("dataset_group") && p.at("dataset_group").is_string()) {
+      t.dataset_group = p.at("dataset_group").get<std::string>();
+    }
+    if (p.contains("visibility_bin") && p.at("visibility_bin").is_array()) {
+      t.visibility_bin = {p.at("visibility_bin")[0].get<double>(),
+                          p.at("visibility_bin")[1].get<double>()};
+    }
+    Row row;
+    row.entry = &e;
+    row.method = r.method.empty() ? "(unnamed)" : r.method;
+    row.failed = r.status == "failed";
+    row.error = r.error;
+    if (r.task == "estimation3d") ViewSetting(p, row);
+    for (auto it = r.timing.begin(); it != r.timing.end(); ++it) {
+      if (it->is_number()) row.seconds += it->get<double>();
+    }
+    auto [ci, inserted] = command_index.emplace(r.command, int(m.commands.size()));
+    if (inserted) m.commands.push_back(r.command);
+    row.command_index = ci->second;
+    t.rows.push_back(row);
+  }
+  std::vector<std::pair<std::pair<int, size_t>, Table*>> ordered;
+  for (auto& [k, t] : tables) ordered.push_back({{k.first, first_seen.at(k)}, &t});
+  std::sort(ordered.begin(), ordered.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (auto& [k, tp] : ordered) {
+    Table& t = *tp;
+    if (t.title.empty()) t.title = "dataset";
+    if (!t.dataset_hash.empty()) t.title += " (" + t.dataset_hash.substr(0, 12) + ")";
+    // Methods in name order, then view settings from all views down.
+    std::stable_sort(t.rows.begin(), t.rows.end(), [](const Row& a, const Row& b) {
+      if (a.method != b.method) return a.method < b.method;
+      if ((a.view_count > 0) != (b.view_count > 0)) return a.view_count == 0;
+      if (a.view_count != b.view_count) return a.view_count < b.view_count;
+      return a.view_ratio > b.view_ratio;
+    });
+    m.tables.push_back(std::move(t));
+  }
+  return m;
+}
+
+}  // namespace lb
+
+namespace {
+
+using lb::Fmt;
+using lb::Metric;
+
+std::string EscapeMd(const std::string& s) {
+  std::string out;
+  for (char c : s) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
+}
+
+std::string Markdown(const lb::Model& m) {
+  std::string md = "# occbench leaderboard\n";
+  if (m.tables.empty()) md += "\nNo result files found.\n";
+  for (const lb::Table& t : m.tables) {
+    md += "\n## " + std::string(t.task == "detection2d" ? "2D detection" : "3D estimation") +
+          ": " + EscapeMd(t.title) + "\n\n";
+    if (t.task == "detection2d") {
+      md += "| method | AP* | AP80 | MR* | MR80 | APθ* |\n|---|---:|---:|---:|---:|---:|\n";
+      for (const lb::Row& r : t.rows) {
+        md += "| " + EscapeMd(r.method) + " |";
+        if (r.failed) {
+          md += " failed | | | | |\n";
+          continue;
+        }
+        for (const char* k : {"AP_star", "AP80", "MR_star", "MR80", "APtheta_star"}) {
+          md += " " + Fmt(Metric(r, k)) + " |";
+        }
+        md += "\n";
+      }
+      continue;
+    }
+    // Paper Tables I and II: rows methods, columns view settings.
+    std::vector<std::string> settings, methods;
+    std::map<std::pair<std::string, std::string>, const lb::Row*> cell;
+    for (const lb::Row& r : t.rows) {
+      if (std::find(settings.begin(), settings.end(), r.views_label) == settings.end())
+        settings.push_back(r.views_label);
+      if (std::find(methods.begin(), methods.end(), r.method) == methods.end())
+        methods.push_back(r.method);
+      cell[{r.method, r.views_label}] = &r;
+    }
+    auto table = [&](const std::string& caption, const char* key) {
+      std::string s = caption + "\n\n| method |";
+      std::string sep = "|---|";
+      for (const std::string& v : settings) {
+        s += " " + v + " |";
+        sep += "---:|";
+      }
+      s += "\n" + sep + "\n";
+      for (const std::string& me : methods) {
+        s += "| " + EscapeMd(me) + " |";
+        for (const std::string& v : settings) {
+          auto it = cell.find({me, v});
+          s += " " + (it == cell.end()  ? std::string("")
+                      : it->second->failed ? std::string("failed")
+                                           : Fmt(Metric(*it->second, key))) +
+               " |";
+        }
+        s += "\n";
+      }
+      return s + "\n";
+    };
+    md += table("O3D (%) by view setting", "O3D");
+    md += table("Axis-angle error (deg)", "angle_deg");
+    md += table("Position error (mm)", "position_mm");
+  }
+  // Failures, with their messages.
+  std::string failures;
+  for (const lb::Table& t : m.tables) {
+    for (const lb::Row& r : t.rows) {
+      if (r.failed) {
+        failures += "- " + r.entry->file.string() + ": " + EscapeMd(r.error) + "\n";
+      }
+    }
+  }
+  if (!failures.empty()) md += "\n## Failed cells\n\n" + failures;
+  return md;
+}
+
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+std::string CsvNumber(double v) {
+  if (!std::isfinite(v)) return "";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+std::string Csv(const lb::Model& m) {
+  std::string csv =
+      "task,dataset,dataset_hash,method,views,status,AP_star,AP80,MR_star,MR80,"
+      "APtheta_star,O3D,angle_deg,position_mm,estimable,failed,seconds,file,"
+      "occbench_version,command\n";
+  for (const lb::Table& t : m.tables) {
+    for (const lb::Row& r : t.rows) {
+      const ResultFile& res = r.entry->result;
+      csv += CsvField(t.task) + "," + CsvField(t.title) + "," + t.dataset_hash + "," +
+             CsvField(r.method) + "," + CsvField(r.views_label) + "," + res.status;
+      for (const char* k : {"AP_star", "AP80", "MR_star", "MR80", "APtheta_star", "O3D",
+                            "angle_deg", "position_mm", "estimable", "failed"}) {
+        csv += "," + CsvNumber(Metric(r, k));
+      }
+      csv += "," + CsvNumber(r.seconds) + "," + CsvField(r.entry->file.string()) + "," +
+             CsvField(res.occbench_version) + "," + CsvField(res.command) + "\n";
+    }
+  }
+  return csv;
+}
+
+}  // namespace
+
+LeaderboardTables BuildLeaderboard(const std::vector<LeaderboardEntry>& entries,
+                                   const std::string& results_href) {
+  const lb::Model m = lb::BuildModel(entries, results_href);
+  return {Markdown(m), Csv(m), lb::RenderHtml(m)};
+}
+
+LeaderboardTables WriteLeaderboard(const fs::path& results, const fs::path& out) {
+  const std::vector<LeaderboardEntry> entries = CollectResults(results);
+  fs::create_directories(out);
+  // Links from index.html to the result files, relative when possible.
+  std::string href =
+      fs::absolute(results).lexically_normal().lexically_relative(
+          fs::absolute(out).lexically_normal()).generic_string();
+  if (href.empty()) href = fs::absolute(results).generic_string();
+  if (!href.empty() && href.back() != '/') href += "/";
+  LeaderboardTables t = BuildLeaderboard(entries, href);
+  WriteFileAtomic(out / "leaderboard.md", t.markdown);
+  WriteFileAtomic(out / "leaderboard.csv", t.csv);
+  WriteFileAtomic(out / "index.html", t.html);
+  return t;
+}
+
+}  // namespace occ
