@@ -2,6 +2,7 @@
 # dataset/ and geometry/ only.
 add_library(occ_bench
   calibration.cc
+  overlay.cc
   result_file.cc
   score2d.cc
   score2d_report.cc
@@ -16,3 +17,7 @@ add_library(occ_bench
 target_include_directories(occ_bench PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_bench PUBLIC occ_dataset occ_geometry)
 add_dependencies(occ_bench occ_version)
+# Overlay pictures (overlay.cc): drawing only.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+target_include_directories(occ_bench PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(occ_bench PRIVATE ${OpenCV_LIBS})

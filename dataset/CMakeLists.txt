@@ -22,6 +22,7 @@ add_library(occ_dataset
   scene_io.cc
   sha256.cc
   strict_json.cc
+  verify.cc
 )
 target_include_directories(occ_dataset PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_dataset

@@ -22,3 +22,7 @@ target_compile_definitions(dataset_png_benchmark PRIVATE
 occ_test(dataset_detections_test SOURCES detections_file_test.cc LIBS occ_dataset)
 
 occ_test(dataset_estimates_test SOURCES estimates_file_test.cc LIBS occ_dataset)
+
+# Generates the tiny preset with the occbench binary, then damages copies.
+occ_test(dataset_verify_test SOURCES verify_test.cc LIBS occ_dataset)
+add_dependencies(dataset_verify_test occbench)

@@ -1,0 +1,245 @@
+// occbench verify on a generated tiny dataset: a fresh one passes; each kind
+// of damage (a mask's pixels or bytes, a JSON field, a deleted file, a stray
+// file, an unknown member, an unsorted manifest) is reported naming the file,
+// and the command exits 2.
+#include "dataset/verify.h"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "dataset/atomic_io.h"
+#include "dataset/bop_scene.h"
+#include "dataset/layout.h"
+#include "dataset/manifest.h"
+#include "dataset/png_io.h"
+#include "tests/dataset/temp_dir.h"
+
+namespace occ {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Runs the occbench binary; returns its exit status, stderr into *err.
+int RunOccbench(const std::string& args, std::string* err = nullptr,
+                std::string* out = nullptr) {
+  const std::string base = fs::temp_directory_path() /
+                           ("occ_verify_cmd_" + std::to_string(::getpid()));
+  const std::string cmd = std::string(OCC_BINARY) + " " + args + " >'" + base +
+                          ".out' 2>'" + base + ".err'";
+  const int status = std::system(cmd.c_str());
+  if (err) *err = ReadFileBytes(base + ".err");
+  if (out) *out = ReadFileBytes(base + ".out");
+  fs::remove(base + ".out");
+  fs::remove(base + ".err");
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+class VerifyTiny : public ::testing::Test {
+ protected:
+  // One pristine tiny dataset per test process (ctest runs each test in a
+  // process of its own, several at once).
+  static void SetUpTestSuite() {
+    pristine_ = new test::TempDir();
+    const std::string cmd = std::string(OCC_BINARY) +
+                            " generate --preset tiny --threads 2 --out '" +
+                            (pristine_->path() / "tiny").string() +
+                            "' >/dev/null";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+  }
+  static void TearDownTestSuite() {
+    delete pristine_;
+    pristine_ = nullptr;
+  }
+  // A copy to damage.
+  void SetUp() override {
+    data_ = work_.path() / "tiny";
+    fs::copy(pristine_->path() / "tiny", data_, fs::copy_options::recursive);
+    scene_ = data_ / "test" / "000000";
+  }
+
+  // True when some problem names `file` (and, if given, a field or message
+  // containing `what`).
+  static bool Names(const VerifyReport& r, const fs::path& file,
+                    const std::string& what = "") {
+    return std::any_of(r.problems.begin(), r.problems.end(), [&](auto& p) {
+      return fs::path(p.file) == file &&
+             (what.empty() || p.field.find(what) != std::string::npos ||
+              p.message.find(what) != std::string::npos);
+    });
+  }
+  std::string Dump(const VerifyReport& r) { return r.Summary(1000); }
+
+  // verify from the command line: exit 2 and stderr naming the file.
+  void ExpectCliNames(const fs::path& file) {
+    std::string err;
+    EXPECT_EQ(RunOccbench("verify --data '" + data_.string() + "'", &err), 2);
+    EXPECT_NE(err.find(file.string()), std::string::npos) << err;
+  }
+
+  static test::TempDir* pristine_;
+  test::TempDir work_;
+  fs::path data_, scene_;
+};
+test::TempDir* VerifyTiny::pristine_ = nullptr;
+
+TEST_F(VerifyTiny, FreshDatasetPasses) {
+  const VerifyReport r = VerifyDataset(data_);
+  EXPECT_TRUE(r.ok()) << Dump(r);
+  // Counts from the files themselves.
+  int64_t files = 0;
+  for (const auto& e : fs::recursive_directory_iterator(data_))
+    files += e.is_regular_file() && e.path().filename() != kManifestName;
+  const SceneGt gt = ReadSceneGt(scene_ / kSceneGtName);
+  int64_t masks = 0;
+  for (const auto& [im, poses] : gt) masks += poses.size();
+  EXPECT_EQ(r.files, files);
+  EXPECT_EQ(r.scenes, 1);
+  EXPECT_EQ(r.images, 8);  // the tiny preset's views
+  EXPECT_EQ(r.masks, masks);
+  EXPECT_GT(masks, 8);
+
+  std::string err, out;
+  EXPECT_EQ(RunOccbench("verify --data '" + data_.string() + "'", &err, &out),
+            0)
+      << err;
+  EXPECT_NE(out.find("ok:"), std::string::npos) << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+}
+
+TEST_F(VerifyTiny, SameReportWithOneThread) {
+  fs::remove(scene_ / "mask" / "000002_000001.png");
+  const VerifyReport a = VerifyDataset(data_, 1), b = VerifyDataset(data_, 0);
+  EXPECT_EQ(a.Summary(1000), b.Summary(1000));
+}
+
+TEST_F(VerifyTiny, MaskPixelChangedIsReported) {
+  // One background pixel of a visible mask set: the PNG stays valid, its
+  // count and (maybe) box no longer match scene_gt_info.json.
+  const fs::path mask = MaskVisibPath(scene_, 3, 0);
+  ImageGray8 m = ReadPngGray8(mask);
+  size_t i = 0;
+  while (m.data[i] != 0) ++i;
+  m.data[i] = 255;
+  WriteFile(mask, EncodePng(m));
+  const VerifyReport r = VerifyDataset(data_);
+  EXPECT_FALSE(r.ok());
+  EXPECT_TRUE(Names(r, mask, "px_count_visib")) << Dump(r);
+  EXPECT_TRUE(Names(r, mask, "MANIFEST.sha256")) << Dump(r);
+  ExpectCliNames(mask);
+}
+
+TEST_F(VerifyTiny, MaskByteChangedIsReported) {
+  const fs::path mask = MaskPath(scene_, 1, 1);
+  std::string bytes = ReadFileBytes(mask);
+  bytes[bytes.size() / 2] ^= 0x5a;
+  WriteFile(mask, bytes);
+  const VerifyReport r = VerifyDataset(data_);
+  EXPECT_TRUE(Names(r, mask, "MANIFEST.sha256")) << Dump(r);
+  ExpectCliNames(mask);
+}
+
+TEST_F(VerifyTiny, JsonFieldChangedIsReported) {
+  // A valid number that disagrees with scene_gt_info.json.
+  const fs::path file = scene_ / kSceneGtEllipseName;
+  std::string text = ReadFileBytes(file);
+  const size_t at = text.find("\"visib_fract\":");
+  ASSERT_NE(at, std::string::npos);
+  const size_t end = text.find_first_of(",}", at);
+  text.replace(at, end - at, "\"visib_fract\":0.123");
+  WriteFile(file, text);
+  const VerifyReport r = VerifyDataset(data_);
+  EXPECT_TRUE(Names(r, file, "0[0].visib_fract")) << Dump(r);
+  EXPECT_TRUE(Names(r, file, "MANIFEST.sha256")) << Dump(r);
+  ExpectCliNames(file);
+}
+
+TEST_F(VerifyTiny, JsonTypeChangedIsReported) {
+  const fs::path file = scene_ / kSceneGtName;
+  std::string text = ReadFileBytes(file);
+  const size_t at = text.find("\"obj_id\":");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 9, "\"obj_id\":\"1\",\"x\":");
+  WriteFile(file, text);
+  const VerifyReport r = VerifyDataset(data_);
+  EXPECT_TRUE(Names(r, file, "obj_id")) << Dump(r);
+  // The masks are still checked against scene_gt_info.json.
+  EXPECT_EQ(r.masks, VerifyDataset(pristine_->path() / "tiny").masks);
+}
+
+TEST_F(VerifyTiny, UnknownMemberIsReported) {
+  const fs::path file = data_ / kDatasetJsonName;
+  std::string text = ReadFileBytes(file);
+  text.insert(text.find('{') + 1, "\"colour\": 1,");
+  WriteFile(file, text);
+  const VerifyReport r = VerifyDataset(data_);
+  EXPECT_TRUE(Names(r, file, "colour")) << Dump(r);
+}
+
+TEST_F(VerifyTiny, DeletedFileIsReported) {
+  const fs::path rgb = RgbPath(scene_, 5);
+  fs::remove(rgb);
+  const VerifyReport r = VerifyDataset(data_);
+  EXPECT_TRUE(Names(r, rgb, "MANIFEST.sha256")) << Dump(r);
+  ExpectCliNames(rgb);
+}
+
+TEST_F(VerifyTiny, StrayFileIsReported) {
+  const fs::path stray = scene_ / "mask" / "000000_000099.png";
+  fs::copy_file(MaskPath(scene_, 0, 0), stray);
+  const VerifyReport r = VerifyDataset(data_);
+  EXPECT_TRUE(Names(r, stray, "not listed")) << Dump(r);
+  EXPECT_TRUE(Names(r, stray, "unexpected file")) << Dump(r);
+  ExpectCliNames(stray);
+}
+
+TEST_F(VerifyTiny, UnsortedManifestIsReported) {
+  const fs::path file = data_ / kManifestName;
+  std::string text = ReadFileBytes(file);
+  const size_t first = text.find('\n') + 1;
+  const size_t second = text.find('\n', first) + 1;
+  text = text.substr(first, second - first) + text.substr(0, first) +
+         text.substr(second);
+  WriteFile(file, text);
+  const VerifyReport r = VerifyDataset(data_);
+  EXPECT_TRUE(Names(r, file, "sorted")) << Dump(r);
+  EXPECT_EQ(r.problems.size(), 1u) << Dump(r);
+}
+
+TEST_F(VerifyTiny, MissingManifestIsReported) {
+  fs::remove(data_ / kManifestName);
+  const VerifyReport r = VerifyDataset(data_);
+  EXPECT_TRUE(Names(r, data_ / kManifestName)) << Dump(r);
+}
+
+TEST_F(VerifyTiny, LongListsAreCapped) {
+  for (const auto& e : fs::directory_iterator(scene_ / "mask_visib"))
+    fs::remove(e.path());
+  const VerifyReport r = VerifyDataset(data_);
+  ASSERT_GT(r.problems.size(), 40u);
+  const std::string s = r.Summary(20);
+  EXPECT_EQ(std::count(s.begin(), s.end(), '\n'), 22) << s;
+  EXPECT_NE(
+      s.find("... and " + std::to_string(r.problems.size() - 20) + " more"),
+      std::string::npos)
+      << s;
+  std::string err;
+  EXPECT_EQ(RunOccbench("verify --data '" + data_.string() + "'", &err), 2);
+  EXPECT_LE(std::count(err.begin(), err.end(), '\n'), 23) << err;
+}
+
+TEST_F(VerifyTiny, NotAFolderIsBadInput) {
+  std::string err;
+  EXPECT_EQ(
+      RunOccbench("verify --data '" + (data_ / "nope").string() + "'", &err),
+      2);
+  EXPECT_NE(err.find("nope"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace occ
