@@ -5,6 +5,7 @@
 BUILD_DIR ?= build
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 OCCBENCH := $(BUILD_DIR)/apps/occbench/occbench
+DEMO_DIR ?= occbench-demo
 
 APT_PACKAGES := build-essential cmake pkg-config git \
   libembree-dev libassimp-dev assimp-testmodels libopenimageio-dev \
@@ -35,8 +36,11 @@ $(BUILD_DIR)/CMakeCache.txt:
 build: deps $(BUILD_DIR)/CMakeCache.txt
 	cmake --build $(BUILD_DIR) -j$(JOBS)
 
-demo: build
-	$(OCCBENCH) demo
+# The demo needs only the executable (and the image module it loads), not
+# the tests and benchmarks: that keeps a fresh `make demo` short.
+demo: deps $(BUILD_DIR)/CMakeCache.txt
+	cmake --build $(BUILD_DIR) -j$(JOBS) --target occbench occ_image_oiio
+	$(OCCBENCH) demo --out $(DEMO_DIR)
 
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j$(JOBS)

@@ -253,7 +253,7 @@ SweepConfig ParseSweepConfig(const Json& j, const std::string& file,
 
 SweepConfig LoadSweepConfig(const std::string& name_or_path) {
   const std::filesystem::path p = name_or_path;
-  if (!std::filesystem::exists(p)) {
+  if (!std::filesystem::is_regular_file(p)) {
     for (const BundledSweep& b : BundledSweeps()) {
       if (b.name == name_or_path) {
         SweepConfig c = ParseSweepConfig(Json::parse(b.json), "sweep:" + b.name,

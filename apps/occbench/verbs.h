@@ -12,9 +12,9 @@ namespace occ::app {
 
 using VerbTable = std::map<const CLI::App*, std::function<int()>>;
 
-void AddGeometryVerbs(CLI::App& app, VerbTable& verbs);  // mvee, perf, demo
+void AddGeometryVerbs(CLI::App& app, VerbTable& verbs);  // mvee, perf
 void AddGenerateVerbs(CLI::App& app, VerbTable& verbs);  // generate
-void AddSweepVerbs(CLI::App& app, VerbTable& verbs);     // sweep, leaderboard
+void AddSweepVerbs(CLI::App& app, VerbTable& verbs);     // sweep, leaderboard, demo
 void AddShowVerbs(CLI::App& app, VerbTable& verbs);      // show, verify
 void AddMergeVerbs(CLI::App& app, VerbTable& verbs);     // merge
 void AddDetectVerbs(CLI::App& app, VerbTable& verbs);    // detect, train-detector, score

@@ -1,4 +1,4 @@
-// mvee, perf and (for now) demo.
+// mvee (one mesh, or --bundled: the table of every bundled model) and perf.
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -18,6 +18,7 @@ namespace {
 struct MveeArgs {
   std::string mesh;
   bool json = false;
+  bool bundled = false;
 };
 
 MveeResult MveeOfFile(const std::string& path, size_t* vertices) {
@@ -31,7 +32,11 @@ MveeResult MveeOfFile(const std::string& path, size_t* vertices) {
   }
 }
 
+int RunMveeTable();
+
 int RunMvee(const MveeArgs& a) {
+  if (a.bundled) return RunMveeTable();
+  if (a.mesh.empty()) throw BadInput("", "MESH", "give a mesh file, or --bundled");
   size_t n = 0;
   const MveeResult r = MveeOfFile(a.mesh, &n);
   const Ellipsoid& e = r.ellipsoid;
@@ -64,8 +69,8 @@ int RunMvee(const MveeArgs& a) {
   return 0;
 }
 
-int RunDemo() {
-  std::printf("occbench demo: MVEE of every bundled model\n\n");
+int RunMveeTable() {
+  std::printf("MVEE of every bundled model\n\n");
   std::printf("%-8s %9s %6s  %-32s %14s %9s\n", "model", "vertices", "hull",
               "semi-axes", "volume", "ms");
   for (const BundledModel& bm : BundledModels()) {
@@ -93,8 +98,9 @@ void AddGeometryVerbs(CLI::App& app, VerbTable& verbs) {
   static MveeArgs mvee;
   CLI::App* m = app.add_subcommand(
       "mvee", "Minimum-volume enclosing ellipsoid of a mesh's vertices");
-  m->add_option("MESH", mvee.mesh, "Any mesh file assimp reads")->required();
+  m->add_option("MESH", mvee.mesh, "Any mesh file assimp reads");
   m->add_flag("--json", mvee.json, "Print JSON");
+  m->add_flag("--bundled", mvee.bundled, "The table of every bundled model");
   verbs[m] = [] { return RunMvee(mvee); };
 
   static PerfOptions perf{DefaultModelsDir(), "", 7};
@@ -108,10 +114,6 @@ void AddGeometryVerbs(CLI::App& app, VerbTable& verbs) {
     RunPerf(perf, std::cout);
     return 0;
   };
-
-  CLI::App* d = app.add_subcommand(
-      "demo", "The main job on the embedded default dataset");
-  verbs[d] = [] { return RunDemo(); };
 }
 
 }  // namespace occ::app

@@ -76,6 +76,30 @@ int RunLeaderboardVerb(const LeaderboardArgs& a) {
   return 0;
 }
 
+struct DemoArgs {
+  std::string out = "occbench-demo";
+  int threads = 0;
+};
+
+// The main job: the bundled `demo` sweep (generate, detect, estimate,
+// score), then the leaderboard of its results.
+int RunDemoVerb(const DemoArgs& a) {
+  SweepArgs s;
+  s.config = "demo";
+  s.out = a.out;
+  s.threads = a.threads;
+  std::printf("occbench demo: the `demo` sweep into %s (a small version of the `paper` sweep)\n",
+              a.out.c_str());
+  std::fflush(stdout);
+  const int rc = RunSweepVerb(s);
+  LeaderboardArgs l;
+  l.results = (std::filesystem::path(a.out) / "results").string();
+  l.out = (std::filesystem::path(a.out) / "leaderboard").string();
+  std::printf("\n");
+  RunLeaderboardVerb(l);
+  return rc;
+}
+
 }  // namespace
 
 void AddSweepVerbs(CLI::App& app, VerbTable& verbs) {
@@ -100,6 +124,16 @@ void AddSweepVerbs(CLI::App& app, VerbTable& verbs) {
   lb->add_option("--results", l.results, "Results folder (searched recursively)")->required();
   lb->add_option("--out", l.out, "Output folder")->required();
   verbs[lb] = [] { return RunLeaderboardVerb(l); };
+
+  static DemoArgs d;
+  CLI::App* demo = app.add_subcommand(
+      "demo",
+      "The main job on the embedded default: the bundled `demo` sweep (generate, detect, "
+      "estimate, score) and its leaderboard");
+  demo->add_option("--out", d.out, "Output folder (default occbench-demo)");
+  demo->add_option("--threads", d.threads, "Worker threads per step (0: all cores)")
+      ->check(CLI::Range(0, 1024));
+  verbs[demo] = [] { return RunDemoVerb(d); };
 }
 
 }  // namespace occ::app
