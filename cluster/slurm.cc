@@ -175,7 +175,14 @@ std::string SbatchScript(const ArrayJob& job) {
     << "printf '%s %s\\n' \"$(hostname)\" \"$(date -u +%Y-%m-%dT%H:%M:%SZ)\" "
        ">\"$status_dir/task-$task.started\"\n"
     << "case \"$task\" in\n";
-  for (int i : run) s << "  " << i << ") (\n" << job.commands[i] << "\n) ;;\n";
+  for (int i : run) {
+    const std::string& c = job.commands[i];
+    // One-line commands indented; others as given (here-documents stay intact).
+    if (c.find('\n') == std::string::npos)
+      s << "  " << i << ") (\n    " << c << "\n  ) ;;\n";
+    else
+      s << "  " << i << ") (\n" << c << "\n) ;;\n";
+  }
   s << "  *) echo \"occbench: no command for array task $task\" >&2; (exit 2) ;;\n"
     << "esac\n"
     << "status=$?\n"

@@ -1,3 +1,5 @@
 occ_test(generator_dataset_test SOURCES generated_dataset_test.cc LIBS occ_generator)
 occ_test(generator_cli_test SOURCES generate_cli_test.cc LIBS occ_generator)
 add_dependencies(generator_cli_test occbench)
+occ_test(generator_shard_merge_test SOURCES shard_merge_test.cc)
+add_dependencies(generator_shard_merge_test occbench)

@@ -1,0 +1,145 @@
+// The Slurm launcher's script writer, with no cluster: what the sbatch script
+// says (array range, log and marker paths, partition, time limit, one case
+// per task), and `generate --launcher slurm --dry-run` printing it and
+// writing nothing.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "cluster/slurm.h"
+#include "geometry/error.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using occ::cluster::ArrayJob;
+
+bool Has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+TEST(LauncherScript, ArrayRangeLogsMarkersAndOptions) {
+  ArrayJob job;
+  job.name = "my job";
+  job.work_dir = "/shared/work";
+  job.commands = {"echo zero", "echo one", "echo two", "echo three"};
+  job.partition = "gpu";
+  job.time_limit = "1:30:00";
+  job.cpus_per_task = 4;
+  job.chdir = "/shared/data";
+  job.sbatch_options = {"--mem=8G"};
+  const std::string s = occ::cluster::SbatchScript(job);
+  EXPECT_EQ(s.rfind("#!/bin/bash\n", 0), 0u) << s;
+  EXPECT_TRUE(Has(s, "\n#SBATCH --job-name=my_job\n")) << s;
+  EXPECT_TRUE(Has(s, "\n#SBATCH --array=0-3\n")) << s;
+  EXPECT_TRUE(Has(s, "\n#SBATCH --output=/shared/work/logs/task-%a.log\n")) << s;
+  EXPECT_TRUE(Has(s, "\n#SBATCH --partition=gpu\n")) << s;
+  EXPECT_TRUE(Has(s, "\n#SBATCH --time=1:30:00\n")) << s;
+  EXPECT_TRUE(Has(s, "\n#SBATCH --cpus-per-task=4\n")) << s;
+  EXPECT_TRUE(Has(s, "\n#SBATCH --chdir=/shared/data\n")) << s;
+  EXPECT_TRUE(Has(s, "\n#SBATCH --export=ALL\n")) << s;
+  EXPECT_TRUE(Has(s, "\n#SBATCH --mem=8G\n")) << s;
+  // Every #SBATCH line comes before the first command (sbatch stops reading
+  // them there).
+  EXPECT_LT(s.rfind("#SBATCH"), s.find("set -u")) << s;
+  EXPECT_TRUE(Has(s, "status_dir=/shared/work/status\n")) << s;
+  EXPECT_TRUE(Has(s, "\"$status_dir/task-$task.started\"")) << s;
+  EXPECT_TRUE(Has(s, "\"$status_dir/task-$task.exit\"")) << s;
+  for (int i = 0; i < 4; ++i) EXPECT_TRUE(Has(s, "  " + std::to_string(i) + ") (\n    " + job.commands[i]));
+  EXPECT_EQ(occ::cluster::LogPath(job, 2), fs::path("/shared/work/logs/task-2.log"));
+  EXPECT_EQ(occ::cluster::ExitMarkerPath(job, 2), fs::path("/shared/work/status/task-2.exit"));
+
+  // A resubmission runs only the given indices; no partition or time: the
+  // cluster's defaults.
+  job.run = {3, 1};
+  job.partition.clear();
+  job.time_limit.clear();
+  const std::string r = occ::cluster::SbatchScript(job);
+  EXPECT_TRUE(Has(r, "\n#SBATCH --array=1,3\n")) << r;
+  EXPECT_FALSE(Has(r, "--partition")) << r;
+  EXPECT_FALSE(Has(r, "--time")) << r;
+  EXPECT_FALSE(Has(r, "echo zero")) << r;
+  EXPECT_TRUE(Has(r, "echo three")) << r;
+}
+
+TEST(LauncherScript, RangesQuotingAndBadJobs) {
+  EXPECT_EQ(occ::cluster::ArrayRange({0, 1, 2, 3}), "0-3");
+  EXPECT_EQ(occ::cluster::ArrayRange({5, 0, 2, 3, 4, 9}), "0,2-5,9");
+  EXPECT_EQ(occ::cluster::ArrayRange({7}), "7");
+  EXPECT_EQ(occ::cluster::ShellQuote("/a/b-c.d"), "/a/b-c.d");
+  EXPECT_EQ(occ::cluster::ShellQuote("it's"), "'it'\\''s'");
+  EXPECT_EQ(occ::cluster::ShellQuote("a b"), "'a b'");
+  EXPECT_EQ(occ::cluster::ShellQuote(""), "''");
+
+  ArrayJob job;
+  job.name = "j";
+  job.work_dir = "/w";
+  EXPECT_THROW(occ::cluster::SbatchScript(job), occ::Error);  // no commands
+  job.commands = {"true"};
+  job.run = {1};
+  EXPECT_THROW(occ::cluster::SbatchScript(job), occ::Error);  // no command 1
+  job.run.clear();
+  job.work_dir = "/w with space";
+  EXPECT_THROW(occ::cluster::SbatchScript(job), occ::Error);
+  job.work_dir = "/w%a";
+  EXPECT_THROW(occ::cluster::SbatchScript(job), occ::Error);
+  job.work_dir = "/w";
+  job.time_limit = "1 hour";
+  EXPECT_THROW(occ::cluster::SbatchScript(job), occ::Error);
+  job.time_limit = "60";
+  job.partition = "a;b";
+  EXPECT_THROW(occ::cluster::SbatchScript(job), occ::Error);
+  job.partition = "batch";
+  EXPECT_NO_THROW(occ::cluster::SbatchScript(job));
+}
+
+struct RunResult {
+  int status = -1;
+  std::string out;
+};
+
+RunResult Occbench(const std::string& args) {
+  const std::string cmd = std::string("timeout 120 '") + OCC_BINARY + "' " + args + " 2>&1";
+  RunResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+  return r;
+}
+
+TEST(LauncherScript, GenerateDryRunPrintsTheScriptAndWritesNothing) {
+  const fs::path out = fs::path(::testing::TempDir()) / "occ_dry_run";
+  fs::remove_all(out);
+  const RunResult r = Occbench("generate --preset tiny --seed 3 --launcher slurm --shards 4 "
+                               "--partition short --time 20 --dry-run --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  const std::string shards = out.string() + ".shards";
+  EXPECT_TRUE(Has(r.out, "#SBATCH --array=0-3\n")) << r.out;
+  EXPECT_TRUE(Has(r.out, "#SBATCH --partition=short\n")) << r.out;
+  EXPECT_TRUE(Has(r.out, "#SBATCH --time=20\n")) << r.out;
+  EXPECT_TRUE(Has(r.out, "#SBATCH --output=" + shards + "/slurm/logs/task-%a.log\n")) << r.out;
+  for (int i = 0; i < 4; ++i) {
+    const std::string shard = std::to_string(i) + "/4";
+    EXPECT_TRUE(Has(r.out, " generate --preset tiny --seed 3 --shard " + shard + " --force --out " +
+                               shards + "/shard-" + std::to_string(i) + "-of-4\n"))
+        << r.out;
+  }
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(shards));
+  // --shard and --launcher together, or --launcher without --shards: usage.
+  EXPECT_EQ(Occbench("generate --preset tiny --launcher slurm --shards 2 --shard 0/2 --dry-run --out " +
+                     out.string()).status, 2);
+  EXPECT_EQ(Occbench("generate --preset tiny --launcher slurm --dry-run --out " + out.string()).status, 2);
+  EXPECT_EQ(Occbench("generate --preset tiny --launcher pbs --shards 2 --out " + out.string()).status, 2);
+  EXPECT_EQ(Occbench("generate --preset tiny --launcher slurm --shards 2 --time 'one hour' --dry-run "
+                     "--out " + out.string()).status, 2);
+}
+
+}  // namespace
