@@ -201,9 +201,12 @@ std::string StepKey(const SweepStep& s, const std::string& version) {
   return Sha256Hex(j.dump());
 }
 
-bool OutputExists(const SweepStep& s) {
-  if (s.kind == "generate") return fs::exists(s.output / "MANIFEST.sha256");
-  return fs::is_regular_file(s.output);
+// The sha256 of what a step wrote (a dataset: its MANIFEST.sha256), or ""
+// when it is not there.
+std::string OutputHash(const SweepStep& s) {
+  const fs::path f = s.kind == "generate" ? s.output / "MANIFEST.sha256" : s.output;
+  if (!fs::is_regular_file(f)) return "";
+  return Sha256FileHex(f);
 }
 
 Json ReadCache(const fs::path& path) {
@@ -288,8 +291,10 @@ SweepSummary RunSweep(const SweepConfig& config, const SweepOptions& o) {
     const fs::path log = log_dir / (StepFileName(id) + ".log");
     st.key = StepKey(s, o.version);
     const Json cached = ReadCache(cache);
+    // Skipped when made from the same inputs by the same code and still as
+    // it was written (an output edited or removed since is made again).
     if (!o.force && cached.is_object() && cached.value("key", "") == st.key &&
-        OutputExists(s)) {
+        cached.value("output_sha256", "") == OutputHash(s)) {
       st.status = StepState::Status::kSkipped;
       st.seconds = cached.value("seconds", 0.0);
       ++sum.steps_skipped;
@@ -316,7 +321,10 @@ SweepSummary RunSweep(const SweepConfig& config, const SweepOptions& o) {
     } else {
       st.status = StepState::Status::kRan;
       ++sum.steps_run;
-      Json c = {{"key", st.key}, {"seconds", r.seconds}, {"command", Command(s)}};
+      Json c = {{"key", st.key},
+                {"seconds", r.seconds},
+                {"command", Command(s)},
+                {"output_sha256", OutputHash(s)}};
       WriteFileAtomic(cache, c.dump(2) + "\n");
       progress.Clear();
       std::printf("ran     %s (%.1f s)\n", id.c_str(), r.seconds);

@@ -2,6 +2,10 @@ occ_test(bench_score3d_test SOURCES score3d_test.cc LIBS occ_bench)
 target_include_directories(bench_score3d_test PRIVATE ${PROJECT_SOURCE_DIR})
 occ_test(bench_score2d_test SOURCES score2d_test.cc calibration_result_test.cc
          LIBS occ_bench)
+# Sweeps and the leaderboard drive the occbench executable (and Chromium).
+occ_test(bench_sweep_test SOURCES sweep_test.cc leaderboard_test.cc LIBS occ_bench)
+target_include_directories(bench_sweep_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(bench_sweep_test occbench)
 # Generates the tiny preset with the occbench binary, then draws on it.
 occ_test(bench_overlay_test SOURCES overlay_test.cc LIBS occ_bench)
 add_dependencies(bench_overlay_test occbench)
