@@ -68,16 +68,23 @@ class Labeller {
  public:
   explicit Labeller(cv::Mat& img) : img_(img), st_(StyleFor(img)) {}
 
-  // anchor: the point the text hangs from; above: the text's baseline sits
-  // just above anchor.y (else its top just below). Returns the text's box.
-  cv::Rect Put(const std::string& text, cv::Point2d anchor, bool above,
-               const cv::Scalar& colour) {
-    int base = 0;
-    const cv::Size sz = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX,
-                                        st_.font_scale, st_.thickness, &base);
-    const double x0 = anchor.x - sz.width / 2.0;
-    const double y0 = above ? anchor.y - 3 : anchor.y + sz.height + 3;
-    const double line = sz.height + 5;
+  // A block of lines; anchor: the point it hangs from, above: the block's
+  // bottom sits just above anchor.y (else its top just below). A block moved
+  // away from its anchor gets a thin leader line to it. Returns the box.
+  cv::Rect Put(const std::vector<std::string>& lines, cv::Point2d anchor,
+               bool above, const cv::Scalar& colour) {
+    int base = 0, w = 0, h = 0;
+    for (const std::string& t : lines) {
+      const cv::Size sz = cv::getTextSize(t, cv::FONT_HERSHEY_SIMPLEX,
+                                          st_.font_scale, st_.thickness, &base);
+      w = std::max(w, sz.width);
+      h = std::max(h, sz.height);
+    }
+    const int line_h = h + base + 2;
+    const int bh = line_h * static_cast<int>(lines.size());
+    const double x0 = anchor.x - w / 2.0;
+    const double y0 = above ? anchor.y - 3 - bh : anchor.y + 3;  // block top
+    const double step = h + 5;
     // Candidates: shifted by whole lines (the preferred side first) and by
     // half widths; the nearest free one, else the one overlapping least.
     cv::Rect chosen;
@@ -85,18 +92,16 @@ class Labeller {
     for (int dx : {0, -1, 1, -2, 2}) {
       for (int k = 0; k < 13; ++k) {
         const int n = (k + 1) / 2 * (k % 2 ? 1 : -1) * (above ? -1 : 1);
-        const double x = std::clamp(x0 + dx * sz.width / 2.0, 1.0,
-                                    std::max(1.0, img_.cols - sz.width - 1.0));
+        const double x = std::clamp(x0 + dx * w / 2.0, 1.0,
+                                    std::max(1.0, img_.cols - w - 1.0));
         const double y =
-            std::clamp(y0 + n * line, sz.height + 1.0,
-                       std::max(sz.height + 1.0, img_.rows - base - 1.0));
-        const cv::Rect r(static_cast<int>(x), static_cast<int>(y) - sz.height,
-                         sz.width, sz.height + base);
+            std::clamp(y0 + n * step, 1.0, std::max(1.0, img_.rows - bh - 1.0));
+        const cv::Rect r(static_cast<int>(x), static_cast<int>(y), w, bh);
         const cv::Rect grown(r.x - 2, r.y - 2, r.width + 4, r.height + 4);
         double overlap = 0;
         for (const cv::Rect& o : placed_) overlap += (o & grown).area();
         const double cost = (overlap > 0 ? 1e6 + overlap : 0) +
-                            std::abs(n) * line + std::abs(dx) * 0.6 * line;
+                            std::abs(n) * step + std::abs(dx) * 0.6 * step;
         if (cost < best) {
           best = cost;
           chosen = r;
@@ -104,12 +109,26 @@ class Labeller {
       }
     }
     placed_.push_back(chosen);
-    const cv::Point org(chosen.x, chosen.y + sz.height);
-    cv::putText(img_, text, org, cv::FONT_HERSHEY_SIMPLEX, st_.font_scale,
-                kOutline, st_.thickness + 2, cv::LINE_AA);
-    cv::putText(img_, text, org, cv::FONT_HERSHEY_SIMPLEX, st_.font_scale,
-                colour, st_.thickness, cv::LINE_AA);
+    // Leader: from the block's nearest edge point to the anchor.
+    const cv::Point2d near(
+        std::clamp(anchor.x, double(chosen.x), double(chosen.x + w)),
+        std::clamp(anchor.y, double(chosen.y), double(chosen.y + bh)));
+    if (cv::norm(near - anchor) > step + 3) {
+      cv::line(img_, near, anchor, colour, 1, cv::LINE_AA);
+    }
+    for (size_t i = 0; i < lines.size(); ++i) {
+      const cv::Point org(chosen.x,
+                          chosen.y + static_cast<int>(i) * line_h + h);
+      cv::putText(img_, lines[i], org, cv::FONT_HERSHEY_SIMPLEX, st_.font_scale,
+                  kOutline, st_.thickness + 2, cv::LINE_AA);
+      cv::putText(img_, lines[i], org, cv::FONT_HERSHEY_SIMPLEX, st_.font_scale,
+                  colour, st_.thickness, cv::LINE_AA);
+    }
     return chosen;
+  }
+  cv::Rect Put(const std::string& text, cv::Point2d anchor, bool above,
+               const cv::Scalar& colour) {
+    return Put(std::vector<std::string>{text}, anchor, above, colour);
   }
 
  private:
@@ -252,15 +271,17 @@ void DrawLabels(const OverlayInputs& in, int im_id, cv::Mat& img,
   }
   for (const Detection* d : dets) {
     const cv::Point2d bottom = TopBottom(DetectionEllipse(*d), map).second;
-    std::string line = Fixed(d->score, 2);
+    std::string line =
+        (d->inst_id ? "#" + std::to_string(*d->inst_id) + " " : "") +
+        Fixed(d->score, 2);
     if (d->sigma_obs) line += " so" + Compact(*d->sigma_obs);
-    const cv::Rect r = labels.Put(line, bottom, false, kRed);
+    std::vector<std::string> block = {line};
     if (d->sigma && detailed) {
       std::string sd = "sd";
       for (double s : *d->sigma) sd += " " + Compact(s);
-      labels.Put(sd, cv::Point2d(r.x + r.width / 2.0, r.y + r.height - 2),
-                 false, kRed);
+      block.push_back(sd);
     }
+    labels.Put(block, bottom, false, kRed);
   }
   if (detailed) {
     for (const auto& [inst, e] : ests) {

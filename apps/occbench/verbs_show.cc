@@ -18,6 +18,7 @@ struct ShowArgs {
   int scene = 0;
   int image = -1;
   bool grid = false;
+  bool no_labels = false;
   int every = 1;
   int tile_width = 320;
   int columns = 0;
@@ -39,9 +40,10 @@ int RunShow(const ShowArgs& a) {
     GridOptions o;
     o.tile_width = a.tile_width;
     o.columns = a.columns;
+    o.labels = !a.no_labels;
     picture = DrawContactSheet(in, SelectImages(in, list, a.every), o);
   } else {
-    picture = DrawOverlay(in, a.image);
+    picture = DrawOverlay(in, a.image, 1, !a.no_labels);
   }
   WriteOverlayPng(a.out, picture);
   std::printf("wrote %s (%dx%d)\n", a.out.c_str(), picture.width,
@@ -86,6 +88,8 @@ void AddShowVerbs(CLI::App& app, VerbTable& verbs) {
   show->add_option("--columns", s.columns,
                    "--grid: tiles per row (default: about square)")
       ->check(CLI::Range(0, 1024));
+  show->add_flag("--no-labels", s.no_labels,
+                 "Shapes only: no visibilities, scores, sigmas or legend");
   verbs[show] = [] { return RunShow(s); };
 
   static std::string vdata;
