@@ -386,6 +386,16 @@ ArrayResult Wait(const ArrayJob& job, const std::string& job_id, const LaunchOpt
   return result;
 }
 
+bool JobActive(const std::string& job_id, const LaunchOptions& options) {
+  const CommandOutput q =
+      RunCommand({options.squeue, "-h", "-r", "-j", job_id, "-t", "all", "-o", "%T"});
+  if (q.exit_status != 0) return false;
+  std::istringstream lines(q.output);
+  for (std::string state; std::getline(lines, state);)
+    if (IsActive(state)) return true;
+  return false;
+}
+
 ArrayResult Run(const ArrayJob& job, const LaunchOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::string id = Submit(job, options);

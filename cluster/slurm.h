@@ -102,6 +102,10 @@ std::string Submit(const ArrayJob& job, const LaunchOptions& options = {});
 ArrayResult Wait(const ArrayJob& job, const std::string& job_id,
                  const LaunchOptions& options = {});
 
+// True while squeue shows a task of the job pending or running (false once
+// it has ended or is unknown to the controller).
+bool JobActive(const std::string& job_id, const LaunchOptions& options = {});
+
 // Submit, then Wait.
 ArrayResult Run(const ArrayJob& job, const LaunchOptions& options = {});
 

@@ -1,5 +1,6 @@
 #include "generator/slurm_generate.h"
 
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -81,6 +82,19 @@ int GenerateOnSlurm(const GeneratorConfig& config, const SlurmGenerateOptions& o
                      "the shards were made with another config or seed: --force starts over");
   }
 
+  // A job of an earlier run that is still going would race the resubmission.
+  const fs::path job_id_path = job.work_dir / "job-id";
+  if (have_shards && (o.resume || o.force) && fs::exists(job_id_path, ec)) {
+    std::string id = ReadFileBytes(job_id_path);
+    while (!id.empty() && std::isspace(static_cast<unsigned char>(id.back()))) id.pop_back();
+    cluster::LaunchOptions lo;
+    lo.squeue = o.squeue;
+    if (!id.empty() && cluster::JobActive(id, lo))
+      throw BadInput(job_id_path.string(), "",
+                     "slurm job " + id + " of the earlier run is still running: wait for it, or "
+                     "`scancel " + id + "`, then run this again");
+  }
+
   // What to run: everything, or (resume) the shards that are not complete.
   std::vector<int> run;
   for (int i = 0; i < n; ++i) {
@@ -142,6 +156,7 @@ int GenerateOnSlurm(const GeneratorConfig& config, const SlurmGenerateOptions& o
     lo.sbatch = o.sbatch;
     lo.squeue = o.squeue;
     lo.on_submit = [&](const std::string& id) {
+      WriteFileAtomic(job_id_path, id + "\n");
       out << "submitted slurm job " << id << ": " << run.size() << " of " << n
           << " shard tasks (script " << cluster::ScriptPath(job).string() << ", logs "
           << (job.work_dir / "logs").string() << ")" << std::endl;
