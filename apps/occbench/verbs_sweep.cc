@@ -11,6 +11,7 @@
 #include "apps/occbench/verbs.h"
 #include "bench/leaderboard.h"
 #include "bench/sweep.h"
+#include "bench/sweep_slurm.h"
 #include "geometry/error.h"
 #include "occbench/version.h"
 
@@ -22,6 +23,9 @@ struct SweepArgs {
   std::vector<std::string> datasets;
   int threads = 0;
   bool force = false, list = false;
+  std::string launcher, partition, time_limit;
+  bool dry_run = false;
+  double poll = 2;
 };
 
 struct LeaderboardArgs {
@@ -47,6 +51,28 @@ int RunSweepVerb(const SweepArgs& a) {
     throw BadInput("", "--config/--out", "give --config FILE|NAME and --out DIR");
   }
   const SweepConfig config = LoadSweepConfig(a.config);
+  if (!a.launcher.empty()) {
+    if (a.launcher != "slurm") {
+      throw BadInput("", "--launcher", "expected 'slurm', got '" + a.launcher + "'");
+    }
+    if (!a.datasets.empty()) {
+      throw BadInput("", "--dataset", "the Slurm launcher runs every dataset (one task each)");
+    }
+    SlurmSweepOptions so;
+    so.out = a.out;
+    so.executable = SelfExe();
+    so.threads = a.threads;
+    so.force = a.force;
+    so.dry_run = a.dry_run;
+    so.partition = a.partition;
+    so.time_limit = a.time_limit;
+    so.progress = isatty(2);
+    so.poll_seconds = a.poll;
+    return SweepOnSlurm(config, so, std::cout);
+  }
+  if (a.dry_run || !a.partition.empty() || !a.time_limit.empty()) {
+    throw BadInput("", "--dry-run/--partition/--time", "these go with --launcher slurm");
+  }
   SweepOptions o;
   o.out = a.out;
   o.exe = SelfExe();
@@ -117,6 +143,13 @@ void AddSweepVerbs(CLI::App& app, VerbTable& verbs) {
       ->check(CLI::Range(0, 1024));
   sweep->add_flag("--force", s.force, "Rerun every step, even unchanged ones");
   sweep->add_flag("--list", s.list, "List the bundled sweep configs");
+  sweep->add_option("--launcher", s.launcher,
+                    "slurm: run the cells as a Slurm array job, a task per dataset");
+  sweep->add_option("--partition", s.partition, "Slurm partition (--launcher slurm)");
+  sweep->add_option("--time", s.time_limit, "Slurm time limit per task, e.g. 1:00:00");
+  sweep->add_flag("--dry-run", s.dry_run, "Print the sbatch script instead of submitting");
+  sweep->add_option("--poll", s.poll, "Seconds between squeue polls (--launcher slurm)")
+      ->check(CLI::Range(0.05, 600.0));
   verbs[sweep] = [] { return RunSweepVerb(s); };
 
   static LeaderboardArgs l;

@@ -6,7 +6,7 @@ occ_test(cluster_launcher_script_test SOURCES launcher_script_test.cc LIBS occ_c
 add_dependencies(cluster_launcher_script_test occbench)
 
 add_executable(cluster_slurm_test slurm_cluster_test.cc)
-target_link_libraries(cluster_slurm_test PRIVATE occ_cluster GTest::gtest GTest::gtest_main)
+target_link_libraries(cluster_slurm_test PRIVATE occ_cluster nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 target_compile_definitions(cluster_slurm_test PRIVATE
   OCC_BINARY="$<TARGET_FILE:occbench>"
   OCC_SLURM_CLUSTER_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/slurm_cluster.sh")

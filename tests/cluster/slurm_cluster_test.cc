@@ -22,6 +22,8 @@
 #include <string>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "cluster/slurm.h"
 
 namespace {
@@ -255,6 +257,48 @@ TEST_F(SlurmCluster, LauncherReportsAFailedTaskWithItsLog) {
   EXPECT_EQ(ReadText(job.work_dir / "logs/task-1.log"), "fixed\n");
   EXPECT_EQ(ReadText(job.work_dir / "logs/task-0.log"), "fine\n");  // untouched
   fs::remove_all(job.work_dir);
+}
+
+// `sweep --launcher slurm`: a task per dataset; the cells' results are the
+// ones a local sweep writes (same dataset hashes and metrics), and a rerun
+// through Slurm skips every step and rewrites no result.
+TEST_F(SlurmCluster, SweepAsArrayJobMatchesALocalSweep) {
+  const fs::path dir = Temp("occ_slurm_sweep");
+  fs::create_directories(dir);
+  const fs::path config = dir / "sweep.json";
+  std::ofstream(config) << R"({"format": "occbench-sweep/1", "name": "slurm-tiny",
+    "datasets": [{"name": "a", "preset": "tiny", "seed": 3},
+                 {"name": "b", "preset": "tiny", "seed": 4, "override": {"camera": {"views": 6}}}],
+    "detectors": ["ellipse-unc"], "estimators": ["e-var"], "view_ratios": [1, 0.5]})";
+  const fs::path on_slurm = dir / "slurm", local = dir / "local";
+  const RunResult r = Occbench("sweep --config " + config.string() + " --out " + on_slurm.string() +
+                               " --launcher slurm --poll 0.2 --threads 2");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_TRUE(Has(r.out, "6 cells, 6 ok, 0 failed, 0 missing")) << r.out;
+  for (int i = 0; i < 2; ++i)
+    EXPECT_EQ(ReadText(on_slurm / ("slurm/status/task-" + std::to_string(i) + ".exit")), "0\n");
+  const RunResult l = Occbench("sweep --config " + config.string() + " --out " + local.string() +
+                               " --threads 2");
+  ASSERT_EQ(l.status, 0) << l.out;
+  std::map<std::string, std::string> first;
+  for (const char* f : {"a/detect-ellipse-unc.json", "a/estimate-e-var-all.json",
+                        "a/estimate-e-var-ratio-0.5.json", "b/detect-ellipse-unc.json",
+                        "b/estimate-e-var-all.json", "b/estimate-e-var-ratio-0.5.json"}) {
+    const std::string s = ReadText(on_slurm / "results" / f), m = ReadText(local / "results" / f);
+    ASSERT_FALSE(s.empty()) << f;
+    first[f] = s;
+    // Same dataset, same metrics; only paths (in commands) and timing differ.
+    const nlohmann::json js = nlohmann::json::parse(s), jm = nlohmann::json::parse(m);
+    EXPECT_EQ(js.at("dataset"), jm.at("dataset")) << f;
+    EXPECT_EQ(js.at("metrics"), jm.at("metrics")) << f;
+    EXPECT_EQ(js.at("status"), "ok") << f;
+  }
+  const RunResult again = Occbench("sweep --config " + config.string() + " --out " +
+                                   on_slurm.string() + " --launcher slurm --poll 0.2");
+  ASSERT_EQ(again.status, 0) << again.out;
+  for (const auto& [f, bytes] : first) EXPECT_EQ(ReadText(on_slurm / "results" / f), bytes) << f;
+  EXPECT_TRUE(Has(ReadText(on_slurm / "slurm/logs/task-0.log"), "0 ran")) << ReadText(on_slurm / "slurm/logs/task-0.log");
+  fs::remove_all(dir);
 }
 
 }  // namespace
