@@ -226,6 +226,51 @@ std::string Markdown(const lb::Model& m) {
     md += table("Axis-angle error (deg)", "angle_deg");
     md += table("Position error (mm)", "position_mm");
   }
+  // Datasets of one sweep group made in visibility bins: a metric per bin.
+  std::map<std::string, std::vector<const lb::Table*>> groups;
+  for (const lb::Table& t : m.tables) {
+    if (t.visibility_bin && !t.dataset_group.empty()) groups[t.dataset_group].push_back(&t);
+  }
+  for (const auto& [group, tables] : groups) {
+    for (const char* task : {"detection2d", "estimation3d"}) {
+      const bool is2d = std::string(task) == "detection2d";
+      std::vector<std::pair<double, double>> bins;
+      std::vector<std::string> methods;
+      std::map<std::pair<std::string, std::pair<double, double>>, double> value;
+      for (const lb::Table* t : tables) {
+        if (t->task != task) continue;
+        if (std::find(bins.begin(), bins.end(), *t->visibility_bin) == bins.end())
+          bins.push_back(*t->visibility_bin);
+        for (const lb::Row& r : t->rows) {
+          if (r.failed || (!is2d && !(r.view_count == 0 && r.view_ratio == 1))) continue;
+          if (std::find(methods.begin(), methods.end(), r.method) == methods.end())
+            methods.push_back(r.method);
+          value[{r.method, *t->visibility_bin}] = Metric(r, is2d ? "AP_star" : "O3D");
+        }
+      }
+      if (bins.size() < 2) continue;
+      std::sort(bins.begin(), bins.end());
+      std::sort(methods.begin(), methods.end());
+      md += "\n## " + EscapeMd(group) + ": " + (is2d ? "AP*" : "O3D (all views)") +
+            " against the dataset's visibility bin\n\n| method |";
+      std::string sep = "|---|";
+      for (const auto& b : bins) {
+        char buf[48];
+        std::snprintf(buf, sizeof buf, " [%.2g, %.2g] |", b.first, b.second);
+        md += buf;
+        sep += "---:|";
+      }
+      md += "\n" + sep + "\n";
+      for (const std::string& me : methods) {
+        md += "| " + EscapeMd(me) + " |";
+        for (const auto& b : bins) {
+          auto it = value.find({me, b});
+          md += " " + (it == value.end() ? std::string("") : Fmt(it->second)) + " |";
+        }
+        md += "\n";
+      }
+    }
+  }
   // Failures, with their messages.
   std::string failures;
   for (const lb::Table& t : m.tables) {

@@ -22,14 +22,14 @@ const std::vector<BundledSweep>& BundledSweeps() {
   "visibility_bin_width": 0.1
 })"},
       {"visibility",
-       "metrics against visibility: the duck scene with occluders redrawn per "
-       "view until the duck's visibility falls in each of four bins",
+       "metrics against visibility: the duck scene (20 views) with occluders "
+       "redrawn per view until the duck's visibility falls in each of four bins",
        R"({
   "format": "occbench-sweep/1", "name": "visibility",
   "datasets": [
-    {"name": "duck-vis", "preset": "duck", "seed": 7,
-     "override": {"camera": {"views": 40},
-                  "visibility": {"mode": "per-view", "max_tries": 80}},
+    {"name": "duck-vis", "preset": "duck", "seed": 1,
+     "override": {"camera": {"views": 20},
+                  "visibility": {"mode": "per-view", "max_tries": 400}},
      "visibility_bins": [[0.1, 0.3], [0.3, 0.5], [0.5, 0.7], [0.7, 1.0]]}
   ],
   "detectors": ["bbox", "maskfit", "ellipse-unc"],
