@@ -23,6 +23,7 @@ add_library(occ_dataset
   sha256.cc
   strict_json.cc
   verify.cc
+  verify_coco.cc
 )
 target_include_directories(occ_dataset PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_dataset

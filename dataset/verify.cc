@@ -655,12 +655,16 @@ VerifyReport VerifyDataset(const fs::path& dir, int threads) {
   if (!Try(p, dir, [&] { scenes = ListScenes(dir); })) return r;
 
   tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+  std::map<int, SceneAnnotations> clean;  // scenes whose files all read
+  bool all_clean = true;
   for (const auto& [scene_id, scene_dir] : scenes) {
     const SceneRead read = ReadScene(scene_dir, p);
     const SceneAnnotations* s = &read.s;
     ++r.scenes;
+    all_clean &= read.all_ok;
     if (read.all_ok) {
       CheckSceneFigures(*s, scene_dir, models, ModelsInfoPath(dir), p);
+      clean[scene_id] = read.s;
     }
     // The images as scene_gt_info.json lists them, even when other files of
     // the scene are broken.
@@ -688,6 +692,12 @@ VerifyReport VerifyDataset(const fs::path& dir, int threads) {
       r.masks += masks[i];
     }
     r.images += static_cast<int64_t>(ims.size());
+  }
+  // Against every scene only: a broken scene was reported already.
+  if (all_clean && !scenes.empty()) {
+    const std::string split =
+        scenes.begin()->second.parent_path().filename().string();
+    VerifyCocoExport(dir, split, clean, size, p);
   }
   return r;
 }

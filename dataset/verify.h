@@ -29,6 +29,10 @@
 //    mask_visib, the box of mask inside bbox_obj (equal to it when bbox_obj
 //    lies inside the image), mask_visib inside mask, visib_fract =
 //    px_count_visib / px_count_all; and no other file in a scene folder.
+//  - coco/instances_SPLIT.json, where present (an occbench extension): one
+//    image per image of the split (id, file_name, size), one annotation per
+//    GT with visible pixels (category_id = obj_id, area and the RLE's set
+//    pixels = px_count_visib, bbox = bbox_visib in whole pixels).
 //
 // Images are checked in parallel (TBB); the report's order never depends on
 // the thread count.
@@ -36,8 +40,12 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "dataset/scene_io.h"
 
 namespace occ {
 
@@ -64,5 +72,13 @@ struct VerifyReport {
 // BadInput only when dir is not a folder; everything else is a problem in
 // the report. threads: 0 for all cores.
 VerifyReport VerifyDataset(const std::filesystem::path& dir, int threads = 0);
+
+// VerifyDataset's check of coco/instances_SPLIT.json (dataset/verify_coco.cc)
+// against the scenes that read cleanly; nothing when the file is absent.
+void VerifyCocoExport(const std::filesystem::path& dir,
+                      const std::string& split,
+                      const std::map<int, SceneAnnotations>& scenes,
+                      std::pair<int, int> size,
+                      std::vector<VerifyProblem>& problems);
 
 }  // namespace occ

@@ -15,6 +15,7 @@
 
 #include "dataset/atomic_io.h"
 #include "dataset/bop_scene.h"
+#include "dataset/json_util.h"
 #include "dataset/layout.h"
 #include "dataset/manifest.h"
 #include "dataset/png_io.h"
@@ -170,6 +171,19 @@ TEST_F(VerifyTiny, JsonTypeChangedIsReported) {
   EXPECT_TRUE(Names(r, file, "obj_id")) << Dump(r);
   // The masks are still checked against scene_gt_info.json.
   EXPECT_EQ(r.masks, VerifyDataset(pristine_->path() / "tiny").masks);
+}
+
+TEST_F(VerifyTiny, CocoExportIsChecked) {
+  // The first annotation's area and the last one dropped.
+  const fs::path file = CocoInstancesPath(data_, "test");
+  Json j = LoadJsonFile(file);
+  ASSERT_GT(j["annotations"].size(), 2u);
+  j["annotations"][0]["area"] = j["annotations"][0]["area"].get<int>() + 1;
+  j["annotations"].erase(j["annotations"].size() - 1);
+  WriteFile(file, j.dump());
+  const VerifyReport r = VerifyDataset(data_);
+  EXPECT_TRUE(Names(r, file, "annotations[0].area")) << Dump(r);
+  EXPECT_TRUE(Names(r, file, "found none")) << Dump(r);
 }
 
 TEST_F(VerifyTiny, UnknownMemberIsReported) {

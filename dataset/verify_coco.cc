@@ -1,0 +1,191 @@
+// The COCO export's part of VerifyDataset (dataset/verify.h).
+#include <map>
+#include <set>
+#include <utility>
+
+#include "dataset/coco.h"
+#include "dataset/json_util.h"
+#include "dataset/layout.h"
+#include "dataset/verify.h"
+#include "geometry/error.h"
+
+namespace occ {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+void Add(std::vector<VerifyProblem>& p, const fs::path& file,
+         const std::string& field, const std::string& message) {
+  p.push_back({file.string(), field, message});
+}
+
+std::string Pair(int64_t a, int64_t b) {
+  return "(" + std::to_string(a) + ", " + std::to_string(b) + ")";
+}
+
+std::string BoxText(const Box& b) {
+  return "[" + std::to_string(b[0]) + ", " + std::to_string(b[1]) + ", " +
+         std::to_string(b[2]) + ", " + std::to_string(b[3]) + "]";
+}
+
+void CheckCocoFile(const fs::path& path, const std::string& split,
+                   const std::map<int, SceneAnnotations>& scenes,
+                   std::pair<int, int> size, std::vector<VerifyProblem>& p) {
+  const Json root = LoadJsonFile(path);
+  const JsonField f(root, path.string());
+  // Images: one per image of the split, named and sized as on disk.
+  std::map<int64_t, std::pair<int, int>> by_id;  // -> (scene, im)
+  const JsonField images = f["images"];
+  for (size_t i = 0; i < images.Size(); ++i) {
+    const JsonField im = images.At(i);
+    const int scene_id = im["scene_id"].Int(0);
+    const int im_id = im["im_id"].Int(0);
+    const int64_t id = im["id"].Integer();
+    const std::string field = im.path();
+    auto s = scenes.find(scene_id);
+    if (s == scenes.end() || !s->second.gt_info.count(im_id)) {
+      Add(p, path, field,
+          "expected an image of the dataset, found (scene_id, im_id) " +
+              Pair(scene_id, im_id));
+      continue;
+    }
+    if (id != CocoImageId(scene_id, im_id)) {
+      Add(p, path, field + ".id",
+          "expected " + std::to_string(CocoImageId(scene_id, im_id)) +
+              " (scene_id * 10^6 + im_id), found " + std::to_string(id));
+    }
+    if (!by_id.emplace(id, std::make_pair(scene_id, im_id)).second) {
+      Add(p, path, field + ".id", "expected each image once, found it again");
+    }
+    const std::string name =
+        RgbPath(SceneDir("", split, scene_id), im_id).generic_string();
+    if (im["file_name"].String() != name) {
+      Add(p, path, field + ".file_name",
+          "expected \"" + name + "\", found \"" + im["file_name"].String() +
+              "\"");
+    }
+    const int w = im["width"].Int(), h = im["height"].Int();
+    if (size.first > 0 && (w != size.first || h != size.second)) {
+      Add(p, path, field + ".width",
+          "expected " + std::to_string(size.first) + "x" +
+              std::to_string(size.second) + ", found " + std::to_string(w) +
+              "x" + std::to_string(h));
+    }
+  }
+  std::set<std::pair<int, int>> listed;
+  for (const auto& entry : by_id) listed.insert(entry.second);
+  for (const auto& [scene_id, s] : scenes) {
+    for (const auto& entry : s.gt_info) {
+      if (!listed.count({scene_id, entry.first})) {
+        Add(p, path, "images",
+            "expected an entry for (scene_id, im_id) " +
+                Pair(scene_id, entry.first) + ", found none");
+      }
+    }
+  }
+  // Annotations: one per GT with visible pixels, agreeing with
+  // scene_gt_info.json (COCO boxes cover whole pixels: w + 1, h + 1).
+  std::set<std::tuple<int, int, int>> seen;  // (scene, im, inst)
+  const JsonField anns = f["annotations"];
+  for (size_t i = 0; i < anns.Size(); ++i) {
+    const JsonField a = anns.At(i);
+    const std::string field = a.path();
+    auto im = by_id.find(a["image_id"].Integer());
+    if (im == by_id.end()) {
+      Add(p, path, field + ".image_id", "expected the id of a listed image");
+      continue;
+    }
+    const auto [scene_id, im_id] = im->second;
+    const SceneAnnotations& s = scenes.at(scene_id);
+    const int inst = a["inst_id"].Int();
+    const auto& ells = s.gt_ellipse.at(im_id);
+    size_t g = 0;
+    while (g < ells.size() && ells[g].inst_id != inst) ++g;
+    if (g == ells.size()) {
+      Add(p, path, field + ".inst_id",
+          "expected an instance of image " + Pair(scene_id, im_id) +
+              ", found " + std::to_string(inst));
+      continue;
+    }
+    if (!seen.insert({scene_id, im_id, inst}).second) {
+      Add(p, path, field, "expected one annotation per GT, found another");
+    }
+    const GtInfo& info = s.gt_info.at(im_id)[g];
+    const std::string gt = "GT " + std::to_string(im_id) + "[" +
+                           std::to_string(g) + "] of scene " +
+                           std::to_string(scene_id);
+    if (a["category_id"].Int() != s.gt.at(im_id)[g].obj_id) {
+      Add(p, path, field + ".category_id",
+          "expected obj_id " + std::to_string(s.gt.at(im_id)[g].obj_id) + " (" +
+              gt + "), found " + std::to_string(a["category_id"].Int()));
+    }
+    const int64_t area = a["area"].Integer(0);
+    if (area != info.px_count_visib) {
+      Add(p, path, field + ".area",
+          "expected px_count_visib " + std::to_string(info.px_count_visib) +
+              " (" + gt + "), found " + std::to_string(area));
+    }
+    const JsonField seg = a["segmentation"];
+    Rle rle;
+    const JsonField rle_size = seg["size"];
+    if (rle_size.Size() != 2) rle_size.Fail("[height, width]");
+    rle.height = rle_size.At(0).Int(0);
+    rle.width = rle_size.At(1).Int(0);
+    const JsonField counts = seg["counts"];
+    rle.counts =
+        RleCountsFromString(counts.String(), path.string(), counts.path());
+    if (RleArea(rle) != info.px_count_visib) {
+      Add(p, path, seg.path(),
+          "expected " + std::to_string(info.px_count_visib) +
+              " set pixels (px_count_visib of " + gt + "), found " +
+              std::to_string(RleArea(rle)));
+    }
+    const Box& b = info.bbox_visib;
+    const Box expected = {b[0], b[1], b[2] + 1, b[3] + 1};
+    const JsonField bbox = a["bbox"];
+    if (bbox.Size() != 4) bbox.Fail("[x, y, w, h]");
+    const Box found = {bbox.At(0).Int(), bbox.At(1).Int(), bbox.At(2).Int(),
+                       bbox.At(3).Int()};
+    if (found != expected) {
+      Add(p, path, bbox.path(),
+          "expected " + BoxText(expected) + " (bbox_visib of " + gt +
+              " in whole pixels), found " + BoxText(found));
+    }
+  }
+  for (const auto& [scene_id, s] : scenes) {
+    for (const auto& [im_id, infos] : s.gt_info) {
+      for (size_t g = 0; g < infos.size(); ++g) {
+        const int inst = s.gt_ellipse.at(im_id)[g].inst_id;
+        if (infos[g].px_count_visib > 0 &&
+            !seen.count({scene_id, im_id, inst})) {
+          Add(p, path, "annotations",
+              "expected an annotation of GT " + std::to_string(im_id) + "[" +
+                  std::to_string(g) + "] of scene " + std::to_string(scene_id) +
+                  " (visible), found none");
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void VerifyCocoExport(const fs::path& dir, const std::string& split,
+                      const std::map<int, SceneAnnotations>& scenes,
+                      std::pair<int, int> size,
+                      std::vector<VerifyProblem>& problems) {
+  const fs::path path = CocoInstancesPath(dir, split);
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return;  // an occbench extension, optional
+  try {
+    CheckCocoFile(path, split, scenes, size, problems);
+  } catch (const Error& e) {
+    problems.push_back(
+        {e.file().empty() ? path.string() : e.file(), e.field(), e.message()});
+  } catch (const std::exception& e) {
+    problems.push_back({path.string(), "", e.what()});
+  }
+}
+
+}  // namespace occ
