@@ -1,4 +1,4 @@
-add_executable(occbench main.cc verbs_detect.cc verbs_geometry.cc verbs_generate.cc verbs_planned.cc
+add_executable(occbench main.cc verbs_detect.cc verbs_geometry.cc verbs_generate.cc
   verbs_estimate.cc verbs_sweep.cc verbs_show.cc verbs_merge.cc)
 add_dependencies(occbench occ_version)
 target_link_libraries(occbench PRIVATE occ_geometry occ_scenes occ_generator occ_cluster occ_perf occ_detector occ_estimator occ_bench

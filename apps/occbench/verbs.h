@@ -22,9 +22,6 @@ void AddEstimateVerbs(CLI::App& app, VerbTable& verbs);  // estimate, estimate-s
 
 // score --estimates: O3D, axis-angle and position errors (SPEC section 6)
 // into an occbench-result/1 file; `command` is recorded in it.
-// A verb not implemented yet: running it prints so and exits 1.
-void NotYetAvailable(CLI::App* sub, VerbTable& verbs, const std::string& issue);
-
 int RunScoreEstimates(const std::string& data, const std::string& estimates,
                       const std::string& out, const std::string& command);
 

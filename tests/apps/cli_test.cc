@@ -65,10 +65,12 @@ TEST(Cli, UsageErrorsExitTwo) {
   EXPECT_EQ(Occbench("perf --repeats 0").status, 2);
 }
 
-TEST(Cli, VerbsOfLaterIssuesSayNotYetAvailable) {
-  const RunResult r = Occbench("leaderboard --results a --out b");
-  EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.out.find("not yet available"), std::string::npos);
+TEST(Cli, LeaderboardOfAMissingFolderIsBadInputNamingIt) {
+  const RunResult r = Occbench("leaderboard --results /nonexistent/results --out /nonexistent/lb");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("/nonexistent/results"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--results"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("not yet available"), std::string::npos) << r.out;
 }
 
 TEST(Cli, MveeJsonDescribesAnEnclosingEllipsoid) {
