@@ -128,7 +128,8 @@ Model BuildModel(const std::vector<LeaderboardEntry>& entries,
     row.method = r.method.empty() ? "(unnamed)" : r.method;
     row.failed = r.status == "failed";
     row.error = r.error;
-    if (r.task == "estimation3d") ViewSetting(p, row);
+    row.task_is_3d = r.task == "estimation3d";
+    if (row.task_is_3d) ViewSetting(p, row);
     for (auto it = r.timing.begin(); it != r.timing.end(); ++it) {
       if (it->is_number()) row.seconds += it->get<double>();
     }
@@ -145,10 +146,25 @@ Model BuildModel(const std::vector<LeaderboardEntry>& entries,
     Table& t = *tp;
     if (t.title.empty()) t.title = "dataset";
     if (!t.dataset_hash.empty()) t.title += " (" + t.dataset_hash.substr(0, 12) + ")";
-    // Methods in name order, then view settings from all views down.
-    std::stable_sort(t.rows.begin(), t.rows.end(), [](const Row& a, const Row& b) {
+    // A view-count table (K settings, and all views as the only ratio):
+    // all views is "all", after the largest K. Otherwise ratios from all
+    // views down, then the K settings.
+    bool counts = false, other_ratios = false;
+    for (const Row& r : t.rows) {
+      counts |= r.view_count > 0;
+      other_ratios |= r.view_count == 0 && r.view_ratio != 1;
+    }
+    const bool all_last = counts && !other_ratios;
+    if (all_last) {
+      for (Row& r : t.rows)
+        if (r.view_count == 0 && r.task_is_3d) r.views_label = "all";
+    }
+    // Methods in name order, then the view settings.
+    std::stable_sort(t.rows.begin(), t.rows.end(), [all_last](const Row& a, const Row& b) {
       if (a.method != b.method) return a.method < b.method;
-      if ((a.view_count > 0) != (b.view_count > 0)) return a.view_count == 0;
+      if ((a.view_count > 0) != (b.view_count > 0)) {
+        return all_last ? a.view_count > 0 : a.view_count == 0;
+      }
       if (a.view_count != b.view_count) return a.view_count < b.view_count;
       return a.view_ratio > b.view_ratio;
     });

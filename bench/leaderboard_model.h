@@ -17,6 +17,7 @@ struct Row {
   std::string method;
   bool failed = false;
   std::string error;
+  bool task_is_3d = false;
   // estimation3d: the view setting
   std::string views_label;  // "1", "1/2", "K=8", "all"
   double view_ratio = 0;    // > 0 for ratio settings (1: all views)

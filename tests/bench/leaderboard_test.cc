@@ -167,6 +167,20 @@ TEST(Leaderboard, MarkdownHasThePaperTablesAndCsvOneRowPerResult) {
   }
 }
 
+TEST(Leaderboard, ViewCountTableEndsWithAllViews) {
+  test::TempFolder tmp("occ_lb_test");
+  const fs::path res = tmp.path() / "r";
+  fs::create_directories(res);
+  int n = 0;
+  for (int k : {8, 0, 4}) {
+    WriteResult(res / ("e" + std::to_string(n++) + ".json"),
+                Result3d("e-var", k, k ? 0 : 1.0, 50 + k));
+  }
+  const LeaderboardTables t = WriteLeaderboard(res, tmp.path() / "lb");
+  EXPECT_NE(t.markdown.find("| method | K=4 | K=8 | all |"), std::string::npos) << t.markdown;
+  EXPECT_NE(t.markdown.find("| e-var | 54.0 | 58.0 | 50.0 |"), std::string::npos) << t.markdown;
+}
+
 TEST(Leaderboard, MalformedResultFileIsBadInputNamingIt) {
   test::TempFolder tmp("occ_lb_test");
   const fs::path res = tmp.path() / "r";
