@@ -8,6 +8,7 @@
 #include <set>
 
 #include "bench/leaderboard_model.h"
+#include "bench/sweep.h"
 #include "dataset/atomic_io.h"
 #include "geometry/error.h"
 
@@ -58,17 +59,6 @@ std::string Fmt(double v) {
 }
 
 namespace {
-
-std::string RatioLabel(double r) {
-  if (r == 1) return "1";
-  const double inv = 1 / r;
-  if (std::abs(inv - std::round(inv)) < 1e-9) {
-    return "1/" + std::to_string(static_cast<int>(std::round(inv)));
-  }
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", r);
-  return buf;
-}
 
 // The view setting of an estimation result: a sweep's params, else the
 // estimates file's own (what an outside method's `score` recorded).

@@ -20,15 +20,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Short(double v) {
-  char buf[32];
-  for (int p = 1; p <= 17; ++p) {
-    std::snprintf(buf, sizeof buf, "%.*g", p, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
-}
-
 // The generator config file of a dataset with an override: the preset or
 // the config it names, with the override merged in when generated.
 std::string OverrideConfig(const SweepDataset& d) {
@@ -95,8 +86,8 @@ SweepPlan PlanSweep(const SweepConfig& c, const fs::path& out) {
     }
     if (d.seed) g.argv.insert(g.argv.end(), {"--seed", std::to_string(*d.seed)});
     if (d.visibility) {
-      g.argv.insert(g.argv.end(), {"--visibility", Short(d.visibility->first) + ":" +
-                                                       Short(d.visibility->second)});
+      g.argv.insert(g.argv.end(), {"--visibility", ShortDecimal(d.visibility->first) + ":" +
+                                                       ShortDecimal(d.visibility->second)});
     }
     g.argv.insert(g.argv.end(), {"--out", data.string(), "--force"});
     g.output = data;
@@ -124,7 +115,7 @@ SweepPlan PlanSweep(const SweepConfig& c, const fs::path& out) {
       s.argv = {"score", "--data", data.string(), "--detections", dets.string()};
       if (c.visibility_bin_width > 0) {
         s.argv.insert(s.argv.end(),
-                      {"--by", "visibility", "--bin-width", Short(c.visibility_bin_width)});
+                      {"--by", "visibility", "--bin-width", ShortDecimal(c.visibility_bin_width)});
       }
       s.argv.insert(s.argv.end(), {"--out", s.output.string()});
       s.after = {detect_step[det]};
@@ -150,7 +141,7 @@ SweepPlan PlanSweep(const SweepConfig& c, const fs::path& out) {
         e.argv = {"estimate", "--data", data.string(), "--detections", dets.string(),
                   "--method", est};
         if (v.views > 0) e.argv.insert(e.argv.end(), {"--views", std::to_string(v.views)});
-        if (v.ratio > 0) e.argv.insert(e.argv.end(), {"--view-ratio", Short(v.ratio)});
+        if (v.ratio > 0) e.argv.insert(e.argv.end(), {"--view-ratio", ShortDecimal(v.ratio)});
         e.argv.insert(e.argv.end(), {"--out", e.output.string()});
         e.after = {detect_step[c.estimate_from]};
         e.inputs = {manifest, dets.string()};

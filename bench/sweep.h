@@ -138,4 +138,9 @@ struct SweepSummary {
 
 SweepSummary RunSweep(const SweepConfig& config, const SweepOptions& options);
 
+// Numbers in paths and labels: the shortest decimal that reads back as v
+// ("0.5", "0.25"), and a view ratio as tables show it ("1", "1/2", "0.3").
+std::string ShortDecimal(double v);
+std::string RatioLabel(double ratio);
+
 }  // namespace occ

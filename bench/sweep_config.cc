@@ -21,24 +21,6 @@ std::string Join(const std::set<std::string>& s) {
   return out;
 }
 
-// Shortest decimal that reads back as v ("0.5", "0.25", "0.1").
-std::string Short(double v) {
-  char buf[32];
-  for (int p = 1; p <= 17; ++p) {
-    std::snprintf(buf, sizeof buf, "%.*g", p, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
-}
-
-std::string RatioLabel(double r) {
-  if (r == 1) return "1";
-  const double inv = 1 / r;
-  if (std::abs(inv - std::round(inv)) < 1e-9) {
-    return "1/" + std::to_string(static_cast<int>(std::round(inv)));
-  }
-  return Short(r);
-}
 
 bool FileSafe(const std::string& s) {
   if (s.empty()) return false;
@@ -157,7 +139,7 @@ void ParseDatasets(JsonReader& r, const std::filesystem::path& base,
         e.name = e.group;
         if (s && seeds.size() > 1) e.name += "-s" + std::to_string(*s);
         if (b && bins.size() > 1) {
-          e.name += "-v" + Short(b->first) + "-" + Short(b->second);
+          e.name += "-v" + ShortDecimal(b->first) + "-" + ShortDecimal(b->second);
         }
         if (!names.insert(e.name).second) {
           throw d.Bad("name", "expected a name no other dataset of the sweep has ('" +
@@ -189,7 +171,7 @@ void ParseViews(JsonReader& r, SweepConfig& c) {
       if (q == 1) {
         v.id = "all";
       } else {
-        v.id = "ratio-" + Short(q);
+        v.id = "ratio-" + ShortDecimal(q);
         v.ratio = q;
       }
       v.label = RatioLabel(q);
@@ -219,6 +201,24 @@ void ParseViews(JsonReader& r, SweepConfig& c) {
 }
 
 }  // namespace
+
+std::string ShortDecimal(double v) {
+  char buf[32];
+  for (int p = 1; p <= 17; ++p) {
+    std::snprintf(buf, sizeof buf, "%.*g", p, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+std::string RatioLabel(double r) {
+  if (r == 1) return "1";
+  const double inv = 1 / r;
+  if (std::abs(inv - std::round(inv)) < 1e-9) {
+    return "1/" + std::to_string(static_cast<int>(std::round(inv)));
+  }
+  return ShortDecimal(r);
+}
 
 SweepConfig ParseSweepConfig(const Json& j, const std::string& file,
                              const std::filesystem::path& base_dir) {
