@@ -11,6 +11,7 @@
 #include <string>
 
 #include "cluster/slurm.h"
+#include "tests/common/cli.h"
 #include "geometry/error.h"
 
 namespace {
@@ -97,22 +98,8 @@ TEST(LauncherScript, RangesQuotingAndBadJobs) {
   EXPECT_NO_THROW(occ::cluster::SbatchScript(job));
 }
 
-struct RunResult {
-  int status = -1;
-  std::string out;
-};
-
-RunResult Occbench(const std::string& args) {
-  const std::string cmd = std::string("timeout 120 '") + OCC_BINARY + "' " + args + " 2>&1";
-  RunResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-  return r;
-}
+using occ::test::Occbench;
+using occ::test::RunResult;
 
 TEST(LauncherScript, GenerateDryRunPrintsTheScriptAndWritesNothing) {
   const fs::path out = fs::path(::testing::TempDir()) / "occ_dry_run";

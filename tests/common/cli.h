@@ -8,13 +8,15 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
 namespace occ::test {
 
 struct RunResult {
-  int status = -1;  // exit status, -1 when killed or not started
+  int status = -1;  // exit status, 128 + signal when killed, -1 not started
   std::string out;  // stdout and stderr together
 };
 
@@ -35,7 +37,7 @@ inline RunResult Shell(const std::string& command, int timeout_s = 600) {
   size_t n;
   while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
   const int st = pclose(p);
-  if (WIFEXITED(st)) r.status = WEXITSTATUS(st);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : WIFSIGNALED(st) ? 128 + WTERMSIG(st) : -1;
   return r;
 }
 
@@ -45,6 +47,12 @@ inline RunResult Occbench(const std::string& args, int timeout_s = 600) {
   return Shell(Quote(OCC_BINARY) + " " + args, timeout_s);
 }
 #endif
+
+// The bytes of a file ("" when it cannot be read).
+inline std::string ReadText(const std::filesystem::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), {});
+}
 
 // A fresh folder under the system temp folder, removed afterwards.
 class TempFolder {

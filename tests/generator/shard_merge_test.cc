@@ -12,31 +12,15 @@
 #include <map>
 #include <string>
 
+#include "tests/common/cli.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct RunResult {
-  int status = -1;
-  std::string out;
-};
-
-RunResult Occbench(const std::string& args) {
-  const std::string cmd = std::string("timeout 300 '") + OCC_BINARY + "' " + args + " 2>&1";
-  RunResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-  return r;
-}
-
-std::string ReadText(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(f), {});
-}
+using occ::test::Occbench;
+using occ::test::ReadText;
+using occ::test::RunResult;
 
 fs::path Temp(const std::string& name) {
   const fs::path p = fs::path(::testing::TempDir()) / name;
