@@ -22,3 +22,5 @@ add_dependencies(occ_bench occ_version)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 target_include_directories(occ_bench PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(occ_bench PRIVATE ${OpenCV_LIBS})
+# nlohmann/json, parsed once for the whole library.
+target_precompile_headers(occ_bench PRIVATE <nlohmann/json.hpp>)

@@ -29,3 +29,5 @@ target_include_directories(occ_dataset PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_dataset
   PUBLIC occ_geometry nlohmann_json::nlohmann_json Eigen3::Eigen
   PRIVATE PNG::PNG OpenSSL::Crypto TBB::tbb)
+# nlohmann/json, parsed once for the whole library.
+target_precompile_headers(occ_dataset PRIVATE <nlohmann/json.hpp>)

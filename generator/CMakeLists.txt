@@ -16,3 +16,5 @@ target_include_directories(occ_generator PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_generator PUBLIC occ_renderer occ_scenes occ_dataset occ_cluster
   nlohmann_json::nlohmann_json PRIVATE TBB::tbb)
 add_dependencies(occ_generator occ_version)
+# nlohmann/json, parsed once for the whole library.
+target_precompile_headers(occ_generator PRIVATE <nlohmann/json.hpp>)
