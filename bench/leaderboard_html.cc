@@ -243,9 +243,6 @@ std::string Plots3d(const Table& t, const std::string& id) {
   if (ratios.size() >= 2) {
     std::vector<std::string> xs;
     std::vector<double> rv(ratios.begin(), ratios.end());
-    for (const Row& r : t.rows) {
-      (void)r;
-    }
     for (double q : rv) {
       for (const Row& r : t.rows) {
         if (r.view_count == 0 && r.view_ratio == q) {
