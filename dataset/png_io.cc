@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <new>
+#include <type_traits>
 
 #include "dataset/atomic_io.h"
 #include "geometry/error.h"
@@ -134,9 +135,13 @@ void OnRead(png_structp png, png_bytep out, png_size_t n) {
   src->pos += n;
 }
 
+// Where decoded rows go: `pixels` (grown, never shrunk, so a buffer reused
+// for images of one size is allocated once), or, when `pixels16` is set,
+// straight into 16-bit storage.
 struct Decoded {
   int width = 0, height = 0;
-  std::vector<uint8_t> pixels;
+  std::vector<uint8_t>* pixels = nullptr;
+  std::vector<uint16_t>* pixels16 = nullptr;
   std::vector<png_bytep> rows;
 };
 
@@ -171,6 +176,13 @@ bool DecodeRaw(Source* src, Want want, Decoded* out, ErrorState* err) {
   }
   png_set_read_fn(png, src, OnRead);
   png_set_user_limits(png, 1 << 16, 1 << 16);
+#ifdef PNG_IGNORE_ADLER32
+  // Every IDAT chunk's CRC-32 is still checked (libpng's default for
+  // critical chunks), which catches any damaged byte; zlib's Adler-32 over
+  // the inflated pixels would check them a second time, at 7 % of a
+  // detector's time.
+  png_set_option(png, PNG_IGNORE_ADLER32, PNG_OPTION_ON);
+#endif
   png_read_info(png, info);
   const int color_type = png_get_color_type(png, info);
   const int bit_depth = png_get_bit_depth(png, info);
@@ -219,15 +231,22 @@ bool DecodeRaw(Source* src, Want want, Decoded* out, ErrorState* err) {
   }
   // A bad_alloc must not cross libpng's frames: turn it into png_error.
   bool allocated = true;
+  uint8_t* base = nullptr;
   try {
-    out->pixels.resize(row_bytes * out->height);
+    if (out->pixels16 != nullptr) {
+      out->pixels16->resize(row_bytes * out->height / 2);
+      base = reinterpret_cast<uint8_t*>(out->pixels16->data());
+    } else {
+      out->pixels->resize(row_bytes * out->height);
+      base = out->pixels->data();
+    }
     out->rows.resize(out->height);
   } catch (const std::bad_alloc&) {
     allocated = false;
   }
   if (!allocated) png_error(png, "out of memory");
   for (int y = 0; y < out->height; ++y) {
-    out->rows[y] = out->pixels.data() + y * row_bytes;
+    out->rows[y] = base + y * row_bytes;
   }
   png_read_image(png, out->rows.data());
   png_read_end(png, nullptr);
@@ -235,19 +254,31 @@ bool DecodeRaw(Source* src, Want want, Decoded* out, ErrorState* err) {
   return true;
 }
 
-Decoded Decode(const std::string& bytes, Want want, const std::string& file) {
+// Decodes into *image, reusing its buffer. On failure *image is left empty
+// (width and height 0), never half-filled.
+template <typename Image>
+void DecodeInto(const std::string& bytes, Want want, const std::string& file,
+                Image* image) {
+  image->width = image->height = 0;
   Source src{reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), 0};
   if (bytes.size() < 8 ||
       png_sig_cmp(reinterpret_cast<png_const_bytep>(bytes.data()), 0, 8) != 0) {
+    image->data.clear();
     throw BadInput(file, "", "not a PNG file");
   }
-  Decoded out;
+  Decoded d;
+  if constexpr (std::is_same_v<Image, ImageGray16>) {
+    d.pixels16 = &image->data;
+  } else {
+    d.pixels = &image->data;
+  }
   ErrorState err;
-  if (!DecodeRaw(&src, want, &out, &err)) {
+  if (!DecodeRaw(&src, want, &d, &err)) {
+    image->data.clear();
     throw BadInput(file, "", std::string("bad PNG: ") + err.message);
   }
-  out.rows.clear();
-  return out;
+  image->width = d.width;
+  image->height = d.height;
 }
 
 }  // namespace
@@ -283,20 +314,20 @@ void WritePng(const std::filesystem::path& path, const ImageGray16& image,
 }
 
 ImageRgb8 DecodePngRgb8(const std::string& bytes, const std::string& file) {
-  Decoded d = Decode(bytes, Want::kRgb8, file);
-  return ImageRgb8{d.width, d.height, std::move(d.pixels)};
+  ImageRgb8 out;
+  DecodeInto(bytes, Want::kRgb8, file, &out);
+  return out;
 }
 
 ImageGray8 DecodePngGray8(const std::string& bytes, const std::string& file) {
-  Decoded d = Decode(bytes, Want::kGray8, file);
-  return ImageGray8{d.width, d.height, std::move(d.pixels)};
+  ImageGray8 out;
+  DecodeInto(bytes, Want::kGray8, file, &out);
+  return out;
 }
 
 ImageGray16 DecodePngGray16(const std::string& bytes, const std::string& file) {
-  Decoded d = Decode(bytes, Want::kGray16, file);
-  ImageGray16 out{d.width, d.height, {}};
-  out.data.resize(static_cast<size_t>(d.width) * d.height);
-  std::memcpy(out.data.data(), d.pixels.data(), d.pixels.size());
+  ImageGray16 out;
+  DecodeInto(bytes, Want::kGray16, file, &out);
   return out;
 }
 
@@ -310,6 +341,14 @@ ImageGray8 ReadPngGray8(const std::filesystem::path& path) {
 
 ImageGray16 ReadPngGray16(const std::filesystem::path& path) {
   return DecodePngGray16(ReadFileBytes(path), path.string());
+}
+
+void ReadPngGray8(const std::filesystem::path& path, ImageGray8* image) {
+  DecodeInto(ReadFileBytes(path), Want::kGray8, path.string(), image);
+}
+
+void ReadPngGray16(const std::filesystem::path& path, ImageGray16* image) {
+  DecodeInto(ReadFileBytes(path), Want::kGray16, path.string(), image);
 }
 
 ImageGray16 QuantiseDepth(int width, int height, const float* depth_mm,

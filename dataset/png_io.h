@@ -73,6 +73,10 @@ ImageGray16 DecodePngGray16(const std::string& bytes, const std::string& file);
 ImageRgb8 ReadPngRgb8(const std::filesystem::path& path);
 ImageGray8 ReadPngGray8(const std::filesystem::path& path);
 ImageGray16 ReadPngGray16(const std::filesystem::path& path);
+// The same into *image, reusing its buffer: reading many images of one size
+// allocates (and page-faults) once. *image is empty after a failure.
+void ReadPngGray8(const std::filesystem::path& path, ImageGray8* image);
+void ReadPngGray16(const std::filesystem::path& path, ImageGray16* image);
 
 // value = round(depth_mm / depth_scale); 0 where depth_mm is not finite,
 // not positive, or rounds to more than 65535.

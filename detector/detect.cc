@@ -1,5 +1,6 @@
 #include "detector/detect.h"
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
@@ -83,6 +84,7 @@ DetectionsFile RunDetector(const std::filesystem::path& dir,
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::vector<Detection>> per_image(data.images.size());
   std::vector<int> seen(data.images.size(), 0);
+  tbb::enumerable_thread_specific<ImageInput> inputs;  // buffers per thread
   tbb::parallel_for(size_t(0), data.images.size(), [&](size_t i) {
     const ImageRef& ref = data.images[i];
     if (o.method == Method::kOracleNoise) {
@@ -91,8 +93,8 @@ DetectionsFile RunDetector(const std::filesystem::path& dir,
       seen[i] = static_cast<int>(ref.scene->gt.at(ref.im_id).size());
       return;
     }
-    const ImageInput in =
-        LoadImageInput(*ref.dir, o.masks, *ref.scene, ref.scene_id, ref.im_id);
+    ImageInput& in = inputs.local();
+    LoadImageInput(*ref.dir, o.masks, *ref.scene, ref.scene_id, ref.im_id, &in);
     seen[i] = static_cast<int>(in.masks.size());
     for (int k = 0; k < static_cast<int>(in.masks.size()); ++k) {
       if (auto d = DetectInstance(in, k, o.method, model)) {

@@ -1,5 +1,6 @@
 #include "detector/image_input.h"
 
+#include <algorithm>
 #include <cstring>
 
 #include "dataset/layout.h"
@@ -12,14 +13,30 @@ ImageInput LoadImageInput(const std::filesystem::path& scene_dir,
                           const std::filesystem::path& masks_root,
                           const SceneAnnotations& scene, int scene_id,
                           int im_id) {
-  namespace fs = std::filesystem;
   ImageInput in;
+  LoadImageInput(scene_dir, masks_root, scene, scene_id, im_id, &in);
+  return in;
+}
+
+void LoadImageInput(const std::filesystem::path& scene_dir,
+                    const std::filesystem::path& masks_root,
+                    const SceneAnnotations& scene, int scene_id, int im_id,
+                    ImageInput* out) {
+  namespace fs = std::filesystem;
+  ImageInput& in = *out;
+  // Every pixel buffer is reused from the previous image this thread read:
+  // at 640x480 each is 0.3 to 1.2 MB, and fresh ones cost page faults.
+  thread_local ImageGray16 depth;
+  thread_local ImageGray8 m;
+  for (InstanceMask& im : in.masks) im.pixels.clear();
+  std::vector<InstanceMask> spare = std::move(in.masks);
+  in.masks.clear();
   in.scene_id = scene_id;
   in.im_id = im_id;
   const ImageCamera& cam = scene.camera.at(im_id);
   in.K = cam.camera.K;
   const fs::path depth_path = DepthPath(scene_dir, im_id);
-  const ImageGray16 depth = ReadPngGray16(depth_path);
+  ReadPngGray16(depth_path, &depth);
   in.width = depth.width;
   in.height = depth.height;
   const size_t n = size_t(in.width) * in.height;
@@ -39,7 +56,7 @@ ImageInput LoadImageInput(const std::filesystem::path& scene_dir,
   for (size_t g = 0; g < gts.size(); ++g) {
     const fs::path path = MaskVisibPath(mask_scene, im_id, static_cast<int>(g));
     if (!masks_root.empty() && !fs::exists(path)) continue;
-    const ImageGray8 m = ReadPngGray8(path);
+    ReadPngGray8(path, &m);
     if (m.width != in.width || m.height != in.height) {
       throw BadInput(path.string(), "",
                      "mask is " + std::to_string(m.width) + "x" +
@@ -48,6 +65,10 @@ ImageInput LoadImageInput(const std::filesystem::path& scene_dir,
                          std::to_string(in.height));
     }
     InstanceMask im;
+    if (!spare.empty()) {
+      im.pixels = std::move(spare.back().pixels);  // its capacity
+      spare.pop_back();
+    }
     im.gt_index = static_cast<int>(g);
     im.obj_id = gts[g].obj_id;
     im.inst_id = ids[g].inst_id;
@@ -72,18 +93,20 @@ ImageInput LoadImageInput(const std::filesystem::path& scene_dir,
       im.pixels.push_back(static_cast<int>(i));
     }
     if (im.pixels.empty()) continue;
+    // Pixels are ascending: the first and last give the rows, and the rows
+    // advance without a division per pixel.
+    im.y0 = im.pixels.front() / in.width;
+    im.y1 = im.pixels.back() / in.width;
     im.x0 = in.width;
-    im.y0 = in.height;
+    im.x1 = -1;
+    int row_start = im.y0 * in.width;
     for (int p : im.pixels) {
-      const int u = p % in.width, v = p / in.width;
-      im.x0 = std::min(im.x0, u);
-      im.x1 = std::max(im.x1, u);
-      im.y0 = std::min(im.y0, v);
-      im.y1 = std::max(im.y1, v);
+      while (p >= row_start + in.width) row_start += in.width;
+      im.x0 = std::min(im.x0, p - row_start);
+      im.x1 = std::max(im.x1, p - row_start);
     }
     in.masks.push_back(std::move(im));
   }
-  return in;
 }
 
 }  // namespace occ

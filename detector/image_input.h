@@ -48,5 +48,10 @@ ImageInput LoadImageInput(const std::filesystem::path& scene_dir,
                           const std::filesystem::path& masks_root,
                           const SceneAnnotations& scene, int scene_id,
                           int im_id);
+// The same into *in, reusing its buffers (for a loop over many images).
+void LoadImageInput(const std::filesystem::path& scene_dir,
+                    const std::filesystem::path& masks_root,
+                    const SceneAnnotations& scene, int scene_id, int im_id,
+                    ImageInput* in);
 
 }  // namespace occ

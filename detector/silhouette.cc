@@ -13,10 +13,22 @@ Silhouette AnalyseSilhouette(const ImageInput& image, int mask_index,
   std::vector<float> depths;
   depths.reserve(m.pixels.size());
   static const int kDu[4] = {1, -1, 0, 0}, kDv[4] = {0, 0, 1, -1};
+  const int32_t* label = image.label.data();
+  int v = 0, row_start = 0;  // pixels are ascending: rows advance, no division
   for (int p : m.pixels) {
-    const int u = p % W, v = p / W;
+    while (p >= row_start + W) {
+      row_start += W;
+      ++v;
+    }
+    const int u = p - row_start;
     const float d = image.depth_mm[p];
     if (d > 0) depths.push_back(d);
+    // Interior pixels (most of them): all four neighbours in the image and
+    // on this instance.
+    if (u > 0 && u + 1 < W && v > 0 && v + 1 < H && label[p - 1] == mask_index &&
+        label[p + 1] == mask_index && label[p - W] == mask_index &&
+        label[p + W] == mask_index)
+      continue;
     for (int k = 0; k < 4; ++k) {
       const int nu = u + kDu[k], nv = v + kDv[k];
       const Eigen::Vector2d mid(u + 0.5 * kDu[k], v + 0.5 * kDv[k]);

@@ -10,15 +10,9 @@
 // O3D reached, a sanity check).
 #pragma once
 
-#include <functional>
-#include <string>
-
 #include "perf/perf.h"
 
 namespace occ {
-
-using PerfFigure = std::function<void(const std::string& name, double value,
-                                      const char* unit)>;
 
 // Runs the cases when options.filter is empty or names them ("estimator");
 // returns the number of cases run.

@@ -10,6 +10,7 @@
 #include "geometry/mvee.h"
 #include "perf/cgal_reference.h"
 #include "perf/estimator_perf.h"
+#include "perf/pipeline_perf.h"
 #include "perf/renderer_perf.h"
 #include "perf/timing.h"
 #include "scenes/bundled_models.h"
@@ -121,6 +122,10 @@ int RunPerf(const PerfOptions& options, std::ostream& out) {
         p.Figure(name, value, unit);
       });
   cases += RendererPerfCases(
+      options, [&p](const std::string& name, double value, const char* unit) {
+        p.Figure(name, value, unit);
+      });
+  cases += PipelinePerfCases(
       options, [&p](const std::string& name, double value, const char* unit) {
         p.Figure(name, value, unit);
       });

@@ -22,15 +22,9 @@
 // the visible id; boundary rounding).
 #pragma once
 
-#include <functional>
-#include <string>
-
 #include "perf/perf.h"
 
 namespace occ {
-
-using PerfFigure = std::function<void(const std::string& name, double value,
-                                      const char* unit)>;
 
 // Runs the cases when options.filter is empty or "render_duck" contains it;
 // returns the number of cases run (0 or 1). Throws occ::Error when the

@@ -3,6 +3,7 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -150,6 +151,68 @@ TEST(Png, TruncatedAndForeignFilesAreBadInput) {
   EXPECT_THROW(DecodePngGray8("{\"json\": true}", "x.png"), Error);
   test::TempDir dir;
   EXPECT_THROW(ReadPngRgb8(dir.path() / "missing.png"), Error);
+}
+
+// Decoding into an image that held another one: a larger buffer is reused
+// and a smaller one grown, with the same pixels as a fresh decode; after a
+// failure the image is empty.
+TEST(Png, ReadIntoReusesTheBufferAndIsEmptiedByAFailure) {
+  test::TempDir dir;
+  std::vector<uint8_t> big_bits(50 * 40), small_bits(9 * 7);
+  for (size_t i = 0; i < big_bits.size(); ++i) big_bits[i] = (i % 5) == 0;
+  for (size_t i = 0; i < small_bits.size(); ++i) small_bits[i] = (i % 3) == 1;
+  const fs::path big = dir.path() / "big.png", small = dir.path() / "small.png";
+  WritePng(big, MaskImage(50, 40, big_bits.data()));
+  WritePng(small, MaskImage(9, 7, small_bits.data()));
+  ImageGray8 m;
+  for (const fs::path& p : {big, small, big, small}) {
+    ReadPngGray8(p, &m);
+    const ImageGray8 fresh = ReadPngGray8(p);
+    EXPECT_EQ(m.width, fresh.width);
+    EXPECT_EQ(m.height, fresh.height);
+    EXPECT_EQ(m.data, fresh.data) << p;
+  }
+  const ImageGray16 depth = TestDepth(31, 17);
+  const fs::path d = dir.path() / "depth.png";
+  WritePng(d, depth);
+  ImageGray16 g{3, 2, std::vector<uint16_t>(6, 7)};
+  ReadPngGray16(d, &g);
+  EXPECT_EQ(g.width, 31);
+  EXPECT_EQ(g.height, 17);
+  EXPECT_EQ(g.data, depth.data);
+  EXPECT_THROW(ReadPngGray16(big, &g), Error);  // 8-bit, not depth
+  EXPECT_EQ(g.width, 0);
+  EXPECT_EQ(g.height, 0);
+  EXPECT_TRUE(g.data.empty());
+}
+
+// Reading skips zlib's Adler-32 of the pixels; every chunk's CRC-32 still
+// catches a changed byte anywhere in the compressed data.
+TEST(Png, AnyChangedByteOfThePixelDataIsBadInput) {
+  std::vector<uint8_t> bits(64 * 48);
+  for (size_t i = 0; i < bits.size(); ++i) bits[i] = (i / 64 + i % 64) % 9 < 4;
+  const std::string bytes = EncodePng(MaskImage(64, 48, bits.data()));
+  const size_t idat = bytes.find("IDAT");
+  ASSERT_NE(idat, std::string::npos);
+  const size_t length = (static_cast<uint8_t>(bytes[idat - 4]) << 24) |
+                        (static_cast<uint8_t>(bytes[idat - 3]) << 16) |
+                        (static_cast<uint8_t>(bytes[idat - 2]) << 8) |
+                        static_cast<uint8_t>(bytes[idat - 1]);
+  ASSERT_GT(length, 4u);
+  int refused = 0, tried = 0;
+  for (size_t k = 0; k < length; k += std::max<size_t>(1, length / 40)) {
+    std::string bad = bytes;
+    bad[idat + 4 + k] = static_cast<char>(bad[idat + 4 + k] ^ 0x10);
+    ++tried;
+    try {
+      DecodePngGray8(bad, "flipped.png");
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
+      EXPECT_EQ(e.file(), "flipped.png");
+      ++refused;
+    }
+  }
+  EXPECT_EQ(refused, tried);
 }
 
 TEST(Png, EncodeRefusesInconsistentImage) {

@@ -1,0 +1,127 @@
+#include "perf/pipeline_perf.h"
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "detector/detect.h"
+#include "generator/config.h"
+#include "generator/generator.h"
+
+namespace occ {
+namespace {
+
+namespace fs = std::filesystem;
+
+double CpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec +
+         1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+double Median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// A folder under the system's temporary directory, removed with its
+// contents when this goes out of scope.
+class ScratchDir {
+ public:
+  ScratchDir()
+      : path_(fs::temp_directory_path() /
+              ("occbench-perf-" + std::to_string(::getpid()))) {
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+}  // namespace
+
+int PipelinePerfCases(const PerfOptions& options, const PerfFigure& figure) {
+  const std::vector<std::pair<Method, std::string>> methods = {
+      {Method::kBbox, "bbox"},
+      {Method::kMaskfit, "maskfit"},
+      {Method::kEllipseUnc, "ellipse-unc"}};
+  const auto wants = [&](const std::string& name) {
+    return options.filter.empty() || name.find(options.filter) != std::string::npos;
+  };
+  bool want_generate = wants("pipeline_generate_duck_images_per_s");
+  bool want_detect = false;
+  for (const auto& m : methods)
+    want_detect |= wants("pipeline_detect_" + m.second + "_instances_per_s");
+  if (!want_generate && !want_detect) return 0;
+
+  ScratchDir scratch;
+  const GeneratorConfig config = LoadPreset("duck");
+  GenerateOptions g;
+  g.threads = 2;
+  g.force = true;
+  // One run always (the detectors need the data); more when it is a figure.
+  const int generate_runs = want_generate ? std::max(1, options.repeats / 3) : 1;
+  std::vector<double> rates, cpu;
+  const fs::path data = scratch.path() / "duck";
+  for (int r = 0; r < generate_runs; ++r) {
+    g.out = data.string();
+    const double c0 = CpuSeconds();
+    const auto t0 = std::chrono::steady_clock::now();
+    const GenerateSummary s = Generate(config, g);
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    cpu.push_back(CpuSeconds() - c0);
+    rates.push_back(s.images / wall);
+  }
+  int cases = 0;
+  if (want_generate) {
+    figure("pipeline_generate_duck_images_per_s", Median(rates), "images/s");
+    figure("pipeline_generate_duck_cpu_s", Median(cpu), "s");
+    ++cases;
+  }
+  if (!want_detect) return cases;
+
+  // Interleaved rounds: every method once per round, after a warm-up round
+  // that also brings the files into the page cache.
+  std::map<std::string, std::vector<double>> rate;
+  DetectSummary s;
+  for (int round = 0; round <= std::max(1, options.repeats); ++round) {
+    for (const auto& [method, name] : methods) {
+      for (const int threads : {2, 1}) {
+        DetectOptions o;
+        o.method = method;
+        o.threads = threads;
+        RunDetector(data, o, &s);
+        if (round > 0)
+          rate[name + (threads == 2 ? "" : "_1_thread")].push_back(s.instances /
+                                                                   s.seconds);
+      }
+    }
+  }
+  figure("pipeline_detect_images", s.images, "count");
+  figure("pipeline_detect_instances", s.instances, "count");
+  for (const auto& [method, name] : methods) {
+    const std::string key = "pipeline_detect_" + name + "_instances_per_s";
+    if (!wants(key)) continue;
+    figure(key, Median(rate[name]), "instances/s");
+    figure("pipeline_detect_" + name + "_1_thread_instances_per_s",
+           Median(rate[name + "_1_thread"]), "instances/s");
+    ++cases;
+  }
+  return cases;
+}
+
+}  // namespace occ

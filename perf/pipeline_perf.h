@@ -1,0 +1,24 @@
+// The pipeline's perf cases on a real dataset: the duck preset (100 views at
+// 640x480, 7 instances per view) generated into a temporary folder, then
+// read by the bundled detectors, timed side by side in one run.
+// Figures:
+//  - pipeline_generate_duck_images_per_s: `generate --preset duck` with 2
+//    threads, PNG writing, visibility planning and the manifest included
+//    (issue 3 target: >= 10); pipeline_generate_duck_cpu_s the process CPU
+//    time of one such run.
+//  - pipeline_detect_<method>_instances_per_s for bbox, maskfit and
+//    ellipse-unc with 2 threads (ellipse-unc: issue 4 target >= 200), and
+//    ..._1_thread for one; RunDetector's own time (masks and depth read
+//    from disk included, the scene annotations excluded), median over
+//    options.repeats interleaved rounds.
+#pragma once
+
+#include "perf/perf.h"
+
+namespace occ {
+
+// Runs the cases when options.filter is empty or matches "pipeline_..."
+// names; returns the number of cases run.
+int PipelinePerfCases(const PerfOptions& options, const PerfFigure& figure);
+
+}  // namespace occ
