@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <memory>
 #include <vector>
 
 #include "estimator/sensor_model.h"
@@ -192,11 +193,13 @@ DetectedGaussian GaussianOfEllipse(const Ellipse& e) {
   return g;
 }
 
-std::optional<Ellipsoid> RefineOffsets(const Track& track,
-                                       const Ellipsoid& init, bool with_kl,
-                                       const EstimatorOptions& options,
-                                       std::string* reason) {
-  Params x = ToParams(init);
+namespace {
+
+// Each view's eq. 12 residuals as RefineOffsets minimises them; nullopt (and
+// the reason) when a view's offsets give no ellipse.
+std::optional<std::vector<OffsetCost<true>>> OffsetViews(
+    const Track& track, bool with_kl, const EstimatorOptions& options,
+    std::string* reason) {
   std::vector<OffsetCost<true>> views;
   for (const Observation& o : track.views) {
     OffsetCost<true> v;
@@ -218,19 +221,59 @@ std::optional<Ellipsoid> RefineOffsets(const Track& track,
     }
     views.push_back(v);
   }
+  return views;
+}
+
+std::vector<OffsetCost<false>> WithoutKl(
+    const std::vector<OffsetCost<true>>& views) {
+  std::vector<OffsetCost<false>> plain;
+  for (const OffsetCost<true>& v : views) {
+    plain.push_back({v.P, v.q, v.det, v.inv_sigma, {}, 0});
+  }
+  return plain;
+}
+
+}  // namespace
+
+std::optional<Ellipsoid> RefineOffsets(const Track& track,
+                                       const Ellipsoid& init, bool with_kl,
+                                       const EstimatorOptions& options,
+                                       std::string* reason) {
+  Params x = ToParams(init);
+  std::optional<std::vector<OffsetCost<true>>> views =
+      OffsetViews(track, with_kl, options, reason);
+  if (!views) return std::nullopt;
   ceres::Problem problem;
   if (with_kl) {
-    problem.AddResidualBlock(new BatchCost<OffsetCost<true>>(std::move(views)),
+    problem.AddResidualBlock(new BatchCost<OffsetCost<true>>(std::move(*views)),
                              nullptr, x.data());
   } else {
-    std::vector<OffsetCost<false>> plain;
-    for (const OffsetCost<true>& v : views) {
-      plain.push_back({v.P, v.q, v.det, v.inv_sigma, {}, 0});
-    }
-    problem.AddResidualBlock(new BatchCost<OffsetCost<false>>(std::move(plain)),
-                             nullptr, x.data());
+    problem.AddResidualBlock(
+        new BatchCost<OffsetCost<false>>(WithoutKl(*views)), nullptr, x.data());
   }
   return Solve(problem, x, options, reason);
+}
+
+std::optional<std::vector<double>> OffsetResiduals(
+    const Track& track, const Ellipsoid& e, bool with_kl,
+    const EstimatorOptions& options, std::string* reason) {
+  const Params x = ToParams(e);
+  std::optional<std::vector<OffsetCost<true>>> views =
+      OffsetViews(track, with_kl, options, reason);
+  if (!views) return std::nullopt;
+  std::unique_ptr<ceres::CostFunction> cost;
+  if (with_kl) {
+    cost = std::make_unique<BatchCost<OffsetCost<true>>>(std::move(*views));
+  } else {
+    cost = std::make_unique<BatchCost<OffsetCost<false>>>(WithoutKl(*views));
+  }
+  std::vector<double> r(cost->num_residuals());
+  const double* params[] = {x.data()};
+  if (!cost->Evaluate(params, r.data(), nullptr)) {
+    *reason = "the ellipsoid does not project to an ellipse in every view";
+    return std::nullopt;
+  }
+  return r;
 }
 
 std::optional<Ellipsoid> RefineBoxes(const Track& track, const Ellipsoid& init,

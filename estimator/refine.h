@@ -9,6 +9,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "estimator/estimator.h"
 
@@ -20,6 +21,15 @@ std::optional<Ellipsoid> RefineOffsets(const Track& track,
                                        const Ellipsoid& init, bool with_kl,
                                        const EstimatorOptions& options,
                                        std::string* reason);
+
+// The residuals RefineOffsets minimises, at e: per view the six offset
+// residuals (e_ij - tau_ij) / sigma_ij (theta rectified, eq. 3), then with_kl
+// the divergence residual kappa_ij / sigma_obs_ij (eq. 12 in full: half the
+// sum of their squares is the cost). nullopt when e does not project to an
+// ellipse in some view (lying across its principal plane).
+std::optional<std::vector<double>> OffsetResiduals(
+    const Track& track, const Ellipsoid& e, bool with_kl,
+    const EstimatorOptions& options, std::string* reason);
 
 // bbox-plus: the four edges of the projected ellipse's box, clipped to the
 // image when its size is known, against the detected box (pixels).

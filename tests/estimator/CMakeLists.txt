@@ -1,6 +1,6 @@
 find_package(TBB REQUIRED)
 occ_test(estimator_test
-  SOURCES estimator_test.cc view_selection_test.cc
+  SOURCES estimator_test.cc view_selection_test.cc divergence_test.cc
   LIBS occ_estimator TBB::tbb)
 target_include_directories(estimator_test PRIVATE ${PROJECT_SOURCE_DIR})
 
@@ -10,6 +10,11 @@ add_executable(estimator_benchmark estimator_benchmark.cc)
 target_include_directories(estimator_benchmark PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(estimator_benchmark PRIVATE occ_estimator TBB::tbb
                       benchmark::benchmark)
+
+# A diagnostic program, not a test: evar-kl against e-var on a dataset.
+add_executable(estimator_diagnose estimator_diagnose.cc)
+target_include_directories(estimator_diagnose PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(estimator_diagnose PRIVATE occ_estimator TBB::tbb)
 
 # The verbs as a user runs them (needs the occbench executable).
 occ_test(estimator_cli_test SOURCES estimate_cli_test.cc

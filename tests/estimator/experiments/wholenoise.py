@@ -1,0 +1,58 @@
+# Experiment only: oracle-like detections whose noise is on the ellipse as a
+# whole (centre shift, common scale, aspect, angle; offsets self-consistent),
+# reporting the offsets' true marginal stds and sigma_obs = RMS divergence,
+# both from 256 draws of the same noise. Not the repo's oracle.
+import json, glob, math, sys, os
+import numpy as np
+sys.path.insert(0, '/tmp/est5')
+data, src, out = sys.argv[1], sys.argv[2], sys.argv[3]
+gt = {}
+for f in glob.glob(os.path.join(data, '*', '*', 'scene_gt_ellipse.json')):
+    sid = int(os.path.basename(os.path.dirname(f)))
+    for im, lst in json.load(open(f)).items():
+        for g in lst:
+            if g.get('ellipse') and g.get('Q'):
+                gt[(sid, int(im), g['inst_id'])] = g
+def offsets(e, q):
+    cx, cy, a, b, th = e; qx, qy, ql = q
+    el = 2 * math.sqrt(a * a + b * b); s = ql / el
+    return np.array([(cx - qx) / el, (cy - qy) / el, math.log(2 * a / el),
+                     math.log(2 * b / el), th / math.pi, math.log((s + 1) / 2)])
+def cov(e):
+    cx, cy, a, b, th = e
+    R = np.array([[math.cos(th), -math.sin(th)], [math.sin(th), math.cos(th)]])
+    return np.array([cx, cy]), R @ np.diag([a * a, b * b]) @ R.T
+def kl(g, p):
+    mg, Sg = cov(g); mp, Sp = cov(p); Si = np.linalg.inv(Sp); d = mp - mg
+    return 0.5 * np.trace(Si @ Sg) + 0.5 * d @ Si @ d - 1 + 0.5 * math.log(np.linalg.det(Sp) / np.linalg.det(Sg))
+def canon(e):
+    cx, cy, a, b, th = e
+    if b > a: a, b, th = b, a, th + math.pi / 2
+    th = (th + math.pi / 2) % math.pi - math.pi / 2
+    if th <= -math.pi / 2 + 1e-15: th += math.pi
+    return [cx, cy, a, b, th]
+def draw(e, grow, rng):
+    cx, cy, a, b, th = e; el = 2 * math.sqrt(a * a + b * b)
+    z = rng.standard_normal(5)
+    sc = math.exp(0.04 * grow * z[2]); asp = math.exp(0.03 * grow * z[3] / 2)
+    return canon([cx + 0.01 * grow * el * z[0], cy + 0.01 * grow * el * z[1],
+                  a * sc * asp, b * sc / asp, th + 0.01 * math.pi * grow * z[4]])
+dets = json.load(open(src))
+outl = []
+for d in dets['detections']:
+    k = (d['scene_id'], d['im_id'], d.get('inst_id'))
+    g = gt[k]; q = g['Q']; e = g['ellipse']; grow = 1 + 3 * (1 - min(max(g['visib_fract'], 0), 1))
+    rng = np.random.default_rng(hash(k) % (2**32))
+    go = offsets(e, q)
+    p = draw(e, grow, rng)
+    offs, kls = [], []
+    for _ in range(256):
+        f = draw(e, grow, rng)
+        o = offsets(f, q) - go; o[4] = (o[4] + 0.5) % 1 - 0.5
+        offs.append(o); kls.append(kl(e, f))
+    d['ellipse'] = p; d['offsets'] = list(offsets(p, q)); d['Q'] = q
+    d['sigma'] = list(np.sqrt((np.array(offs) ** 2).mean(0)))
+    d['sigma_obs'] = math.sqrt(np.mean(np.array(kls) ** 2))
+    outl.append(d)
+dets['detections'] = outl
+json.dump(dets, open(out, 'w'))
