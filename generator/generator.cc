@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <future>
 
 #include "dataset/atomic_io.h"
 #include "dataset/coco.h"
@@ -19,6 +20,7 @@
 #include "generator/progress.h"
 #include "generator/scene_plan.h"
 #include "occbench/version.h"
+#include "renderer/image.h"
 
 namespace occ {
 namespace {
@@ -134,6 +136,15 @@ GenerateSummary Generate(const GeneratorConfig& config,
       options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
 
+  // Textures (of model files) and background images are read through
+  // OpenImageIO, whose loading takes about 0.5 s: on another thread while
+  // the models load and their MVEEs are computed. Joined before return.
+  std::future<void> reader;
+  bool reads_images = config.background.kind == Background::Kind::kImage;
+  for (const ObjectGroup& g : config.objects)
+    for (const std::string& m : g.models)
+      reads_images |= m != "fruit" && m != "cup" && m != "leaf";
+  if (reads_images) reader = std::async(std::launch::async, render::PreloadImageReader);
   ModelLibrary library;
   const ModelSet models = ResolveModels(config, options.source, &library);
   // Only after the config and models are known good does a folder appear.

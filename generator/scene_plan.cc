@@ -371,6 +371,7 @@ std::vector<InstanceVisibility> Measure(const PlanContext& ctx, const Layout& la
   }
   spec.want_rgb = false;
   spec.want_amodal = true;
+  spec.labelled_region_only = true;  // only the targets are labelled
   return MeasureVisibility(ctx.renderer->Render(spec), cam, inst);
 }
 

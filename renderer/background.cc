@@ -1,5 +1,7 @@
 #include "renderer/background.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -49,6 +51,8 @@ inline float Smooth(float t) { return t * t * (3 - 2 * t); }
 BackgroundShader::BackgroundShader(const Background& background, int width,
                                    int height, const LinearImage* image)
     : kind_(background.kind),
+      width_(width),
+      height_(height),
       color_(background.color),
       color2_(background.color2),
       image_(image) {
@@ -143,7 +147,29 @@ float BackgroundShader::Pattern(float u, float v) const {
       w_noise_ * noise + w_stripes_ * stripes + w_checks_ * checks, 0.0f, 1.0f);
 }
 
+void BackgroundShader::BuildPixelTable(std::vector<float>* table) const {
+  table->resize(static_cast<size_t>(width_) * height_ * 3);
+  float* out = table->data();
+  tbb::parallel_for(0, height_, [&](int v) {
+    for (int u = 0; u < width_; ++u) {
+      const Eigen::Vector3f c = At(static_cast<float>(u), static_cast<float>(v));
+      float* p = out + 3 * (static_cast<size_t>(v) * width_ + u);
+      p[0] = c[0];
+      p[1] = c[1];
+      p[2] = c[2];
+    }
+  });
+}
+
 Eigen::Vector3f BackgroundShader::At(float u, float v) const {
+  if (table_ != nullptr) {
+    const int iu = static_cast<int>(u), iv = static_cast<int>(v);
+    if (static_cast<float>(iu) == u && static_cast<float>(iv) == v && iu >= 0 &&
+        iv >= 0 && iu < width_ && iv < height_) {
+      const float* p = table_ + 3 * (static_cast<size_t>(iv) * width_ + iu);
+      return {p[0], p[1], p[2]};
+    }
+  }
   switch (kind_) {
     case Background::Kind::kSolid:
       return color_;

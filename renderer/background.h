@@ -22,6 +22,14 @@ class BackgroundShader {
   // Linear RGB at continuous pixel position (u, v) (centres at integers).
   Eigen::Vector3f At(float u, float v) const;
 
+  // For a background seen in many views of one size (a static scene): the
+  // colours At() gives at every pixel centre, width * height * 3 floats,
+  // row-major. Built once and handed to the shader of each later view with
+  // UsePixelTable, At(u, v) at a pixel centre then reads the same values
+  // instead of computing them (sub-pixel samples still compute).
+  void BuildPixelTable(std::vector<float>* table) const;
+  void UsePixelTable(const float* table) { table_ = table; }
+
  private:
   float Pattern(float u, float v) const;  // mixing weight in [0, 1]
 
@@ -36,6 +44,8 @@ class BackgroundShader {
   };
 
   Background::Kind kind_;
+  int width_ = 0, height_ = 0;
+  const float* table_ = nullptr;
   Eigen::Vector3f color_, color2_;
   const LinearImage* image_ = nullptr;
   // kImage: texel = (u + 0.5 - width / 2) * scale_ + image size / 2.

@@ -104,6 +104,8 @@ const OiioModule& Oiio() {
 
 }  // namespace
 
+void PreloadImageReader() { Oiio(); }
+
 bool LoadLinearImage(const std::string& path, LinearImage* out,
                      std::string* error) {
   const OiioModule& oiio = Oiio();

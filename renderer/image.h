@@ -29,6 +29,12 @@ struct LinearImage {
 bool LoadLinearImage(const std::string& path, LinearImage* out,
                      std::string* error);
 
+// Loads the image reader module now (OpenImageIO and its ~250 libraries:
+// about 0.5 s of CPU), for a caller that will read images later and can do
+// it on another thread meanwhile; LoadLinearImage otherwise loads it on
+// first use. Safe to call from any thread, any number of times.
+void PreloadImageReader();
+
 // The sRGB transfer function, exact.
 float SrgbToLinear(float c);
 float LinearToSrgb(float c);

@@ -102,9 +102,17 @@ class DenormalsOff {
 // Visible labels, depth and (view.want_rgb) RGB of the whole image into
 // frame (already sized). instance_scratch: width * height ints, used when
 // supersampling (the instance index seen at each pixel centre, -1 none).
+// A pixel box: u in [x0, x0 + w), v in [y0, y0 + h).
+struct PixelBox {
+  int x0 = 0, y0 = 0, w = 0, h = 0;
+};
+
+// Traces the pixels of `region` (the whole image, or a part when
+// view.labelled_region_only; the rest is then background).
 void RenderVisiblePass(const SceneRef& scene, const ViewSpec& view,
                        const RayGen& rays, const BackgroundShader& background,
-                       int32_t* instance_scratch, Frame* frame);
+                       const PixelBox& region, int32_t* instance_scratch,
+                       Frame* frame);
 
 // Amodal masks of every labelled instance into frame->amodal, after the
 // visible pass (visible pixels are merged into the masks).

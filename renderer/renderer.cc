@@ -3,12 +3,14 @@
 #include "renderer/renderer.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <mutex>
 #include <set>
 
 #include "geometry/error.h"
+#include "geometry/projection.h"
 #include "renderer/render_internal.h"
 
 namespace occ {
@@ -30,6 +32,14 @@ struct Renderer::Impl {
   mutable std::mutex render_mutex;
   mutable std::map<std::string, std::shared_ptr<const LinearImage>> backgrounds;
   mutable std::vector<int32_t> instance_scratch;
+  // The background of the last RGB view and, from its second view on, its
+  // pixel-centre table (BackgroundShader::BuildPixelTable): a static
+  // scene's views share one background; views that each draw their own
+  // never build one.
+  mutable Background last_background;
+  mutable int last_width = 0, last_height = 0;
+  mutable std::vector<float> background_table;
+  mutable bool background_table_valid = false;
 
   void Check(const char* what) {
     const RTCError code = rtcGetDeviceError(device);
@@ -61,6 +71,38 @@ struct Renderer::Impl {
     rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
     rtcCommitGeometry(g);
     return g;
+  }
+
+  // The pixel box of every labelled instance's projected bound grown by
+  // one pixel (as the amodal pass bounds its masks), clipped to the image;
+  // the whole image when one of them has no bound or its projection is not
+  // an ellipse. Instances wholly behind the camera add nothing.
+  render::PixelBox LabelledRegion(const ViewSpec& view) const {
+    const render::PixelBox whole{0, 0, view.width, view.height};
+    double u0 = view.width, v0 = view.height, u1 = -1, v1 = -1;
+    for (const InstanceData& inst : instances) {
+      if (inst.label < 0) continue;
+      if (!inst.bound) return whole;
+      const Projection proj = ProjectEllipsoid(*inst.bound, view.camera);
+      if (proj.status == ProjectionStatus::kBehindCamera) continue;
+      if (proj.status != ProjectionStatus::kEllipse || !proj.ellipse) return whole;
+      Ellipse e = *proj.ellipse;
+      e.a += 1.0;
+      e.b += 1.0;
+      const Eigen::Vector4d box = BoundingBox(e);
+      if (!box.allFinite()) return whole;
+      u0 = std::min(u0, std::ceil(box[0]));
+      v0 = std::min(v0, std::ceil(box[1]));
+      u1 = std::max(u1, std::floor(box[0] + box[2]));
+      v1 = std::max(v1, std::floor(box[1] + box[3]));
+    }
+    u0 = std::max(u0, 0.0);
+    v0 = std::max(v0, 0.0);
+    u1 = std::min(u1, view.width - 1.0);
+    v1 = std::min(v1, view.height - 1.0);
+    if (u1 < u0 || v1 < v0) return {0, 0, 0, 0};
+    return {static_cast<int>(u0), static_cast<int>(v0),
+            static_cast<int>(u1 - u0) + 1, static_cast<int>(v1 - v0) + 1};
   }
 
   std::shared_ptr<const LinearImage> Texture(const std::string& path) {
@@ -249,6 +291,9 @@ void Renderer::Render(const ViewSpec& view, Frame* out) const {
                    "expected [fx s cx; 0 fy cy; 0 0 1] with fx, fy > 0");
   if (!view.camera.R_w2c.allFinite() || !view.camera.t_w2c.allFinite())
     throw BadInput("", "view.camera", "R_w2c and t_w2c must be finite");
+  if (view.labelled_region_only && view.want_rgb)
+    throw BadInput("", "view.labelled_region_only",
+                   "traces part of the image: needs want_rgb = false");
 
   std::lock_guard<std::mutex> lock(impl_->render_mutex);
   std::shared_ptr<const LinearImage> bg_image;
@@ -278,11 +323,33 @@ void Renderer::Render(const ViewSpec& view, Frame* out) const {
   scene.models = &impl_->models;
   scene.instances = &impl_->instances;
   const render::RayGen rays(view.camera);
-  const render::BackgroundShader background(view.background, view.width,
-                                            view.height, bg_image.get());
+  render::BackgroundShader background(view.background, view.width, view.height,
+                                      bg_image.get());
+  if (view.want_rgb && view.background.kind != Background::Kind::kSolid) {
+    const Background& b = view.background;
+    const Background& last = impl_->last_background;
+    const bool same = impl_->last_width == view.width &&
+                      impl_->last_height == view.height && last.kind == b.kind &&
+                      last.color == b.color && last.color2 == b.color2 &&
+                      last.pattern_seed == b.pattern_seed &&
+                      last.image_path == b.image_path;
+    if (!same) {
+      impl_->last_background = b;
+      impl_->last_width = view.width;
+      impl_->last_height = view.height;
+      impl_->background_table_valid = false;
+    } else if (!impl_->background_table_valid) {
+      background.BuildPixelTable(&impl_->background_table);
+      impl_->background_table_valid = true;
+    }
+    if (impl_->background_table_valid)
+      background.UsePixelTable(impl_->background_table.data());
+  }
   if (view.want_rgb && view.rgb_samples > 1)
     impl_->instance_scratch.resize(pixels);
-  render::RenderVisiblePass(scene, view, rays, background,
+  render::PixelBox region{0, 0, view.width, view.height};
+  if (view.labelled_region_only) region = impl_->LabelledRegion(view);
+  render::RenderVisiblePass(scene, view, rays, background, region,
                             impl_->instance_scratch.data(), &frame);
   if (view.want_amodal) {
     render::RenderAmodalPass(scene, view, rays, &frame);

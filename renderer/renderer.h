@@ -100,6 +100,14 @@ struct ViewSpec {
       1;  // supersampling per axis for RGB, 1..8 (1 = pixel centre)
   bool want_rgb = true;
   bool want_amodal = true;
+  // Visibility checks: trace the visible pass only over the pixel box that
+  // holds every labelled instance's projected bound (grown by one pixel);
+  // the pixels outside read as background (label -1, depth 0). A labelled
+  // instance's silhouette lies inside its bound's projection, so its
+  // visible pixels, amodal mask and counts are those of a whole frame.
+  // Falls back to the whole frame when a labelled instance has no bound or
+  // one not wholly in front of the camera. Needs want_rgb = false.
+  bool labelled_region_only = false;
   Light light;
   Background background;
 };

@@ -19,11 +19,14 @@ namespace {
 // are an edge (self-occlusion); a plane needs a grazing angle to get there.
 constexpr float kDepthEdge = 0.02f;
 
+// The tiles (of the image's kTile grid) that meet `region`.
 template <typename Fn>
-void ForTiles(int width, int height, Fn&& fn) {
-  const int tiles_x = (width + kTile - 1) / kTile;
-  const int tiles_y = (height + kTile - 1) / kTile;
-  tbb::parallel_for(tbb::blocked_range2d<int>(0, tiles_y, 0, tiles_x),
+void ForTiles(const PixelBox& region, Fn&& fn) {
+  const int tx0 = region.x0 / kTile, ty0 = region.y0 / kTile;
+  const int tx1 = (region.x0 + region.w + kTile - 1) / kTile;
+  const int ty1 = (region.y0 + region.h + kTile - 1) / kTile;
+  if (region.w <= 0 || region.h <= 0) return;
+  tbb::parallel_for(tbb::blocked_range2d<int>(ty0, ty1, tx0, tx1),
                     [&](const tbb::blocked_range2d<int>& r) {
                       DenormalsOff ftz;
                       for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty)
@@ -132,7 +135,8 @@ void AntialiasTile(const SceneRef& scene, const ViewSpec& view,
 
 void RenderVisiblePass(const SceneRef& scene, const ViewSpec& view,
                        const RayGen& rays, const BackgroundShader& background,
-                       int32_t* instance_scratch, Frame* frame) {
+                       const PixelBox& region, int32_t* instance_scratch,
+                       Frame* frame) {
   const int W = view.width, H = view.height;
   std::vector<int32_t> labels(scene.instances->size());
   for (size_t i = 0; i < labels.size(); ++i)
@@ -144,8 +148,12 @@ void RenderVisiblePass(const SceneRef& scene, const ViewSpec& view,
   float* out_depth = frame->depth.data();
   uint8_t* out_rgb = frame->rgb.data();
   const uint8_t* srgb = SrgbTable();
+  if (region.x0 != 0 || region.y0 != 0 || region.w != W || region.h != H) {
+    std::fill(frame->visible_label.begin(), frame->visible_label.end(), -1);
+    std::fill(frame->depth.begin(), frame->depth.end(), 0.0f);
+  }
 
-  ForTiles(W, H, [&](int tu, int tv) {
+  ForTiles(region, [&](int tu, int tv) {
     RTCIntersectContext ctx, shadow_ctx;
     InitContexts(&ctx, &shadow_ctx);
     alignas(64) int valid[kPacket];
@@ -154,7 +162,8 @@ void RenderVisiblePass(const SceneRef& scene, const ViewSpec& view,
     const int tu1 = std::min(tu + kTile, W), tv1 = std::min(tv + kTile, H);
     for (int v0 = tv; v0 < tv1; v0 += kPacketSide) {
       for (int u0 = tu; u0 < tu1; u0 += kPacketSide) {
-        rays.Fill(u0, v0, 0, 0, 0, 0, W, H, valid, &rh.ray);
+        rays.Fill(u0, v0, 0, 0, region.x0, region.y0, region.w, region.h,
+                  valid, &rh.ray);
         InitHit(&rh);
         rtcIntersect16(valid, scene.top, &ctx, &rh);
         for (int k = 0; k < kPacket; ++k) {
@@ -188,7 +197,7 @@ void RenderVisiblePass(const SceneRef& scene, const ViewSpec& view,
   });
   // Edges read their neighbours' ids and depths: after the whole first pass.
   if (antialias) {
-    ForTiles(W, H, [&](int tu, int tv) {
+    ForTiles(region, [&](int tu, int tv) {
       AntialiasTile(scene, view, rays, background, light, instance_scratch, tu,
                     tv, frame);
     });

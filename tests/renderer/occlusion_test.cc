@@ -136,6 +136,46 @@ TEST(Amodal, MaskVisibIsInsideMask) {
   }
 }
 
+// Visibility checks trace only the box of the labelled instances' bounds:
+// their visible pixels, depths there and amodal masks are the whole frame's,
+// the occluders outside read as background, and RGB is refused.
+TEST(Renderer, LabelledRegionOnlyKeepsTheLabelledInstancesExact) {
+  Models m;
+  ViewSpec view = View(240, 180, 300, 120, 90);
+  view.want_amodal = true;
+  RenderInstance occluder = m.Box(kBoxAt, 1);
+  occluder.label = -1;
+  m.renderer.SetLayout({m.Sphere(kSphereAt, 0), occluder, m.Wall()});
+  const Frame whole = m.renderer.Render(view);
+  ViewSpec part_view = view;
+  part_view.labelled_region_only = true;
+  const Frame part = m.renderer.Render(part_view);
+  int inside = 0, outside = 0, occluded = 0;
+  for (size_t p = 0; p < whole.visible_label.size(); ++p) {
+    EXPECT_EQ(part.visible_label[p] == 0, whole.visible_label[p] == 0) << p;
+    EXPECT_LE(part.visible_label[p], 0);
+    if (whole.visible_label[p] == 0) {
+      EXPECT_EQ(part.depth[p], whole.depth[p]) << p;
+      ++inside;
+    } else if (part.depth[p] == 0) {
+      ++outside;  // not traced: beyond the sphere's bound
+    } else {
+      ++occluded;  // traced: the occluder or wall within the bound's box
+    }
+  }
+  EXPECT_GT(inside, 500);
+  EXPECT_GT(outside, 10000);
+  EXPECT_GT(occluded, 100);
+  ASSERT_EQ(part.amodal.size(), 1u);
+  ASSERT_EQ(whole.amodal.size(), 1u);
+  EXPECT_EQ(part.amodal[0].mask, whole.amodal[0].mask);
+  EXPECT_EQ(part.amodal[0].px_count_all, whole.amodal[0].px_count_all);
+  EXPECT_EQ(part.amodal[0].complete, whole.amodal[0].complete);
+  EXPECT_TRUE(part.amodal[0].complete);
+  part_view.want_rgb = true;
+  EXPECT_THROW(m.renderer.Render(part_view), Error);
+}
+
 TEST(Amodal, ExtendsBeyondTheImageBorder) {
   Models m;
   // The sphere is cut by the right border of the small image; the big image

@@ -218,6 +218,37 @@ TEST(Background, PatternIsAPureFunctionOfTheSeed) {
   EXPECT_GT(hi[2] - lo[2], 40);  // a pattern, not a flat colour
 }
 
+// A static scene's views share a background: from the second view on the
+// renderer reads its pixel-centre colours from a table. Every frame, with
+// supersampled edges (whose sub-pixel samples still compute the pattern),
+// equals the first frame and a fresh renderer's, and a view with another
+// background in between changes nothing.
+TEST(Background, RepeatedViewsReadTheSameColoursAsTheFirst) {
+  const TriangleMesh box = test::MakeBox({40, 40, 40});
+  ViewSpec view = Oblique(120, 90);
+  view.rgb_samples = 2;
+  view.background.kind = Background::Kind::kPattern;
+  view.background.pattern_seed = 5;
+  ViewSpec other = view;
+  other.background.pattern_seed = 6;
+  Renderer fresh;
+  RenderInstance inst;
+  inst.model = fresh.AddModel(box);
+  fresh.SetLayout({inst});
+  const Frame expected = fresh.Render(view);
+  Renderer r;
+  inst.model = r.AddModel(box);
+  r.SetLayout({inst});
+  std::vector<Frame> frames;
+  for (const ViewSpec* v : {&view, &view, &view, &other, &view, &view})
+    frames.push_back(r.Render(*v));
+  int background_pixels = 0;
+  for (int label : expected.visible_label) background_pixels += label < 0;
+  EXPECT_GT(background_pixels, 1000);
+  for (size_t i : {0, 1, 2, 4, 5}) EXPECT_EQ(frames[i].rgb, expected.rgb) << i;
+  EXPECT_NE(frames[3].rgb, expected.rgb);
+}
+
 TEST(Background, ImageIsScaledToCover) {
   // 4 x 2: left half red, right half blue. An 80 x 80 view covers it at 40x
   // and shows its middle two columns: pixel u sees texel x = (u + 0.5) / 40
