@@ -4,7 +4,6 @@
 # both from 256 draws of the same noise. Not the repo's oracle.
 import json, glob, math, sys, os
 import numpy as np
-sys.path.insert(0, '/tmp/est5')
 data, src, out = sys.argv[1], sys.argv[2], sys.argv[3]
 gt = {}
 for f in glob.glob(os.path.join(data, '*', '*', 'scene_gt_ellipse.json')):
