@@ -4,32 +4,9 @@
 # both from 256 draws of the same noise. Not the repo's oracle.
 import json, glob, math, sys, os
 import numpy as np
+from common import load_gt, offsets, cov, kl, canon
 data, src, out = sys.argv[1], sys.argv[2], sys.argv[3]
-gt = {}
-for f in glob.glob(os.path.join(data, '*', '*', 'scene_gt_ellipse.json')):
-    sid = int(os.path.basename(os.path.dirname(f)))
-    for im, lst in json.load(open(f)).items():
-        for g in lst:
-            if g.get('ellipse') and g.get('Q'):
-                gt[(sid, int(im), g['inst_id'])] = g
-def offsets(e, q):
-    cx, cy, a, b, th = e; qx, qy, ql = q
-    el = 2 * math.sqrt(a * a + b * b); s = ql / el
-    return np.array([(cx - qx) / el, (cy - qy) / el, math.log(2 * a / el),
-                     math.log(2 * b / el), th / math.pi, math.log((s + 1) / 2)])
-def cov(e):
-    cx, cy, a, b, th = e
-    R = np.array([[math.cos(th), -math.sin(th)], [math.sin(th), math.cos(th)]])
-    return np.array([cx, cy]), R @ np.diag([a * a, b * b]) @ R.T
-def kl(g, p):
-    mg, Sg = cov(g); mp, Sp = cov(p); Si = np.linalg.inv(Sp); d = mp - mg
-    return 0.5 * np.trace(Si @ Sg) + 0.5 * d @ Si @ d - 1 + 0.5 * math.log(np.linalg.det(Sp) / np.linalg.det(Sg))
-def canon(e):
-    cx, cy, a, b, th = e
-    if b > a: a, b, th = b, a, th + math.pi / 2
-    th = (th + math.pi / 2) % math.pi - math.pi / 2
-    if th <= -math.pi / 2 + 1e-15: th += math.pi
-    return [cx, cy, a, b, th]
+gt = load_gt(data)
 def draw(e, grow, rng):
     cx, cy, a, b, th = e; el = 2 * math.sqrt(a * a + b * b)
     z = rng.standard_normal(5)
