@@ -24,12 +24,11 @@ void LoadImageInput(const std::filesystem::path& scene_dir,
                     ImageInput* out) {
   namespace fs = std::filesystem;
   ImageInput& in = *out;
-  // Every pixel buffer is reused from the previous image this thread read:
-  // at 640x480 each is 0.3 to 1.2 MB, and fresh ones cost page faults.
+  // The image-sized buffers (depth, mask, labels) are reused from the
+  // previous image this thread read: at 640x480 each is 0.3 to 1.2 MB, and
+  // fresh ones cost page faults.
   thread_local ImageGray16 depth;
   thread_local ImageGray8 m;
-  for (InstanceMask& im : in.masks) im.pixels.clear();
-  std::vector<InstanceMask> spare = std::move(in.masks);
   in.masks.clear();
   in.scene_id = scene_id;
   in.im_id = im_id;
@@ -65,10 +64,6 @@ void LoadImageInput(const std::filesystem::path& scene_dir,
                          std::to_string(in.height));
     }
     InstanceMask im;
-    if (!spare.empty()) {
-      im.pixels = std::move(spare.back().pixels);  // its capacity
-      spare.pop_back();
-    }
     im.gt_index = static_cast<int>(g);
     im.obj_id = gts[g].obj_id;
     im.inst_id = ids[g].inst_id;

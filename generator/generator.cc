@@ -143,7 +143,7 @@ GenerateSummary Generate(const GeneratorConfig& config,
   bool reads_images = config.background.kind == Background::Kind::kImage;
   for (const ObjectGroup& g : config.objects)
     for (const std::string& m : g.models)
-      reads_images |= m != "fruit" && m != "cup" && m != "leaf";
+      reads_images |= !IsProceduralModel(m);
   if (reads_images) reader = std::async(std::launch::async, render::PreloadImageReader);
   ModelLibrary library;
   const ModelSet models = ResolveModels(config, options.source, &library);

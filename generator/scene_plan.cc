@@ -24,10 +24,6 @@ constexpr int kCoarse = 3;
 constexpr double kCoarseSlack = 0.08;
 constexpr double kCoarseMargin = 0.02;
 
-bool IsProcedural(const std::string& s) {
-  return s == "fruit" || s == "cup" || s == "leaf";
-}
-
 }  // namespace
 
 ModelSet ResolveModels(const GeneratorConfig& config, const std::string& file,
@@ -39,7 +35,7 @@ ModelSet ResolveModels(const GeneratorConfig& config, const std::string& file,
     for (size_t m = 0; m < group.models.size(); ++m) {
       const std::string& source = group.models[m];
       const int variants =
-          group.vary_shape && IsProcedural(source) ? kShapeVariants : 1;
+          group.vary_shape && IsProceduralModel(source) ? kShapeVariants : 1;
       std::vector<int> indices;
       for (int v = 0; v < variants; ++v) {
         ModelSpec spec;

@@ -13,6 +13,7 @@
 #include "detector/detect.h"
 #include "generator/config.h"
 #include "generator/generator.h"
+#include "perf/timing.h"
 
 namespace occ {
 namespace {
@@ -24,11 +25,6 @@ double CpuSeconds() {
   getrusage(RUSAGE_SELF, &u);
   return u.ru_utime.tv_sec + u.ru_stime.tv_sec +
          1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-
-double Median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
 }
 
 // A folder under the system's temporary directory, removed with its

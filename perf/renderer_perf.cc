@@ -14,6 +14,7 @@
 
 #include "geometry/error.h"
 #include "geometry/mvee.h"
+#include "perf/timing.h"
 #include "renderer/renderer.h"
 #include "scenes/bundled_models.h"
 #include "scenes/mesh_loader.h"
@@ -287,11 +288,6 @@ class BareLoop {
   std::vector<int32_t> labels_;
   float m_[3][3], o_[3];
 };
-
-double Median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
 
 template <typename Fn>
 double TimeMs(Fn&& fn) {

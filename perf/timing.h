@@ -7,6 +7,12 @@
 
 namespace occ {
 
+// The median of v (the upper one for an even count); v must not be empty.
+inline double Median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
 // Runs fn `repeats` times (after one warm-up) and returns the median
 // wall-clock time in milliseconds.
 template <typename Fn>

@@ -43,21 +43,16 @@ void PlanRegion(const InstanceData& inst, const ViewSpec& view, Job* job,
   mask->w = W;
   mask->h = H;
   mask->complete = false;
-  if (!inst.bound) return;
-  const Projection proj = ProjectEllipsoid(*inst.bound, view.camera);
-  if (proj.status == ProjectionStatus::kBehindCamera) {
+  const BoundRegion region = ProjectBound(inst, view.camera);
+  if (region.kind == BoundRegion::Kind::kBehind) {
     mask->w = mask->h = 0;
     mask->complete = true;
     return;
   }
-  if (proj.status != ProjectionStatus::kEllipse || !proj.ellipse) return;
-  Ellipse e = *proj.ellipse;
-  e.a += 1.0;  // the ellipse with axes grown by d contains its d-offset
-  e.b += 1.0;
-  const Eigen::Vector4d box = BoundingBox(e);
-  if (!box.allFinite()) return;
-  const double u_lo = std::ceil(box[0]), u_hi = std::floor(box[0] + box[2]);
-  const double v_lo = std::ceil(box[1]), v_hi = std::floor(box[1] + box[3]);
+  if (region.kind != BoundRegion::Kind::kEllipse) return;
+  const Ellipse& e = region.grown;
+  const double u_lo = region.u_lo, u_hi = region.u_hi;
+  const double v_lo = region.v_lo, v_hi = region.v_hi;
   // Clip to the image grown by its size on every side (at most 9 images of
   // rays): beyond, the mask is marked incomplete.
   const double clip_u0 = -W, clip_u1 = 2.0 * W - 1;
@@ -133,6 +128,28 @@ void TraceTile(const SceneRef& scene, const RayGen& rays, const Job& job,
 }
 
 }  // namespace
+
+BoundRegion ProjectBound(const InstanceData& inst, const Camera& camera) {
+  BoundRegion r;
+  if (!inst.bound) return r;
+  const Projection proj = ProjectEllipsoid(*inst.bound, camera);
+  if (proj.status == ProjectionStatus::kBehindCamera) {
+    r.kind = BoundRegion::Kind::kBehind;
+    return r;
+  }
+  if (proj.status != ProjectionStatus::kEllipse || !proj.ellipse) return r;
+  r.grown = *proj.ellipse;
+  r.grown.a += 1.0;
+  r.grown.b += 1.0;
+  const Eigen::Vector4d box = BoundingBox(r.grown);
+  if (!box.allFinite()) return r;
+  r.kind = BoundRegion::Kind::kEllipse;
+  r.u_lo = std::ceil(box[0]);
+  r.u_hi = std::floor(box[0] + box[2]);
+  r.v_lo = std::ceil(box[1]);
+  r.v_hi = std::floor(box[1] + box[3]);
+  return r;
+}
 
 void RenderAmodalPass(const SceneRef& scene, const ViewSpec& view,
                       const RayGen& rays, Frame* frame) {

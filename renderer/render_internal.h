@@ -12,7 +12,9 @@
 #include <optional>
 #include <vector>
 
+#include "geometry/ellipse.h"
 #include "geometry/ellipsoid.h"
+#include "geometry/projection.h"
 #include "renderer/background.h"
 #include "renderer/image.h"
 #include "renderer/renderer.h"
@@ -56,6 +58,19 @@ struct InstanceData {
   std::optional<Ellipsoid> bound;
   RTCScene alone = nullptr;  // labelled: a scene holding only this instance
 };
+
+// Where an instance's silhouette can be, from its bound: the bound's
+// projection grown by one pixel (an ellipse with axes grown by d contains
+// its d-offset) and the pixel centres of that ellipse's box, inclusive.
+// kUnbounded: no bound, or a projection that is not an ellipse (the
+// silhouette may be anywhere); kBehind: wholly behind the camera (nowhere).
+struct BoundRegion {
+  enum class Kind { kUnbounded, kBehind, kEllipse };
+  Kind kind = Kind::kUnbounded;
+  Ellipse grown;
+  double u_lo = 0, u_hi = -1, v_lo = 0, v_hi = -1;
+};
+BoundRegion ProjectBound(const InstanceData& inst, const Camera& camera);
 
 // Everything a pass reads about the scene.
 struct SceneRef {

@@ -10,7 +10,6 @@
 #include <set>
 
 #include "geometry/error.h"
-#include "geometry/projection.h"
 #include "renderer/render_internal.h"
 
 namespace occ {
@@ -73,28 +72,21 @@ struct Renderer::Impl {
     return g;
   }
 
-  // The pixel box of every labelled instance's projected bound grown by
-  // one pixel (as the amodal pass bounds its masks), clipped to the image;
-  // the whole image when one of them has no bound or its projection is not
-  // an ellipse. Instances wholly behind the camera add nothing.
+  // The pixel box holding every labelled instance's bound region
+  // (render::ProjectBound, as the amodal pass bounds its masks), clipped to
+  // the image; the whole image when one of them is unbounded.
   render::PixelBox LabelledRegion(const ViewSpec& view) const {
-    const render::PixelBox whole{0, 0, view.width, view.height};
     double u0 = view.width, v0 = view.height, u1 = -1, v1 = -1;
     for (const InstanceData& inst : instances) {
       if (inst.label < 0) continue;
-      if (!inst.bound) return whole;
-      const Projection proj = ProjectEllipsoid(*inst.bound, view.camera);
-      if (proj.status == ProjectionStatus::kBehindCamera) continue;
-      if (proj.status != ProjectionStatus::kEllipse || !proj.ellipse) return whole;
-      Ellipse e = *proj.ellipse;
-      e.a += 1.0;
-      e.b += 1.0;
-      const Eigen::Vector4d box = BoundingBox(e);
-      if (!box.allFinite()) return whole;
-      u0 = std::min(u0, std::ceil(box[0]));
-      v0 = std::min(v0, std::ceil(box[1]));
-      u1 = std::max(u1, std::floor(box[0] + box[2]));
-      v1 = std::max(v1, std::floor(box[1] + box[3]));
+      const render::BoundRegion r = render::ProjectBound(inst, view.camera);
+      if (r.kind == render::BoundRegion::Kind::kUnbounded)
+        return {0, 0, view.width, view.height};
+      if (r.kind == render::BoundRegion::Kind::kBehind) continue;
+      u0 = std::min(u0, r.u_lo);
+      v0 = std::min(v0, r.v_lo);
+      u1 = std::max(u1, r.u_hi);
+      v1 = std::max(v1, r.v_hi);
     }
     u0 = std::max(u0, 0.0);
     v0 = std::max(v0, 0.0);

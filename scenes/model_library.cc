@@ -20,10 +20,6 @@ namespace {
 
 constexpr int kFootprintPieces = 6;
 
-bool IsProcedural(const std::string& s) {
-  return s == "fruit" || s == "cup" || s == "leaf";
-}
-
 const BundledModel* FindBundled(const std::string& name) {
   for (const BundledModel& m : BundledModels())
     if (m.name == name) return &m;
@@ -37,7 +33,7 @@ std::string Lower(std::string s) {
 }
 
 std::string DefaultUp(const std::string& source) {
-  if (IsProcedural(source)) return "+z";
+  if (IsProceduralModel(source)) return "+z";
   if (FindBundled(source) != nullptr) return "+y";
   const std::string s = Lower(source);
   for (const char* ext : {".ply", ".stl"}) {
@@ -50,7 +46,7 @@ std::string DefaultUp(const std::string& source) {
 // The file as loaded, and its name for messages.
 Model LoadSource(const ModelSpec& spec, std::string* file) {
   const std::string& s = spec.source;
-  if (IsProcedural(s)) {
+  if (IsProceduralModel(s)) {
     *file = "procedural:" + s;
     if (s == "fruit") return MakeFruit(FruitVariant(spec.variant));
     if (s == "cup") return MakeCup(CupVariant(spec.variant));
@@ -165,6 +161,10 @@ std::string ContentHash(const TriangleMesh& m) {
 
 }  // namespace
 
+bool IsProceduralModel(const std::string& s) {
+  return s == "fruit" || s == "cup" || s == "leaf";
+}
+
 Eigen::Matrix3d UpRotation(const std::string& up) {
   using Eigen::Vector3d;
   if (up == "+z") return Eigen::Matrix3d::Identity();
@@ -194,7 +194,7 @@ std::shared_ptr<const LibraryModel> ModelLibrary::Get(const ModelSpec& spec) {
         "expected a size in mm >= 0 (0 keeps the file's units), got " +
             std::to_string(s.size_mm));
   }
-  if (!IsProcedural(s.source)) s.variant = 0;
+  if (!IsProceduralModel(s.source)) s.variant = 0;
   if (s.up.empty()) s.up = DefaultUp(s.source);
   UpRotation(s.up);  // validates
   char size[64];

@@ -78,6 +78,10 @@ struct LibraryModel {
 // "+z" gives I). Throws occ::Error kBadInput (field "up") for other text.
 Eigen::Matrix3d UpRotation(const std::string& up);
 
+// True for the procedural sources (fruit, cup, leaf), made by our own code;
+// every other source is a bundled model or a mesh file.
+bool IsProceduralModel(const std::string& source);
+
 class ModelLibrary {
  public:
   // Loads and prepares (or returns the cached) model. Throws occ::Error
