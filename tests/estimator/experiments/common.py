@@ -48,3 +48,13 @@ def decode(d, q):
     qx, qy, ql = q; s = 2 * math.exp(d[5]) - 1
     el = ql / s
     return [qx + d[0] * el, qy + d[1] * el, math.exp(d[2]) * el / 2, math.exp(d[3]) * el / 2, math.pi * d[4]]
+
+
+def draw_whole(e, grow, rng):
+    """One draw of noise on the ellipse as a whole: centre shift, common scale,
+    aspect and angle, each growing with `grow`."""
+    cx, cy, a, b, th = e; el = 2 * math.sqrt(a * a + b * b)
+    z = rng.standard_normal(5)
+    sc = math.exp(0.04 * grow * z[2]); asp = math.exp(0.03 * grow * z[3] / 2)
+    return canon([cx + 0.01 * grow * el * z[0], cy + 0.01 * grow * el * z[1],
+                  a * sc * asp, b * sc / asp, th + 0.01 * math.pi * grow * z[4]])

@@ -4,16 +4,14 @@
 # both from 256 draws of the same noise. Not the repo's oracle.
 import json, glob, math, sys, os
 import numpy as np
-from common import load_gt, offsets, cov, kl, canon
+from common import load_gt, offsets, kl, draw_whole
 data, src, out = sys.argv[1], sys.argv[2], sys.argv[3]
 gt = load_gt(data)
 def draw(e, grow0, rng, qf=None):
-    grow = grow0 * (qf if qf is not None else math.exp(0.5 * rng.standard_normal() - 0.25))
-    cx, cy, a, b, th = e; el = 2 * math.sqrt(a * a + b * b)
-    z = rng.standard_normal(5)
-    sc = math.exp(0.04 * grow * z[2]); asp = math.exp(0.03 * grow * z[3] / 2)
-    return canon([cx + 0.01 * grow * el * z[0], cy + 0.01 * grow * el * z[1],
-                  a * sc * asp, b * sc / asp, th + 0.01 * math.pi * grow * z[4]])
+    # The whole-ellipse noise scaled by a per-detection quality factor qf
+    # (drawn here when not given).
+    qf = qf if qf is not None else math.exp(0.5 * rng.standard_normal() - 0.25)
+    return draw_whole(e, grow0 * qf, rng)
 dets = json.load(open(src))
 outl = []
 for d in dets['detections']:

@@ -4,15 +4,9 @@
 # both from 256 draws of the same noise. Not the repo's oracle.
 import json, glob, math, sys, os
 import numpy as np
-from common import load_gt, offsets, cov, kl, canon
+from common import load_gt, offsets, kl, draw_whole as draw
 data, src, out = sys.argv[1], sys.argv[2], sys.argv[3]
 gt = load_gt(data)
-def draw(e, grow, rng):
-    cx, cy, a, b, th = e; el = 2 * math.sqrt(a * a + b * b)
-    z = rng.standard_normal(5)
-    sc = math.exp(0.04 * grow * z[2]); asp = math.exp(0.03 * grow * z[3] / 2)
-    return canon([cx + 0.01 * grow * el * z[0], cy + 0.01 * grow * el * z[1],
-                  a * sc * asp, b * sc / asp, th + 0.01 * math.pi * grow * z[4]])
 dets = json.load(open(src))
 outl = []
 for d in dets['detections']:
