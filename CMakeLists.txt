@@ -18,6 +18,8 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.9 REQUIRED)
 find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
+# libtorch (Debian's libtorch-dev, CPU): detector/cnn/ and its tests only.
+find_package(Torch REQUIRED)
 
 # One version string for the code, carried into every output file: written
 # at every build (not only at configure) by cmake/version.cmake.

@@ -23,3 +23,31 @@ target_include_directories(occ_detector PUBLIC ${PROJECT_SOURCE_DIR}
                            PRIVATE ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(occ_detector PUBLIC occ_dataset occ_geometry
                       PRIVATE TBB::tbb)
+
+# detector/cnn/: the learned detector, ellipse-cnn (libtorch, CPU). Only
+# these files include torch, so only they pay its compile time. The bundled
+# model is compiled in (cnn_default_model.cc, .incbin).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+set(OCC_CNN_MODEL ${CMAKE_CURRENT_SOURCE_DIR}/models/ellipse_cnn_default.pt)
+add_library(occ_detector_cnn
+  cnn/cnn_data.cc
+  cnn/cnn_default_model.cc
+  cnn/cnn_detect.cc
+  cnn/cnn_loss.cc
+  cnn/cnn_net.cc
+  cnn/cnn_train.cc
+)
+target_include_directories(occ_detector_cnn PUBLIC ${PROJECT_SOURCE_DIR}
+                           PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_options(occ_detector_cnn PRIVATE ${TORCH_CXX_FLAGS})
+# torch stays PRIVATE: cnn_detect.h and cnn_train.h, what apps/ includes, are
+# torch-free.
+target_link_libraries(occ_detector_cnn PUBLIC occ_dataset occ_geometry
+                      PRIVATE ${TORCH_LIBRARIES} TBB::tbb ${OpenCV_LIBS})
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${CMAKE_CURRENT_SOURCE_DIR}/models)
+if(EXISTS ${OCC_CNN_MODEL})
+  set_source_files_properties(cnn/cnn_default_model.cc PROPERTIES
+    COMPILE_DEFINITIONS "OCC_CNN_DEFAULT_MODEL=\"${OCC_CNN_MODEL}\""
+    OBJECT_DEPENDS ${OCC_CNN_MODEL})
+endif()

@@ -25,6 +25,7 @@ enum class Purpose : uint64_t {
   kViewSubset = 8,
   kMaterial = 9,
   kAimedOccluders = 10,
+  kDetectorTraining = 20,  // ellipse-cnn: (seed, iteration, slot)
 };
 
 // SplitMix64 finaliser: a bijective 64-bit mix.

@@ -1,0 +1,193 @@
+#include "detector/cnn/cnn_infer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "dataset/estimates_file.h"
+#include "dataset/layout.h"
+#include "dataset/manifest.h"
+#include "detector/cnn/cnn_data.h"
+#include "geometry/error.h"
+#include "geometry/iou.h"
+
+namespace occ::cnn {
+namespace {
+
+Ellipse Unmap(const Ellipse& e, double fx, double fy) {
+  // canvas -> dataset pixels: x = (x' - (f - 1) / 2) / f per axis.
+  Affine m;
+  m.L << 1 / fx, 0, 0, 1 / fy;
+  m.t << -(fx - 1) / 2 / fx, -(fy - 1) / 2 / fy;
+  return TransformEllipse(e, m);
+}
+
+std::vector<Detection> Suppress(std::vector<Detection> dets, double nms_iou) {
+  std::stable_sort(dets.begin(), dets.end(),
+                   [](const Detection& a, const Detection& b) {
+                     return a.score > b.score;
+                   });
+  std::vector<Detection> kept;
+  for (const Detection& d : dets) {
+    bool dup = false;
+    for (const Detection& k : kept) {
+      if (k.category == d.category &&
+          EllipseIoU(*k.ellipse, *d.ellipse) > nms_iou) {
+        dup = true;
+        break;
+      }
+    }
+    if (!dup) kept.push_back(d);
+  }
+  return kept;
+}
+
+}  // namespace
+
+torch::Tensor InputTensor(const ImageRgb8& rgb, int input_long, int* canvas_w,
+                          int* canvas_h) {
+  const double f = BaseScale(rgb.width, rgb.height, input_long);
+  const int cw = std::max(1, int(std::lround(rgb.width * f)));
+  const int ch = std::max(1, int(std::lround(rgb.height * f)));
+  const cv::Mat src(rgb.height, rgb.width, CV_8UC3,
+                    const_cast<uint8_t*>(rgb.data.data()));
+  cv::Mat dst;
+  cv::resize(src, dst, cv::Size(cw, ch), 0, 0,
+             f < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+  const int pw = (cw + 31) / 32 * 32, ph = (ch + 31) / 32 * 32;
+  torch::Tensor t = torch::zeros({1, 3, ph, pw});
+  auto acc = t.accessor<float, 4>();
+  for (int y = 0; y < ch; ++y) {
+    const uint8_t* row = dst.ptr<uint8_t>(y);
+    for (int x = 0; x < cw; ++x) {
+      for (int c = 0; c < 3; ++c) acc[0][c][y][x] = row[3 * x + c] / 255.f - 0.5f;
+    }
+  }
+  *canvas_w = cw;
+  *canvas_h = ch;
+  return t;
+}
+
+std::vector<Detection> DetectImage(EllipseNet& net, const ImageRgb8& rgb,
+                                   int scene_id, int im_id,
+                                   const CnnDetectOptions& o) {
+  int cw = 0, ch = 0;
+  const torch::Tensor x = InputTensor(rgb, net->config.input_long, &cw, &ch);
+  CnnOutput out;
+  {
+    torch::NoGradGuard g;
+    out = net->forward(x);
+  }
+  const torch::Tensor heat = torch::sigmoid(out.heat);
+  const torch::Tensor peaks =
+      torch::max_pool2d(heat, {3, 3}, {1, 1}, {1, 1});
+  const torch::Tensor keep = heat.eq(peaks).to(heat.dtype()) * heat;
+  const int64_t C = heat.size(1), H = heat.size(2), W = heat.size(3);
+  const int64_t k = std::min<int64_t>(o.max_dets, C * H * W);
+  const auto top = torch::topk(keep.view({-1}), k);
+  const torch::Tensor scores = std::get<0>(top).contiguous();
+  const torch::Tensor idx = std::get<1>(top).contiguous();
+  const torch::Tensor reg = out.reg[0].contiguous();
+  auto r = reg.accessor<float, 3>();
+  const float* sc = scores.data_ptr<float>();
+  const int64_t* id = idx.data_ptr<int64_t>();
+  const double fx = double(cw) / rgb.width, fy = double(ch) / rgb.height;
+  std::vector<Detection> dets;
+  for (int64_t i = 0; i < k; ++i) {
+    if (!(sc[i] >= o.min_score)) break;  // descending
+    const int64_t c = id[i] / (H * W), cell = id[i] % (H * W);
+    const int64_t gy = cell / W, gx = cell % W;
+    if (gx * kStride >= cw || gy * kStride >= ch) continue;  // padding
+    const double cx = kStride * (gx + r[kRegOffX][gy][gx]) + 1.5;
+    const double cy = kStride * (gy + r[kRegOffY][gy][gx]) + 1.5;
+    const double w = kStride * std::exp(std::clamp<double>(r[kRegLogW][gy][gx], -5, 8));
+    const double h = kStride * std::exp(std::clamp<double>(r[kRegLogH][gy][gx], -5, 8));
+    Offsets delta;
+    std::array<double, 6> sigma;
+    for (int j = 0; j < 6; ++j) {
+      delta[j] = r[kRegDelta + j][gy][gx];
+      sigma[j] = std::exp(0.5 * std::clamp<double>(r[kRegAlpha + j][gy][gx], -30, 30));
+    }
+    const Square q_canvas =
+        SquareFromBox(Eigen::Vector4d(cx - w / 2, cy - h / 2, w, h));
+    const std::optional<Ellipse> e = EllipseFromOffsets(delta, q_canvas);
+    if (!e) continue;
+    Detection d;
+    d.scene_id = scene_id;
+    d.im_id = im_id;
+    d.category = net->config.categories[c];
+    d.score = sc[i];
+    // Box corners back to dataset pixels (the map is a scale per axis).
+    const double x0 = (cx - w / 2 - (fx - 1) / 2) / fx;
+    const double y0 = (cy - h / 2 - (fy - 1) / 2) / fy;
+    d.bbox << x0, y0, w / fx, h / fy;
+    d.ellipse = Unmap(*e, fx, fy);
+    d.q = SquareFromBox(d.bbox);
+    d.offsets = OffsetsFromEllipse(*d.ellipse, *d.q);
+    d.sigma = sigma;
+    d.sigma_obs = std::exp(
+        0.5 * std::clamp<double>(r[kRegAlphaD][gy][gx], -30, 30));
+    dets.push_back(d);
+  }
+  return Suppress(std::move(dets), o.nms_iou);
+}
+
+std::vector<Detection> DetectDataset(EllipseNet& net,
+                                     const std::filesystem::path& dir,
+                                     const CnnDetectOptions& o, int* images) {
+  std::vector<Detection> all;
+  int n = 0;
+  for (const auto& [scene_id, scene_dir] : ListScenes(dir)) {
+    const SceneCamera cams = ReadSceneCamera(scene_dir / kSceneCameraName);
+    for (const auto& [im_id, cam] : cams) {
+      const std::filesystem::path p = RgbPath(scene_dir, im_id);
+      if (!std::filesystem::is_regular_file(p)) {
+        throw BadInput(p.string(), "",
+                       "missing: ellipse-cnn reads the RGB image of every "
+                       "image in scene_camera.json");
+      }
+      const ImageRgb8 rgb = ReadPngRgb8(p);
+      const std::vector<Detection> d = DetectImage(net, rgb, scene_id, im_id, o);
+      all.insert(all.end(), d.begin(), d.end());
+      ++n;
+    }
+  }
+  if (images) *images = n;
+  return all;
+}
+
+DetectionsFile RunCnnDetector(const std::filesystem::path& dir,
+                              const CnnDetectOptions& o,
+                              CnnDetectSummary* summary) {
+  if (!(o.min_score >= 0 && o.min_score < 1)) {
+    throw BadInput("", "--min-score", "expected a score in [0, 1)");
+  }
+  if (!(o.nms_iou > 0 && o.nms_iou <= 1)) {
+    throw BadInput("", "--nms-iou", "expected an IoU in (0, 1]");
+  }
+  if (o.max_dets < 1) throw BadInput("", "--max-dets", "expected >= 1");
+  EllipseNet net = o.model.empty() ? DefaultCnnModel() : ReadCnnModel(o.model);
+  net->eval();
+  SetTorchThreads(o.threads);
+  DetectionsFile f;
+  f.method = "ellipse-cnn";
+  f.dataset = DatasetHash(dir);
+  f.params["model"] = o.model.empty() ? "bundled default" : o.model.string();
+  f.params["min_score"] = o.min_score;
+  f.params["max_dets"] = o.max_dets;
+  f.params["nms_iou"] = o.nms_iou;
+  const auto t0 = std::chrono::steady_clock::now();
+  int images = 0;
+  f.detections = DetectDataset(net, dir, o, &images);
+  if (summary) {
+    summary->images = images;
+    summary->detections = static_cast<int>(f.detections.size());
+    summary->seconds = std::chrono::duration<double>(
+                           std::chrono::steady_clock::now() - t0)
+                           .count();
+  }
+  return f;
+}
+
+}  // namespace occ::cnn

@@ -1,0 +1,35 @@
+// ellipse-cnn's losses (paper eq. 3-9) and CenterNet's localisation losses,
+// as torch expressions. Offsets are [dx, dy, da, db, dtheta, ds] (eq. 1) in
+// the last dimension.
+#pragma once
+
+#include <torch/torch.h>
+
+namespace occ::cnn {
+
+// CenterNet's penalty-reduced focal loss (alpha 2, beta 4) of heatmap
+// logits against a Gaussian-splatted target (1 at object centres), summed
+// and divided by the number of centres (at least 1).
+torch::Tensor FocalLoss(const torch::Tensor& logits, const torch::Tensor& target);
+
+// Eq. 3 in offset units: the rectified dtheta_g - dtheta_p in (-1/2, 1/2].
+torch::Tensor RectifiedThetaDiff(const torch::Tensor& g, const torch::Tensor& p);
+
+// z_g - z_p per offset, dtheta rectified (eq. 3). [..., 6].
+torch::Tensor OffsetDiff(const torch::Tensor& gt, const torch::Tensor& pred);
+
+// Eq. 7 per offset: smooth-L1 KL loss with alpha = log sigma^2. [..., 6].
+torch::Tensor OffsetKLLoss(const torch::Tensor& diff, const torch::Tensor& alpha);
+
+// Eq. 4 then eq. 8: D_KL(N_g || N_p) of the ellipses normalised by Q, from
+// GT and predicted offsets ([..., 6] -> [...]). s' = 2 exp(ds) - 1 is
+// clamped to at least s_min so that the loss stays finite.
+torch::Tensor NormalisedDivergence(const torch::Tensor& gt,
+                                   const torch::Tensor& pred,
+                                   double s_min = 0.05);
+
+// Eq. 9: exp(-alpha_d) smoothL1(d) + alpha_d / 2.
+torch::Tensor ObservationLoss(const torch::Tensor& divergence,
+                              const torch::Tensor& alpha_d);
+
+}  // namespace occ::cnn
