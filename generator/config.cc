@@ -52,6 +52,16 @@ Eigen::Vector3f Color(JsonReader& r, const std::string& key,
   return Eigen::Vector3f((*v)[0], (*v)[1], (*v)[2]);
 }
 
+AppearanceConfig ParseAppearance(JsonReader& r, const std::string& key) {
+  AppearanceConfig a;
+  auto o = r.OptionalObject(key);
+  if (!o) return a;
+  a.color_mix = CheckedRange(*o, "color_mix", a.color_mix, 0, 1);
+  a.texture = CheckedRange(*o, "texture", a.texture, 0, 1);
+  o->CheckNoUnknownKeys();
+  return a;
+}
+
 ObjectGroup ParseGroup(JsonReader& r) {
   ObjectGroup g;
   const nlohmann::json* m = r.Has("model") ? &r.json().at("model") : nullptr;
@@ -74,6 +84,7 @@ ObjectGroup ParseGroup(JsonReader& r) {
   g.role = role == "target" ? Role::kTarget : Role::kDistractor;
   g.vary_shape = r.Bool("vary_shape", g.vary_shape);
   g.up = r.Choice("up", "", {"", "+x", "-x", "+y", "-y", "+z", "-z"});
+  g.appearance = ParseAppearance(r, "appearance");
   r.CheckNoUnknownKeys();
   return g;
 }
@@ -103,10 +114,12 @@ void ParseLayout(JsonReader& r, GeneratorConfig* c) {
         r.Number("max_tilt_deg", L.canopy.max_tilt_rad / kDeg) * kDeg;
     L.canopy.leaves = static_cast<int>(r.Integer("leaves", L.canopy.leaves, 0, 2000));
     c->leaf_size_mm = r.Positive("leaf_size_mm", c->leaf_size_mm);
+    c->leaf_appearance = ParseAppearance(r, "leaf_appearance");
   }
   if (L.kind != LayoutKind::kCanopy) {
     L.ground_plane = r.Bool("ground_plane", L.ground_plane);
     L.plane_color = Color(r, "plane_color", L.plane_color);
+    c->plane_appearance = ParseAppearance(r, "plane_appearance");
   }
   L.targets_first = r.Bool("targets_first", L.targets_first);
   L.margin = r.Number("margin", L.margin);
@@ -155,6 +168,7 @@ void ParseVisibility(JsonReader& r, VisibilityConfig* v) {
   v->max_layouts = static_cast<int>(r.Integer("max_layouts", v->max_layouts, 1, 10000));
   v->max_tries = static_cast<int>(r.Integer("max_tries", v->max_tries, 1, 100000));
   v->min_visible_px = r.Number("min_visible_px", v->min_visible_px);
+  v->camera_redraws = static_cast<int>(r.Integer("camera_redraws", v->camera_redraws, 0, 100000));
   r.CheckNoUnknownKeys();
 }
 
@@ -197,9 +211,10 @@ GeneratorConfig ParseGeneratorConfig(const nlohmann::json& j,
   if (auto l = r.OptionalObject("light")) {
     c.light.elevation_deg = CheckedRange(*l, "elevation_deg", c.light.elevation_deg, -90, 90);
     c.light.intensity = CheckedRange(*l, "intensity", c.light.intensity, 0, 10);
-    c.light.ambient = l->Number("ambient", c.light.ambient);
+    c.light.ambient = l->Range("ambient", c.light.ambient);
     c.light.color_jitter = l->Number("color_jitter", c.light.color_jitter);
-    if (c.light.ambient < 0 || c.light.ambient > 1) throw l->Bad("ambient", "expected [0, 1]");
+    if (c.light.ambient.first < 0 || c.light.ambient.second > 1)
+      throw l->Bad("ambient", "expected a number or [min, max] within [0, 1]");
     if (c.light.color_jitter < 0 || c.light.color_jitter > 1) throw l->Bad("color_jitter", "expected [0, 1]");
     l->CheckNoUnknownKeys();
   }
@@ -210,6 +225,10 @@ GeneratorConfig ParseGeneratorConfig(const nlohmann::json& j,
                                             : Background::Kind::kImage;
     c.background.color = Color(*b, "color", c.background.color);
     c.background.folder = b->String("folder", "");
+    c.background.color_jitter = b->Number("color_jitter", c.background.color_jitter);
+    if (c.background.color_jitter < 0 || c.background.color_jitter > 1)
+      throw b->Bad("color_jitter", "expected [0, 1]");
+    c.background.random_color = b->Bool("random_color", c.background.random_color);
     if (c.background.kind == Background::Kind::kImage && c.background.folder.empty())
       throw b->Bad("folder", "expected a folder of images for kind \"images\"");
     b->CheckNoUnknownKeys();
@@ -249,6 +268,9 @@ nlohmann::ordered_json Pair(const std::pair<double, double>& p) {
 nlohmann::ordered_json Rgb(const Eigen::Vector3f& c) {
   return nlohmann::ordered_json::array({c.x(), c.y(), c.z()});
 }
+nlohmann::ordered_json AppearanceJson(const AppearanceConfig& a) {
+  return {{"color_mix", Pair(a.color_mix)}, {"texture", Pair(a.texture)}};
+}
 
 }  // namespace
 
@@ -270,6 +292,9 @@ nlohmann::ordered_json ToJson(const GeneratorConfig& c) {
     o["role"] = g.role == Role::kTarget ? "target" : "distractor";
     o["vary_shape"] = g.vary_shape;
     o["up"] = g.up;
+    // Options added after datasets were published are written only when
+    // set, so that dataset.json of every config without them keeps its bytes.
+    if (!g.appearance.IsDefault()) o["appearance"] = AppearanceJson(g.appearance);
     objs.push_back(o);
   }
   const LayoutParams& L = c.layout;
@@ -286,10 +311,12 @@ nlohmann::ordered_json ToJson(const GeneratorConfig& c) {
          {"max_tilt_deg", L.canopy.max_tilt_rad / kDeg},
          {"leaves", L.canopy.leaves},
          {"leaf_size_mm", c.leaf_size_mm}};
+    if (!c.leaf_appearance.IsDefault()) l["leaf_appearance"] = AppearanceJson(c.leaf_appearance);
   }
   if (L.kind != LayoutKind::kCanopy) {
     l["ground_plane"] = L.ground_plane;
     l["plane_color"] = Rgb(L.plane_color);
+    if (!c.plane_appearance.IsDefault()) l["plane_appearance"] = AppearanceJson(c.plane_appearance);
   }
   l["targets_first"] = L.targets_first;
   l["margin"] = L.margin;
@@ -322,9 +349,12 @@ nlohmann::ordered_json ToJson(const GeneratorConfig& c) {
       {"max_layouts", V.max_layouts},
       {"max_tries", V.max_tries},
       {"min_visible_px", V.min_visible_px}};
+  if (V.camera_redraws != 0) j["visibility"]["camera_redraws"] = V.camera_redraws;
   j["light"] = {{"elevation_deg", Pair(c.light.elevation_deg)},
                 {"intensity", Pair(c.light.intensity)},
-                {"ambient", c.light.ambient},
+                {"ambient", c.light.ambient.first == c.light.ambient.second
+                                ? nlohmann::ordered_json(c.light.ambient.first)
+                                : Pair(c.light.ambient)},
                 {"color_jitter", c.light.color_jitter}};
   const BackgroundConfig& B = c.background;
   j["background"] = {{"kind", B.kind == Background::Kind::kSolid     ? "solid"
@@ -332,6 +362,8 @@ nlohmann::ordered_json ToJson(const GeneratorConfig& c) {
                                                                      : "images"},
                      {"color", Rgb(B.color)},
                      {"folder", B.folder}};
+  if (B.color_jitter != 0.08) j["background"]["color_jitter"] = B.color_jitter;
+  if (B.random_color) j["background"]["random_color"] = true;
   return j;
 }
 

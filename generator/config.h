@@ -19,6 +19,21 @@
 
 namespace occ {
 
+// Per-instance randomisation of a model's colours (the renderer's
+// Appearance; domain randomisation for training data): each instance draws
+// a blend weight in color_mix towards a random colour (each channel uniform
+// in [0.05, 0.95]) and a strength in texture for a procedural pattern in its
+// own coordinates (period 8 to 40 % of the group's size_mm). Both [0, 0]
+// (the default) keep the model's colours and draw nothing, so configs
+// without it give the bytes they gave before it existed.
+struct AppearanceConfig {
+  std::pair<double, double> color_mix = {0, 0};  // in [0, 1]
+  std::pair<double, double> texture = {0, 0};    // in [0, 1]
+  bool IsDefault() const {
+    return color_mix.second == 0 && texture.second == 0;
+  }
+};
+
 struct ObjectGroup {
   // One model, or a pool: each instance draws one of them (per scene).
   std::vector<std::string> models;
@@ -27,6 +42,7 @@ struct ObjectGroup {
   Role role = Role::kTarget;
   bool vary_shape = true;  // procedural models: a shape variant per instance
   std::string up;          // ModelSpec::up for files
+  AppearanceConfig appearance;  // drawn per instance
 };
 
 enum class VisibilityMode { kNone, kSequence, kPerView };
@@ -38,6 +54,12 @@ struct VisibilityConfig {
   int max_layouts = 12;      // sequence: layout redraws before giving up
   int max_tries = 40;        // per-view: occluder redraws per image
   double min_visible_px = 0; // a target must show this many pixels
+  // per-view: when max_tries draws from a view's camera all miss, the camera
+  // is drawn afresh (anywhere on the trajectory's cap) up to this many times,
+  // max_tries draws each, before the aimed fallback. For several targets
+  // that hide one another below the range from some cameras (occluders can
+  // only lower visibility). 0: never.
+  int camera_redraws = 0;
 };
 
 struct CameraConfig {
@@ -54,7 +76,7 @@ struct CameraConfig {
 struct LightConfig {
   std::pair<double, double> elevation_deg = {35, 80};
   std::pair<double, double> intensity = {0.75, 1.0};
-  double ambient = 0.3;
+  std::pair<double, double> ambient = {0.3, 0.3};  // drawn per light
   double color_jitter = 0.08;
 };
 
@@ -62,6 +84,11 @@ struct BackgroundConfig {
   Background::Kind kind = Background::Kind::kPattern;
   Eigen::Vector3f color = Eigen::Vector3f(0.45f, 0.5f, 0.55f);
   std::string folder;  // kImage: images drawn from this folder
+  // The drawn base colour is `color` plus a grey shift in
+  // [-color_jitter, color_jitter]; with random_color both pattern colours
+  // are drawn instead, each channel uniform in [0.05, 0.95].
+  double color_jitter = 0.08;
+  bool random_color = false;
 };
 
 struct GeneratorConfig {
@@ -79,6 +106,8 @@ struct GeneratorConfig {
   LightConfig light;
   BackgroundConfig background;
   double leaf_size_mm = 60;  // canopy leaves
+  AppearanceConfig plane_appearance;  // table and pile: the ground plane
+  AppearanceConfig leaf_appearance;   // canopy: each leaf
 };
 
 // Parses and validates; `file` names the source in errors.
@@ -91,7 +120,7 @@ GeneratorConfig LoadGeneratorConfig(const std::string& path);
 // The resolved config as JSON (every field, defaults filled in).
 nlohmann::ordered_json ToJson(const GeneratorConfig& c);
 
-// Presets: tiny, duck, cups, fruit, duck-train.
+// Presets: tiny, duck, cups, fruit, duck-train, cups-train, fruit-train.
 std::vector<std::string> PresetNames();
 GeneratorConfig LoadPreset(const std::string& name);
 

@@ -5,6 +5,7 @@
 #include <tbb/task_arena.h>
 
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <filesystem>
 #include <future>
@@ -90,6 +91,19 @@ void WriteView(const fs::path& scene_dir, int scene_id, int im_id,
   }
 }
 
+// The model's group in models_info.json (dataset/models.h): a bundled model's
+// name (every shape variant of the procedural cup is "cup"), else the mesh
+// file's stem in lower case ("models/Mug_A.obj" -> "mug_a").
+std::string ModelCategory(const LibraryModel& m) {
+  if (m.file.rfind("procedural:", 0) == 0 ||
+      m.spec.source.find_first_of("/.") == std::string::npos) {
+    return m.spec.source;
+  }
+  std::string stem = fs::path(m.spec.source).stem().string();
+  for (char& c : stem) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return stem.empty() ? m.spec.source : stem;
+}
+
 void WriteModels(const fs::path& root, const ModelSet& models) {
   fs::create_directories(root / kModelsDirName);
   ModelsInfo info;
@@ -111,6 +125,7 @@ void WriteModels(const fs::path& root, const ModelSet& models) {
     }
     WriteFile(ModelPlyPath(root, obj_id), EncodePly(ply));
     ModelInfo mi;
+    mi.category = ModelCategory(m);
     mi.diameter = m.diameter;
     mi.min = m.bbox_min;
     mi.size = m.bbox_max - m.bbox_min;
@@ -188,7 +203,10 @@ GenerateSummary Generate(const GeneratorConfig& config,
                 return nullptr;
               }
               const PlannedView& view = scene.views[i];
-              renderer.SetLayout(render_models.Instances(scene.layout, view.extra));
+              renderer.SetLayout(render_models.Instances(scene.layout, view.extra,
+                                                         &scene.appearance,
+                                                         &view.extra_appearance,
+                                                         &scene.plane_appearance));
               ViewSpec spec;
               spec.camera = view.camera;
               spec.width = config.width;
@@ -248,7 +266,8 @@ GenerateSummary Generate(const GeneratorConfig& config,
   if (test_split) WriteFile(root / kTestTargetsName, EncodeTestTargets(test_targets));
   std::vector<CocoCategory> categories;
   for (size_t k = 0; k < models.models.size(); ++k)
-    categories.push_back({static_cast<int>(k) + 1, ModelName(*models.models[k]), "object"});
+    categories.push_back({static_cast<int>(k) + 1, ModelName(*models.models[k]),
+                          ModelCategory(*models.models[k])});
   Json info = {{"description", "occbench dataset " + config.name},
                {"occbench_version", OCCBENCH_VERSION_STRING},
                {"ellipse_convention",

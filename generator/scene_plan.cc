@@ -98,10 +98,12 @@ int RenderModels::Static(const TriangleMesh* mesh) {
 }
 
 std::vector<RenderInstance> RenderModels::Instances(
-    const Layout& layout, const std::vector<PlacedObject>& extra) {
+    const Layout& layout, const std::vector<PlacedObject>& extra,
+    const std::vector<Appearance>* appearance,
+    const std::vector<Appearance>* extra_appearance, const Appearance* plane_appearance) {
   std::vector<RenderInstance> out;
   int inst_id = 0;
-  auto add = [&](const PlacedObject& o, bool allow_label) {
+  auto add = [&](const PlacedObject& o, bool allow_label, const Appearance* look) {
     const int label = allow_label && o.annotated ? inst_id++ : -1;
     for (int h : Handles(layout.models[o.model])) {
       RenderInstance ri;
@@ -110,14 +112,20 @@ std::vector<RenderInstance> RenderModels::Instances(
       ri.t_m2w = o.t_m2w;
       ri.label = label;
       ri.bound = o.mvee_w;
+      if (look) ri.appearance = *look;
       out.push_back(ri);
     }
   };
-  for (const PlacedObject& o : layout.objects) add(o, true);
-  for (const PlacedObject& o : extra) add(o, false);
+  auto look = [](const std::vector<Appearance>* list, size_t i) -> const Appearance* {
+    return list && i < list->size() ? &(*list)[i] : nullptr;
+  };
+  for (size_t i = 0; i < layout.objects.size(); ++i)
+    add(layout.objects[i], true, look(appearance, i));
+  for (size_t i = 0; i < extra.size(); ++i) add(extra[i], false, look(extra_appearance, i));
   for (const TriangleMesh& s : layout.statics) {
     RenderInstance ri;
     ri.model = Static(&s);
+    if (plane_appearance) ri.appearance = *plane_appearance;
     out.push_back(ri);
   }
   return out;
@@ -215,7 +223,11 @@ Light DrawLight(const LightConfig& lc, Rng* rng) {
   for (int k = 0; k < 3; ++k)
     c[k] = static_cast<float>(I * (1 + rng->Uniform(-lc.color_jitter, lc.color_jitter)));
   l.color = c;
-  l.ambient = Eigen::Vector3f::Constant(static_cast<float>(lc.ambient));
+  // A range of ambients is drawn after the rest (a fixed one draws nothing).
+  const double ambient = lc.ambient.first == lc.ambient.second
+                             ? lc.ambient.first
+                             : rng->Uniform(lc.ambient.first, lc.ambient.second);
+  l.ambient = Eigen::Vector3f::Constant(static_cast<float>(ambient));
   return l;
 }
 
@@ -238,13 +250,17 @@ Background DrawBackground(const BackgroundConfig& bc, const std::string& file,
                           Rng* rng) {
   Background b;
   b.kind = bc.kind;
-  const float j = static_cast<float>(rng->Uniform(-0.08, 0.08));
+  const float j = static_cast<float>(rng->Uniform(-bc.color_jitter, bc.color_jitter));
   b.color = (bc.color + Eigen::Vector3f::Constant(j)).cwiseMax(0.f).cwiseMin(1.f);
   b.color2 = (b.color * 0.6f).cwiseMax(0.f);
   b.pattern_seed = rng->Next();
   if (bc.kind == Background::Kind::kImage) {
     const auto images = ImagesIn(bc.folder, file);
     b.image_path = images[rng->UniformInt(0, images.size() - 1)];
+  }
+  if (bc.random_color) {  // drawn after the rest: the draws above keep their values
+    for (int k = 0; k < 3; ++k) b.color[k] = static_cast<float>(rng->Uniform(0.05, 0.95));
+    for (int k = 0; k < 3; ++k) b.color2[k] = static_cast<float>(rng->Uniform(0.05, 0.95));
   }
   return b;
 }
@@ -285,10 +301,10 @@ std::vector<Camera> DrawCameras(const PlanContext& ctx, int scene_id, int attemp
 }
 
 // A camera drawn afresh for view `view` of a per-view scene (redraw
-// `redraw` >= 1): anywhere on the trajectory's cap (for an orbit, the band
+// `redraw` >= 1: the aimed fallback's; 2^32 + r: visibility.camera_redraws'): anywhere on the trajectory's cap (for an orbit, the band
 // of its elevation range) at a radius of its range, aimed and jittered as
 // the trajectory's own views.
-Camera RedrawnCamera(const PlanContext& ctx, int scene_id, int view, int redraw,
+Camera RedrawnCamera(const PlanContext& ctx, int scene_id, int view, uint64_t redraw,
                      const Eigen::Vector3d& target) {
   const GeneratorConfig& c = *ctx.config;
   const CameraConfig& cc = c.camera;
@@ -676,11 +692,27 @@ PlannedScene PlanPerView(const PlanContext& ctx, int scene_id) {
       return true;
     };
     bool done = false;
-    for (int t = 0; t < vc.max_tries && !done; ++t) {
+    // Without occluders every draw measures the same view: one is enough.
+    const int tries = distractors.empty() ? 1 : vc.max_tries;
+    for (int t = 0; t < tries && !done; ++t) {
       Rng rng(DeriveSeed(c.seed, scene_id, v, Purpose::kOccluders, t));
       done = try_view(DrawOccluders(ctx, scene.layout, distractors, *cam, target_obj, &rng),
                       nullptr, 1);
     }
+    // visibility.camera_redraws: the same draws from cameras drawn afresh.
+    for (int r = 1; r <= vc.camera_redraws && !done; ++r) {
+      redrawn = RedrawnCamera(ctx, scene_id, static_cast<int>(v), (1ull << 32) + r,
+                              ClusterCentre(scene.layout));
+      if (CameraInsideEllipsoid(redrawn, solids)) continue;
+      cam = &redrawn;
+      for (int t = 0; t < tries && !done; ++t) {
+        Rng rng(DeriveSeed(c.seed, scene_id, v, Purpose::kOccluders,
+                           (2ull << 32) + static_cast<uint64_t>(r) * vc.max_tries + t));
+        done = try_view(DrawOccluders(ctx, scene.layout, distractors, *cam, target_obj, &rng),
+                        nullptr, 1);
+      }
+    }
+    if (!done) cam = &cams[v];
     // Independent draws missed the range: aim the whole group of occluders
     // and slide it (DrawAimedGroup), from the view's camera and then from
     // redrawn ones. Views the draws above met keep their bytes; an aimed
@@ -715,7 +747,11 @@ PlannedScene PlanPerView(const PlanContext& ctx, int scene_id) {
                     "%.3f)",
                     scene_id, v, vc.max_tries, aimed_tries, kCameraRedraws + 1,
                     RangeText(vc).c_str(), best_lo, best_hi);
-      throw BadInput(ctx.file, "visibility.range", buf);
+      std::string message = buf;
+      if (vc.camera_redraws > 0)
+        message += "; also tried from " + std::to_string(vc.camera_redraws) +
+                   " redrawn cameras (visibility.camera_redraws)";
+      throw BadInput(ctx.file, "visibility.range", message);
     }
   }
   return scene;
@@ -838,11 +874,79 @@ PlannedScene PlanStatic(const PlanContext& ctx, int scene_id) {
   throw BadInput(ctx.file, "visibility.range", buf);
 }
 
+// The group of config.objects with role `role` whose pool holds model m.
+const ObjectGroup* GroupOf(const PlanContext& ctx, const LibraryModel* m, Role role) {
+  const GeneratorConfig& c = *ctx.config;
+  for (size_t g = 0; g < c.objects.size(); ++g) {
+    if (c.objects[g].role != role) continue;
+    for (const std::vector<int>& variants : ctx.models->group_models[g])
+      for (int i : variants)
+        if (ctx.models->models[i].get() == m) return &c.objects[g];
+  }
+  return nullptr;
+}
+
+// One instance's appearance (generator/config.h AppearanceConfig);
+// size_mm scales the texture's period.
+Appearance DrawAppearance(const AppearanceConfig& a, double size_mm, Rng* rng) {
+  Appearance out;
+  out.mix = static_cast<float>(rng->Uniform(a.color_mix.first, a.color_mix.second));
+  for (int k = 0; k < 3; ++k) out.color[k] = static_cast<float>(rng->Uniform(0.05, 0.95));
+  out.texture = static_cast<float>(rng->Uniform(a.texture.first, a.texture.second));
+  out.texture_period_mm = static_cast<float>(size_mm * rng->Uniform(0.08, 0.4));
+  out.texture_seed = rng->Next();
+  return out;
+}
+
+bool RandomisesAppearance(const GeneratorConfig& c) {
+  bool any = !c.plane_appearance.IsDefault() || !c.leaf_appearance.IsDefault();
+  for (const ObjectGroup& g : c.objects) any |= !g.appearance.IsDefault();
+  return any;
+}
+
+constexpr double kPlaneTextureSizeMm = 200;  // the plane's texture: period 16 to 80 mm
+
+void DrawAppearances(const PlanContext& ctx, PlannedScene* scene) {
+  const GeneratorConfig& c = *ctx.config;
+  if (!RandomisesAppearance(c)) return;
+  const Layout& L = scene->layout;
+  const uint64_t s = static_cast<uint64_t>(scene->scene_id);
+  // Role kOccluder in a layout: the canopy's leaves; in a view's extras:
+  // the distractor groups' models.
+  auto draw = [&](const LibraryModel* m, Role role, Rng* rng) {
+    if (role == Role::kOccluder) {
+      if (m == ctx.models->leaf.get() && !c.leaf_appearance.IsDefault())
+        return DrawAppearance(c.leaf_appearance, c.leaf_size_mm, rng);
+      role = Role::kDistractor;
+    }
+    const ObjectGroup* g = GroupOf(ctx, m, role);
+    return g && !g->appearance.IsDefault() ? DrawAppearance(g->appearance, g->size_mm, rng)
+                                           : Appearance();
+  };
+  for (size_t i = 0; i < L.objects.size(); ++i) {
+    Rng rng(DeriveSeed(c.seed, s, 0, Purpose::kMaterial, i));
+    scene->appearance.push_back(draw(L.models[L.objects[i].model], L.objects[i].role, &rng));
+  }
+  if (!c.plane_appearance.IsDefault()) {
+    Rng rng(DeriveSeed(c.seed, s, 0, Purpose::kMaterial, 1ull << 32));
+    scene->plane_appearance = DrawAppearance(c.plane_appearance, kPlaneTextureSizeMm, &rng);
+  }
+  for (PlannedView& view : scene->views) {
+    for (size_t k = 0; k < view.extra.size(); ++k) {
+      Rng rng(DeriveSeed(c.seed, s, view.candidate, Purpose::kMaterial, (2ull << 32) + k));
+      view.extra_appearance.push_back(draw(L.models[view.extra[k].model], Role::kOccluder, &rng));
+    }
+  }
+}
+
 }  // namespace
 
 PlannedScene PlanScene(const PlanContext& ctx, int scene_id) {
-  if (ctx.config->visibility.mode == VisibilityMode::kPerView) return PlanPerView(ctx, scene_id);
-  return PlanStatic(ctx, scene_id);
+  PlannedScene scene = ctx.config->visibility.mode == VisibilityMode::kPerView
+                           ? PlanPerView(ctx, scene_id)
+                           : PlanStatic(ctx, scene_id);
+  DrawAppearances(ctx, &scene);
+  return scene;
 }
 
 }  // namespace occ

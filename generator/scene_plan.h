@@ -44,6 +44,8 @@ struct PlannedView {
   Background background;
   // Per-view occluders (per-view mode), unannotated, on top of the layout.
   std::vector<PlacedObject> extra;
+  // Appearance of each extra (drawn per view), or empty: the models' own.
+  std::vector<Appearance> extra_appearance;
   int candidate = 0;  // index along the candidate sequence
 };
 
@@ -52,6 +54,13 @@ struct PlannedScene {
   Layout layout;
   std::vector<AnnotatedInstance> instances;  // inst_id order
   std::vector<PlannedView> views;            // im_id order
+  // Appearance of each layout object (drawn per scene), or empty when the
+  // config randomises none (generator/config.h AppearanceConfig); the
+  // ground plane's. Drawn from Purpose::kMaterial streams: instance i of
+  // the layout (seed, scene, 0, i), the plane (seed, scene, 0, 2^32), extra
+  // k of view v (seed, scene, v, 2^33 + k).
+  std::vector<Appearance> appearance;
+  Appearance plane_appearance;
 };
 
 // Renderer models for library models and static meshes, added once.
@@ -60,9 +69,14 @@ class RenderModels {
   explicit RenderModels(Renderer* renderer) : renderer_(renderer) {}
   const std::vector<int>& Handles(const LibraryModel* model);
   int Static(const TriangleMesh* mesh);
-  // Instances of a layout plus per-view extras (labels = inst_ids).
+  // Instances of a layout plus per-view extras (labels = inst_ids), with
+  // the appearances of PlannedScene and PlannedView where given (a null or
+  // empty list: the models' own colours).
   std::vector<RenderInstance> Instances(const Layout& layout,
-                                        const std::vector<PlacedObject>& extra);
+                                        const std::vector<PlacedObject>& extra,
+                                        const std::vector<Appearance>* appearance = nullptr,
+                                        const std::vector<Appearance>* extra_appearance = nullptr,
+                                        const Appearance* plane_appearance = nullptr);
 
  private:
   Renderer* renderer_;

@@ -50,6 +50,25 @@ struct ModelData {
   bool smooth_or_coloured = false;
 };
 
+// RenderInstance::appearance made ready for shading: the blend, and the
+// texture's directions (cycles per mm) and weights drawn from its seed.
+struct AppearanceTerms {
+  bool recolour = false;  // mix > 0
+  bool textured = false;  // texture > 0: albedo varies inside a triangle
+  Eigen::Vector3f color = Eigen::Vector3f::Zero();
+  float mix = 0, texture = 0;
+  Eigen::Vector3f stripe_a, stripe_b, check_a, check_b, check_c;
+  float w_a = 0, w_b = 0, w_check = 0;
+  Eigen::Matrix3f m_from_w = Eigen::Matrix3f::Identity();  // R_m2w^-1
+  Eigen::Vector3f t_m2w = Eigen::Vector3f::Zero();
+  AppearanceTerms() = default;
+  AppearanceTerms(const Appearance& a, const Eigen::Matrix3d& R_m2w,
+                  const Eigen::Vector3d& t_m2w);
+  // The albedo after the blend and the texture, at world point p_w.
+  Eigen::Vector3f Apply(const Eigen::Vector3f& albedo,
+                        const Eigen::Vector3f& p_w) const;
+};
+
 // An instance of the current layout; its index is its geometry id (instID).
 struct InstanceData {
   int model = 0;
@@ -57,6 +76,7 @@ struct InstanceData {
   Eigen::Matrix3f normal_m2w = Eigen::Matrix3f::Identity();  // R_m2w^-T
   std::optional<Ellipsoid> bound;
   RTCScene alone = nullptr;  // labelled: a scene holding only this instance
+  AppearanceTerms appearance;
 };
 
 // Where an instance's silhouette can be, from its bound: the bound's

@@ -245,6 +245,8 @@ void Renderer::SetLayout(const std::vector<RenderInstance>& instances) {
     data.label = in.label;
     data.normal_m2w = in.R_m2w.inverse().transpose().cast<float>();
     data.bound = in.bound;
+    if (!in.appearance.IsDefault())
+      data.appearance = render::AppearanceTerms(in.appearance, in.R_m2w, in.t_m2w);
     // Compact ids: the instance's index is its geometry id (instID[0]).
     RTCGeometry g = impl_->NewInstance(model_scene, in.R_m2w, in.t_m2w);
     rtcAttachGeometryByID(impl_->top, g, static_cast<unsigned>(i));

@@ -55,6 +55,23 @@
 
 namespace occ {
 
+// Per-instance changes to a model's albedo (domain randomisation for
+// training data); the default leaves the model's colours as they are, bit
+// for bit. First a blend towards a colour, albedo' = (1 - mix) * albedo +
+// mix * color (textured models keep their texture's detail, shifted), then
+// a procedural texture: albedo' *= 1 - texture * pattern(x_m), pattern in
+// [0, 1] a pure function of texture_seed and the hit point x_m in model
+// coordinates (mm): two sets of stripes and a 3D checkerboard of random
+// directions, period about texture_period_mm, mixed with random weights.
+struct Appearance {
+  Eigen::Vector3f color = Eigen::Vector3f::Zero();
+  float mix = 0;      // in [0, 1]
+  float texture = 0;  // in [0, 1]
+  float texture_period_mm = 20;
+  uint64_t texture_seed = 0;
+  bool IsDefault() const { return mix == 0 && texture == 0; }
+};
+
 // An instance of a model in the layout: x_w = R_m2w x_m + t_m2w.
 struct RenderInstance {
   int model = 0;  // handle from Renderer::AddModel
@@ -68,6 +85,7 @@ struct RenderInstance {
   // World-space ellipsoid enclosing the instance (its MVEE): its projected
   // ellipse bounds the amodal pass. Needed for a complete amodal mask.
   std::optional<Ellipsoid> bound;
+  Appearance appearance;  // default: the model's own colours
 };
 
 struct Light {

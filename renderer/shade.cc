@@ -19,6 +19,87 @@ LightTerms::LightTerms(const Light& l)
 
 namespace {
 
+// A SplitMix64 stream: the texture's parameters, in a fixed order.
+class TextureStream {
+ public:
+  explicit TextureStream(uint64_t seed) : state_(seed ^ 0x74657874757265ULL) {}
+  float Uniform(float lo, float hi) {
+    state_ += 0x9e3779b97f4a7c15ULL;
+    uint64_t z = state_;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    z ^= z >> 31;
+    return lo + static_cast<float>((z >> 11) * (1.0 / 9007199254740992.0)) * (hi - lo);
+  }
+  // A uniformly distributed unit vector.
+  Eigen::Vector3f Direction() {
+    const float z = Uniform(-1, 1), a = Uniform(0, 6.2831853f);
+    const float r = std::sqrt(std::max(0.0f, 1 - z * z));
+    return {r * std::cos(a), r * std::sin(a), z};
+  }
+
+ private:
+  uint64_t state_;
+};
+
+inline int FloorInt(float x) {
+  const int i = static_cast<int>(x);
+  return i - (x < static_cast<float>(i) ? 1 : 0);
+}
+
+}  // namespace
+
+AppearanceTerms::AppearanceTerms(const Appearance& a, const Eigen::Matrix3d& R_m2w,
+                                 const Eigen::Vector3d& t)
+    : recolour(a.mix > 0),
+      textured(a.texture > 0),
+      color(a.color),
+      mix(a.mix),
+      texture(a.texture),
+      m_from_w(R_m2w.inverse().cast<float>()),
+      t_m2w(t.cast<float>()) {
+  TextureStream r(a.texture_seed);
+  const float period = std::max(a.texture_period_mm, 1e-3f);
+  const float k = 6.2831853f / period;
+  // One draw per statement: the order of the stream is fixed.
+  stripe_a = r.Direction();
+  stripe_a *= k * r.Uniform(0.7f, 1.4f);
+  stripe_b = r.Direction();
+  stripe_b *= k * r.Uniform(0.7f, 1.4f);
+  const float c = 1.0f / (period * r.Uniform(0.5f, 1.2f));
+  check_a = r.Direction() * c;
+  check_b = r.Direction() * c;
+  check_c = r.Direction() * c;
+  w_a = r.Uniform(0.0f, 1.0f);
+  w_b = r.Uniform(0.0f, 1.0f);
+  w_check = r.Uniform(0.0f, 1.0f);
+  const float sum = w_a + w_b + w_check;
+  if (sum > 0) {
+    w_a /= sum;
+    w_b /= sum;
+    w_check /= sum;
+  }
+}
+
+Eigen::Vector3f AppearanceTerms::Apply(const Eigen::Vector3f& albedo,
+                                       const Eigen::Vector3f& p_w) const {
+  Eigen::Vector3f out = albedo;
+  if (recolour) out = (1 - mix) * out + mix * color;
+  if (textured) {
+    const Eigen::Vector3f x = m_from_w * (p_w - t_m2w);
+    const float sa = 0.5f + 0.5f * std::sin(stripe_a.dot(x));
+    const float sb = 0.5f + 0.5f * std::sin(stripe_b.dot(x));
+    const int n = FloorInt(check_a.dot(x)) + FloorInt(check_b.dot(x)) +
+                  FloorInt(check_c.dot(x));
+    const float checks = (n & 1) != 0 ? 1.0f : 0.0f;
+    const float pattern = std::clamp(w_a * sa + w_b * sb + w_check * checks, 0.0f, 1.0f);
+    out *= 1 - texture * pattern;
+  }
+  return out;
+}
+
+namespace {
+
 inline Eigen::Vector3f SafeNormalized(const Eigen::Vector3f& v) {
   const float n = v.norm();
   return n > 0 ? Eigen::Vector3f(v / n) : v;
@@ -66,9 +147,16 @@ inline bool ShadeHit(const SceneRef& scene, const LightTerms& light,
           b0 * m.colors[tri[0]] + b1 * m.colors[tri[1]] + b2 * m.colors[tri[2]];
     }
   }
+  const AppearanceTerms& app = inst.appearance;
+  if (app.recolour || app.textured) {
+    const float t = rh.ray.tfar[k];
+    const Eigen::Vector3f p(rh.ray.org_x[k] + t * d.x(), rh.ray.org_y[k] + t * d.y(),
+                            rh.ray.org_z[k] + t * d.z());
+    albedo = app.Apply(albedo, p);
+  }
   out->n_dot_l[k] = std::max(0.0f, n_dot_l);
   for (int i = 0; i < 3; ++i) out->albedo[i][k] = albedo[i];
-  return !m.smooth_or_coloured;
+  return !m.smooth_or_coloured && !app.textured;
 }
 
 inline void CopyLane(int from, int to, PacketTerms* s) {
