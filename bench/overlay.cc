@@ -9,6 +9,7 @@
 #include "dataset/atomic_io.h"
 #include "dataset/layout.h"
 #include "dataset/manifest.h"
+#include "dataset/models.h"
 #include "geometry/error.h"
 #include "geometry/projection.h"
 
@@ -216,7 +217,10 @@ OverlayInputs LoadOverlayInputs(const fs::path& data, int scene_id,
   const std::string hash = DatasetHash(data);
   if (!detections.empty()) {
     in.detections = ReadDetections(detections);
-    CheckDetectionsMatch(*in.detections, detections.string(), hash, all);
+    ModelCategories categories;
+    if (CarriesCategories(*in.detections)) categories = ReadModelCategories(data);
+    CheckDetectionsMatch(*in.detections, detections.string(), hash, all,
+                         &categories);
   }
   if (!estimates.empty()) {
     in.estimates = ReadEstimates(estimates);
@@ -273,7 +277,7 @@ void DrawLabels(const OverlayInputs& in, int im_id, cv::Mat& img,
     const cv::Point2d bottom = TopBottom(DetectionEllipse(*d), map).second;
     std::string line =
         (d->inst_id ? "#" + std::to_string(*d->inst_id) + " " : "") +
-        Fixed(d->score, 2);
+        (d->category.empty() ? "" : d->category + " ") + Fixed(d->score, 2);
     if (d->sigma_obs) line += " so" + Compact(*d->sigma_obs);
     std::vector<std::string> block = {line};
     if (d->sigma && detailed) {

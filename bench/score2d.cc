@@ -6,6 +6,7 @@
 #include <numeric>
 #include <tuple>
 
+#include "geometry/error.h"
 #include "geometry/iou.h"
 #include "geometry/offsets.h"
 
@@ -268,11 +269,45 @@ Metrics2d Evaluate2d(const std::vector<GtItem>& gts,
   return m;
 }
 
-Score2d ScoreDetections(const std::vector<Detection>& dets,
+void ToCategoryClasses(const ModelCategories& categories,
+                       std::vector<GtItem>* gts, std::vector<Detection>* dets) {
+  std::map<std::string, int> cls;
+  for (const auto& [obj_id, c] : categories) cls.emplace(c, 0);
+  int next = 1;
+  for (auto& [name, id] : cls) id = next++;
+  for (GtItem& g : *gts) {
+    auto c = categories.find(g.obj_id);
+    if (c == categories.end()) {
+      throw Failure("ToCategoryClasses: object " + std::to_string(g.obj_id) +
+                    " has no category");
+    }
+    g.obj_id = cls.at(c->second);
+  }
+  for (Detection& d : *dets) {
+    auto c = cls.find(d.category);
+    if (c == cls.end()) {
+      throw Failure("ToCategoryClasses: category '" + d.category +
+                    "' is not one of the models'");
+    }
+    d.obj_id = c->second;
+    d.category.clear();
+  }
+}
+
+Score2d ScoreDetections(const std::vector<Detection>& dets_in,
                         const std::map<int, SceneAnnotations>& scenes,
-                        const Score2dOptions& o) {
+                        const Score2dOptions& o,
+                        const ModelCategories* categories) {
   Score2d out;
-  const std::vector<GtItem> gts = CollectGt2d(scenes);
+  std::vector<GtItem> gts = CollectGt2d(scenes);
+  std::vector<Detection> by_category;
+  const bool category = !dets_in.empty() && !dets_in[0].category.empty();
+  if (category) {
+    if (!categories) throw Failure("ScoreDetections: categories needed");
+    by_category = dets_in;
+    ToCategoryClasses(*categories, &gts, &by_category);
+  }
+  const std::vector<Detection>& dets = category ? by_category : dets_in;
   out.images = CountImages(scenes);
   out.detections = static_cast<int>(dets.size());
   out.overall = Evaluate2d(gts, dets, out.images, 0, 1, o);

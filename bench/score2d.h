@@ -27,6 +27,14 @@
 //    The ignore flag is honoured as such (pycocotools overwrites it with
 //    iscrowd; there is no crowd here).
 // A metric without any counted GT is NaN (null in result files).
+//
+// Classes: obj_id, or, for detections that carry a category (SPEC section
+// 6), the models' categories: each GT's class is its model's category
+// (models_info.json), so every cup variant of the cups preset counts as one
+// class "cup" and a detection of category cup may match any of them. The
+// category path (ToCategoryClasses) only renumbers the classes; the
+// evaluation is the same code, so a dataset whose obj_ids and categories
+// coincide one to one scores the same either way.
 #pragma once
 
 #include <map>
@@ -34,6 +42,7 @@
 #include <vector>
 
 #include "dataset/detections_file.h"
+#include "dataset/models.h"
 #include "dataset/scene_io.h"
 
 namespace occ {
@@ -81,9 +90,20 @@ Metrics2d Evaluate2d(const std::vector<GtItem>& gts,
                      double vis_lo, double vis_hi,
                      const Score2dOptions& options = {});
 
+// Scoring by category: every GT's obj_id replaced by its class, the index
+// (1, 2, ...) of its model's category among the sorted categories of
+// `categories`, and every detection's obj_id by the class of its category.
+// kFailure for a GT whose obj_id has no category or a detection without a
+// category or with an unknown one (CheckDetectionsMatch refuses those).
+void ToCategoryClasses(const ModelCategories& categories,
+                       std::vector<GtItem>* gts, std::vector<Detection>* dets);
+
+// Classes by obj_id; when the detections carry categories (the first one
+// says, see detections_file.h), by category, and `categories` must be given.
 Score2d ScoreDetections(const std::vector<Detection>& dets,
                         const std::map<int, SceneAnnotations>& scenes,
-                        const Score2dOptions& options = {});
+                        const Score2dOptions& options = {},
+                        const ModelCategories* categories = nullptr);
 
 // COCO's greedy matching at one IoU threshold with nothing ignored:
 // (detection index, GT index) pairs.

@@ -55,13 +55,20 @@ DetectionScoreRun ScoreDetectionsFile(const std::filesystem::path& data,
   run.dataset = DatasetHash(data);
   const std::map<int, SceneAnnotations> scenes = ReadAllScenes(data);
   const DetectionsFile f = ReadDetections(detections);
-  CheckDetectionsMatch(f, detections.string(), run.dataset, scenes);
+  run.by_category = CarriesCategories(f);
+  ModelCategories categories;
+  if (run.by_category) categories = ReadModelCategories(data);
+  CheckDetectionsMatch(f, detections.string(), run.dataset, scenes,
+                       &categories);
   run.method = f.method;
-  run.score = ScoreDetections(f.detections, scenes, options);
+  run.score = ScoreDetections(f.detections, scenes, options, &categories);
   bool has_sigma = false;
   for (const Detection& d : f.detections) has_sigma |= d.sigma || d.sigma_obs;
   if (has_sigma) {
-    run.calibration = CalibrateDetections(CollectGt2d(scenes), f.detections);
+    std::vector<GtItem> gts = CollectGt2d(scenes);
+    std::vector<Detection> dets = f.detections;
+    if (run.by_category) ToCategoryClasses(categories, &gts, &dets);
+    run.calibration = CalibrateDetections(gts, dets);
   }
   return run;
 }
@@ -82,6 +89,7 @@ ResultFile DetectionResult(const DetectionScoreRun& run,
               {"max_dets", run.options.max_dets},
               {"images", run.score.images},
               {"num_detections", run.score.detections}};
+  if (run.by_category) r.params["classes_by"] = "category";
   r.metrics = MetricsJson(run.score.overall);
   if (!run.score.bins.empty()) {
     r.params["by"] = "visibility";
@@ -117,7 +125,8 @@ ResultFile DetectionResult(const DetectionScoreRun& run,
 std::string FormatDetectionTable(const DetectionScoreRun& run) {
   std::string out = "method " + run.method + ": " +
                     std::to_string(run.score.detections) + " detections, " +
-                    std::to_string(run.score.images) + " images\n";
+                    std::to_string(run.score.images) + " images" +
+                    (run.by_category ? ", classes by category" : "") + "\n";
   out += "subset          GTs    AP*   AP80    MR*   MR80   APt*\n";
   out += Row("all", run.score.overall);
   for (const VisibilityBin& b : run.score.bins) {

@@ -16,13 +16,16 @@ namespace occ {
 
 struct DetectionScoreRun {
   std::string method, dataset;
+  bool by_category = false;  // the detections carry categories
   Score2dOptions options;
   Score2d score;
   std::optional<Calibration> calibration;  // when a detection has sigmas
 };
 
 // BadInput (exit 2) for a detections file that is malformed or made for
-// another dataset, naming the file, the entry and the field.
+// another dataset, naming the file, the entry and the field. A file whose
+// detections carry categories is scored over the categories of the
+// dataset's models_info.json (score2d.h).
 DetectionScoreRun ScoreDetectionsFile(const std::filesystem::path& data,
                                       const std::filesystem::path& detections,
                                       const Score2dOptions& options);

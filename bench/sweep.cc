@@ -142,6 +142,7 @@ SweepPlan PlanSweep(const SweepConfig& c, const fs::path& out) {
                   "--method", est};
         if (v.views > 0) e.argv.insert(e.argv.end(), {"--views", std::to_string(v.views)});
         if (v.ratio > 0) e.argv.insert(e.argv.end(), {"--view-ratio", ShortDecimal(v.ratio)});
+        if (!c.associate.empty()) e.argv.insert(e.argv.end(), {"--associate", c.associate});
         e.argv.insert(e.argv.end(), {"--out", e.output.string()});
         e.after = {detect_step[c.estimate_from]};
         e.inputs = {manifest, dets.string()};
@@ -166,6 +167,7 @@ SweepPlan PlanSweep(const SweepConfig& c, const fs::path& out) {
         cell.params["views"] = v.label;
         cell.params["view_count"] = v.views > 0 ? Json(v.views) : Json();
         cell.params["view_ratio"] = v.views > 0 ? Json() : Json(v.ratio > 0 ? v.ratio : 1.0);
+        if (!c.associate.empty()) cell.params["associate"] = c.associate;
         cell.result = out / "results" / d.name / ("estimate-" + est + "-" + v.id + ".json");
         plan.cells.push_back(cell);
       }

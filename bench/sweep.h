@@ -13,6 +13,9 @@
 //               detections of "estimate_from" (default "ellipse-unc", which
 //               every estimator can use), a 3D cell per dataset, estimator
 //               and view setting;
+//   associate   "gt": the estimate steps run with --associate gt (oracle
+//               association, for detectors that write no inst_id); absent:
+//               association by inst_id;
 //   view_ratios [1, 0.5, 0.25] and views [3, 8, "all"]: the view settings;
 //   visibility_bin_width  the 2D scores' visibility breakdown (0.1; 0: none).
 //
@@ -75,6 +78,7 @@ struct SweepConfig {
   std::vector<std::string> detectors;
   std::vector<std::string> estimators;
   std::string estimate_from = "ellipse-unc";
+  std::string associate;  // "" (by inst_id) or "gt"
   std::vector<ViewSetting> views;
   double visibility_bin_width = 0.1;
 };

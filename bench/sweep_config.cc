@@ -236,6 +236,7 @@ SweepConfig ParseSweepConfig(const Json& j, const std::string& file,
   c.estimators = Names(r, "estimators", kEstimators);
   c.estimate_from = r.Choice("estimate_from", c.estimate_from,
                              {kDetectors.begin(), kDetectors.end()});
+  if (r.Has("associate")) c.associate = r.Choice("associate", "", {"gt"});
   ParseViews(r, c);
   c.visibility_bin_width = r.Number("visibility_bin_width", 0.1);
   if (!(c.visibility_bin_width >= 0 && c.visibility_bin_width <= 1)) {

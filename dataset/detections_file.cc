@@ -21,7 +21,14 @@ Json EntryJson(const Detection& d, const JsonOut& out,
   Json j;
   j["scene_id"] = d.scene_id;
   j["im_id"] = d.im_id;
-  j["obj_id"] = d.obj_id;
+  if (d.category.empty() == (d.obj_id == 0)) {
+    out.Fail(name, "expected exactly one of obj_id and category");
+  }
+  if (d.category.empty()) {
+    j["obj_id"] = d.obj_id;
+  } else {
+    j["category"] = d.category;
+  }
   j["score"] = out.Number(d.score, name + ".score");
   j["bbox"] = out.Matrix(d.bbox.transpose(), name + ".bbox");
   if (d.ellipse) {
@@ -59,7 +66,21 @@ Detection EntryFromJson(JsonReader& e) {
   Detection d;
   d.scene_id = IntIn(e, "scene_id", 0);
   d.im_id = IntIn(e, "im_id", 0);
-  d.obj_id = IntIn(e, "obj_id", 0);
+  const bool has_obj = e.Has("obj_id"), has_category = e.Has("category");
+  if (has_obj && has_category) {
+    throw e.Bad("category",
+                "expected exactly one of obj_id and category, found both");
+  }
+  if (!has_obj && !has_category) {
+    throw e.Bad("obj_id", "missing: expected obj_id or category");
+  }
+  if (has_obj) d.obj_id = IntIn(e, "obj_id", 1);
+  if (has_category) {
+    d.category = e.String("category");
+    if (d.category.empty()) {
+      throw e.Bad("category", "expected a non-empty category name");
+    }
+  }
   d.score = e.Number("score");
   const std::vector<double> b = e.Numbers("bbox", 4);
   if (!(b[2] >= 0 && b[3] >= 0)) {
@@ -141,6 +162,15 @@ DetectionsFile DecodeDetections(const std::string& text,
   for (JsonReader& e : r.Array("detections")) {
     f.detections.push_back(EntryFromJson(e));
   }
+  for (size_t i = 1; i < f.detections.size(); ++i) {
+    const bool first = f.detections[0].category.empty();
+    if (f.detections[i].category.empty() == first) continue;
+    throw BadInput(
+        file, EntryName(i) + (first ? ".category" : ".obj_id"),
+        std::string("expected ") + (first ? "obj_id" : "category") +
+            " as detections[0]: a file's detections carry obj_id or "
+            "category, not a mix");
+  }
   r.CheckNoUnknownKeys();
   return f;
 }
@@ -154,14 +184,28 @@ DetectionsFile ReadDetections(const std::filesystem::path& path) {
   return DecodeDetections(ReadFileBytes(path), path.string());
 }
 
+bool CarriesCategories(const DetectionsFile& f) {
+  return !f.detections.empty() && !f.detections[0].category.empty();
+}
+
 void CheckDetectionsMatch(const DetectionsFile& f, const std::string& file,
                           const std::string& dataset_hash,
-                          const std::map<int, SceneAnnotations>& scenes) {
+                          const std::map<int, SceneAnnotations>& scenes,
+                          const std::map<int, std::string>* categories) {
   CheckSameDataset(f.dataset, file, dataset_hash);
   std::set<int> objects;
   for (const auto& [scene_id, s] : scenes) {
     for (const InstanceEllipsoid& e : s.ellipsoids) objects.insert(e.obj_id);
   }
+  std::set<std::string> names;
+  if (CarriesCategories(f)) {
+    if (!categories) throw Failure("CheckDetectionsMatch: categories needed");
+    for (const auto& [obj_id, c] : *categories) names.insert(c);
+  }
+  auto category_of = [&](int obj_id) -> std::string {
+    auto it = categories->find(obj_id);
+    return it == categories->end() ? "" : it->second;
+  };
   for (size_t i = 0; i < f.detections.size(); ++i) {
     const Detection& d = f.detections[i];
     const std::string name = EntryName(i);
@@ -177,7 +221,16 @@ void CheckDetectionsMatch(const DetectionsFile& f, const std::string& file,
                      "image " + std::to_string(d.im_id) + " is not in scene " +
                          std::to_string(d.scene_id));
     }
-    if (!objects.count(d.obj_id)) {
+    if (!d.category.empty()) {
+      if (!names.count(d.category)) {
+        std::string known;
+        for (const std::string& c : names) known += (known.empty() ? "" : ", ") + c;
+        throw BadInput(file, name + ".category",
+                       "category '" + d.category +
+                           "' is not in the dataset (its models' categories: " +
+                           known + ")");
+      }
+    } else if (!objects.count(d.obj_id)) {
       throw BadInput(
           file, name + ".obj_id",
           "object " + std::to_string(d.obj_id) + " is not in the dataset");
@@ -188,7 +241,15 @@ void CheckDetectionsMatch(const DetectionsFile& f, const std::string& file,
     for (size_t g = 0; g < ell.size(); ++g) {
       if (ell[g].inst_id != *d.inst_id) continue;
       shown = true;
-      if (gts->second[g].obj_id != d.obj_id) {
+      if (!d.category.empty()) {
+        const std::string c = category_of(gts->second[g].obj_id);
+        if (c != d.category) {
+          throw BadInput(file, name + ".category",
+                         "instance " + std::to_string(*d.inst_id) +
+                             " is of category '" + c + "', not '" +
+                             d.category + "'");
+        }
+      } else if (gts->second[g].obj_id != d.obj_id) {
         throw BadInput(file, name + ".obj_id",
                        "instance " + std::to_string(*d.inst_id) +
                            " is object " +

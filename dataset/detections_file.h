@@ -4,12 +4,19 @@
 //    "dataset": "<sha256 of the dataset's MANIFEST.sha256 bytes>",
 //    "params": {...},                                 optional, free-form
 //    "detections": [{"scene_id": 0, "im_id": 3, "obj_id": 1, "score": 0.9,
-//                    "bbox": [x, y, w, h],
+//                    "bbox": [x, y, w, h],      ("category": "cup" instead
+//                                                of "obj_id")
 //                    "ellipse": [cx, cy, a, b, theta],       optional
 //                    "Q": [Qx, Qy, Ql],                      optional
 //                    "offsets": [dx, dy, da, db, dtheta, ds], optional
 //                    "sigma": [6], "sigma_obs": s,           optional
 //                    "inst_id": i}, ...]}                    optional
+//
+// Each detection carries exactly one of obj_id (a BOP object id, >= 1) and
+// category (a models_info.json category, for detectors that cannot tell a
+// model's variants apart; SPEC section 6): both or neither is BadInput
+// naming the entry's field, and so is a file whose detections mix the two
+// (naming the first entry that differs from detections[0]).
 //
 // Pixels and radians (SPEC section 2). offsets are paper eq. 1 on Q and need
 // Q; sigma (standard deviations of the offsets) needs offsets. When ellipse,
@@ -41,7 +48,8 @@ inline constexpr char kDetectionsFormat[] = "occbench-detections/1";
 struct Detection {
   int scene_id = 0;
   int im_id = 0;
-  int obj_id = 0;
+  int obj_id = 0;         // >= 1, or 0 when category is given
+  std::string category;   // non-empty, or empty when obj_id is given
   double score = 1;
   Eigen::Vector4d bbox = Eigen::Vector4d::Zero();  // [x, y, w, h], w, h >= 0
   std::optional<Ellipse> ellipse;                  // canonical
@@ -70,14 +78,21 @@ void WriteDetections(const std::filesystem::path& path,
                      const DetectionsFile& f);
 DetectionsFile ReadDetections(const std::filesystem::path& path);
 
+// True when the file's detections carry categories (decoded files never mix).
+bool CarriesCategories(const DetectionsFile& f);
+
 // Checks the file against a dataset: the "dataset" hash, and for every entry
 // that its scene and image exist, its obj_id is one of the dataset's objects
-// and, when given, its inst_id is an instance shown in that image (a GT entry
-// of scene_gt.json for the image) with the same obj_id. BadInput naming
-// `file` and the entry ("detections[3].im_id").
+// (its category one of `categories`, the dataset's models' categories, which
+// must be given for a file that CarriesCategories) and, when given, its
+// inst_id is an instance shown in that image (a GT entry of scene_gt.json
+// for the image) with the same obj_id (or of that category). BadInput naming
+// `file` and the entry ("detections[3].im_id", "detections[3].category").
 void CheckDetectionsMatch(const DetectionsFile& f, const std::string& file,
                           const std::string& dataset_hash,
-                          const std::map<int, SceneAnnotations>& scenes);
+                          const std::map<int, SceneAnnotations>& scenes,
+                          const std::map<int, std::string>* categories =
+                              nullptr);
 
 // The ellipse a scorer uses for a detection: its ellipse, else the ellipse
 // of its offsets on Q, else InscribedEllipse of its box.

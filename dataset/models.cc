@@ -46,6 +46,8 @@ std::string EncodeModelsInfo(const ModelsInfo& models) {
     const std::string key = std::to_string(obj_id);
     if (obj_id < 1) out.Fail(key, "obj_id must be >= 1");
     Json j;
+    if (m.category.empty()) out.Fail(key + ".category", "expected a category");
+    j["category"] = m.category;
     j["diameter"] = out.Number(m.diameter, key + ".diameter");
     for (int k = 0; k < 3; ++k) {
       const std::string min = std::string("min_") + kAxisNames[k];
@@ -67,6 +69,16 @@ ModelsInfo DecodeModelsInfo(const std::string& text, const std::string& file) {
       throw BadInput(file, f.path(), "expected obj_id keys >= 1");
     }
     ModelInfo m;
+    const std::optional<JsonField> category = f.Find("category");
+    if (!category) {
+      throw BadInput(file, f.path() + ".category",
+                     "missing: every model has a category (its group: duck, "
+                     "cup, ...); datasets generated before categories existed "
+                     "(occbench before 2026-12-17) have none: regenerate the "
+                     "dataset");
+    }
+    m.category = category->String();
+    if (m.category.empty()) category->Fail("a non-empty category name");
     const JsonField diameter = f["diameter"];
     m.diameter = diameter.Number();
     if (!(m.diameter > 0)) diameter.Fail("a positive number");
@@ -84,6 +96,16 @@ ModelsInfo DecodeModelsInfo(const std::string& text, const std::string& file) {
 
 ModelsInfo ReadModelsInfo(const std::filesystem::path& path) {
   return DecodeModelsInfo(ReadFileBytes(path), path.string());
+}
+
+ModelCategories CategoriesOf(const ModelsInfo& models) {
+  ModelCategories out;
+  for (const auto& [obj_id, m] : models) out[obj_id] = m.category;
+  return out;
+}
+
+ModelCategories ReadModelCategories(const std::filesystem::path& root) {
+  return CategoriesOf(ReadModelsInfo(ModelsInfoPath(root)));
 }
 
 std::string EncodePly(const PlyMesh& mesh) {

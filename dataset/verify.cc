@@ -204,8 +204,8 @@ std::optional<ModelsInfo> CheckModels(const fs::path& dir, Problems& p) {
     models = DecodeModelsInfo(text, path.string());
     if (auto j = ParseForMembers(text)) {
       CheckIdMembers(*j, false,
-                     {"diameter", "min_x", "min_y", "min_z", "size_x", "size_y",
-                      "size_z", "mvee"},
+                     {"category", "diameter", "min_x", "min_y", "min_z",
+                      "size_x", "size_y", "size_z", "mvee"},
                      path, p);
       for (auto it = j->begin(); it != j->end(); ++it) {
         if (it->is_object() && it->contains("mvee")) {
@@ -682,7 +682,7 @@ VerifyReport VerifyDataset(const fs::path& dir, int threads) {
                      : scenes.begin()->second.parent_path().filename().string();
   // Against every scene only: a broken scene was reported already.
   if (all_clean && !scenes.empty())
-    VerifyCocoExport(dir, split, clean, size, p);
+    VerifyCocoExport(dir, split, clean, size, p, models ? &*models : nullptr);
   VerifyBopFiles(dir, split, clean, all_clean, size, p);
   return r;
 }

@@ -11,7 +11,9 @@
 //    one problem per file, the reader's first), members that the format does
 //    not define, and the cross-file rules of scene_io.h (same image ids,
 //    entry counts, inst_ids into scene_gt_ellipsoid.json with their obj_ids),
-//    obj_ids present in models_info.json with a models/obj_NNNNNN.ply.
+//    obj_ids present in models_info.json with a models/obj_NNNNNN.ply, every
+//    model with a non-empty category (models.h: a dataset from before
+//    categories is told to regenerate).
 //  - The figures against each other: the GT ellipse against the projection
 //    of the instance's ellipsoid (null exactly when it is not wholly in front
 //    of the camera), Q and s against bbox_visib and the ellipse,
@@ -41,7 +43,9 @@
 //  - coco/instances_SPLIT.json, where present (an occbench extension): one
 //    image per image of the split (id, file_name, size), one annotation per
 //    GT with visible pixels (category_id = obj_id, area and the RLE's set
-//    pixels = px_count_visib, bbox = bbox_visib in whole pixels).
+//    pixels = px_count_visib, bbox = bbox_visib in whole pixels), one
+//    category per model (id = obj_id, supercategory = the model's category
+//    in models_info.json).
 //
 // Images are checked in parallel (TBB); the report's order never depends on
 // the thread count.
@@ -54,6 +58,7 @@
 #include <utility>
 #include <vector>
 
+#include "dataset/models.h"
 #include "dataset/scene_io.h"
 
 namespace occ {
@@ -84,11 +89,14 @@ VerifyReport VerifyDataset(const std::filesystem::path& dir, int threads = 0);
 
 // VerifyDataset's check of coco/instances_SPLIT.json (dataset/verify_coco.cc)
 // against the scenes that read cleanly; nothing when the file is absent.
+// With `models` (models_info.json when it read), its categories too: one per
+// obj_id, supercategory the model's category.
 void VerifyCocoExport(const std::filesystem::path& dir,
                       const std::string& split,
                       const std::map<int, SceneAnnotations>& scenes,
                       std::pair<int, int> size,
-                      std::vector<VerifyProblem>& problems);
+                      std::vector<VerifyProblem>& problems,
+                      const ModelsInfo* models = nullptr);
 
 // VerifyDataset's check of camera.json, models_eval/ and
 // test_targets_bop19.json (dataset/verify_bop.cc). The images' cameras and

@@ -27,11 +27,50 @@ std::string BoxText(const Box& b) {
          std::to_string(b[2]) + ", " + std::to_string(b[3]) + "]";
 }
 
+// One category per model: id = obj_id, supercategory its category.
+void CheckCocoCategories(const JsonField& f, const fs::path& path,
+                         const ModelsInfo& models,
+                         std::vector<VerifyProblem>& p) {
+  const JsonField cats = f["categories"];
+  std::set<int> listed;
+  for (size_t i = 0; i < cats.Size(); ++i) {
+    const JsonField c = cats.At(i);
+    const int id = c["id"].Int();
+    auto m = models.find(id);
+    if (m == models.end()) {
+      Add(p, path, c.path() + ".id",
+          "expected an obj_id of models_info.json, found " +
+              std::to_string(id));
+      continue;
+    }
+    if (!listed.insert(id).second) {
+      Add(p, path, c.path() + ".id",
+          "expected each obj_id once, found " + std::to_string(id) + " again");
+    }
+    const std::string super = c["supercategory"].String();
+    if (super != m->second.category) {
+      Add(p, path, c.path() + ".supercategory",
+          "expected \"" + m->second.category + "\" (obj_id " +
+              std::to_string(id) + "'s category in models_info.json), found \"" +
+              super + "\"");
+    }
+  }
+  for (const auto& [obj_id, m] : models) {
+    if (!listed.count(obj_id)) {
+      Add(p, path, "categories",
+          "expected a category with id " + std::to_string(obj_id) +
+              " (models_info.json), found none");
+    }
+  }
+}
+
 void CheckCocoFile(const fs::path& path, const std::string& split,
                    const std::map<int, SceneAnnotations>& scenes,
-                   std::pair<int, int> size, std::vector<VerifyProblem>& p) {
+                   std::pair<int, int> size, std::vector<VerifyProblem>& p,
+                   const ModelsInfo* models) {
   const Json root = LoadJsonFile(path);
   const JsonField f(root, path.string());
+  if (models) CheckCocoCategories(f, path, *models, p);
   // Images: one per image of the split, named and sized as on disk.
   std::map<int64_t, std::pair<int, int>> by_id;  // -> (scene, im)
   const JsonField images = f["images"];
@@ -172,12 +211,13 @@ void CheckCocoFile(const fs::path& path, const std::string& split,
 void VerifyCocoExport(const fs::path& dir, const std::string& split,
                       const std::map<int, SceneAnnotations>& scenes,
                       std::pair<int, int> size,
-                      std::vector<VerifyProblem>& problems) {
+                      std::vector<VerifyProblem>& problems,
+                      const ModelsInfo* models) {
   const fs::path path = CocoInstancesPath(dir, split);
   std::error_code ec;
   if (!fs::exists(path, ec)) return;  // an occbench extension, optional
   try {
-    CheckCocoFile(path, split, scenes, size, problems);
+    CheckCocoFile(path, split, scenes, size, problems, models);
   } catch (const Error& e) {
     problems.push_back(
         {e.file().empty() ? path.string() : e.file(), e.field(), e.message()});

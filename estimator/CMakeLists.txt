@@ -4,6 +4,7 @@ find_package(Ceres REQUIRED)
 find_package(TBB REQUIRED)
 
 add_library(occ_estimator
+  associate.cc
   estimator.cc
   linear_solvers.cc
   refine.cc

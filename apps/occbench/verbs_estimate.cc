@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,7 @@
 #include "dataset/detections_file.h"
 #include "dataset/estimates_file.h"
 #include "dataset/manifest.h"
+#include "estimator/associate.h"
 #include "estimator/estimator.h"
 #include "estimator/tracks.h"
 #include "geometry/error.h"
@@ -47,15 +49,50 @@ LoadedDataset LoadDataset(const std::string& dir) {
 }
 
 // The detections file, checked against the dataset (BadInput naming the
-// entry when it does not match).
-DetectionsFile LoadDetections(const std::string& path, const LoadedDataset& d) {
-  DetectionsFile f = ReadDetections(path);
-  CheckDetectionsMatch(f, path, d.hash, d.scenes);
-  return f;
+// entry when it does not match), each detection given its instance
+// (estimator/associate.h: by inst_id, or with --associate gt by the GT).
+struct LoadedDetections {
+  DetectionsFile file;  // detections associated
+  std::optional<Association> gt;  // --associate gt: the counts
+};
+
+LoadedDetections LoadDetections(const std::string& path, const LoadedDataset& d,
+                                const std::string& associate) {
+  LoadedDetections out;
+  out.file = ReadDetections(path);
+  ModelCategories categories;
+  if (CarriesCategories(out.file)) categories = ReadModelCategories(d.dir);
+  CheckDetectionsMatch(out.file, path, d.hash, d.scenes, &categories);
+  const AssociationMode mode = associate.empty() ? AssociationMode::kInstId
+                                                 : ParseAssociation(associate);
+  Association a = AssociateDetections(out.file.detections, d.scenes, categories,
+                                      mode, path);
+  out.file.detections = std::move(a.detections);
+  if (mode == AssociationMode::kGt) {
+    a.detections.clear();
+    out.gt = a;
+  }
+  return out;
+}
+
+// What --associate gt adds to an estimates file's params.
+void AssociationParams(const LoadedDetections& l, Json* params) {
+  if (!l.gt) return;
+  (*params)["associate"] = "gt";
+  (*params)["associate_min_iou"] = kAssociationMinIoU;
+  (*params)["associated_detections"] = l.gt->matched;
+  (*params)["unmatched_detections"] = l.gt->unmatched;
+}
+
+std::string AssociationLine(const LoadedDetections& l) {
+  if (!l.gt) return "";
+  return "oracle association (--associate gt): " +
+         std::to_string(l.gt->matched) + " detections matched to GT instances, " +
+         std::to_string(l.gt->unmatched) + " unmatched and dropped\n";
 }
 
 struct EstimateArgs {
-  std::string data, detections, method, out;
+  std::string data, detections, method, out, associate;
   int views = 0, threads = 0;
   double view_ratio = 0;
   long long view_seed = -1;
@@ -135,9 +172,12 @@ int RunEstimate(const EstimateArgs& a) {
   const ViewSelection sel = Selection(a.views, a.view_ratio, a.view_seed);
   const auto limit = Threads(a.threads);
   const LoadedDataset d = LoadDataset(a.data);
-  const DetectionsFile dets = LoadDetections(a.detections, d);
+  const LoadedDetections loaded = LoadDetections(a.detections, d, a.associate);
+  const DetectionsFile& dets = loaded.file;
+  std::fputs(AssociationLine(loaded).c_str(), stdout);
   RunSummary r = RunEstimation(d, dets.detections, a.detections, method, sel);
   r.file.params["detections_method"] = dets.method;
+  AssociationParams(loaded, &r.file.params);
   WriteEstimates(a.out, r.file);
   std::printf("wrote %s: %s estimated %d of %d instances in %.3f s\n",
               a.out.c_str(), ToString(method), r.ok, r.tracks, r.seconds);
@@ -152,7 +192,7 @@ struct Cell {
 
 struct SweepArgs {
   std::vector<std::string> data, detections;
-  std::string out;
+  std::string out, associate;
   int views = 0, threads = 0;
 };
 
@@ -187,13 +227,18 @@ int RunSweep(const SweepArgs& a) {
   for (size_t di = 0; di < a.data.size(); ++di) {
     const LoadedDataset d = LoadDataset(a.data[di]);
     names.push_back(d.name);
-    const DetectionsFile det_file = LoadDetections(a.detections[di], d);
-    const std::vector<Detection>& dets = det_file.detections;
+    const LoadedDetections loaded =
+        LoadDetections(a.detections[di], d, a.associate);
+    if (loaded.gt) {
+      std::fputs((d.name + ": " + AssociationLine(loaded)).c_str(), stderr);
+    }
+    const std::vector<Detection>& dets = loaded.file.detections;
     cells.emplace_back();
     for (const Setting& s : settings) {
       cells.back().emplace_back();
       for (EstimationMethod m : methods) {
         RunSummary r = RunEstimation(d, dets, a.detections[di], m, s.sel);
+        AssociationParams(loaded, &r.file.params);
         const Score3d sc = ScoreEstimates(r.file, d.scenes);
         cells.back().back().push_back({sc.O3D, sc.angle_deg, sc.position_mm,
                                        sc.estimable, sc.estimated, sc.failed});
@@ -307,7 +352,7 @@ void AddEstimateVerbs(CLI::App& app, VerbTable& verbs) {
   CLI::App* est =
       app.add_subcommand("estimate",
                          "Multi-view ellipsoid estimation (known cameras, "
-                         "association by inst_id)");
+                         "association by inst_id, or --associate gt)");
   est->add_option("--data", e.data, "Dataset folder")->required();
   est->add_option("--detections", e.detections, "Detections file")->required();
   est->add_option("--method", e.method,
@@ -321,6 +366,11 @@ void AddEstimateVerbs(CLI::App& app, VerbTable& verbs) {
   est->add_option("--view-seed", e.view_seed,
                   "With --views or --view-ratio: draw the kept views at random "
                   "with this seed instead of spreading them evenly");
+  est->add_option("--associate", e.associate,
+                  "gt: oracle association for detections without inst_id: "
+                  "per image, each matched one to one to a GT instance of its "
+                  "category (or obj_id) by ellipse IoU >= 0.5, best first; "
+                  "the unmatched are dropped and counted");
   est->add_option("--threads", e.threads, "Worker threads (0: all cores)");
   est->add_option("--out", e.out, "Estimates file")->required();
   verbs[est] = [] { return RunEstimate(e); };
@@ -335,6 +385,9 @@ void AddEstimateVerbs(CLI::App& app, VerbTable& verbs) {
                  "Detections file per dataset (repeatable, same order)")
       ->required();
   sw->add_option("--views", s.views, "Also keep K views");
+  sw->add_option("--associate", s.associate,
+                 "gt: oracle association for detections without inst_id (as "
+                 "estimate --associate gt)");
   sw->add_option("--threads", s.threads, "Worker threads (0: all cores)");
   sw->add_option("--out", s.out, "Folder for the estimates and tables3d.md");
   verbs[sw] = [] { return RunSweep(s); };

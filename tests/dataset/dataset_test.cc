@@ -33,6 +33,7 @@ void WriteTinyDataset(const fs::path& root) {
   WriteFile(root / kDatasetJsonName, EncodeDatasetInfo(info));
   fs::create_directories(root / kModelsDirName);
   ModelsInfo models;
+  models[1].category = "unit";
   models[1].diameter = 50;
   models[1].size = {30, 20, 10};
   models[1].mvee.axes = {20, 15, 8};

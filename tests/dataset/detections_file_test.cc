@@ -250,5 +250,88 @@ TEST(DetectionsFile, MatchAgainstDataset) {
   EXPECT_EQ(MatchField(d), "detections[1].inst_id");
 }
 
+TEST(DetectionsFile, CategoryInsteadOfObjId) {
+  DetectionsFile f = Sample();
+  for (Detection& d : f.detections) {
+    d.obj_id = 0;
+    d.category = "cup";
+  }
+  const std::string text = EncodeDetections(f);
+  EXPECT_EQ(text.find("obj_id"), std::string::npos) << text;
+  const DetectionsFile g = DecodeDetections(text, "x");
+  EXPECT_EQ(EncodeDetections(g), text);
+  EXPECT_TRUE(CarriesCategories(g));
+  EXPECT_FALSE(CarriesCategories(Sample()));
+  EXPECT_EQ(g.detections[1].category, "cup");
+  EXPECT_EQ(g.detections[1].obj_id, 0);
+  // Writing both or neither is a bug in the writer.
+  f.detections[1].obj_id = 3;
+  EXPECT_THROW(EncodeDetections(f), Error);
+  f.detections[1].obj_id = 0;
+  f.detections[1].category.clear();
+  EXPECT_THROW(EncodeDetections(f), Error);
+}
+
+TEST(DetectionsFile, ExactlyOneOfObjIdAndCategoryInOneFile) {
+  const std::string cat =
+      "{\"scene_id\": 0, \"im_id\": 0, \"category\": \"cup\", \"score\": 1, "
+      "\"bbox\": [0, 0, 4, 4]}";
+  const std::string both =
+      "{\"scene_id\": 0, \"im_id\": 0, \"obj_id\": 1, \"category\": \"cup\", "
+      "\"score\": 1, \"bbox\": [0, 0, 4, 4]}";
+  const std::string neither =
+      "{\"scene_id\": 0, \"im_id\": 0, \"score\": 1, \"bbox\": [0, 0, 4, 4]}";
+  const std::string empty =
+      "{\"scene_id\": 0, \"im_id\": 0, \"category\": \"\", \"score\": 1, "
+      "\"bbox\": [0, 0, 4, 4]}";
+  const std::string zero =
+      "{\"scene_id\": 0, \"im_id\": 0, \"obj_id\": 0, \"score\": 1, "
+      "\"bbox\": [0, 0, 4, 4]}";
+  EXPECT_EQ(DecodeDetections(Wrap(cat + ", " + cat), "x").detections.size(),
+            2u);
+  EXPECT_EQ(FailField(Wrap(std::string(kOk) + ", " + both)),
+            "detections[1].category");
+  EXPECT_EQ(FailField(Wrap(std::string(kOk) + ", " + neither)),
+            "detections[1].obj_id");
+  EXPECT_EQ(FailField(Wrap(empty)), "detections[0].category");
+  EXPECT_EQ(FailField(Wrap(zero)), "detections[0].obj_id");
+  // Mixed: the first entry that differs from detections[0].
+  EXPECT_EQ(FailField(Wrap(std::string(kOk) + ", " + kOk + ", " + cat)),
+            "detections[2].category");
+  EXPECT_EQ(FailField(Wrap(cat + ", " + kOk)), "detections[1].obj_id");
+}
+
+std::string CategoryMatchField(const Detection& d) {
+  DetectionsFile f;
+  f.dataset = "h";
+  Detection first;
+  first.category = "duck";
+  f.detections = {first, d};
+  const std::map<int, std::string> cats = {{1, "duck"}, {2, "cup"}};
+  try {
+    CheckDetectionsMatch(f, "d.json", "h", Scenes(), &cats);
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
+    EXPECT_EQ(e.file(), "d.json");
+    return e.field();
+  }
+  return "";
+}
+
+TEST(DetectionsFile, CategoriesMatchAgainstDataset) {
+  Detection ok;
+  ok.category = "cup";
+  ok.inst_id = 1;  // object 2, a cup
+  EXPECT_EQ(CategoryMatchField(ok), "");
+  Detection d = ok;
+  d.category = "spider";
+  EXPECT_EQ(CategoryMatchField(d), "detections[1].category");
+  d = ok;
+  d.category = "duck";  // instance 1 is a cup
+  EXPECT_EQ(CategoryMatchField(d), "detections[1].category");
+  d.inst_id.reset();
+  EXPECT_EQ(CategoryMatchField(d), "");
+}
+
 }  // namespace
 }  // namespace occ

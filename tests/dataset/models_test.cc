@@ -17,6 +17,7 @@ namespace {
 TEST(ModelsInfo, RoundTripAndBopKeys) {
   ModelsInfo models;
   ModelInfo m;
+  m.category = "cup";
   m.diameter = 123.5;
   m.min = {-10, -20, 0};
   m.size = {20, 40, 35.25};
@@ -36,18 +37,65 @@ TEST(ModelsInfo, RoundTripAndBopKeys) {
       << text;
   const ModelsInfo back = DecodeModelsInfo(text, "models_info.json");
   ASSERT_EQ(back.size(), 3u);
+  EXPECT_EQ(back.at(12).category, "cup");
   EXPECT_EQ(back.at(12).size, m.size);
   EXPECT_EQ(back.at(12).mvee.axes, m.mvee.axes);
   try {
     DecodeModelsInfo(
-        "{\"1\": {\"diameter\": 1, \"min_x\": 0, \"min_y\": 0, "
-        "\"min_z\": 0, \"size_x\": 1, \"size_y\": 1, "
+        "{\"1\": {\"category\": \"cup\", \"diameter\": 1, \"min_x\": 0, "
+        "\"min_y\": 0, \"min_z\": 0, \"size_x\": 1, \"size_y\": 1, "
         "\"size_z\": 1}}",
         "models_info.json");
     FAIL();
   } catch (const Error& e) {
     EXPECT_EQ(e.field(), "1.mvee");
     EXPECT_EQ(e.file(), "models_info.json");
+  }
+}
+
+TEST(ModelsInfo, CategoryRoundTripAndStrictReading) {
+  ModelsInfo models;
+  models[1].category = "duck";
+  models[2].category = "cup";
+  models[3].category = "cup";
+  for (auto& [id, m] : models) {
+    m.diameter = 10;
+    m.mvee.axes = {3, 2, 1};
+  }
+  const std::string text = EncodeModelsInfo(models);
+  EXPECT_NE(text.find("\"2\": {\"category\":\"cup\",\"diameter\""),
+            std::string::npos)
+      << text;
+  const ModelsInfo back = DecodeModelsInfo(text, "m.json");
+  EXPECT_EQ(back.at(1).category, "duck");
+  EXPECT_EQ(back.at(3).category, "cup");
+  const ModelCategories cats = CategoriesOf(back);
+  EXPECT_EQ(cats, (ModelCategories{{1, "duck"}, {2, "cup"}, {3, "cup"}}));
+  // A model without a category is not written.
+  models[2].category.clear();
+  EXPECT_THROW(EncodeModelsInfo(models), Error);
+  // Reading: missing (a dataset from before categories) or empty.
+  const std::string old_text =
+      "{\"1\": {\"diameter\": 1, \"min_x\": 0, \"min_y\": 0, "
+      "\"min_z\": 0, \"size_x\": 1, \"size_y\": 1, \"size_z\": 1, "
+      "\"mvee\": {\"R\": [1, 0, 0, 0, 1, 0, 0, 0, 1], "
+      "\"axes\": [1, 1, 1], \"center\": [0, 0, 0]}}}";
+  try {
+    DecodeModelsInfo(old_text, "models_info.json");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
+    EXPECT_EQ(e.file(), "models_info.json");
+    EXPECT_EQ(e.field(), "1.category");
+    EXPECT_NE(e.message().find("regenerate"), std::string::npos) << e.message();
+  }
+  std::string empty = old_text;
+  empty.insert(empty.find("\"diameter\""), "\"category\": \"\", ");
+  try {
+    DecodeModelsInfo(empty, "models_info.json");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.field(), "1.category");
   }
 }
 

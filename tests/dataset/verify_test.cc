@@ -345,6 +345,42 @@ TEST_F(VerifyTiny, DatasetWithoutTheBopFilesIsToldToRegenerate) {
     EXPECT_TRUE(Names(r, data_ / name, "regenerate")) << name << "\n" << Dump(r);
 }
 
+TEST_F(VerifyTiny, ModelsWithoutCategoriesAreToldToRegenerate) {
+  // A dataset from before categories: no "category" in models_info.json
+  // (models_eval/ has the same bytes, as generate writes it).
+  for (const fs::path& file : {ModelsInfoPath(data_),
+                               data_ / "models_eval" / kModelsInfoName}) {
+    const Json j = LoadJsonFile(file);
+    std::vector<std::pair<std::string, Json>> members;
+    for (size_t id = 1; j.contains(std::to_string(id)); ++id) {
+      Json m = j.at(std::to_string(id));
+      m.erase("category");
+      members.emplace_back(std::to_string(id), m);
+    }
+    ASSERT_EQ(members.size(), j.size());
+    fs::remove(file);
+    WriteFile(file, DumpMemberLines(members));
+  }
+  WriteManifest(data_);
+  const VerifyReport r = VerifyDataset(data_);
+  EXPECT_TRUE(Names(r, ModelsInfoPath(data_), "1.category")) << Dump(r);
+  EXPECT_TRUE(Names(r, ModelsInfoPath(data_), "regenerate")) << Dump(r);
+  ExpectCliNames(ModelsInfoPath(data_));
+}
+
+TEST_F(VerifyTiny, CocoCategoriesAgreeWithTheModels) {
+  const fs::path file = CocoInstancesPath(data_, "test");
+  Json j = LoadJsonFile(file);
+  ASSERT_GE(j["categories"].size(), 2u);
+  j["categories"][1]["supercategory"] = "object";
+  j["categories"].erase(0);
+  WriteFile(file, j.dump());
+  const VerifyReport r = VerifyDataset(data_);
+  // After the erase, entry 0 is obj_id 2's.
+  EXPECT_TRUE(Names(r, file, "categories[0].supercategory")) << Dump(r);
+  EXPECT_TRUE(Names(r, file, "category with id 1")) << Dump(r);
+}
+
 TEST_F(VerifyTiny, NotAFolderIsBadInput) {
   std::string err;
   EXPECT_EQ(

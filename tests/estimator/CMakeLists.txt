@@ -1,6 +1,7 @@
 find_package(TBB REQUIRED)
 occ_test(estimator_test
   SOURCES estimator_test.cc view_selection_test.cc divergence_test.cc
+          associate_test.cc
   LIBS occ_estimator TBB::tbb)
 target_include_directories(estimator_test PRIVATE ${PROJECT_SOURCE_DIR})
 
@@ -17,6 +18,7 @@ target_include_directories(estimator_diagnose PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(estimator_diagnose PRIVATE occ_estimator TBB::tbb)
 
 # The verbs as a user runs them (needs the occbench executable).
-occ_test(estimator_cli_test SOURCES estimate_cli_test.cc
+occ_test(estimator_cli_test SOURCES estimate_cli_test.cc associate_cli_test.cc
   LIBS nlohmann_json::nlohmann_json)
+target_include_directories(estimator_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(estimator_cli_test occbench)

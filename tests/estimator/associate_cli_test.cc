@@ -1,0 +1,157 @@
+// estimate without inst_id, as a user runs it: refused unless an
+// association is chosen; with --associate gt on the tiny dataset, maskfit
+// detections of the instances at least half visible, stripped of their
+// inst_id, give the estimates that their inst_ids give. (Not all maskfit
+// detections: on tiny, 4 of the 32 are of instances 4 % to 27 % visible,
+// whose maskfit ellipse, the MVEE of the visible part, overlaps the GT
+// ellipse of the whole object at IoU 0.14 to 0.499 < 0.5: oracle
+// association drops them, so those estimates use fewer views.)
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "tests/common/cli.h"
+
+namespace occ {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using test::Occbench;
+using test::Quote;
+using test::ReadText;
+
+json Load(const fs::path& p) { return json::parse(ReadText(p)); }
+void Save(const fs::path& p, const json& j) { std::ofstream(p) << j.dump(); }
+
+class AssociateCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new test::TempFolder("occ_associate_cli");
+    const test::RunResult g =
+        Occbench("generate --preset tiny --out " + Quote(Data()));
+    ASSERT_EQ(g.status, 0) << g.out;
+    const test::RunResult d =
+        Occbench("detect --data " + Quote(Data()) +
+                 " --method maskfit --out " + Quote(Path("mf.json")));
+    ASSERT_EQ(d.status, 0) << d.out;
+    const test::RunResult o = Occbench(
+        "detect --data " + Quote(Data()) +
+        " --method oracle-noise --noise 0 --out " + Quote(Path("or.json")));
+    ASSERT_EQ(o.status, 0) << o.out;
+    // The maskfit detections of GTs with visib_fract >= 0.5.
+    const json gt_ell =
+        Load(fs::path(Data()) / "test" / "000000" / "scene_gt_ellipse.json");
+    const json all = Load(Path("mf.json"));
+    json visible = all;
+    visible["detections"] = json::array();
+    for (const json& x : all["detections"]) {
+      for (const json& g : gt_ell[std::to_string(x["im_id"].get<int>())]) {
+        if (g["inst_id"] == x["inst_id"] && g["visib_fract"] >= 0.5) {
+          visible["detections"].push_back(x);
+        }
+      }
+    }
+    Save(Path("mfv.json"), visible);
+    for (const char* f : {"mf", "mfv", "or"}) {
+      json stripped = Load(Path(std::string(f) + ".json"));
+      for (json& x : stripped["detections"]) x.erase("inst_id");
+      Save(Path(std::string(f) + "_noinst.json"), stripped);
+    }
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static std::string Data() { return Path("data"); }
+  static std::string Path(const std::string& name) {
+    return (dir_->path() / name).string();
+  }
+  static test::RunResult Estimate(const std::string& dets,
+                                  const std::string& method,
+                                  const std::string& out,
+                                  const std::string& extra = "") {
+    return Occbench("estimate --data " + Quote(Data()) + " --detections " +
+                    Quote(dets) + " --method " + method + " --out " +
+                    Quote(out) + extra);
+  }
+  static test::TempFolder* dir_;
+};
+
+test::TempFolder* AssociateCli::dir_ = nullptr;
+
+TEST_F(AssociateCli, DetectionsWithoutInstIdAreRefusedWithoutAnAssociation) {
+  const test::RunResult r =
+      Estimate(Path("mf_noinst.json"), "ellipse-plus", Path("refused.json"));
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find(Path("mf_noinst.json")), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("'detections[0].inst_id'"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--associate gt"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(Path("refused.json")));
+}
+
+TEST_F(AssociateCli, OracleAssociationGivesTheInstIdEstimates) {
+  const size_t n = Load(Path("mfv.json"))["detections"].size();
+  ASSERT_GE(n, 16u);  // most of the 32
+  for (const char* m : {"bbox-plus", "ellipse-plus"}) {
+    SCOPED_TRACE(m);
+    const std::string by_id = Path(std::string("id_") + m + ".json");
+    const std::string by_gt = Path(std::string("gt_") + m + ".json");
+    const test::RunResult a = Estimate(Path("mfv.json"), m, by_id);
+    ASSERT_EQ(a.status, 0) << a.out;
+    const test::RunResult b =
+        Estimate(Path("mfv_noinst.json"), m, by_gt, " --associate gt");
+    ASSERT_EQ(b.status, 0) << b.out;
+    EXPECT_NE(b.out.find(std::to_string(n) +
+                         " detections matched to GT instances, 0 unmatched"),
+              std::string::npos)
+        << b.out;
+    const json ea = Load(by_id), eb = Load(by_gt);
+    EXPECT_FALSE(ea["estimates"].empty());
+    EXPECT_EQ(ea["estimates"], eb["estimates"]);
+    EXPECT_EQ(ea["failed"], eb["failed"]);
+    EXPECT_EQ(eb["params"]["associate"], "gt");
+    EXPECT_EQ(eb["params"]["associate_min_iou"], 0.5);
+    EXPECT_EQ(eb["params"]["associated_detections"], n);
+    EXPECT_EQ(eb["params"]["unmatched_detections"], 0);
+    EXPECT_FALSE(ea["params"].contains("associate"));
+  }
+}
+
+TEST_F(AssociateCli, EveryMaskfitDetectionIsMatchedOrCounted) {
+  const size_t n = Load(Path("mf.json"))["detections"].size();
+  const test::RunResult r = Estimate(Path("mf_noinst.json"), "ellipse-plus",
+                                     Path("all.json"), " --associate gt");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const json p = Load(Path("all.json"))["params"];
+  EXPECT_EQ(p["associated_detections"].get<size_t>() +
+                p["unmatched_detections"].get<size_t>(),
+            n);
+  EXPECT_GT(p["associated_detections"].get<size_t>(), n / 2);
+}
+
+TEST_F(AssociateCli, AssociateGtRefusesDetectionsWithInstIds) {
+  const test::RunResult r = Estimate(Path("mf.json"), "ellipse-plus",
+                                     Path("x.json"), " --associate gt");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("'detections[0].inst_id'"), std::string::npos) << r.out;
+  const test::RunResult u = Estimate(Path("mf_noinst.json"), "ellipse-plus",
+                                     Path("x.json"), " --associate nearest");
+  EXPECT_EQ(u.status, 2) << u.out;
+  EXPECT_NE(u.out.find("--associate"), std::string::npos) << u.out;
+}
+
+TEST_F(AssociateCli, EstimateSweepTakesTheAssociation) {
+  // Exact oracle detections (sigmas for e-var and evar-kl), no inst_id.
+  const std::string base = "estimate-sweep --data " + Quote(Data()) +
+                           " --detections " + Quote(Path("or_noinst.json"));
+  const test::RunResult refused = Occbench(base);
+  EXPECT_EQ(refused.status, 2) << refused.out;
+  const test::RunResult r =
+      Occbench(base + " --associate gt --out " + Quote(Path("sweep")));
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("Average O3D"), std::string::npos) << r.out;
+  const json e = Load(fs::path(Path("sweep")) / "data_evar-kl_1.json");
+  EXPECT_EQ(e["params"]["associate"], "gt");
+}
+
+}  // namespace
+}  // namespace occ
