@@ -91,18 +91,18 @@ const std::vector<PresetText>& Presets() {
        "cup's visibility falls in [0.1, 1.0]; colours, textures, table, "
        "background and light randomised",
        R"({
-  "name": "cups-train", "split": "train", "seed": 2001, "scenes": 12,
+  "name": "cups-train", "split": "train", "seed": 2001, "scenes": 16,
   "image": {"width": 640, "height": 480, "hfov_deg": 55, "rgb_samples": 1},
   "objects": [
-    {"model": "cup", "size_mm": 95, "count": [4, 8], "role": "target",
+    {"model": "cup", "size_mm": 95, "count": [10, 16], "role": "target",
      "appearance": {"color_mix": [0, 0.35], "texture": [0, 0.3]}},
     {"model": ["teapot", "wuson", "spider"], "size_mm": 120, "count": [1, 3], "role": "distractor",
      "appearance": {"color_mix": [0.3, 1], "texture": [0, 0.7]}}
   ],
-  "layout": {"kind": "table", "radius_mm": 230, "gap_mm": 3, "compact": true,
+  "layout": {"kind": "table", "radius_mm": 260, "gap_mm": 3, "compact": true,
              "plane_appearance": {"color_mix": [0, 0.8], "texture": [0, 0.5]}},
-  "camera": {"trajectory": "orbit", "views": 20, "radius_mm": [600, 780],
-             "elevation_deg": [22, 48],
+  "camera": {"trajectory": "orbit", "views": 24, "radius_mm": [600, 780],
+             "elevation_deg": [18, 45],
              "jitter": {"position_mm": 10, "elevation_deg": 3, "look_at_mm": 15, "roll_deg": 2.5}},
   "visibility": {"mode": "per-view", "range": [0.1, 1.0], "max_tries": 30, "camera_redraws": 40},
   "light": {"elevation_deg": [20, 88], "intensity": [0.55, 1.25], "ambient": [0.15, 0.5],
@@ -115,7 +115,7 @@ const std::vector<PresetText>& Presets() {
        "fruit's visibility falls in [0.1, 1.0]; colours, textures, leaves, "
        "background and light randomised",
        R"({
-  "name": "fruit-train", "split": "train", "seed": 3001, "scenes": 60,
+  "name": "fruit-train", "split": "train", "seed": 3001, "scenes": 80,
   "image": {"width": 128, "height": 128, "hfov_deg": 40, "rgb_samples": 2},
   "objects": [
     {"model": "fruit", "size_mm": 75, "count": [3, 7], "role": "target",
@@ -130,8 +130,7 @@ const std::vector<PresetText>& Presets() {
   "visibility": {"mode": "per-view", "range": [0.1, 1.0], "camera_redraws": 80},
   "light": {"elevation_deg": [25, 88], "intensity": [0.6, 1.2], "ambient": [0.2, 0.5],
             "color_jitter": 0.15},
-  "background": {"kind": "pattern", "color": [0.35, 0.5, 0.3], "color_jitter": 0.15,
-                 "random_color": true}
+  "background": {"kind": "pattern", "random_color": true}
 })"},
   };
   return kPresets;

@@ -107,7 +107,7 @@ TEST(TrainPresets, CupsTrainKeepsEveryCupInTheRange) {
   c.width = 160;
   c.height = 120;
   const fs::path dir = Gen(c, "occ_cups_train");
-  EXPECT_GE(CheckVisibilityInRange(dir, c, 0.1, 1.0), 2 * 3 * 4);  // >= 4 cups an image
+  EXPECT_GE(CheckVisibilityInRange(dir, c, 0.1, 1.0), 2 * 3 * 10);  // >= 10 cups an image
   const VerifyReport r = VerifyDataset(dir, 2);
   EXPECT_TRUE(r.ok()) << r.Summary(50);
   fs::remove_all(dir);
