@@ -86,17 +86,12 @@ Association ByInstId(const std::vector<Detection>& dets,
 
 Association ByGt(const std::vector<Detection>& dets,
                  const std::map<int, SceneAnnotations>& scenes,
-                 const ModelCategories& categories, const std::string& file,
-                 double min_iou) {
+                 const ModelCategories& categories, double min_iou) {
   // Detections per image, in file order.
   std::map<std::pair<int, int>, std::vector<size_t>> by_image;
+  int ignored = 0;
   for (size_t i = 0; i < dets.size(); ++i) {
-    if (dets[i].inst_id) {
-      throw BadInput(file, EntryName(i) + ".inst_id",
-                     "--associate gt associates detections that carry no "
-                     "inst_id; this one carries one (leave out --associate, "
-                     "or drop the inst_ids)");
-    }
+    ignored += dets[i].inst_id.has_value();
     by_image[{dets[i].scene_id, dets[i].im_id}].push_back(i);
   }
   std::vector<const GtCandidate*> match(dets.size(), nullptr);
@@ -134,6 +129,7 @@ Association ByGt(const std::vector<Detection>& dets,
     }
   }
   Association out;
+  out.ignored_inst_ids = ignored;
   for (size_t i = 0; i < dets.size(); ++i) {
     if (!match[i]) {
       ++out.unmatched;
@@ -175,7 +171,7 @@ Association AssociateDetections(const std::vector<Detection>& detections,
     }
   }
   return mode == AssociationMode::kGt
-             ? ByGt(detections, scenes, categories, file, min_iou)
+             ? ByGt(detections, scenes, categories, min_iou)
              : ByInstId(detections, scenes, categories, file);
 }
 

@@ -8,8 +8,10 @@
 // carries a category must name an instance of that category.
 //
 // kGt (--associate gt, oracle association as in the paper's evaluation):
-// the detections must carry no inst_id (BadInput naming the first one that
-// does). Per image, each detection is compared with the image's GT instances
+// every detection is associated afresh; an inst_id it carries is ignored
+// (counted), so that detectors with and without inst_ids that a sweep
+// compares get the same association. Per image, each detection is compared
+// with the image's GT instances
 // of the same class (its category when it carries one, its obj_id otherwise)
 // that have a GT ellipse and a visible pixel (the GTs that 2D scoring
 // counts), by the IoU of its ellipse (DetectionEllipse: `ellipse`, else the
@@ -46,6 +48,7 @@ struct Association {
   std::vector<Detection> detections;  // associated, in file order
   int matched = 0;    // detections handed on
   int unmatched = 0;  // kGt: dropped, no GT of their class at IoU >= min_iou
+  int ignored_inst_ids = 0;  // kGt: detections whose own inst_id was ignored
 };
 
 // `categories` (obj_id -> category, models_info.json) is read only for

@@ -82,13 +82,20 @@ void AssociationParams(const LoadedDetections& l, Json* params) {
   (*params)["associate_min_iou"] = kAssociationMinIoU;
   (*params)["associated_detections"] = l.gt->matched;
   (*params)["unmatched_detections"] = l.gt->unmatched;
+  (*params)["ignored_inst_ids"] = l.gt->ignored_inst_ids;
 }
 
 std::string AssociationLine(const LoadedDetections& l) {
   if (!l.gt) return "";
   return "oracle association (--associate gt): " +
          std::to_string(l.gt->matched) + " detections matched to GT instances, " +
-         std::to_string(l.gt->unmatched) + " unmatched and dropped\n";
+         std::to_string(l.gt->unmatched) + " unmatched and dropped" +
+         (l.gt->ignored_inst_ids
+              ? " (the file's inst_ids, in " +
+                    std::to_string(l.gt->ignored_inst_ids) +
+                    " detections, ignored)"
+              : "") +
+         "\n";
 }
 
 struct EstimateArgs {
@@ -367,8 +374,9 @@ void AddEstimateVerbs(CLI::App& app, VerbTable& verbs) {
                   "With --views or --view-ratio: draw the kept views at random "
                   "with this seed instead of spreading them evenly");
   est->add_option("--associate", e.associate,
-                  "gt: oracle association for detections without inst_id: "
-                  "per image, each matched one to one to a GT instance of its "
+                  "gt: oracle association (for detections without inst_id; "
+                  "inst_ids in the file are ignored): per image, each "
+                  "detection matched one to one to a GT instance of its "
                   "category (or obj_id) by ellipse IoU >= 0.5, best first; "
                   "the unmatched are dropped and counted");
   est->add_option("--threads", e.threads, "Worker threads (0: all cores)");
@@ -386,8 +394,7 @@ void AddEstimateVerbs(CLI::App& app, VerbTable& verbs) {
       ->required();
   sw->add_option("--views", s.views, "Also keep K views");
   sw->add_option("--associate", s.associate,
-                 "gt: oracle association for detections without inst_id (as "
-                 "estimate --associate gt)");
+                 "gt: oracle association (as estimate --associate gt)");
   sw->add_option("--threads", s.threads, "Worker threads (0: all cores)");
   sw->add_option("--out", s.out, "Folder for the estimates and tables3d.md");
   verbs[sw] = [] { return RunSweep(s); };

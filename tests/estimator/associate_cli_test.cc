@@ -128,11 +128,19 @@ TEST_F(AssociateCli, EveryMaskfitDetectionIsMatchedOrCounted) {
   EXPECT_GT(p["associated_detections"].get<size_t>(), n / 2);
 }
 
-TEST_F(AssociateCli, AssociateGtRefusesDetectionsWithInstIds) {
-  const test::RunResult r = Estimate(Path("mf.json"), "ellipse-plus",
-                                     Path("x.json"), " --associate gt");
-  EXPECT_EQ(r.status, 2) << r.out;
-  EXPECT_NE(r.out.find("'detections[0].inst_id'"), std::string::npos) << r.out;
+TEST_F(AssociateCli, AssociateGtIgnoresTheFilesInstIds) {
+  // The same association with or without the file's inst_ids.
+  const test::RunResult a = Estimate(Path("mf.json"), "ellipse-plus",
+                                     Path("with.json"), " --associate gt");
+  ASSERT_EQ(a.status, 0) << a.out;
+  const test::RunResult b = Estimate(Path("mf_noinst.json"), "ellipse-plus",
+                                     Path("without.json"), " --associate gt");
+  ASSERT_EQ(b.status, 0) << b.out;
+  const json ea = Load(Path("with.json")), eb = Load(Path("without.json"));
+  EXPECT_EQ(ea["estimates"], eb["estimates"]);
+  EXPECT_EQ(ea["params"]["ignored_inst_ids"],
+            Load(Path("mf.json"))["detections"].size());
+  EXPECT_EQ(eb["params"]["ignored_inst_ids"], 0);
   const test::RunResult u = Estimate(Path("mf_noinst.json"), "ellipse-plus",
                                      Path("x.json"), " --associate nearest");
   EXPECT_EQ(u.status, 2) << u.out;

@@ -125,19 +125,17 @@ TEST(AssociateGt, BoxOnlyDetectionsUseTheInscribedEllipse) {
   EXPECT_EQ(a.detections[0].inst_id, 1);
 }
 
-TEST(AssociateGt, RefusesDetectionsThatCarryAnInstId) {
+TEST(AssociateGt, IgnoresTheInstIdsOfTheFile) {
+  // A wrong inst_id (1 on instance 0's circle) is replaced, and counted.
   std::vector<Detection> dets = {Det(Circle(50, 50, 10), "cup"),
                                  Det(Circle(150, 50, 10), "cup")};
-  dets[1].inst_id = 1;
-  try {
-    AssociateDetections(dets, Scenes(), kCategories, AssociationMode::kGt,
-                        "d.json");
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
-    EXPECT_EQ(e.file(), "d.json");
-    EXPECT_EQ(e.field(), "detections[1].inst_id");
-  }
+  dets[0].inst_id = 1;
+  const Association a = AssociateDetections(dets, Scenes(), kCategories,
+                                            AssociationMode::kGt, "d.json");
+  ASSERT_EQ(a.detections.size(), 2u);
+  EXPECT_EQ(a.detections[0].inst_id, 0);
+  EXPECT_EQ(a.detections[1].inst_id, 1);
+  EXPECT_EQ(a.ignored_inst_ids, 1);
 }
 
 TEST(AssociateInstId, RefusesDetectionsWithoutInstIdPointingAtGt) {
