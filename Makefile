@@ -13,6 +13,7 @@ APT_PACKAGES := build-essential cmake ninja-build pkg-config git \
   libceres-dev libtbb-dev nlohmann-json3-dev libcli11-dev \
   libpng-dev libssl-dev libjpeg-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
+  libtorch-dev libopenblas0-openmp \
   chromium slurm-wlm munge
 
 .PHONY: all deps build demo test clean

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "detector/cnn/cnn_detect.h"
+#include "detector/cnn/cnn_train.h"
 #include "detector/detect.h"
 #include "generator/config.h"
 #include "generator/generator.h"
@@ -29,6 +31,8 @@ double CpuSeconds() {
 
 // A folder under the system's temporary directory, removed with its
 // contents when this goes out of scope.
+bool HasBundledCnn() { return cnn::HasDefaultCnnModel(); }
+
 class ScratchDir {
  public:
   ScratchDir()
@@ -47,6 +51,44 @@ class ScratchDir {
   fs::path path_;
 };
 
+// ellipse-cnn on the duck set: a training iteration at the default options
+// (25 iterations on the set, the loop's own time), and detection with the
+// bundled model (or, in a build without one, the model those iterations
+// made: the same network, so the same cost) at 2 threads, images/s over
+// RunCnnDetector's own time (PNG decoding included), median of
+// options.repeats runs after a warm-up.
+int CnnCases(const fs::path& data, const fs::path& scratch,
+             const PerfOptions& options, const PerfFigure& figure,
+             bool want_cnn, bool want_train) {
+  int cases = 0;
+  cnn::CnnTrainOptions t;
+  t.data = {data};
+  t.out = scratch / "cnn.pt";
+  t.iterations = 25;
+  t.threads = 2;
+  const cnn::CnnTrainSummary ts = cnn::TrainCnn(t);
+  if (want_train) {
+    figure("pipeline_train_ellipse_cnn_iteration_ms",
+           1000 * ts.seconds / t.iterations, "ms");
+    figure("pipeline_train_ellipse_cnn_batch", t.batch, "images");
+    ++cases;
+  }
+  if (!want_cnn) return cases;
+  cnn::CnnDetectOptions d;
+  d.threads = 2;
+  figure("pipeline_detect_ellipse_cnn_bundled_model", HasBundledCnn() ? 1 : 0,
+         "bool");
+  if (!HasBundledCnn()) d.model = t.out;
+  std::vector<double> rate;
+  for (int r = 0; r <= std::max(1, options.repeats / 2); ++r) {
+    cnn::CnnDetectSummary s;
+    cnn::RunCnnDetector(data, d, &s);
+    if (r > 0) rate.push_back(s.images / s.seconds);
+  }
+  figure("pipeline_detect_ellipse_cnn_images_per_s", Median(rate), "images/s");
+  return cases + 1;
+}
+
 }  // namespace
 
 int PipelinePerfCases(const PerfOptions& options, const PerfFigure& figure) {
@@ -61,7 +103,9 @@ int PipelinePerfCases(const PerfOptions& options, const PerfFigure& figure) {
   bool want_detect = false;
   for (const auto& m : methods)
     want_detect |= wants("pipeline_detect_" + m.second + "_instances_per_s");
-  if (!want_generate && !want_detect) return 0;
+  const bool want_cnn = wants("pipeline_detect_ellipse_cnn_images_per_s");
+  const bool want_train = wants("pipeline_train_ellipse_cnn_iteration_ms");
+  if (!want_generate && !want_detect && !want_cnn && !want_train) return 0;
 
   ScratchDir scratch;
   const GeneratorConfig config = LoadPreset("duck");
@@ -88,6 +132,8 @@ int PipelinePerfCases(const PerfOptions& options, const PerfFigure& figure) {
     figure("pipeline_generate_duck_cpu_s", Median(cpu), "s");
     ++cases;
   }
+  if (want_cnn || want_train) cases += CnnCases(data, scratch.path(), options,
+                                                figure, want_cnn, want_train);
   if (!want_detect) return cases;
 
   // Interleaved rounds: every method once per round, after a warm-up round

@@ -1,5 +1,7 @@
 // detect, train-detector and score: argument parsing and dispatch to
 // detector/ and bench/ (score --estimates goes to RunScoreEstimates).
+#include <unistd.h>
+
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -7,9 +9,14 @@
 
 #include "apps/occbench/verbs.h"
 #include "bench/result_file.h"
+#include "bench/score2d.h"
 #include "bench/score2d_report.h"
 #include "dataset/detections_file.h"
+#include "dataset/estimates_file.h"
 #include "dataset/manifest.h"
+#include "dataset/models.h"
+#include "detector/cnn/cnn_detect.h"
+#include "detector/cnn/cnn_train.h"
 #include "detector/detect.h"
 #include "geometry/error.h"
 
@@ -24,9 +31,14 @@ struct DetectArgs {
 };
 
 struct TrainArgs {
+  std::string method = "ellipse-unc";
   std::vector<std::string> data;
-  std::string out;
+  std::string out, val, resume;
   int threads = 0;
+  int iterations = 6000, batch = 12, crop = 192;
+  int input_long = 256, width = 32, head = 64;
+  double lr = 2e-3;
+  unsigned long long seed = 1;
 };
 
 struct ScoreArgs {
@@ -34,7 +46,26 @@ struct ScoreArgs {
   double bin_width = 0.1;
 };
 
+int RunDetectCnn(const DetectArgs& a) {
+  cnn::CnnDetectOptions o;
+  o.model = a.model;
+  o.threads = a.threads;
+  cnn::CnnDetectSummary s;
+  const DetectionsFile f = cnn::RunCnnDetector(a.data, o, &s);
+  WriteDetections(a.out, f);
+  std::printf("wrote %s: %d detections in %d images, %.2f s (%.1f images/s)\n",
+              a.out.c_str(), s.detections, s.images, s.seconds,
+              s.seconds > 0 ? s.images / s.seconds : 0.0);
+  return 0;
+}
+
 int RunDetect(const DetectArgs& a) {
+  if (a.method == "ellipse-cnn") {
+    if (!a.masks.empty()) {
+      throw BadInput("", "--masks", "ellipse-cnn reads the RGB images only");
+    }
+    return RunDetectCnn(a);
+  }
   DetectOptions o;
   o.method = ParseMethod(a.method);
   o.masks = a.masks;
@@ -43,7 +74,7 @@ int RunDetect(const DetectArgs& a) {
   o.seed = a.seed;
   o.threads = a.threads;
   if (!a.model.empty() && o.method != Method::kEllipseUnc) {
-    throw BadInput("", "--model", "only ellipse-unc takes a model");
+    throw BadInput("", "--model", "only ellipse-unc and ellipse-cnn take a model");
   }
   DetectSummary s;
   const DetectionsFile f = RunDetector(a.data, o, &s);
@@ -56,7 +87,54 @@ int RunDetect(const DetectArgs& a) {
   return 0;
 }
 
+// Validation AP of ellipse-cnn during training: 2D scoring from bench/ at
+// ellipse IoU 0.5 and the paper's thresholds.
+Json ValidationMetrics(const std::filesystem::path& dir,
+                       const std::vector<Detection>& dets) {
+  const std::map<int, SceneAnnotations> scenes = ReadAllScenes(dir);
+  const ModelCategories categories = ReadModelCategories(dir);
+  Score2dOptions half;
+  half.iou_thresholds = {0.5};
+  const Score2d s50 = ScoreDetections(dets, scenes, half, &categories);
+  const Score2d s = ScoreDetections(dets, scenes, {}, &categories);
+  return {{"AP50", s50.overall.AP_star}, {"AP_star", s.overall.AP_star}};
+}
+
+int RunTrainCnn(const TrainArgs& a, const std::string& command) {
+  cnn::CnnTrainOptions o;
+  for (const std::string& d : a.data) o.data.push_back(d);
+  o.out = a.out;
+  o.val = a.val;
+  o.resume = a.resume;
+  o.iterations = a.iterations;
+  o.batch = a.batch;
+  o.crop = a.crop;
+  o.input_long = a.input_long;
+  o.width = a.width;
+  o.head = a.head;
+  o.lr = a.lr;
+  o.threads = a.threads;
+  o.seed = a.seed;
+  o.progress = isatty(2) != 0;
+  o.command = command;
+  o.validate = ValidationMetrics;
+  const cnn::CnnTrainSummary s = cnn::TrainCnn(o);
+  std::printf("wrote %s: %d iterations (from %d) in %.1f s\n", a.out.c_str(),
+              s.iterations, s.start_iteration, s.seconds);
+  return 0;
+}
+
 int RunTrain(const TrainArgs& a, const std::string& command) {
+  if (a.method == "ellipse-cnn") return RunTrainCnn(a, command);
+  if (a.method != "ellipse-unc") {
+    throw BadInput("", "--method",
+                   "expected ellipse-unc or ellipse-cnn, got '" + a.method + "'");
+  }
+  if (!a.val.empty() || !a.resume.empty()) {
+    throw BadInput("", a.val.empty() ? "--resume" : "--val",
+                   "only ellipse-cnn trains in iterations (ellipse-unc is a "
+                   "closed fit)");
+  }
   std::vector<std::vector<TrainingSample>> sets;
   Json datasets = Json::array();
   size_t total = 0;
@@ -131,7 +209,7 @@ void AddDetectVerbs(CLI::App& app, VerbTable& verbs) {
       app.add_subcommand("detect", "Run a bundled detector over a dataset");
   det->add_option("--data", d.data, "Dataset folder")->required();
   det->add_option("--method", d.method,
-                  "bbox, maskfit, ellipse-unc, oracle-noise")
+                  "bbox, maskfit, ellipse-unc, oracle-noise, ellipse-cnn")
       ->required();
   det->add_option("--out", d.out, "Detections file")->required();
   det->add_option("--model", d.model,
@@ -149,16 +227,44 @@ void AddDetectVerbs(CLI::App& app, VerbTable& verbs) {
   static TrainArgs t;
   CLI::App* train = app.add_subcommand(
       "train-detector",
-      "Fit the ellipse-unc model (KL losses, paper eq. 6 and 8)");
+      "Train a detector's model: ellipse-unc (KL losses, paper eq. 6 and 8, "
+      "JSON) or ellipse-cnn (the CNN on RGB images, torch archive)");
+  train->add_option("--method", t.method, "ellipse-unc (default) or ellipse-cnn");
   train->add_option("--data", t.data, "Training dataset folder (repeatable)")
       ->required();
-  train->add_option("--out", t.out, "Model JSON")->required();
+  train->add_option("--out", t.out, "Model file")->required();
+  train->add_option("--val", t.val, "ellipse-cnn: validation dataset (AP per epoch)");
+  train->add_option("--resume", t.resume, "ellipse-cnn: checkpoint to resume (OUT.checkpoint)");
+  train->add_option("--iterations", t.iterations, "ellipse-cnn: iterations (default 6000)");
+  train->add_option("--batch", t.batch, "ellipse-cnn: images per iteration (default 12)");
+  train->add_option("--crop", t.crop, "ellipse-cnn: training crop side (default 192)");
+  train->add_option("--input-long", t.input_long,
+                    "ellipse-cnn: the image's longer side at the input (default 256)");
+  train->add_option("--width", t.width, "ellipse-cnn: first-stage channels (default 32)");
+  train->add_option("--head", t.head, "ellipse-cnn: decoder/head channels (default 64)");
+  train->add_option("--lr", t.lr, "ellipse-cnn: Adam learning rate (default 2e-3)");
+  train->add_option("--seed", t.seed, "ellipse-cnn: 64-bit seed (default 1)");
   train->add_option("--threads", t.threads, "Worker threads (0: all cores)")
       ->check(CLI::Range(0, 1024));
   verbs[train] = [] {
     std::vector<std::string> argv = {"occbench", "train-detector"};
+    if (t.method != "ellipse-unc") argv.insert(argv.end(), {"--method", t.method});
     for (const std::string& x : t.data) argv.insert(argv.end(), {"--data", x});
     argv.insert(argv.end(), {"--out", t.out});
+    if (t.method == "ellipse-cnn") {
+      if (!t.val.empty()) argv.insert(argv.end(), {"--val", t.val});
+      for (const auto& [flag, v] :
+           std::vector<std::pair<std::string, long long>>{
+               {"--iterations", t.iterations}, {"--batch", t.batch},
+               {"--crop", t.crop}, {"--input-long", t.input_long},
+               {"--width", t.width}, {"--head", t.head},
+               {"--threads", t.threads}}) {
+        argv.insert(argv.end(), {flag, std::to_string(v)});
+      }
+      char lr[32];
+      std::snprintf(lr, sizeof lr, "%.6g", t.lr);
+      argv.insert(argv.end(), {"--lr", lr, "--seed", std::to_string(t.seed)});
+    }
     return RunTrain(t, Quoted(argv));
   };
 

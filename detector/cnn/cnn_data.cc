@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <set>
 #include <opencv2/imgproc.hpp>
 
 #include "dataset/estimates_file.h"
@@ -183,7 +184,12 @@ TrainSet LoadTrainSet(const std::filesystem::path& dir, int input_long,
       im.objects.push_back(std::move(o));
     }
   });
-  for (const TrainImage& im : set.images) set.objects += im.objects.size();
+  std::set<int> cats;
+  for (const TrainImage& im : set.images) {
+    set.objects += im.objects.size();
+    for (const TrainObject& o : im.objects) cats.insert(o.category);
+  }
+  set.annotated.assign(cats.begin(), cats.end());
   return set;
 }
 

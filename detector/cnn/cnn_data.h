@@ -44,6 +44,10 @@ struct TrainSet {
   std::string hash;  // the dataset's MANIFEST hash
   std::vector<TrainImage> images;
   int objects = 0;
+  // The categories (indices) with at least one GT in the set: training
+  // takes no negatives of the others from its images (an unannotated
+  // occluder of a category is not background).
+  std::vector<int> annotated;
 };
 
 // The base scale for an image of width x height: the longer side becomes

@@ -30,6 +30,10 @@ struct CnnDetectSummary {
   double seconds = 0;  // network and decoding, after the image list is read
 };
 
+// Whether this build carries a bundled model (detector/models/
+// ellipse_cnn_default.pt at configure time).
+bool HasDefaultCnnModel();
+
 // Every image of a dataset, in (scene, image) order. BadInput for a dataset
 // without rgb/ images, an unreadable model or bad options.
 DetectionsFile RunCnnDetector(const std::filesystem::path& dir,

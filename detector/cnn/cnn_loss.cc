@@ -24,10 +24,12 @@ Normalised FromOffsets(const torch::Tensor& d, double s_min) {
 
 }  // namespace
 
-torch::Tensor FocalLoss(const torch::Tensor& logits, const torch::Tensor& target) {
+torch::Tensor FocalLoss(const torch::Tensor& logits, const torch::Tensor& target,
+                        const torch::Tensor& channels) {
   const torch::Tensor p = torch::sigmoid(logits).clamp(1e-4, 1 - 1e-4);
   const torch::Tensor pos = target.eq(1).to(p.dtype());
-  const torch::Tensor neg = 1 - pos;
+  torch::Tensor neg = 1 - pos;
+  if (channels.defined()) neg = neg * channels.unsqueeze(-1).unsqueeze(-1);
   const torch::Tensor pos_loss = torch::log(p) * (1 - p).pow(2) * pos;
   const torch::Tensor neg_loss =
       torch::log(1 - p) * p.pow(2) * (1 - target).pow(4) * neg;

@@ -9,8 +9,12 @@ namespace occ::cnn {
 
 // CenterNet's penalty-reduced focal loss (alpha 2, beta 4) of heatmap
 // logits against a Gaussian-splatted target (1 at object centres), summed
-// and divided by the number of centres (at least 1).
-torch::Tensor FocalLoss(const torch::Tensor& logits, const torch::Tensor& target);
+// and divided by the number of centres (at least 1). `channels` ([N, C], 1
+// or 0), when defined, keeps the negatives of channel c of image n only
+// where it is 1: a category that an image's dataset does not annotate is
+// neither object nor background there.
+torch::Tensor FocalLoss(const torch::Tensor& logits, const torch::Tensor& target,
+                        const torch::Tensor& channels = {});
 
 // Eq. 3 in offset units: the rectified dtheta_g - dtheta_p in (-1/2, 1/2].
 torch::Tensor RectifiedThetaDiff(const torch::Tensor& g, const torch::Tensor& p);

@@ -27,6 +27,7 @@ constexpr int kMaxObjects = 64;  // per crop
 struct Batch {
   torch::Tensor images;  // [N, 3, S, S]
   torch::Tensor heat;    // [N, C, S/4, S/4]
+  torch::Tensor channels;  // [N, C]: 1 where the image's set annotates c
   torch::Tensor index;   // [N, K] cell index
   torch::Tensor mask;    // [N, K] 1 for a real object
   torch::Tensor target;  // [N, K, 10]: logw, logh, offx, offy, delta[6]
@@ -70,6 +71,7 @@ Batch MakeBatch(const Sets& data, const CnnTrainOptions& o, int iteration) {
   Batch b;
   b.images = torch::zeros({N, 3, S, S});
   b.heat = torch::zeros({N, C, G, G});
+  b.channels = torch::zeros({N, C});
   b.index = torch::zeros({N, kMaxObjects}, torch::kLong);
   b.mask = torch::zeros({N, kMaxObjects});
   b.target = torch::zeros({N, kMaxObjects, 10});
@@ -81,6 +83,8 @@ Batch MakeBatch(const Sets& data, const CnnTrainOptions& o, int iteration) {
         data.sets[rng.UniformInt(0, int64_t(data.sets.size()) - 1)];
     const TrainImage& im =
         set.images[rng.UniformInt(0, int64_t(set.images.size()) - 1)];
+    float* channels = b.channels.data_ptr<float>() + size_t(n) * C;
+    for (const int c : set.annotated) channels[c] = 1.0f;
     Augment a;
     a.flip = rng.Uniform() < 0.5;
     a.scale = std::exp(rng.Uniform(std::log(0.7), std::log(1.4)));
@@ -146,7 +150,7 @@ struct Losses {
 
 Losses ComputeLosses(const CnnOutput& out, const Batch& b) {
   Losses l;
-  l.heat = FocalLoss(out.heat, b.heat);
+  l.heat = FocalLoss(out.heat, b.heat, b.channels);
   const int64_t N = out.reg.size(0), R = out.reg.size(1);
   const torch::Tensor flat = out.reg.view({N, R, -1});
   const torch::Tensor idx =
@@ -311,7 +315,9 @@ CnnTrainSummary TrainCnn(const CnnTrainOptions& o) {
   if (saved_optim) optim.load(*saved_optim);
   net->train();
 
-  const int epoch_len = std::max(1, data.images / o.batch);
+  // An epoch: one pass over the images, but at least 25 iterations (so that
+  // a small set is not validated and checkpointed at every step).
+  const int epoch_len = std::max(25, data.images / o.batch);
   const int epochs = (o.iterations + epoch_len - 1) / epoch_len;
   CnnTrainSummary summary;
   summary.start_iteration = start;

@@ -17,7 +17,8 @@
 //
 // Reproducible: every sample's image and augmentation are a pure function
 // of (seed, iteration, slot), the weights' initialisation of the seed. A
-// checkpoint (OUT.checkpoint, written atomically at the end of every epoch)
+// checkpoint (OUT.checkpoint, written atomically at the end of every epoch:
+// a pass over the images, at least 25 iterations)
 // holds the weights, Adam's state and the iteration; a run resumed from it
 // with the same options and thread count ends with the same weights as one
 // that ran through.

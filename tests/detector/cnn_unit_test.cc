@@ -121,6 +121,22 @@ TEST(CnnLoss, FocalLossIsCenterNets) {
               1e-6);
 }
 
+TEST(CnnLoss, FocalLossTakesNoNegativesOfUnannotatedChannels) {
+  // Two channels; channel 1 is not annotated by the image's set: its
+  // confident false positive costs nothing, channel 0's does.
+  torch::Tensor logits = torch::full({1, 2, 1, 2}, 3.0);
+  torch::Tensor target = torch::zeros({1, 2, 1, 2});
+  torch::Tensor only0 = torch::tensor({{1.0f, 0.0f}});
+  torch::Tensor only1 = torch::tensor({{0.0f, 1.0f}});
+  const double p = 1 / (1 + std::exp(-3.0));
+  const double one = -std::log(1 - p) * p * p;  // one negative pixel
+  EXPECT_NEAR(FocalLoss(logits, target, only0).item<double>(), 2 * one, 1e-5);
+  EXPECT_NEAR(FocalLoss(logits, target, only1).item<double>(), 2 * one, 1e-5);
+  EXPECT_NEAR(FocalLoss(logits, target).item<double>(), 4 * one, 1e-5);
+  EXPECT_NEAR(FocalLoss(logits, target, torch::zeros({1, 2})).item<double>(), 0,
+              1e-9);
+}
+
 TEST(CnnData, TransformEllipseMapsEveryPointOntoTheImageEllipse) {
   Rng rng(8);
   for (int i = 0; i < 100; ++i) {

@@ -1,0 +1,196 @@
+// ellipse-cnn through the occbench executable: a fresh model trained for a
+// few hundred iterations fits its small training set; a killed and resumed
+// training ends with the same model as one that ran through; detection reads
+// the RGB images alone (a copy of the dataset without masks, depth and GT
+// files gives the same bytes), is reproducible, and refuses bad input with
+// exit 2 naming the file.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <regex>
+#include <thread>
+
+#include "../common/cli.h"
+
+namespace occ::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A small network: the tiny preset's 160x120 images at scale 1.
+const char kSmall[] =
+    " --input-long 160 --crop 128 --width 16 --head 32 --batch 8 --threads 2";
+
+class CnnCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    std::string templ = (fs::temp_directory_path() / "occ_cnn_test_XXXXXX").string();
+    root_ = new fs::path(::mkdtemp(templ.data()));
+    const RunResult r = Occbench("generate --preset tiny --out " + Quote(Data()) +
+                                 " --threads 2");
+    ASSERT_EQ(r.status, 0) << r.out;
+    // The model of the fitting test, shared by the detection tests.
+    fit_ = new RunResult(Occbench(
+        "train-detector --method ellipse-cnn --data " + Quote(Data()) + " --val " +
+        Quote(Data()) + " --out " + Quote(Model()) + " --iterations 400" + kSmall));
+  }
+  static void TearDownTestSuite() {
+    std::error_code ec;
+    fs::remove_all(*root_, ec);
+    delete root_;
+    delete fit_;
+  }
+  static std::string Data() { return (*root_ / "tiny").string(); }
+  static std::string Model() { return (*root_ / "fit.pt").string(); }
+  static std::string Path(const std::string& name) { return (*root_ / name).string(); }
+  static fs::path* root_;
+  static RunResult* fit_;
+};
+fs::path* CnnCli::root_ = nullptr;
+RunResult* CnnCli::fit_ = nullptr;
+
+TEST_F(CnnCli, AFreshModelFitsItsSmallTrainingSet) {
+  ASSERT_EQ(fit_->status, 0) << fit_->out;
+  // The last epoch's validation on the training set itself (bench's AP at
+  // ellipse IoU 0.5, every category of tiny: duck, cup, fruit, teapot).
+  const std::regex line("val AP50 ([0-9.]+)");
+  double last = -1;
+  for (std::sregex_iterator it(fit_->out.begin(), fit_->out.end(), line), end;
+       it != end; ++it)
+    last = std::stod((*it)[1]);
+  EXPECT_GE(last, 90.0) << fit_->out;
+  // One line per epoch (not a terminal: no progress bar).
+  EXPECT_NE(fit_->out.find("epoch 16/16 it 400/400"), std::string::npos) << fit_->out;
+  EXPECT_EQ(fit_->out.find('\r'), std::string::npos);
+  ASSERT_TRUE(fs::exists(Model()));
+  EXPECT_TRUE(fs::exists(Model() + ".checkpoint"));
+}
+
+TEST_F(CnnCli, AKilledAndResumedTrainingEndsWithTheSameModel) {
+  // The same command in two folders (relative paths, so that the recorded
+  // command is the same too): one runs through, one is killed after its
+  // first checkpoint and resumed.
+  const std::string train = "train-detector --method ellipse-cnn --data ../tiny "
+                            "--out model.pt --iterations 75" + std::string(kSmall);
+  fs::create_directories(Path("through"));
+  fs::create_directories(Path("killed"));
+  const RunResult a = Shell("cd " + Quote(Path("through")) + " && " +
+                            Quote(OCC_BINARY) + " " + train);
+  ASSERT_EQ(a.status, 0) << a.out;
+
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    if (chdir(Path("killed").c_str()) != 0) _exit(3);
+    execl("/bin/sh", "sh", "-c",
+          ("exec " + Quote(OCC_BINARY) + " " + train + " > log 2>&1").c_str(),
+          static_cast<char*>(nullptr));
+    _exit(3);
+  }
+  const fs::path ckpt = Path("killed") + "/model.pt.checkpoint";
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!fs::exists(ckpt) &&
+         std::chrono::steady_clock::now() - t0 < std::chrono::seconds(300)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  kill(pid, SIGKILL);
+  int st = 0;
+  waitpid(pid, &st, 0);
+  ASSERT_TRUE(fs::exists(ckpt));
+  ASSERT_TRUE(WIFSIGNALED(st)) << "finished before it was killed";
+  EXPECT_FALSE(fs::exists(Path("killed") + "/model.pt"));
+  const RunResult b = Shell("cd " + Quote(Path("killed")) + " && " + Quote(OCC_BINARY) +
+                            " " + train + " --resume model.pt.checkpoint");
+  ASSERT_EQ(b.status, 0) << b.out;
+  EXPECT_NE(b.out.find("(from 25)"), std::string::npos) << b.out;
+  EXPECT_EQ(ReadText(Path("through") + "/model.pt"), ReadText(Path("killed") + "/model.pt"));
+
+  // A checkpoint of other options is refused, naming the option.
+  const RunResult c = Shell("cd " + Quote(Path("killed")) + " && " + Quote(OCC_BINARY) +
+                            " train-detector --method ellipse-cnn --data ../tiny --out "
+                            "other.pt --iterations 80" + std::string(kSmall) +
+                            " --resume model.pt.checkpoint");
+  EXPECT_EQ(c.status, 2) << c.out;
+  EXPECT_NE(c.out.find("model.pt.checkpoint"), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("options.iterations"), std::string::npos) << c.out;
+}
+
+TEST_F(CnnCli, DetectionReadsTheRgbImagesAloneAndIsReproducible) {
+  ASSERT_EQ(fit_->status, 0) << fit_->out;
+  const std::string det = " --method ellipse-cnn --model " + Quote(Model()) + " --threads 2";
+  const RunResult a = Occbench("detect --data " + Quote(Data()) + det + " --out " +
+                               Quote(Path("a.json")));
+  ASSERT_EQ(a.status, 0) << a.out;
+  // A copy without masks, depth and every GT file.
+  const fs::path copy = Path("rgb-only");
+  fs::copy(Data(), copy, fs::copy_options::recursive);
+  for (const auto& scene : fs::directory_iterator(copy / "test")) {
+    for (const char* sub : {"mask", "mask_visib", "depth"}) fs::remove_all(scene.path() / sub);
+    for (const char* f : {"scene_gt.json", "scene_gt_info.json", "scene_gt_ellipse.json",
+                          "scene_gt_ellipsoid.json"})
+      fs::remove(scene.path() / f);
+  }
+  fs::remove_all(copy / "coco");
+  const RunResult b = Occbench("detect --data " + Quote(copy.string()) + det + " --out " +
+                               Quote(Path("b.json")));
+  ASSERT_EQ(b.status, 0) << b.out;
+  const std::string bytes = ReadText(Path("a.json"));
+  EXPECT_EQ(bytes, ReadText(Path("b.json")));
+  EXPECT_NE(bytes.find("\"category\""), std::string::npos);
+  EXPECT_NE(bytes.find("\"sigma_obs\""), std::string::npos);
+  EXPECT_EQ(bytes.find("\"inst_id\""), std::string::npos);
+  // Same input and threads, same bytes.
+  const RunResult c = Occbench("detect --data " + Quote(Data()) + det + " --out " +
+                               Quote(Path("c.json")));
+  ASSERT_EQ(c.status, 0) << c.out;
+  EXPECT_EQ(bytes, ReadText(Path("c.json")));
+  // Scored by category, with sigmas (calibration).
+  const RunResult s = Occbench("score --data " + Quote(Data()) + " --detections " +
+                               Quote(Path("a.json")) + " --out " + Quote(Path("s.json")));
+  EXPECT_EQ(s.status, 0) << s.out;
+}
+
+TEST_F(CnnCli, BadModelsAndDatasetsExitTwoNamingTheFile) {
+  const std::string out = " --out " + Quote(Path("x.json"));
+  const RunResult missing = Occbench("detect --data " + Quote(Data()) +
+                                     " --method ellipse-cnn --model " +
+                                     Quote(Path("none.pt")) + out);
+  EXPECT_EQ(missing.status, 2) << missing.out;
+  EXPECT_NE(missing.out.find("none.pt"), std::string::npos) << missing.out;
+
+  {
+    std::ofstream f(Path("corrupt.pt"), std::ios::binary);
+    f << "PK\x03\x04 this is not a model";
+  }
+  const RunResult corrupt = Occbench("detect --data " + Quote(Data()) +
+                                     " --method ellipse-cnn --model " +
+                                     Quote(Path("corrupt.pt")) + out);
+  EXPECT_EQ(corrupt.status, 2) << corrupt.out;
+  EXPECT_NE(corrupt.out.find("corrupt.pt"), std::string::npos) << corrupt.out;
+
+  // An ellipse-unc model (JSON) given to ellipse-cnn.
+  const RunResult unc = Occbench("detect --data " + Quote(Data()) +
+                                 " --method ellipse-cnn --model " +
+                                 Quote(std::string(OCC_SOURCE_DIR) +
+                                       "/detector/models/ellipse_unc_default.json") + out);
+  EXPECT_EQ(unc.status, 2) << unc.out;
+  EXPECT_NE(unc.out.find("ellipse_unc_default.json"), std::string::npos) << unc.out;
+
+  // A dataset without rgb/.
+  ASSERT_EQ(fit_->status, 0) << fit_->out;
+  const fs::path copy = Path("no-rgb");
+  fs::copy(Data(), copy, fs::copy_options::recursive);
+  fs::remove_all(copy / "test" / "000000" / "rgb");
+  const RunResult norgb = Occbench("detect --data " + Quote(copy.string()) +
+                                   " --method ellipse-cnn --model " + Quote(Model()) + out);
+  EXPECT_EQ(norgb.status, 2) << norgb.out;
+  EXPECT_NE(norgb.out.find("rgb/000000.png"), std::string::npos) << norgb.out;
+  EXPECT_FALSE(fs::exists(Path("x.json")));
+}
+
+}  // namespace
+}  // namespace occ::test
