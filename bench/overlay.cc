@@ -218,7 +218,8 @@ OverlayInputs LoadOverlayInputs(const fs::path& data, int scene_id,
   if (!detections.empty()) {
     in.detections = ReadDetections(detections);
     ModelCategories categories;
-    if (CarriesCategories(*in.detections)) categories = ReadModelCategories(data);
+    if (CarriesCategories(*in.detections))
+      categories = ReadModelCategories(data);
     CheckDetectionsMatch(*in.detections, detections.string(), hash, all,
                          &categories);
   }

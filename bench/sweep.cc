@@ -142,7 +142,8 @@ SweepPlan PlanSweep(const SweepConfig& c, const fs::path& out) {
                   "--method", est};
         if (v.views > 0) e.argv.insert(e.argv.end(), {"--views", std::to_string(v.views)});
         if (v.ratio > 0) e.argv.insert(e.argv.end(), {"--view-ratio", ShortDecimal(v.ratio)});
-        if (!c.associate.empty()) e.argv.insert(e.argv.end(), {"--associate", c.associate});
+        if (!c.associate.empty())
+          e.argv.insert(e.argv.end(), {"--associate", c.associate});
         e.argv.insert(e.argv.end(), {"--out", e.output.string()});
         e.after = {detect_step[c.estimate_from]};
         e.inputs = {manifest, dets.string()};

@@ -165,11 +165,10 @@ DetectionsFile DecodeDetections(const std::string& text,
   for (size_t i = 1; i < f.detections.size(); ++i) {
     const bool first = f.detections[0].category.empty();
     if (f.detections[i].category.empty() == first) continue;
-    throw BadInput(
-        file, EntryName(i) + (first ? ".category" : ".obj_id"),
-        std::string("expected ") + (first ? "obj_id" : "category") +
-            " as detections[0]: a file's detections carry obj_id or "
-            "category, not a mix");
+    throw BadInput(file, EntryName(i) + (first ? ".category" : ".obj_id"),
+                   std::string("expected ") + (first ? "obj_id" : "category") +
+                       " as detections[0]: a file's detections carry obj_id or "
+                       "category, not a mix");
   }
   r.CheckNoUnknownKeys();
   return f;
@@ -224,7 +223,8 @@ void CheckDetectionsMatch(const DetectionsFile& f, const std::string& file,
     if (!d.category.empty()) {
       if (!names.count(d.category)) {
         std::string known;
-        for (const std::string& c : names) known += (known.empty() ? "" : ", ") + c;
+        for (const std::string& c : names)
+          known += (known.empty() ? "" : ", ") + c;
         throw BadInput(file, name + ".category",
                        "category '" + d.category +
                            "' is not in the dataset (its models' categories: " +
@@ -246,8 +246,8 @@ void CheckDetectionsMatch(const DetectionsFile& f, const std::string& file,
         if (c != d.category) {
           throw BadInput(file, name + ".category",
                          "instance " + std::to_string(*d.inst_id) +
-                             " is of category '" + c + "', not '" +
-                             d.category + "'");
+                             " is of category '" + c + "', not '" + d.category +
+                             "'");
         }
       } else if (gts->second[g].obj_id != d.obj_id) {
         throw BadInput(file, name + ".obj_id",

@@ -48,8 +48,8 @@ inline constexpr char kDetectionsFormat[] = "occbench-detections/1";
 struct Detection {
   int scene_id = 0;
   int im_id = 0;
-  int obj_id = 0;         // >= 1, or 0 when category is given
-  std::string category;   // non-empty, or empty when obj_id is given
+  int obj_id = 0;        // >= 1, or 0 when category is given
+  std::string category;  // non-empty, or empty when obj_id is given
   double score = 1;
   Eigen::Vector4d bbox = Eigen::Vector4d::Zero();  // [x, y, w, h], w, h >= 0
   std::optional<Ellipse> ellipse;                  // canonical
@@ -88,11 +88,11 @@ bool CarriesCategories(const DetectionsFile& f);
 // inst_id is an instance shown in that image (a GT entry of scene_gt.json
 // for the image) with the same obj_id (or of that category). BadInput naming
 // `file` and the entry ("detections[3].im_id", "detections[3].category").
-void CheckDetectionsMatch(const DetectionsFile& f, const std::string& file,
-                          const std::string& dataset_hash,
-                          const std::map<int, SceneAnnotations>& scenes,
-                          const std::map<int, std::string>* categories =
-                              nullptr);
+void CheckDetectionsMatch(
+    const DetectionsFile& f, const std::string& file,
+    const std::string& dataset_hash,
+    const std::map<int, SceneAnnotations>& scenes,
+    const std::map<int, std::string>* categories = nullptr);
 
 // The ellipse a scorer uses for a detection: its ellipse, else the ellipse
 // of its offsets on Q, else InscribedEllipse of its box.

@@ -51,8 +51,8 @@ void CheckCocoCategories(const JsonField& f, const fs::path& path,
     if (super != m->second.category) {
       Add(p, path, c.path() + ".supercategory",
           "expected \"" + m->second.category + "\" (obj_id " +
-              std::to_string(id) + "'s category in models_info.json), found \"" +
-              super + "\"");
+              std::to_string(id) +
+              "'s category in models_info.json), found \"" + super + "\"");
     }
   }
   for (const auto& [obj_id, m] : models) {

@@ -152,7 +152,8 @@ AssociationMode ParseAssociation(const std::string& name) {
   if (name == "gt") return AssociationMode::kGt;
   throw BadInput("", "--associate",
                  "expected gt (oracle association by ellipse IoU with the GT), "
-                 "got '" + name + "'");
+                 "got '" +
+                     name + "'");
 }
 
 Association AssociateDetections(const std::vector<Detection>& detections,
@@ -166,8 +167,7 @@ Association AssociateDetections(const std::vector<Detection>& detections,
     if (s == scenes.end() || !s->second.gt.count(d.im_id)) {
       throw BadInput(file, EntryName(i) + ".im_id",
                      "image " + std::to_string(d.im_id) + " of scene " +
-                         std::to_string(d.scene_id) +
-                         " is not in the dataset");
+                         std::to_string(d.scene_id) + " is not in the dataset");
     }
   }
   return mode == AssociationMode::kGt

@@ -46,7 +46,7 @@ inline constexpr double kAssociationMinIoU = 0.5;
 
 struct Association {
   std::vector<Detection> detections;  // associated, in file order
-  int matched = 0;    // detections handed on
+  int matched = 0;                    // detections handed on
   int unmatched = 0;  // kGt: dropped, no GT of their class at IoU >= min_iou
   int ignored_inst_ids = 0;  // kGt: detections whose own inst_id was ignored
 };

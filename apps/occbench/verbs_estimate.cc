@@ -52,7 +52,7 @@ LoadedDataset LoadDataset(const std::string& dir) {
 // entry when it does not match), each detection given its instance
 // (estimator/associate.h: by inst_id, or with --associate gt by the GT).
 struct LoadedDetections {
-  DetectionsFile file;  // detections associated
+  DetectionsFile file;            // detections associated
   std::optional<Association> gt;  // --associate gt: the counts
 };
 
@@ -88,13 +88,13 @@ void AssociationParams(const LoadedDetections& l, Json* params) {
 std::string AssociationLine(const LoadedDetections& l) {
   if (!l.gt) return "";
   return "oracle association (--associate gt): " +
-         std::to_string(l.gt->matched) + " detections matched to GT instances, " +
+         std::to_string(l.gt->matched) +
+         " detections matched to GT instances, " +
          std::to_string(l.gt->unmatched) + " unmatched and dropped" +
-         (l.gt->ignored_inst_ids
-              ? " (the file's inst_ids, in " +
-                    std::to_string(l.gt->ignored_inst_ids) +
-                    " detections, ignored)"
-              : "") +
+         (l.gt->ignored_inst_ids ? " (the file's inst_ids, in " +
+                                       std::to_string(l.gt->ignored_inst_ids) +
+                                       " detections, ignored)"
+                                 : "") +
          "\n";
 }
 

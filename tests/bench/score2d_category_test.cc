@@ -69,8 +69,7 @@ TEST(Score2dCategory, TwoObjIdsOfOneCategoryAreOneClass) {
   // AP = 100 * 51 / 101 at every IoU threshold.
   const ModelCategories cats = {{1, "cup"}, {2, "cup"}, {3, "duck"}};
   const std::vector<GtItem> gts = {Gt(0, 1, kA), Gt(0, 2, kB)};
-  const Metrics2d by_obj =
-      Evaluate2d(gts, {Det(0, 2, "", kA, 0.9)}, 1, 0, 1);
+  const Metrics2d by_obj = Evaluate2d(gts, {Det(0, 2, "", kA, 0.9)}, 1, 0, 1);
   EXPECT_EQ(by_obj.classes, 2);
   EXPECT_DOUBLE_EQ(by_obj.AP_star, 0);
   const Metrics2d by_cat =
@@ -80,16 +79,16 @@ TEST(Score2dCategory, TwoObjIdsOfOneCategoryAreOneClass) {
   EXPECT_NEAR(by_cat.AP_star, 100.0 * 51 / 101, 1e-9);
   EXPECT_NEAR(by_cat.AP80, 100.0 * 51 / 101, 1e-9);
   // Both cups found: AP 100 over the one class.
-  EXPECT_NEAR(ByCategory(cats, gts,
-                         {Det(0, 0, "cup", kB, 0.9), Det(0, 0, "cup", kA, 0.8)},
-                         1)
-                  .AP_star,
-              100, 1e-9);
+  EXPECT_NEAR(
+      ByCategory(cats, gts,
+                 {Det(0, 0, "cup", kB, 0.9), Det(0, 0, "cup", kA, 0.8)}, 1)
+          .AP_star,
+      100, 1e-9);
 }
 
 TEST(Score2dCategory, ClassesAreTheSortedCategories) {
-  const ModelCategories cats = {{1, "teapot"}, {2, "cup"}, {5, "cup"},
-                                {7, "duck"}};
+  const ModelCategories cats = {
+      {1, "teapot"}, {2, "cup"}, {5, "cup"}, {7, "duck"}};
   std::vector<GtItem> gts = {Gt(0, 1, kA), Gt(0, 5, kB), Gt(0, 7, kC)};
   std::vector<Detection> dets = {Det(0, 0, "duck", kA, 1)};
   ToCategoryClasses(cats, &gts, &dets);

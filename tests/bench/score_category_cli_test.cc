@@ -29,18 +29,17 @@ class ScoreCategoryCli : public ::testing::Test {
     dir_ = new test::TempFolder("occ_score_category");
     // tiny without shape variants: duck, cup, fruit and teapot, one obj_id
     // each.
-    Save(Path("one.json"),
-         json::parse(R"({"preset": "tiny", "objects": [
+    Save(Path("one.json"), json::parse(R"({"preset": "tiny", "objects": [
            {"model": "duck", "size_mm": 110, "count": 1, "role": "target"},
            {"model": ["cup", "fruit", "teapot"], "size_mm": 100, "count": 3,
             "role": "distractor", "vary_shape": false}]})"));
-    const test::RunResult g = Occbench("generate --config " +
-                                       Quote(Path("one.json")) + " --out " +
-                                       Quote(Data()));
+    const test::RunResult g =
+        Occbench("generate --config " + Quote(Path("one.json")) + " --out " +
+                 Quote(Data()));
     ASSERT_EQ(g.status, 0) << g.out;
     const test::RunResult d =
-        Occbench("detect --data " + Quote(Data()) +
-                 " --method maskfit --out " + Quote(Path("obj.json")));
+        Occbench("detect --data " + Quote(Data()) + " --method maskfit --out " +
+                 Quote(Path("obj.json")));
     ASSERT_EQ(d.status, 0) << d.out;
   }
   static void TearDownTestSuite() { delete dir_; }
@@ -53,8 +52,8 @@ class ScoreCategoryCli : public ::testing::Test {
     const json info = Load(fs::path(Data()) / "models" / "models_info.json");
     json d = Load(Path("obj.json"));
     for (json& x : d["detections"]) {
-      x["category"] = info.at(std::to_string(x["obj_id"].get<int>()))
-                          .at("category");
+      x["category"] =
+          info.at(std::to_string(x["obj_id"].get<int>())).at("category");
       x.erase("obj_id");
     }
     return d;
@@ -109,8 +108,8 @@ TEST_F(ScoreCategoryCli, RefusesMalformedCategoryFiles) {
   json mixed_other = ByCategory();
   mixed_other["detections"][1]["obj_id"] = 1;
   mixed_other["detections"][1].erase("category");
-  cases.push_back({"mixed, category first", "detections[1].obj_id",
-                   mixed_other});
+  cases.push_back(
+      {"mixed, category first", "detections[1].obj_id", mixed_other});
   for (const Case& c : cases) {
     SCOPED_TRACE(c.what);
     const std::string path = Path("bad.json"), out = Path("r_bad.json");

@@ -33,8 +33,8 @@ class AssociateCli : public ::testing::Test {
         Occbench("generate --preset tiny --out " + Quote(Data()));
     ASSERT_EQ(g.status, 0) << g.out;
     const test::RunResult d =
-        Occbench("detect --data " + Quote(Data()) +
-                 " --method maskfit --out " + Quote(Path("mf.json")));
+        Occbench("detect --data " + Quote(Data()) + " --method maskfit --out " +
+                 Quote(Path("mf.json")));
     ASSERT_EQ(d.status, 0) << d.out;
     const test::RunResult o = Occbench(
         "detect --data " + Quote(Data()) +

@@ -90,9 +90,8 @@ TEST(AssociateGt, TiesGoToTheEarlierDetection) {
   Detection second = first;
   first.score = 0.1;  // the score does not decide
   second.score = 0.9;
-  const Association a = AssociateDetections({first, second}, Scenes(),
-                                            kCategories, AssociationMode::kGt,
-                                            "d.json");
+  const Association a = AssociateDetections(
+      {first, second}, Scenes(), kCategories, AssociationMode::kGt, "d.json");
   ASSERT_EQ(a.detections.size(), 1u);
   EXPECT_DOUBLE_EQ(a.detections[0].score, 0.1);
   EXPECT_EQ(a.unmatched, 1);
@@ -149,8 +148,7 @@ TEST(AssociateInstId, RefusesDetectionsWithoutInstIdPointingAtGt) {
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
     EXPECT_EQ(e.field(), "detections[1].inst_id");
-    EXPECT_NE(e.message().find("--associate gt"),
-              std::string::npos)
+    EXPECT_NE(e.message().find("--associate gt"), std::string::npos)
         << e.message();
   }
 }

@@ -22,9 +22,9 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path Generated(GeneratorConfig c, const std::string& tag) {
-  const fs::path dir = fs::path(::testing::TempDir()) /
-                       ("occ_categories_" + tag + "_" +
-                        std::to_string(::getpid()));
+  const fs::path dir =
+      fs::path(::testing::TempDir()) /
+      ("occ_categories_" + tag + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   c.scenes = 1;
   c.camera.views = 2;
@@ -59,8 +59,8 @@ TEST(GeneratedCategories, CupVariantsHaveTheirOwnObjIdsAndOneCategory) {
   EXPECT_EQ(coco.size(), info.size());
   for (const auto& [obj_id, super] : coco) EXPECT_EQ(super, "cup") << obj_id;
   const VerifyReport r = VerifyDataset(dir, 2);
-  EXPECT_TRUE(r.problems.empty()) << r.problems.front().field << ": "
-                                  << r.problems.front().message;
+  EXPECT_TRUE(r.problems.empty())
+      << r.problems.front().field << ": " << r.problems.front().message;
   fs::remove_all(dir);
 }
 
