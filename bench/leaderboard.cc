@@ -120,6 +120,9 @@ Model BuildModel(const std::vector<LeaderboardEntry>& entries,
     row.error = r.error;
     row.task_is_3d = r.task == "estimation3d";
     if (row.task_is_3d) ViewSetting(p, row);
+    if (row.task_is_3d && p.contains("detector") && p.at("detector").is_string()) {
+      row.detector = p.at("detector").get<std::string>();
+    }
     for (auto it = r.timing.begin(); it != r.timing.end(); ++it) {
       if (it->is_number()) row.seconds += it->get<double>();
     }
@@ -135,6 +138,14 @@ Model BuildModel(const std::vector<LeaderboardEntry>& entries,
   for (auto& [k, tp] : ordered) {
     Table& t = *tp;
     if (t.title.empty()) t.title = "dataset";
+    // Estimators run on several detectors' detections: name the detector.
+    std::set<std::string> detectors;
+    for (const Row& r : t.rows)
+      if (r.task_is_3d) detectors.insert(r.detector);
+    if (detectors.size() > 1) {
+      for (Row& r : t.rows)
+        if (r.task_is_3d && !r.detector.empty()) r.method += " (" + r.detector + ")";
+    }
     if (!t.dataset_hash.empty()) t.title += " (" + t.dataset_hash.substr(0, 12) + ")";
     // A view-count table (K settings, and all views as the only ratio):
     // all views is "all", after the largest K. Otherwise ratios from all

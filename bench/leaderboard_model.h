@@ -15,6 +15,7 @@ namespace occ::lb {
 struct Row {
   const LeaderboardEntry* entry = nullptr;
   std::string method;
+  std::string detector;  // estimation3d: the detections' method, when known
   bool failed = false;
   std::string error;
   bool task_is_3d = false;

@@ -64,7 +64,8 @@ SweepPlan PlanSweep(const SweepConfig& c, const fs::path& out) {
     return id;
   };
   std::set<std::string> detectors(c.detectors.begin(), c.detectors.end());
-  if (!c.estimators.empty()) detectors.insert(c.estimate_from);
+  if (!c.estimators.empty())
+    detectors.insert(c.estimate_from.begin(), c.estimate_from.end());
   for (const SweepDataset& d : c.datasets) {
     const fs::path data = out / "data" / d.name;
     SweepStep g;
@@ -131,46 +132,55 @@ SweepPlan PlanSweep(const SweepConfig& c, const fs::path& out) {
       cell.result = out / "results" / d.name / ("detect-" + det + ".json");
       plan.cells.push_back(cell);
     }
-    for (const std::string& est : c.estimators) {
-      for (const ViewSetting& v : c.views) {
-        const fs::path dets = plan.steps.at(detect_step[c.estimate_from]).output;
-        SweepStep e;
-        e.id = "estimate/" + d.name + "/" + est + "/" + v.id;
-        e.kind = "estimate";
-        e.output = out / "estimates" / d.name / (est + "-" + v.id + ".json");
-        e.argv = {"estimate", "--data", data.string(), "--detections", dets.string(),
-                  "--method", est};
-        if (v.views > 0) e.argv.insert(e.argv.end(), {"--views", std::to_string(v.views)});
-        if (v.ratio > 0) e.argv.insert(e.argv.end(), {"--view-ratio", ShortDecimal(v.ratio)});
-        if (!c.associate.empty())
-          e.argv.insert(e.argv.end(), {"--associate", c.associate});
-        e.argv.insert(e.argv.end(), {"--out", e.output.string()});
-        e.after = {detect_step[c.estimate_from]};
-        e.inputs = {manifest, dets.string()};
-        const std::string estimate = add(e);
-        SweepStep s;
-        s.id = "score/" + d.name + "/estimate/" + est + "/" + v.id;
-        s.kind = "score";
-        s.output = out / "scores" / d.name / ("estimate-" + est + "-" + v.id + ".json");
-        s.argv = {"score", "--data", data.string(), "--estimates", e.output.string(),
-                  "--out", s.output.string()};
-        s.after = {estimate};
-        s.inputs = {manifest, e.output.string()};
-        const std::string score = add(s);
-        SweepCell cell;
-        cell.id = d.name + "/estimate/" + est + "/" + v.id;
-        cell.task = "estimation3d";
-        cell.dataset = d.name;
-        cell.steps = {gen, detect_step[c.estimate_from], estimate, score};
-        cell.params = DatasetParams(c, d);
-        cell.params["detector"] = c.estimate_from;
-        cell.params["estimator"] = est;
-        cell.params["views"] = v.label;
-        cell.params["view_count"] = v.views > 0 ? Json(v.views) : Json();
-        cell.params["view_ratio"] = v.views > 0 ? Json() : Json(v.ratio > 0 ? v.ratio : 1.0);
-        if (!c.associate.empty()) cell.params["associate"] = c.associate;
-        cell.result = out / "results" / d.name / ("estimate-" + est + "-" + v.id + ".json");
-        plan.cells.push_back(cell);
+    for (size_t k = 0; k < c.estimate_from.size(); ++k) {
+      const std::string& from = c.estimate_from[k];
+      // The first detector's cells keep a one-detector sweep's names.
+      const std::string tag = k == 0 ? "" : from + "-";
+      const std::string idtag = k == 0 ? "" : from + "/";
+      // ellipse-cnn's detections carry no inst_id: oracle association.
+      const std::string associate =
+          !c.associate.empty() ? c.associate : from == "ellipse-cnn" ? "gt" : "";
+      for (const std::string& est : c.estimators) {
+        for (const ViewSetting& v : c.views) {
+          const fs::path dets = plan.steps.at(detect_step[from]).output;
+          SweepStep e;
+          e.id = "estimate/" + d.name + "/" + idtag + est + "/" + v.id;
+          e.kind = "estimate";
+          e.output = out / "estimates" / d.name / (tag + est + "-" + v.id + ".json");
+          e.argv = {"estimate", "--data", data.string(), "--detections", dets.string(),
+                    "--method", est};
+          if (v.views > 0) e.argv.insert(e.argv.end(), {"--views", std::to_string(v.views)});
+          if (v.ratio > 0) e.argv.insert(e.argv.end(), {"--view-ratio", ShortDecimal(v.ratio)});
+          if (!associate.empty())
+            e.argv.insert(e.argv.end(), {"--associate", associate});
+          e.argv.insert(e.argv.end(), {"--out", e.output.string()});
+          e.after = {detect_step[from]};
+          e.inputs = {manifest, dets.string()};
+          const std::string estimate = add(e);
+          SweepStep s;
+          s.id = "score/" + d.name + "/estimate/" + idtag + est + "/" + v.id;
+          s.kind = "score";
+          s.output = out / "scores" / d.name / ("estimate-" + tag + est + "-" + v.id + ".json");
+          s.argv = {"score", "--data", data.string(), "--estimates", e.output.string(),
+                    "--out", s.output.string()};
+          s.after = {estimate};
+          s.inputs = {manifest, e.output.string()};
+          const std::string score = add(s);
+          SweepCell cell;
+          cell.id = d.name + "/estimate/" + idtag + est + "/" + v.id;
+          cell.task = "estimation3d";
+          cell.dataset = d.name;
+          cell.steps = {gen, detect_step[from], estimate, score};
+          cell.params = DatasetParams(c, d);
+          cell.params["detector"] = from;
+          cell.params["estimator"] = est;
+          cell.params["views"] = v.label;
+          cell.params["view_count"] = v.views > 0 ? Json(v.views) : Json();
+          cell.params["view_ratio"] = v.views > 0 ? Json() : Json(v.ratio > 0 ? v.ratio : 1.0);
+          if (!associate.empty()) cell.params["associate"] = associate;
+          cell.result = out / "results" / d.name / ("estimate-" + tag + est + "-" + v.id + ".json");
+          plan.cells.push_back(cell);
+        }
       }
     }
   }

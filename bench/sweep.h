@@ -10,12 +10,15 @@
 //   detectors   ["bbox", "maskfit", "ellipse-unc", "oracle-noise"]: a 2D cell
 //               per dataset and detector;
 //   estimators  ["bbox-plus", "ellipse-plus", "e-var", "evar-kl"] run on the
-//               detections of "estimate_from" (default "ellipse-unc", which
-//               every estimator can use), a 3D cell per dataset, estimator
-//               and view setting;
+//               detections of "estimate_from" (a detector, or a list of
+//               them; default "ellipse-unc", which every estimator can use),
+//               a 3D cell per dataset, detector, estimator and view setting
+//               (the first detector's cells keep the paths and ids of a
+//               one-detector sweep; the others' carry the detector's name);
 //   associate   "gt": the estimate steps run with --associate gt (oracle
 //               association, for detectors that write no inst_id); absent:
-//               association by inst_id;
+//               association by inst_id, except for ellipse-cnn, whose
+//               detections carry none and always go through --associate gt;
 //   view_ratios [1, 0.5, 0.25] and views [3, 8, "all"]: the view settings;
 //   visibility_bin_width  the 2D scores' visibility breakdown (0.1; 0: none).
 //
@@ -77,7 +80,7 @@ struct SweepConfig {
   std::vector<SweepDataset> datasets;
   std::vector<std::string> detectors;
   std::vector<std::string> estimators;
-  std::string estimate_from = "ellipse-unc";
+  std::vector<std::string> estimate_from = {"ellipse-unc"};
   std::string associate;  // "" (by inst_id) or "gt"
   std::vector<ViewSetting> views;
   double visibility_bin_width = 0.1;

@@ -15,9 +15,9 @@ const std::vector<BundledSweep>& BundledSweeps() {
     {"name": "duck", "preset": "duck", "seed": 1},
     {"name": "cups", "preset": "cups", "seed": 1}
   ],
-  "detectors": ["bbox", "maskfit", "ellipse-unc"],
+  "detectors": ["bbox", "maskfit", "ellipse-unc", "ellipse-cnn"],
   "estimators": ["bbox-plus", "ellipse-plus", "e-var", "evar-kl"],
-  "estimate_from": "ellipse-unc",
+  "estimate_from": ["ellipse-unc", "ellipse-cnn"],
   "view_ratios": [1, 0.5, 0.25],
   "visibility_bin_width": 0.1
 })"},
@@ -32,8 +32,9 @@ const std::vector<BundledSweep>& BundledSweeps() {
                   "visibility": {"mode": "per-view", "max_tries": 400}},
      "visibility_bins": [[0.1, 0.3], [0.3, 0.5], [0.5, 0.7], [0.7, 1.0]]}
   ],
-  "detectors": ["bbox", "maskfit", "ellipse-unc"],
+  "detectors": ["bbox", "maskfit", "ellipse-unc", "ellipse-cnn"],
   "estimators": ["bbox-plus", "ellipse-plus", "e-var", "evar-kl"],
+  "estimate_from": ["ellipse-unc", "ellipse-cnn"],
   "view_ratios": [1],
   "visibility_bin_width": 0.1
 })"},
@@ -46,8 +47,9 @@ const std::vector<BundledSweep>& BundledSweeps() {
     {"name": "duck", "preset": "duck", "seed": 1},
     {"name": "cups", "preset": "cups", "seed": 1}
   ],
-  "detectors": ["ellipse-unc"],
+  "detectors": ["ellipse-unc", "ellipse-cnn"],
   "estimators": ["bbox-plus", "ellipse-plus", "e-var", "evar-kl"],
+  "estimate_from": ["ellipse-unc", "ellipse-cnn"],
   "views": [3, 4, 6, 8, 12, 16, 24, "all"]
 })"},
       {"demo",
@@ -61,8 +63,9 @@ const std::vector<BundledSweep>& BundledSweeps() {
     {"name": "cups", "preset": "cups", "seed": 1,
      "override": {"scenes": 1, "camera": {"views": 24}}}
   ],
-  "detectors": ["bbox", "maskfit", "ellipse-unc"],
+  "detectors": ["bbox", "maskfit", "ellipse-unc", "ellipse-cnn"],
   "estimators": ["bbox-plus", "ellipse-plus", "e-var", "evar-kl"],
+  "estimate_from": ["ellipse-unc", "ellipse-cnn"],
   "view_ratios": [1, 0.5, 0.25],
   "views": [6],
   "visibility_bin_width": 0.2

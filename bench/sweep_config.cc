@@ -11,7 +11,7 @@ namespace occ {
 namespace {
 
 const std::set<std::string> kDetectors = {"bbox", "maskfit", "ellipse-unc",
-                                          "oracle-noise"};
+                                          "oracle-noise", "ellipse-cnn"};
 const std::set<std::string> kEstimators = {"bbox-plus", "ellipse-plus", "e-var",
                                            "evar-kl"};
 
@@ -234,8 +234,15 @@ SweepConfig ParseSweepConfig(const Json& j, const std::string& file,
   ParseDatasets(r, base_dir, c);
   c.detectors = Names(r, "detectors", kDetectors);
   c.estimators = Names(r, "estimators", kEstimators);
-  c.estimate_from = r.Choice("estimate_from", c.estimate_from,
-                             {kDetectors.begin(), kDetectors.end()});
+  if (r.Has("estimate_from") && r.json().at("estimate_from").is_array()) {
+    c.estimate_from = Names(r, "estimate_from", kDetectors);
+    if (c.estimate_from.empty()) {
+      throw r.Bad("estimate_from", "expected at least one detector");
+    }
+  } else {
+    c.estimate_from = {r.Choice("estimate_from", c.estimate_from.front(),
+                                {kDetectors.begin(), kDetectors.end()})};
+  }
   if (r.Has("associate")) c.associate = r.Choice("associate", "", {"gt"});
   ParseViews(r, c);
   c.visibility_bin_width = r.Number("visibility_bin_width", 0.1);

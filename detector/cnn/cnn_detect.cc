@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <set>
 #include <opencv2/imgproc.hpp>
 
 #include "dataset/estimates_file.h"
 #include "dataset/layout.h"
 #include "dataset/manifest.h"
+#include "dataset/models.h"
 #include "detector/cnn/cnn_data.h"
 #include "geometry/error.h"
 #include "geometry/iou.h"
@@ -71,7 +73,8 @@ torch::Tensor InputTensor(const ImageRgb8& rgb, int input_long, int* canvas_w,
 
 std::vector<Detection> DetectImage(EllipseNet& net, const ImageRgb8& rgb,
                                    int scene_id, int im_id,
-                                   const CnnDetectOptions& o) {
+                                   const CnnDetectOptions& o,
+                                   const std::vector<bool>* allowed) {
   int cw = 0, ch = 0;
   const torch::Tensor x = InputTensor(rgb, net->config.input_long, &cw, &ch);
   CnnOutput out;
@@ -97,6 +100,7 @@ std::vector<Detection> DetectImage(EllipseNet& net, const ImageRgb8& rgb,
   for (int64_t i = 0; i < k; ++i) {
     if (!(sc[i] >= o.min_score)) break;  // descending
     const int64_t c = id[i] / (H * W), cell = id[i] % (H * W);
+    if (allowed && !(*allowed)[c]) continue;
     const int64_t gy = cell / W, gx = cell % W;
     if (gx * kStride >= cw || gy * kStride >= ch) continue;  // padding
     const double cx = kStride * (gx + r[kRegOffX][gy][gx]) + 1.5;
@@ -133,9 +137,38 @@ std::vector<Detection> DetectImage(EllipseNet& net, const ImageRgb8& rgb,
   return Suppress(std::move(dets), o.nms_iou);
 }
 
+std::vector<bool> DatasetCategories(const EllipseNet& net,
+                                    const std::filesystem::path& dir,
+                                    std::vector<std::string>* unknown) {
+  const ModelCategories cats = ReadModelCategories(dir);
+  std::set<std::string> names;
+  for (const auto& [obj_id, c] : cats) names.insert(c);
+  const std::vector<std::string>& mine = net->config.categories;
+  std::vector<bool> allowed(mine.size(), false);
+  bool any = false;
+  for (size_t c = 0; c < mine.size(); ++c) {
+    allowed[c] = names.count(mine[c]) > 0;
+    any |= allowed[c];
+  }
+  unknown->clear();
+  for (const std::string& n : names) {
+    if (std::find(mine.begin(), mine.end(), n) == mine.end()) unknown->push_back(n);
+  }
+  if (!any) {
+    std::string list;
+    for (const std::string& c : mine) list += (list.empty() ? "" : ", ") + c;
+    throw BadInput(ModelsInfoPath(dir).string(), "category",
+                   "none of the dataset's categories is one the ellipse-cnn "
+                   "model detects (" + list + ")");
+  }
+  return allowed;
+}
+
 std::vector<Detection> DetectDataset(EllipseNet& net,
                                      const std::filesystem::path& dir,
                                      const CnnDetectOptions& o, int* images) {
+  std::vector<std::string> unknown;
+  const std::vector<bool> allowed = DatasetCategories(net, dir, &unknown);
   std::vector<Detection> all;
   int n = 0;
   for (const auto& [scene_id, scene_dir] : ListScenes(dir)) {
@@ -148,7 +181,8 @@ std::vector<Detection> DetectDataset(EllipseNet& net,
                        "image in scene_camera.json");
       }
       const ImageRgb8 rgb = ReadPngRgb8(p);
-      const std::vector<Detection> d = DetectImage(net, rgb, scene_id, im_id, o);
+      const std::vector<Detection> d =
+          DetectImage(net, rgb, scene_id, im_id, o, &allowed);
       all.insert(all.end(), d.begin(), d.end());
       ++n;
     }
@@ -177,6 +211,13 @@ DetectionsFile RunCnnDetector(const std::filesystem::path& dir,
   f.params["min_score"] = o.min_score;
   f.params["max_dets"] = o.max_dets;
   f.params["nms_iou"] = o.nms_iou;
+  {
+    std::vector<std::string> unknown;
+    DatasetCategories(net, dir, &unknown);
+    // What the model cannot find here: scored as missed.
+    f.params["categories_not_detected"] = unknown;
+    f.params["categories"] = net->config.categories;
+  }
   const auto t0 = std::chrono::steady_clock::now();
   int images = 0;
   f.detections = DetectDataset(net, dir, o, &images);

@@ -17,10 +17,20 @@ namespace occ::cnn {
 torch::Tensor InputTensor(const ImageRgb8& rgb, int input_long, int* canvas_w,
                           int* canvas_h);
 
-// Detections of one image (dataset pixels), in descending score.
+// Detections of one image (dataset pixels), in descending score; only of
+// the categories c with allowed[c] when allowed is given.
 std::vector<Detection> DetectImage(EllipseNet& net, const ImageRgb8& rgb,
                                    int scene_id, int im_id,
-                                   const CnnDetectOptions& options);
+                                   const CnnDetectOptions& options,
+                                   const std::vector<bool>* allowed = nullptr);
+
+// The model's categories that the dataset's models_info.json has (a model
+// trained on duck, cup and fruit reports only cups on a set of cups). The
+// dataset's categories the model does not know go to *unknown. BadInput
+// naming models_info.json when the two share none.
+std::vector<bool> DatasetCategories(const EllipseNet& net,
+                                    const std::filesystem::path& dir,
+                                    std::vector<std::string>* unknown);
 
 // The same on a loaded network (training's validation).
 std::vector<Detection> DetectDataset(EllipseNet& net,
