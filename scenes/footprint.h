@@ -4,6 +4,9 @@
 // upright objects whose polygons are pairwise disjoint do not meet), the
 // pieces merged greedily (least added area first) down to max_pieces. A cup
 // comes out as body and handle, so neighbours may come close to the handle.
+// Bounded work: a mesh of more than 256 components (loose triangles, scans,
+// CAD assemblies) has them grouped first by a 12 x 12 grid over its bounding
+// box (the hull of each cell's pieces), then merged greedily as above.
 #pragma once
 
 #include <Eigen/Core>
