@@ -1,6 +1,8 @@
 #include "dataset/atomic_io.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <unistd.h>
@@ -120,6 +122,78 @@ void LinkOrCopyFile(const fs::path& from, const fs::path& to) {
   }
 }
 
+namespace {
+
+// Staging folders are "NAME.tmp-XXXXXX" with a lock file
+// "NAME.tmp-XXXXXX.lock" beside them, created first and flock-held by the
+// writing process for the folder's whole life. A lock file that nobody holds
+// belongs to a killed writer: its folder and the lock file are removed.
+constexpr char kStagingInfix[] = ".tmp-";
+constexpr char kLockSuffix[] = ".lock";
+
+// Opens and locks a fresh "base.tmp-XXXXXX.lock"; returns its fd and the
+// staging folder's path (the lock's name less ".lock") in *staging.
+int CreateStagingLock(const fs::path& base, fs::path* staging) {
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    std::string templ = base.string() + kStagingInfix + "XXXXXX" + kLockSuffix;
+    std::vector<char> buf(templ.begin(), templ.end());
+    buf.push_back('\0');
+    const int fd = ::mkostemps(buf.data(), static_cast<int>(sizeof(kLockSuffix) - 1), O_CLOEXEC);
+    if (fd < 0) throw IoFailure(templ, "cannot create a staging lock file", errno);
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {  // a cleaner took it first
+      ::close(fd);
+      continue;
+    }
+    // Still the file at that name (not unlinked by a cleaner meanwhile)?
+    struct stat held, named;
+    if (::fstat(fd, &held) != 0 || ::stat(buf.data(), &named) != 0 ||
+        held.st_ino != named.st_ino || held.st_dev != named.st_dev) {
+      ::close(fd);
+      continue;
+    }
+    std::string lock(buf.data());
+    fs::path dir = lock.substr(0, lock.size() - (sizeof(kLockSuffix) - 1));
+    if (::mkdir(dir.c_str(), 0777) != 0) {
+      const int err = errno;
+      ::unlink(lock.c_str());
+      ::close(fd);
+      if (err == EEXIST) continue;
+      throw IoFailure(dir, "cannot create a temporary folder", err);
+    }
+    *staging = dir;
+    return fd;
+  }
+  throw Error(Error::Kind::kFailure, base.string(), "",
+              "cannot create a staging folder (100 attempts)");
+}
+
+// Removes the staging folders of `target` whose lock no live process holds.
+void RemoveStaleStaging(const fs::path& target) {
+  const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  const std::string prefix = target.filename().string() + kStagingInfix;
+  std::error_code ec;
+  std::vector<fs::path> locks;
+  for (fs::directory_iterator it(parent, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    const size_t n = prefix.size() + 6 + sizeof(kLockSuffix) - 1;
+    if (name.size() == n && name.compare(0, prefix.size(), prefix) == 0 &&
+        name.compare(n - (sizeof(kLockSuffix) - 1), std::string::npos, kLockSuffix) == 0)
+      locks.push_back(it->path());
+  }
+  for (const fs::path& lock : locks) {
+    const int fd = ::open(lock.c_str(), O_RDWR | O_CLOEXEC | O_NOFOLLOW);
+    if (fd < 0) continue;
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {  // nobody holds it: stale
+      const std::string s = lock.string();
+      fs::remove_all(s.substr(0, s.size() - (sizeof(kLockSuffix) - 1)), ec);
+      ::unlink(lock.c_str());
+    }
+    ::close(fd);
+  }
+}
+
+}  // namespace
+
 StagedDirectory::StagedDirectory(fs::path target, bool force,
                                  std::string replace_marker)
     : target_(std::move(target)),
@@ -149,13 +223,18 @@ StagedDirectory::StagedDirectory(fs::path target, bool force,
     throw Error(Error::Kind::kFailure, parent.string(), "",
                 "cannot create the output's parent folder: " + ec.message());
   }
-  staging_ = MakeTempDir(target_, ".tmp-");
+  RemoveStaleStaging(target_);
+  lock_fd_ = CreateStagingLock(target_, &staging_);
 }
 
 StagedDirectory::~StagedDirectory() {
   if (!committed_ && !staging_.empty()) {
     std::error_code ec;
     fs::remove_all(staging_, ec);
+  }
+  if (lock_fd_ >= 0) {
+    ::unlink((staging_.string() + kLockSuffix).c_str());
+    ::close(lock_fd_);
   }
 }
 

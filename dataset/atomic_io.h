@@ -12,7 +12,10 @@
 // Errors: occ::Error, kBadInput for inputs the user named (an unreadable
 // file, an existing output folder without force), kFailure for I/O failures
 // while writing. A kill signal may leave a "*.tmp-*" folder behind, never a
-// half-written target.
+// half-written target; the next StagedDirectory of the same target removes
+// it. Each staging folder "NAME.tmp-XXXXXX" has a lock file
+// "NAME.tmp-XXXXXX.lock" beside it, flock-held by its writer while it lives:
+// one that no process holds (its writer was killed) marks a stale folder.
 #pragma once
 
 #include <filesystem>
@@ -71,6 +74,7 @@ class StagedDirectory {
   bool force_;
   std::string replace_marker_;
   bool committed_ = false;
+  int lock_fd_ = -1;  // flock-held "staging_.lock"
 };
 
 }  // namespace occ

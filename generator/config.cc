@@ -1,6 +1,7 @@
 #include "generator/config.h"
 
 #include <cmath>
+#include <cstdio>
 
 #include "dataset/json_util.h"
 #include "dataset/strict_json.h"
@@ -43,6 +44,27 @@ std::pair<double, double> CheckedRange(JsonReader& r, const std::string& key,
   return v;
 }
 
+std::string Short(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%g", x);
+  return buf;
+}
+
+// A number within [lo, hi] (unit for the message), checked before any use:
+// an absurd value is reported as the field it is, not as what it breaks.
+double NumberIn(JsonReader& r, const std::string& key, double fallback, double lo, double hi,
+                const std::string& unit) {
+  const double v = r.Number(key, fallback);
+  if (!(v >= lo && v <= hi)) {
+    throw r.Bad(key, "expected a number within [" + Short(lo) + ", " + Short(hi) + "]" +
+                         (unit.empty() ? "" : " " + unit) + ", got " + Short(v));
+  }
+  return v;
+}
+
+// Lengths in mm: 1 um to 1 km; angles in degrees.
+constexpr double kMinMm = 1e-3, kMaxMm = 1e6;
+
 Eigen::Vector3f Color(JsonReader& r, const std::string& key,
                       const Eigen::Vector3f& fallback) {
   const auto v = r.OptionalNumbers(key, 3);
@@ -79,6 +101,7 @@ ObjectGroup ParseGroup(JsonReader& r) {
   for (const std::string& s : g.models)
     if (s.empty()) throw r.Bad("model", "expected a non-empty name or path");
   g.size_mm = r.Positive("size_mm", g.size_mm);
+  NumberIn(r, "size_mm", g.size_mm, kMinMm, kMaxMm, "mm");
   g.count = IntRange(r, "count", g.count, 0, 1000);
   const std::string role = r.Choice("role", "target", {"target", "distractor"});
   g.role = role == "target" ? Role::kTarget : Role::kDistractor;
@@ -97,23 +120,23 @@ void ParseLayout(JsonReader& r, GeneratorConfig* c) {
            : kind == "pile" ? LayoutKind::kPile
                             : LayoutKind::kCanopy;
   if (L.kind == LayoutKind::kTable) {
-    L.table.radius_mm = r.Positive("radius_mm", L.table.radius_mm);
-    L.table.gap_mm = r.Number("gap_mm", L.table.gap_mm);
-    if (L.table.gap_mm < 0) throw r.Bad("gap_mm", "expected >= 0");
+    L.table.radius_mm = NumberIn(r, "radius_mm", L.table.radius_mm, kMinMm, kMaxMm, "mm");
+    L.table.gap_mm = NumberIn(r, "gap_mm", L.table.gap_mm, 0, kMaxMm, "mm");
     L.table.compact = r.Bool("compact", L.table.compact);
   } else if (L.kind == LayoutKind::kPile) {
-    L.pile.radius_mm = r.Positive("radius_mm", L.pile.radius_mm);
+    L.pile.radius_mm = NumberIn(r, "radius_mm", L.pile.radius_mm, kMinMm, kMaxMm, "mm");
   } else {
     const auto h = r.OptionalNumbers("half_extent_mm", 3);
     if (h) {
       for (double x : *h)
-        if (!(x > 0)) throw r.Bad("half_extent_mm", "expected positive sizes");
+        if (!(x >= kMinMm && x <= kMaxMm))
+          throw r.Bad("half_extent_mm", "expected sizes within [0.001, 1e+06] mm, got " + Short(x));
       L.canopy.half_extent_mm = Eigen::Vector3d((*h)[0], (*h)[1], (*h)[2]);
     }
     L.canopy.max_tilt_rad =
-        r.Number("max_tilt_deg", L.canopy.max_tilt_rad / kDeg) * kDeg;
+        NumberIn(r, "max_tilt_deg", L.canopy.max_tilt_rad / kDeg, 0, 180, "degrees") * kDeg;
     L.canopy.leaves = static_cast<int>(r.Integer("leaves", L.canopy.leaves, 0, 2000));
-    c->leaf_size_mm = r.Positive("leaf_size_mm", c->leaf_size_mm);
+    c->leaf_size_mm = NumberIn(r, "leaf_size_mm", c->leaf_size_mm, kMinMm, kMaxMm, "mm");
     c->leaf_appearance = ParseAppearance(r, "leaf_appearance");
   }
   if (L.kind != LayoutKind::kCanopy) {
@@ -122,8 +145,7 @@ void ParseLayout(JsonReader& r, GeneratorConfig* c) {
     c->plane_appearance = ParseAppearance(r, "plane_appearance");
   }
   L.targets_first = r.Bool("targets_first", L.targets_first);
-  L.margin = r.Number("margin", L.margin);
-  if (L.margin < 0) throw r.Bad("margin", "expected >= 0");
+  L.margin = NumberIn(r, "margin", L.margin, 0, 10, "(a fraction of the MVEE)");
   L.max_attempts = static_cast<int>(r.Integer("max_attempts", L.max_attempts, 1, 100000));
   L.max_restarts = static_cast<int>(r.Integer("max_restarts", L.max_restarts, 0, 1000));
   r.CheckNoUnknownKeys();
@@ -141,16 +163,15 @@ void ParseCamera(JsonReader& r, CameraConfig* c) {
     c->elevation_range_deg =
         CheckedRange(r, "elevation_range_deg", c->elevation_range_deg, -89.9, 89.9);
   }
-  c->look_at_offset_mm = r.Number("look_at_offset_mm", c->look_at_offset_mm);
+  c->look_at_offset_mm = NumberIn(r, "look_at_offset_mm", c->look_at_offset_mm, 0, kMaxMm, "mm");
   if (auto j = r.OptionalObject("jitter")) {
     CameraJitter& J = c->jitter;
-    J.position_mm = j->Number("position_mm", J.position_mm);
-    J.elevation_rad = j->Number("elevation_deg", J.elevation_rad / kDeg) * kDeg;
-    J.radius_mm = j->Number("radius_mm", J.radius_mm);
-    J.look_at_mm = j->Number("look_at_mm", J.look_at_mm);
-    J.roll_rad = j->Number("roll_deg", J.roll_rad / kDeg) * kDeg;
-    for (const char* k : {"position_mm", "elevation_deg", "radius_mm", "look_at_mm", "roll_deg"})
-      if (j->Number(k, 0) < 0) throw j->Bad(k, "expected a standard deviation >= 0");
+    // Standard deviations.
+    J.position_mm = NumberIn(*j, "position_mm", J.position_mm, 0, kMaxMm, "mm");
+    J.elevation_rad = NumberIn(*j, "elevation_deg", J.elevation_rad / kDeg, 0, 90, "degrees") * kDeg;
+    J.radius_mm = NumberIn(*j, "radius_mm", J.radius_mm, 0, kMaxMm, "mm");
+    J.look_at_mm = NumberIn(*j, "look_at_mm", J.look_at_mm, 0, kMaxMm, "mm");
+    J.roll_rad = NumberIn(*j, "roll_deg", J.roll_rad / kDeg, 0, 180, "degrees") * kDeg;
     j->CheckNoUnknownKeys();
   }
   r.CheckNoUnknownKeys();
@@ -167,7 +188,7 @@ void ParseVisibility(JsonReader& r, VisibilityConfig* v) {
   v->candidates_factor = static_cast<int>(r.Integer("candidates_factor", v->candidates_factor, 1, 1000));
   v->max_layouts = static_cast<int>(r.Integer("max_layouts", v->max_layouts, 1, 10000));
   v->max_tries = static_cast<int>(r.Integer("max_tries", v->max_tries, 1, 100000));
-  v->min_visible_px = r.Number("min_visible_px", v->min_visible_px);
+  v->min_visible_px = NumberIn(r, "min_visible_px", v->min_visible_px, 0, 16384.0 * 16384.0, "pixels");
   v->camera_redraws = static_cast<int>(r.Integer("camera_redraws", v->camera_redraws, 0, 100000));
   r.CheckNoUnknownKeys();
 }
@@ -238,7 +259,7 @@ GeneratorConfig ParseGeneratorConfig(const nlohmann::json& j,
 }
 
 GeneratorConfig LoadGeneratorConfig(const std::string& path) {
-  nlohmann::json j = LoadJsonFile(path);
+  nlohmann::json j = LoadJsonFile(path, kConfigFileLimit);
   if (j.is_object() && j.contains("preset")) {
     // {"preset": NAME, ...}: the preset with the rest merged into it as a
     // JSON merge patch (RFC 7386: objects merge, anything else replaces,
@@ -252,7 +273,7 @@ GeneratorConfig LoadGeneratorConfig(const std::string& path) {
       for (const PresetText& p : Presets()) names += (names.empty() ? "" : ", ") + p.name;
       throw BadInput(path, "preset", "expected one of: " + names);
     }
-    nlohmann::json merged = nlohmann::json::parse(base->json);
+    nlohmann::json merged = ParseJson(base->json, "preset:" + base->name);
     j.erase("preset");
     merged.merge_patch(j);
     return ParseGeneratorConfig(merged, path);
@@ -380,7 +401,7 @@ std::vector<std::string> PresetNames() {
 GeneratorConfig LoadPreset(const std::string& name) {
   for (const PresetText& p : Presets()) {
     if (p.name == name) {
-      return ParseGeneratorConfig(nlohmann::json::parse(p.json),
+      return ParseGeneratorConfig(ParseJson(p.json, "preset:" + name),
                                   "preset:" + name);
     }
   }

@@ -83,6 +83,12 @@ const std::vector<int>& RenderModels::Handles(const LibraryModel* model) {
   return handles_[model] = h;
 }
 
+int RenderModels::Merged(const LibraryModel* model) {
+  auto it = merged_.find(model);
+  if (it != merged_.end()) return it->second;
+  return merged_[model] = renderer_->AddModel(model->mesh);
+}
+
 int RenderModels::Static(const TriangleMesh* mesh) {
   // Keyed by content: statics are rebuilt per scene but usually identical.
   std::ostringstream key;
@@ -105,7 +111,12 @@ std::vector<RenderInstance> RenderModels::Instances(
   int inst_id = 0;
   auto add = [&](const PlacedObject& o, bool allow_label, const Appearance* look) {
     const int label = allow_label && o.annotated ? inst_id++ : -1;
-    for (int h : Handles(layout.models[o.model])) {
+    const LibraryModel* model = layout.models[o.model];
+    // An annotated model is one instance (one label, one mask): a model of
+    // several materials is then its merged mesh (colours, no textures).
+    const std::vector<int> handles =
+        label >= 0 && model->parts.size() > 1 ? std::vector<int>{Merged(model)} : Handles(model);
+    for (int h : handles) {
       RenderInstance ri;
       ri.model = h;
       ri.R_m2w = o.R_m2w;

@@ -67,7 +67,11 @@ struct PlannedScene {
 class RenderModels {
  public:
   explicit RenderModels(Renderer* renderer) : renderer_(renderer) {}
+  // One handle per material part (textures kept): unannotated geometry.
   const std::vector<int>& Handles(const LibraryModel* model);
+  // The handle of the model's merged mesh (LibraryModel::mesh): what an
+  // annotated instance of a model of several parts is drawn with.
+  int Merged(const LibraryModel* model);
   int Static(const TriangleMesh* mesh);
   // Instances of a layout plus per-view extras (labels = inst_ids), with
   // the appearances of PlannedScene and PlannedView where given (a null or
@@ -81,6 +85,7 @@ class RenderModels {
  private:
   Renderer* renderer_;
   std::map<const LibraryModel*, std::vector<int>> handles_;
+  std::map<const LibraryModel*, int> merged_;
   std::map<std::string, int> static_keys_;
 };
 

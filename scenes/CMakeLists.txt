@@ -2,6 +2,7 @@
 add_library(occ_scenes
   mesh.cc
   mesh_loader.cc
+  mesh_precheck.cc
   procedural.cc
   bundled_models.cc
   collision.cc

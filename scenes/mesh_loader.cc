@@ -15,6 +15,7 @@
 #include <mutex>
 
 #include "geometry/error.h"
+#include "scenes/mesh_precheck.h"
 
 namespace occ {
 namespace {
@@ -145,6 +146,7 @@ Model LoadModel(const std::string& path) {
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw BadInput(path, "", "no such mesh file");
   }
+  CheckMeshHeader(path);  // counts the file cannot hold: refused unread
   Assimp::Importer importer;
   // Points and lines are dropped at import; only triangles are geometry.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
