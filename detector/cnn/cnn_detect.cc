@@ -82,7 +82,13 @@ std::vector<Detection> DetectImage(EllipseNet& net, const ImageRgb8& rgb,
     torch::NoGradGuard g;
     out = net->forward(x);
   }
-  const torch::Tensor heat = torch::sigmoid(out.heat);
+  torch::Tensor heat = torch::sigmoid(out.heat);
+  if (allowed) {
+    // Categories the dataset does not have take no place among the top k.
+    torch::Tensor m = torch::zeros({1, heat.size(1), 1, 1});
+    for (size_t c = 0; c < allowed->size(); ++c) m[0][c][0][0] = (*allowed)[c] ? 1.f : 0.f;
+    heat = heat * m;
+  }
   const torch::Tensor peaks =
       torch::max_pool2d(heat, {3, 3}, {1, 1}, {1, 1});
   const torch::Tensor keep = heat.eq(peaks).to(heat.dtype()) * heat;
@@ -100,7 +106,7 @@ std::vector<Detection> DetectImage(EllipseNet& net, const ImageRgb8& rgb,
   for (int64_t i = 0; i < k; ++i) {
     if (!(sc[i] >= o.min_score)) break;  // descending
     const int64_t c = id[i] / (H * W), cell = id[i] % (H * W);
-    if (allowed && !(*allowed)[c]) continue;
+    if (allowed && !(*allowed)[c]) continue;  // (score 0: below min_score)
     const int64_t gy = cell / W, gx = cell % W;
     if (gx * kStride >= cw || gy * kStride >= ch) continue;  // padding
     const double cx = kStride * (gx + r[kRegOffX][gy][gx]) + 1.5;

@@ -179,6 +179,15 @@ EllipseNet LoadCnnModelBytes(const std::string& bytes,
     throw BadInput(file, "format",
                    std::string("missing: expected ") + kCnnModelFormat);
   }
+  if (format.toStringRef() == "occbench-ellipse-cnn-checkpoint/1") {
+    // A training checkpoint holds the model's bytes: detect with a run
+    // that is still going (or was killed).
+    c10::IValue model;
+    if (!archive.try_read("model", model) || !model.isString()) {
+      throw BadInput(file, "model", "missing from the checkpoint");
+    }
+    return LoadCnnModelBytes(model.toStringRef(), file);
+  }
   if (format.toStringRef() != kCnnModelFormat) {
     throw BadInput(file, "format",
                    std::string("expected ") + kCnnModelFormat + ", found '" +

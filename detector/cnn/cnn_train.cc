@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <set>
 #include <sstream>
 
 #include "dataset/atomic_io.h"
@@ -228,6 +229,27 @@ std::string Clock(double s) {
   return buf;
 }
 
+// The model without the heatmap channels of categories that no training set
+// annotates (the occluder models' categories in models_info.json): nothing
+// taught those channels, so they would only report noise.
+EllipseNet PruneCategories(EllipseNet& net, const std::vector<int>& keep) {
+  CnnConfig c = net->config;
+  c.categories.clear();
+  for (int k : keep) c.categories.push_back(net->config.categories[k]);
+  EllipseNet out(c);
+  torch::NoGradGuard g;
+  const torch::Tensor index = torch::tensor(std::vector<int64_t>(keep.begin(), keep.end()));
+  auto src = net->named_parameters(), dst = out->named_parameters();
+  for (auto& p : dst) {
+    const torch::Tensor& from = src[p.key()];
+    p.value().copy_(p.value().sizes() == from.sizes() ? from : from.index_select(0, index));
+  }
+  auto srcb = net->named_buffers(), dstb = out->named_buffers();
+  for (auto& b : dstb) b.value().copy_(srcb[b.key()]);
+  out->eval();
+  return out;
+}
+
 }  // namespace
 
 std::filesystem::path CheckpointPath(const std::filesystem::path& out) {
@@ -403,6 +425,12 @@ CnnTrainSummary TrainCnn(const CnnTrainOptions& o) {
     n_sum = 0;
   }
   net->eval();
+  std::set<int> annotated;
+  for (const TrainSet& set : data.sets)
+    annotated.insert(set.annotated.begin(), set.annotated.end());
+  if (annotated.size() < data.categories.size()) {
+    net = PruneCategories(net, std::vector<int>(annotated.begin(), annotated.end()));
+  }
   net->config.training = {{"options", options},
                           {"command", o.command},
                           {"threads", o.threads},

@@ -21,7 +21,9 @@
 // a pass over the images, at least 25 iterations)
 // holds the weights, Adam's state and the iteration; a run resumed from it
 // with the same options and thread count ends with the same weights as one
-// that ran through.
+// that ran through. The model written at the end has no heatmap channel for
+// a category that no training set annotates (an occluder model's category
+// in models_info.json): nothing taught it.
 #pragma once
 
 #include <cstdint>
