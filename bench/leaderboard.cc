@@ -10,35 +10,102 @@
 #include "bench/leaderboard_model.h"
 #include "bench/sweep.h"
 #include "dataset/atomic_io.h"
+#include "dataset/json_util.h"
 #include "geometry/error.h"
 
 namespace occ {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// The .json files under dir, sorted. A path that cannot be examined (a
+// symbolic link loop, a folder that cannot be listed) is bad input naming it.
+std::vector<fs::path> JsonFilesUnder(const fs::path& dir) {
+  std::vector<fs::path> files;
+  std::error_code ec;
+  fs::recursive_directory_iterator it(dir, ec), end;
+  for (; !ec && it != end; it.increment(ec)) {
+    const fs::path& p = it->path();
+    std::error_code sec;
+    const fs::file_status st = fs::status(p, sec);
+    if (sec && sec != std::errc::no_such_file_or_directory) {
+      // ELOOP: a symbolic link loop (a dangling link is simply not a file).
+      throw BadInput(p.string(), "--results",
+                     "cannot read this path: " + sec.message());
+    }
+    if (fs::is_regular_file(st) && p.extension() == ".json") files.push_back(p);
+  }
+  if (ec) {
+    throw BadInput(it == end ? dir.string() : it->path().string(), "--results",
+                   "cannot list this folder: " + ec.message());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+const Json* Member(const Json& obj, const char* key) {
+  if (!obj.is_object()) return nullptr;
+  const auto it = obj.find(key);
+  return it == obj.end() || it->is_null() ? nullptr : &*it;
+}
+
+void CheckBin(const Json& v, const std::string& file, const std::string& field) {
+  if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number()) {
+    throw BadInput(file, field,
+                   "expected [lo, hi], two numbers, got " + ShortValue(v.dump()));
+  }
+}
+
+// What the leaderboard reads of a result's free-form members (params,
+// breakdowns), checked here so that a wrong type is bad input naming the
+// field, never a library exception or a read past a list's end later.
+void CheckLeaderboardFields(const ResultFile& r, const std::string& file) {
+  for (const char* key : {"dataset_name", "dataset_group", "detector"}) {
+    const Json* v = Member(r.params, key);
+    if (v && !v->is_string()) {
+      throw BadInput(file, std::string("params.") + key,
+                     "expected a string, got " + ShortValue(v->dump()));
+    }
+  }
+  if (const Json* v = Member(r.params, "visibility_bin")) {
+    CheckBin(*v, file, "params.visibility_bin");
+  }
+  const Json* vis = Member(r.breakdowns, "visibility");
+  if (!vis) return;
+  if (!vis->is_array()) {
+    throw BadInput(file, "breakdowns.visibility",
+                   "expected a list of bins, got " + ShortValue(vis->dump()));
+  }
+  for (size_t i = 0; i < vis->size(); ++i) {
+    const std::string field = "breakdowns.visibility[" + std::to_string(i) + "]";
+    const Json& e = (*vis)[i];
+    const Json* range = Member(e, "range");
+    if (!range) throw BadInput(file, field + ".range", "expected [lo, hi], missing");
+    CheckBin(*range, file, field + ".range");
+  }
+}
+
+}  // namespace
+
 std::vector<LeaderboardEntry> CollectResults(const fs::path& dir) {
   if (!fs::is_directory(dir)) {
     throw BadInput(dir.string(), "--results", "expected a folder of result files");
   }
-  std::vector<fs::path> files;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    if (e.is_regular_file() && e.path().extension() == ".json") files.push_back(e.path());
-  }
-  std::sort(files.begin(), files.end());
   std::vector<LeaderboardEntry> out;
-  for (const fs::path& f : files) {
-    const std::string text = ReadFileBytes(f);
-    // Only files that say they are results; detections, estimates and
-    // anything else in the folder are not ours to judge here.
-    if (text.find(kResultFormat) == std::string::npos) continue;
-    Json j;
-    try {
-      j = Json::parse(text);
-    } catch (const std::exception&) {
-      continue;  // not JSON at all: not a result file
+  for (const fs::path& f : JsonFilesUnder(dir)) {
+    const std::string text = ReadFileBytes(f, kResultFileLimit);
+    // Every .json file here must be JSON (a truncated result file is bad
+    // input, not a file to skip); only those that say they are results are
+    // read as results. Detections, estimates and anything else are not ours
+    // to judge here.
+    const Json j = ParseJson(text, f.string());
+    if (!j.is_object() || !j.contains("format") || j.at("format") != kResultFormat) {
+      continue;
     }
-    if (!j.is_object() || j.value("format", "") != kResultFormat) continue;
-    out.push_back({fs::relative(f, dir), DecodeResult(text, f.string())});
+    ResultFile r = DecodeResult(text, f.string());
+    CheckLeaderboardFields(r, f.string());
+    out.push_back({fs::relative(f, dir), std::move(r)});
   }
   return out;
 }

@@ -81,7 +81,7 @@ void WriteResult(const std::filesystem::path& path, const ResultFile& r) {
 }
 
 ResultFile ReadResult(const std::filesystem::path& path) {
-  return DecodeResult(ReadFileBytes(path), path.string());
+  return DecodeResult(ReadFileBytes(path, kResultFileLimit), path.string());
 }
 
 std::string ShellCommand(const std::vector<std::string>& argv) {

@@ -61,6 +61,10 @@ struct Score2dOptions {
   double bin_width = 0;  // > 0: visibility bins [0, w), [w, 2w), ...
 };
 
+// The most visibility bins `score --by visibility` makes (README, Input
+// limits): --bin-width at least 0.001.
+inline constexpr int kMaxVisibilityBins = 1000;
+
 struct Metrics2d {
   int gts = 0;                           // counted (non-ignored) GTs
   int classes = 0;                       // classes with a counted GT

@@ -56,20 +56,65 @@ int RenameNoReplace(const fs::path& from, const fs::path& to) {
 
 }  // namespace
 
-std::string ReadFileBytes(const fs::path& path) {
+namespace {
+
+std::string SizeText(uint64_t bytes) {
+  return bytes % kMiB == 0 ? std::to_string(bytes / kMiB) + " MiB"
+                           : std::to_string(bytes) + " bytes";
+}
+
+Error TooLarge(const fs::path& path, const ReadLimit& limit) {
+  return BadInput(path.string(), "",
+                  std::string("larger than the limit of ") +
+                      SizeText(limit.max_bytes) + " for " + limit.kind +
+                      " (README, Input limits)");
+}
+
+const char* NotAFileKind(mode_t mode) {
+  if (S_ISDIR(mode)) return "a folder";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a regular file";
+}
+
+}  // namespace
+
+std::string ReadFileBytes(const fs::path& path, const ReadLimit& limit) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (f == nullptr) {
     throw BadInput(
         path.string(), "",
         std::string("cannot open for reading: ") + std::strerror(errno));
   }
+  struct stat st;
+  if (::fstat(::fileno(f), &st) != 0) {
+    const int err = errno;
+    std::fclose(f);
+    throw BadInput(path.string(), "",
+                   std::string("cannot read: ") + std::strerror(err));
+  }
+  if (!S_ISREG(st.st_mode) && !S_ISFIFO(st.st_mode)) {
+    std::fclose(f);
+    throw BadInput(path.string(), "",
+                   std::string("expected a file, found ") +
+                       NotAFileKind(st.st_mode));
+  }
+  if (S_ISREG(st.st_mode) && static_cast<uint64_t>(st.st_size) > limit.max_bytes) {
+    std::fclose(f);
+    throw TooLarge(path, limit);
+  }
   std::string out;
-  std::error_code ec;
-  const uintmax_t size = fs::file_size(path, ec);
-  if (!ec) out.reserve(static_cast<size_t>(size));
+  if (S_ISREG(st.st_mode)) out.reserve(static_cast<size_t>(st.st_size));
   char buf[1 << 16];
   size_t n;
-  while ((n = std::fread(buf, 1, sizeof(buf), f)) > 0) out.append(buf, n);
+  while ((n = std::fread(buf, 1, sizeof(buf), f)) > 0) {
+    if (out.size() + n > limit.max_bytes) {  // a pipe, or a growing file
+      std::fclose(f);
+      throw TooLarge(path, limit);
+    }
+    out.append(buf, n);
+  }
   const bool failed = std::ferror(f) != 0;
   const int err = errno;
   std::fclose(f);

@@ -18,14 +18,32 @@
 // one that no process holds (its writer was killed) marks a stale folder.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <string_view>
 
 namespace occ {
 
-// The whole file. BadInput naming the file when it cannot be read.
-std::string ReadFileBytes(const std::filesystem::path& path);
+// The most bytes read from one input file of a kind (README, Input limits),
+// and the kind's name for the message.
+struct ReadLimit {
+  uint64_t max_bytes;
+  const char* kind;
+};
+inline constexpr uint64_t kMiB = uint64_t{1} << 20;
+inline constexpr ReadLimit kAnyFileLimit{1024 * kMiB, "an input file"};
+inline constexpr ReadLimit kConfigFileLimit{16 * kMiB, "a config file"};
+inline constexpr ReadLimit kMethodFileLimit{256 * kMiB,
+                                            "a detections or estimates file"};
+inline constexpr ReadLimit kResultFileLimit{64 * kMiB, "a result file"};
+
+// The whole file. BadInput naming the file when it cannot be read, when it is
+// larger than limit.max_bytes, or when it is neither a regular file nor a
+// pipe (a FIFO or `<(...)` is read up to the limit; a device such as
+// /dev/zero, a folder or a socket is refused before reading).
+std::string ReadFileBytes(const std::filesystem::path& path,
+                          const ReadLimit& limit = kAnyFileLimit);
 
 // Creates or truncates path and writes bytes (no rename). Failure on error.
 void WriteFile(const std::filesystem::path& path, std::string_view bytes);

@@ -180,7 +180,7 @@ void WriteDetections(const std::filesystem::path& path,
 }
 
 DetectionsFile ReadDetections(const std::filesystem::path& path) {
-  return DecodeDetections(ReadFileBytes(path), path.string());
+  return DecodeDetections(ReadFileBytes(path, kMethodFileLimit), path.string());
 }
 
 bool CarriesCategories(const DetectionsFile& f) {

@@ -192,7 +192,7 @@ void WriteEstimates(const std::filesystem::path& path, const EstimatesFile& f) {
 }
 
 EstimatesFile ReadEstimates(const std::filesystem::path& path) {
-  return DecodeEstimates(ReadFileBytes(path), path.string());
+  return DecodeEstimates(ReadFileBytes(path, kMethodFileLimit), path.string());
 }
 
 std::map<int, std::filesystem::path> ListScenes(

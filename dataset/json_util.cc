@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 #include "dataset/atomic_io.h"
 #include "geometry/error.h"
@@ -11,24 +12,37 @@ namespace occ {
 
 namespace {
 
-// Tracks where the parser is, to name the field of a syntax error.
+// Tracks where the parser is, to name the field of a syntax error, and
+// enforces what nlohmann's parser does not: the nesting limit (deeper values
+// would overflow the stack of the recursive code that later copies, merges
+// or dumps them) and unique keys in every object.
 class PathTracker {
  public:
+  explicit PathTracker(const std::string& file) : file_(file) {}
+
   bool OnEvent(int depth, Json::parse_event_t event, const Json& parsed) {
-    (void)depth;
     using E = Json::parse_event_t;
     switch (event) {
       case E::object_start:
-        BeginValue();
-        frames_.push_back({false, -1, ""});
-        break;
       case E::array_start:
         BeginValue();
-        frames_.push_back({true, -1, ""});
+        // depth counts the lists and objects around this one.
+        if (depth >= kMaxJsonDepth) {
+          throw BadInput(file_, ShortValue(Path()),
+                         "nested deeper than " + std::to_string(kMaxJsonDepth) +
+                             " levels (the JSON nesting depth limit)");
+        }
+        frames_.push_back({event == E::array_start, -1, "", {}});
         break;
       case E::key:
         if (!frames_.empty() && parsed.is_string()) {
-          frames_.back().key = parsed.get<std::string>();
+          Frame& f = frames_.back();
+          f.key = parsed.get<std::string>();
+          if (!f.keys.insert(f.key).second) {
+            throw BadInput(file_, Path(),
+                           "duplicate key (a key may appear once in an "
+                           "object)");
+          }
         }
         break;
       case E::value:
@@ -53,7 +67,7 @@ class PathTracker {
         out += "[" + std::to_string(index) + "]";
       } else if (!f.key.empty()) {
         if (!out.empty()) out += ".";
-        out += f.key;
+        out += ShortValue(f.key);
       }
     }
     return out;
@@ -64,10 +78,12 @@ class PathTracker {
     bool array;
     long index;
     std::string key;
+    std::set<std::string> keys;  // of an object, so far
   };
   void BeginValue() {
     if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
   }
+  const std::string& file_;
   std::vector<Frame> frames_;
 };
 
@@ -76,7 +92,7 @@ std::string Quote(const std::string& key) { return Json(key).dump(); }
 }  // namespace
 
 Json ParseJson(const std::string& text, const std::string& file) {
-  PathTracker tracker;
+  PathTracker tracker(file);
   try {
     return Json::parse(
         text, [&tracker](int depth, Json::parse_event_t event, Json& parsed) {
@@ -92,8 +108,42 @@ Json ParseJson(const std::string& text, const std::string& file) {
   }
 }
 
-Json LoadJsonFile(const std::filesystem::path& path) {
-  return ParseJson(ReadFileBytes(path), path.string());
+Json LoadJsonFile(const std::filesystem::path& path, const ReadLimit& limit) {
+  return ParseJson(ReadFileBytes(path, limit), path.string());
+}
+
+bool IsUtf8(std::string_view s) {
+  size_t i = 0;
+  while (i < s.size()) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    size_t n;
+    uint32_t cp;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if ((c & 0xE0) == 0xC0) {
+      n = 1, cp = c & 0x1F;
+    } else if ((c & 0xF0) == 0xE0) {
+      n = 2, cp = c & 0x0F;
+    } else if ((c & 0xF8) == 0xF0) {
+      n = 3, cp = c & 0x07;
+    } else {
+      return false;
+    }
+    if (i + n >= s.size()) return false;  // cut short
+    for (size_t k = 1; k <= n; ++k) {
+      const unsigned char d = static_cast<unsigned char>(s[i + k]);
+      if ((d & 0xC0) != 0x80) return false;
+      cp = (cp << 6) | (d & 0x3F);
+    }
+    // Overlong forms, surrogates and code points past U+10FFFF.
+    static constexpr uint32_t kMin[4] = {0, 0x80, 0x800, 0x10000};
+    if (cp < kMin[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) {
+      return false;
+    }
+    i += n + 1;
+  }
+  return true;
 }
 
 std::string DumpMemberLines(
@@ -183,7 +233,7 @@ double JsonField::NumberIn(double lo, double hi) const {
   if (!(v >= lo && v <= hi)) {
     throw BadInput(file_, path_,
                    "expected a number in [" + Json(lo).dump() + ", " +
-                       Json(hi).dump() + "], found " + value_->dump());
+                       Json(hi).dump() + "], found " + ShortValue(value_->dump()));
   }
   return v;
 }
@@ -203,7 +253,7 @@ int64_t JsonField::Integer(int64_t lo, int64_t hi) const {
   if (!in_range || v < lo || v > hi) {
     throw BadInput(file_, path_,
                    "expected an integer in [" + std::to_string(lo) + ", " +
-                       std::to_string(hi) + "], found " + value_->dump());
+                       std::to_string(hi) + "], found " + ShortValue(value_->dump()));
   }
   return v;
 }
@@ -241,7 +291,7 @@ void JsonField::ReadNumbers(int n, double* out) const {
     if (!x.is_number() || !std::isfinite(x.get<double>())) {
       throw BadInput(
           file_, path_,
-          expected + ", found " + x.dump() + " at index " + std::to_string(i));
+          expected + ", found " + ShortValue(x.dump()) + " at index " + std::to_string(i));
     }
     out[i] = x.get<double>();
   }

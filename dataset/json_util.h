@@ -10,6 +10,11 @@
 // BOP tools); configs and method files, where an unknown key is a user's
 // typo, use strict_json.h instead.
 //
+// Limits (README, Input limits): ParseJson refuses values nested deeper than
+// kMaxJsonDepth lists and objects (before anything recursive touches them)
+// and any object with a key given twice (nlohmann would keep the last one
+// silently), each a BadInput naming the file and the field.
+//
 // Writing: bop_toolkit's save_json layout (one top-level member or element
 // per line, each written compactly with sorted keys), but with members in the
 // caller's order (image ids numerically: "0", "1", ..., "10"). Doubles are
@@ -25,14 +30,24 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <string_view>
 #include <vector>
+
+#include "dataset/atomic_io.h"
 
 namespace occ {
 
 using Json = nlohmann::json;
 
+inline constexpr int kMaxJsonDepth = 256;
+
 Json ParseJson(const std::string& text, const std::string& file);
-Json LoadJsonFile(const std::filesystem::path& path);
+Json LoadJsonFile(const std::filesystem::path& path,
+                  const ReadLimit& limit = kAnyFileLimit);
+
+// Whether s is well-formed UTF-8 (what a JSON string must hold; nlohmann
+// throws type_error.316 when asked to write anything else).
+bool IsUtf8(std::string_view s);
 
 // "{\n  \"k\": v,\n  ...\n}\n" and "[\n  v,\n  ...\n]\n".
 std::string DumpMemberLines(

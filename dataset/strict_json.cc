@@ -37,7 +37,7 @@ namespace {
 
 double FiniteNumber(const nlohmann::json& v, const JsonReader& r,
                     const std::string& key) {
-  if (!v.is_number()) throw r.Bad(key, "expected a number, got " + v.dump());
+  if (!v.is_number()) throw r.Bad(key, "expected a number, got " + ShortValue(v.dump()));
   const double x = v.get<double>();
   if (!std::isfinite(x)) throw r.Bad(key, "expected a finite number");
   return x;
@@ -62,7 +62,7 @@ double JsonReader::Positive(const std::string& key, double fallback) {
 int64_t JsonReader::Integer(const std::string& key) {
   const nlohmann::json& v = Field(key);
   if (!v.is_number_integer())
-    throw Bad(key, "expected an integer, got " + v.dump());
+    throw Bad(key, "expected an integer, got " + ShortValue(v.dump()));
   return v.get<int64_t>();
 }
 
@@ -78,7 +78,7 @@ int64_t JsonReader::Integer(const std::string& key, int64_t fallback,
 
 std::string JsonReader::String(const std::string& key) {
   const nlohmann::json& v = Field(key);
-  if (!v.is_string()) throw Bad(key, "expected a string, got " + v.dump());
+  if (!v.is_string()) throw Bad(key, "expected a string, got " + ShortValue(v.dump()));
   return v.get<std::string>();
 }
 
@@ -95,14 +95,14 @@ std::string JsonReader::Choice(const std::string& key,
     if (a == s) return s;
   std::string list;
   for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
-  throw Bad(key, "expected one of: " + list + "; got \"" + s + "\"");
+  throw Bad(key, "expected one of: " + list + "; got \"" + ShortValue(s) + "\"");
 }
 
 bool JsonReader::Bool(const std::string& key, bool fallback) {
   if (!Has(key)) return fallback;
   const nlohmann::json& v = Field(key);
   if (!v.is_boolean())
-    throw Bad(key, "expected true or false, got " + v.dump());
+    throw Bad(key, "expected true or false, got " + ShortValue(v.dump()));
   return v.get<bool>();
 }
 
@@ -110,7 +110,7 @@ std::vector<double> JsonReader::Numbers(const std::string& key, size_t size) {
   const nlohmann::json& v = Field(key);
   if (!v.is_array() || v.size() != size) {
     throw Bad(key, "expected an array of " + std::to_string(size) +
-                       " numbers, got " + v.dump());
+                       " numbers, got " + ShortValue(v.dump()));
   }
   std::vector<double> out;
   for (size_t i = 0; i < size; ++i)
@@ -140,7 +140,7 @@ std::pair<double, double> JsonReader::Range(
 
 JsonReader JsonReader::Object(const std::string& key) {
   const nlohmann::json& v = Field(key);
-  if (!v.is_object()) throw Bad(key, "expected a JSON object, got " + v.dump());
+  if (!v.is_object()) throw Bad(key, "expected a JSON object, got " + ShortValue(v.dump()));
   return JsonReader(v, file_, FieldPath(key));
 }
 
@@ -151,7 +151,7 @@ std::optional<JsonReader> JsonReader::OptionalObject(const std::string& key) {
 
 std::vector<JsonReader> JsonReader::Array(const std::string& key) {
   const nlohmann::json& v = Field(key);
-  if (!v.is_array()) throw Bad(key, "expected an array, got " + v.dump());
+  if (!v.is_array()) throw Bad(key, "expected an array, got " + ShortValue(v.dump()));
   std::vector<JsonReader> out;
   for (size_t i = 0; i < v.size(); ++i) {
     const std::string p = FieldPath(key) + "[" + std::to_string(i) + "]";
@@ -167,7 +167,8 @@ void JsonReader::CheckNoUnknownKeys() const {
       std::string known;
       for (const std::string& k : used_)
         known += (known.empty() ? "" : ", ") + k;
-      throw Bad(it.key(), "unknown key (known keys here: " + known + ")");
+      throw Bad(ShortValue(it.key()),
+                "unknown key (known keys here: " + known + ")");
     }
   }
 }

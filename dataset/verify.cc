@@ -88,7 +88,7 @@ void CheckIdMembers(const Json& root, bool lists,
 
 std::optional<Json> ParseForMembers(const std::string& text) {
   try {
-    return Json::parse(text);
+    return ParseJson(text, "");  // the nesting and duplicate-key limits too
   } catch (const std::exception&) {
     return std::nullopt;  // the reader reports the syntax error
   }

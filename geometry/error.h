@@ -7,6 +7,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace occ {
 
@@ -50,6 +51,24 @@ class Error : public std::runtime_error {
 inline Error BadInput(std::string file, std::string field, std::string message) {
   return Error(Error::Kind::kBadInput, std::move(file), std::move(field),
                std::move(message));
+}
+
+// The most bytes of a user's value that an error message quotes (README,
+// Input limits).
+inline constexpr size_t kMaxQuotedBytes = 80;
+
+// A value as error messages show it: whole when at most kMaxQuotedBytes long,
+// else its first kMaxQuotedBytes bytes (never cutting a UTF-8 sequence)
+// followed by "... (N bytes)", so that a 50 MB value does not make a 50 MB
+// message. Every message that echoes a user's value goes through this.
+inline std::string ShortValue(std::string_view value) {
+  if (value.size() <= kMaxQuotedBytes) return std::string(value);
+  size_t cut = kMaxQuotedBytes;
+  while (cut > 0 && (static_cast<unsigned char>(value[cut]) & 0xC0) == 0x80) {
+    --cut;  // value[cut] continues a UTF-8 sequence: cut before its start
+  }
+  return std::string(value.substr(0, cut)) + "... (" +
+         std::to_string(value.size()) + " bytes)";
 }
 
 inline Error Failure(std::string message) {

@@ -1,11 +1,39 @@
 // occbench: one executable, `occbench VERB [options]` (SPEC section 4).
 // Exit status: 0 done, 2 bad input or usage, 1 any other failure.
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <iostream>
 
 #include "apps/occbench/verbs.h"
+#include "dataset/json_util.h"
 #include "occbench/version.h"
 #include "geometry/error.h"
+
+namespace {
+
+// Verbs write their paths and command lines into JSON files (result files'
+// `command` and `params`, `mvee --json`, models, sweeps), and JSON holds
+// UTF-8 text: an argument that is not UTF-8 is refused up front, naming it
+// (README, Input limits), rather than failing once the work is done.
+void CheckUtf8Arguments(const CLI::App& sub) {
+  for (const CLI::Option* opt : sub.get_options()) {
+    for (const std::string& v : opt->results()) {
+      if (occ::IsUtf8(v)) continue;
+      std::string shown;
+      for (unsigned char c : occ::ShortValue(v)) {
+        char hex[8];
+        std::snprintf(hex, sizeof hex, "\\x%02x", c);
+        shown += c >= 0x20 && c < 0x7f ? std::string(1, char(c)) : hex;
+      }
+      throw occ::BadInput("", opt->get_name(),
+                          "not valid UTF-8 (\"" + shown +
+                              "\"); occbench writes its arguments into JSON "
+                              "files, which hold UTF-8 text");
+    }
+  }
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -38,7 +66,9 @@ int main(int argc, char** argv) {
   try {
     for (const CLI::App* sub : app.get_subcommands()) {
       auto it = verbs.find(sub);
-      if (it != verbs.end()) return it->second();
+      if (it == verbs.end()) continue;
+      CheckUtf8Arguments(*sub);
+      return it->second();
     }
     std::cerr << "occbench: no verb given (see occbench --help)\n";
     return 2;

@@ -2,6 +2,7 @@
 // detector/ and bench/ (score --estimates goes to RunScoreEstimates).
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -128,7 +129,7 @@ int RunTrain(const TrainArgs& a, const std::string& command) {
   if (a.method == "ellipse-cnn") return RunTrainCnn(a, command);
   if (a.method != "ellipse-unc") {
     throw BadInput("", "--method",
-                   "expected ellipse-unc or ellipse-cnn, got '" + a.method + "'");
+                   "expected ellipse-unc or ellipse-cnn, got '" + ShortValue(a.method) + "'");
   }
   if (!a.val.empty() || !a.resume.empty()) {
     throw BadInput("", a.val.empty() ? "--resume" : "--val",
@@ -186,10 +187,21 @@ int RunScore(const ScoreArgs& a, const std::string& command) {
   Score2dOptions o;
   if (!a.by.empty()) {
     if (a.by != "visibility") {
-      throw BadInput("", "--by", "expected 'visibility', got '" + a.by + "'");
+      throw BadInput("", "--by",
+                     "expected 'visibility', got '" + ShortValue(a.by) + "'");
     }
     if (!(a.bin_width > 0 && a.bin_width <= 1)) {
       throw BadInput("", "--bin-width", "expected a width in (0, 1]");
+    }
+    // Scoring is linear in the number of bins (1 / width, rounded up).
+    if (std::ceil(1 / a.bin_width - 1e-9) > kMaxVisibilityBins) {
+      char least[32];
+      std::snprintf(least, sizeof least, "%g", 1.0 / kMaxVisibilityBins);
+      throw BadInput("", "--bin-width",
+                     "expected a width giving at most " +
+                         std::to_string(kMaxVisibilityBins) +
+                         " visibility bins (a width of at least " + least +
+                         "; README, Input limits)");
     }
     o.bin_width = a.bin_width;
   }

@@ -27,3 +27,6 @@ occ_test(dataset_estimates_test SOURCES estimates_file_test.cc LIBS occ_dataset)
 # Generates the tiny preset with the occbench binary, then damages copies.
 occ_test(dataset_verify_test SOURCES verify_test.cc LIBS occ_dataset)
 add_dependencies(dataset_verify_test occbench)
+
+# Hostile JSON and files: nesting, duplicate keys, size limits, long values.
+occ_test(dataset_hostile_input_test SOURCES hostile_input_test.cc LIBS occ_dataset)

@@ -1,0 +1,205 @@
+// Hostile inputs through the occbench executable, as issue 14 found them:
+// JSON nested 100,000 deep (configs, a config extending a preset, detections,
+// sweep configs, result files), duplicate keys, /dev/zero as a detections
+// file, absurd visibility bin widths, arguments that are not UTF-8, and
+// result files that are truncated, mistyped, empty where a list is read, or
+// symbolic link loops. Each must exit 2 with a message naming the file (or
+// the option) and what is wrong: no crash, no hang, no exit 0 or 1.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "tests/common/cli.h"
+
+namespace occ {
+namespace {
+
+namespace fs = std::filesystem;
+using test::Occbench;
+using test::Quote;
+using test::RunResult;
+
+std::string Nested(int depth) {
+  std::string s;
+  for (int i = 0; i < depth; ++i) s += "{\"a\": ";
+  s += "1";
+  for (int i = 0; i < depth; ++i) s += "}";
+  return s;
+}
+
+void Save(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary) << text;
+}
+
+// Exit 2, the message naming `names`, and short (no 50 MB echo).
+void ExpectBadInput(const RunResult& r, const std::string& names) {
+  EXPECT_EQ(r.status, 2) << r.out.substr(0, 2000);
+  EXPECT_NE(r.out.find(names), std::string::npos) << r.out.substr(0, 2000);
+  EXPECT_LT(r.out.size(), 2000u) << r.out.substr(0, 2000);
+}
+
+class HostileInput : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    tmp_ = new test::TempFolder("occ_hostile_test");
+    data_ = tmp_->path() / "tiny";
+    const RunResult r =
+        Occbench("generate --preset tiny --threads 2 --out " + Quote(data_.string()));
+    ASSERT_EQ(r.status, 0) << r.out;
+  }
+  static void TearDownTestSuite() { delete tmp_; }
+  fs::path Path(const std::string& name) const { return tmp_->path() / name; }
+
+  static test::TempFolder* tmp_;
+  static fs::path data_;
+};
+test::TempFolder* HostileInput::tmp_ = nullptr;
+fs::path HostileInput::data_;
+
+TEST_F(HostileInput, DeepConfigsExitTwoNamingTheFileAndTheDepthLimit) {
+  const std::string deep = Nested(100000);
+  for (const std::string& text :
+       {deep, "{\"preset\": \"tiny\", \"image\": " + deep + "}",
+        "{\"preset\": \"tiny\", \"objects\": [" + deep + "]}"}) {
+    const fs::path cfg = Path("deep.json");
+    Save(cfg, text);
+    const RunResult r = Occbench("generate --config " + Quote(cfg.string()) + " --out " +
+                                 Quote(Path("never").string()));
+    ExpectBadInput(r, cfg.string());
+    EXPECT_NE(r.out.find("nesting depth limit"), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(Path("never")));
+  }
+  const fs::path sweep = Path("deep_sweep.json");
+  Save(sweep, "{\"format\": \"occbench-sweep/1\", \"name\": " + deep + "}");
+  const RunResult s = Occbench("sweep --config " + Quote(sweep.string()) + " --out " +
+                               Quote(Path("sweep_out").string()));
+  ExpectBadInput(s, sweep.string());
+  EXPECT_NE(s.out.find("nesting depth limit"), std::string::npos) << s.out;
+}
+
+TEST_F(HostileInput, DuplicateKeysInAConfigExitTwoNamingTheKey) {
+  const fs::path cfg = Path("dup.json");
+  Save(cfg, R"({"preset": "tiny", "image": {"width": 64, "width": 80}})");
+  const RunResult r = Occbench("generate --config " + Quote(cfg.string()) + " --out " +
+                               Quote(Path("never").string()));
+  ExpectBadInput(r, cfg.string());
+  EXPECT_NE(r.out.find("image.width"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("duplicate key"), std::string::npos) << r.out;
+}
+
+// 10 MB: a config over 16 MiB is refused for its size before any value is read.
+TEST_F(HostileInput, ALongValueIsQuotedShort) {
+  const fs::path cfg = Path("long.json");
+  Save(cfg, "{\"preset\": \"tiny\", \"layout\": {\"kind\": \"" + std::string(10'000'000, 'k') +
+                "\"}}");
+  const RunResult r = Occbench("generate --config " + Quote(cfg.string()) + " --out " +
+                               Quote(Path("never").string()));
+  ExpectBadInput(r, "layout.kind");
+  EXPECT_NE(r.out.find("(10000000 bytes)"), std::string::npos) << r.out.substr(0, 2000);
+  fs::remove(cfg);
+}
+
+TEST_F(HostileInput, DetectionsDeepDuplicatedOrDevZeroExitTwo) {
+  const fs::path deep = Path("deep_dets.json");
+  Save(deep, "{\"format\": \"occbench-detections/1\", \"detections\": [" + Nested(100000) + "]}");
+  const fs::path dup = Path("dup_dets.json");
+  Save(dup, R"({"format": "occbench-detections/1", "detections": [], "detections": []})");
+  for (const fs::path& f : {deep, dup, fs::path("/dev/zero")}) {
+    SCOPED_TRACE(f);
+    const RunResult r = Occbench("score --data " + Quote(data_.string()) + " --detections " +
+                                     Quote(f.string()) + " --out " + Quote(Path("r.json").string()),
+                                 60);
+    ExpectBadInput(r, f.string());
+  }
+}
+
+TEST_F(HostileInput, AbsurdBinWidthsAreRefusedNamingTheOption) {
+  Save(Path("empty_dets.json"), R"({"format": "occbench-detections/1", "detections": []})");
+  for (const char* w : {"1e-7", "0.0009", "1e-300"}) {
+    SCOPED_TRACE(w);
+    const RunResult r = Occbench("score --data " + Quote(data_.string()) + " --detections " +
+                                     Quote(Path("empty_dets.json").string()) +
+                                     " --by visibility --bin-width " + w + " --out " +
+                                     Quote(Path("r.json").string()),
+                                 60);
+    ExpectBadInput(r, "--bin-width");
+    EXPECT_NE(r.out.find("1000"), std::string::npos) << r.out;
+  }
+}
+
+TEST_F(HostileInput, ArgumentsThatAreNotUtf8AreRefusedNamingThem) {
+  const fs::path mesh = Path("caf\xe9.obj");
+  Save(mesh, "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n");
+  ExpectBadInput(Occbench("mvee --json " + Quote(mesh.string())), "MESH");
+  ExpectBadInput(Occbench("score --data " + Quote(data_.string()) + " --detections " +
+                          Quote(Path("empty_dets.json").string()) + " --out " +
+                          Quote(Path("r\xff.json").string())),
+                 "--out");
+  EXPECT_FALSE(fs::exists(Path("r\xff.json")));
+}
+
+// A result file as `occbench score` writes it, with `patch` in place of
+// the default breakdowns and params.
+std::string ResultText(const std::string& params, const std::string& breakdowns) {
+  return R"({"breakdowns": )" + breakdowns + R"(, "command": "occbench score", )" +
+         R"("dataset": ")" + std::string(64, 'a') +
+         R"(", "extra": {}, "format": "occbench-result/1", "method": "m", )" +
+         R"("metrics": {"AP_star": 50.0}, "occbench_version": "x", "params": )" + params +
+         R"(, "status": "ok", "task": "detection2d", "timing": {}})";
+}
+
+TEST_F(HostileInput, BadResultFilesMakeTheLeaderboardExitTwoNamingTheFile) {
+  const std::string good_params = R"({"dataset_name": "duck", "visibility_bin": [0.1, 0.3]})";
+  const std::string good_bins = R"({"visibility": [{"range": [0, 0.5], "AP_star": 40}]})";
+  struct Case {
+    std::string name, text, names;
+  };
+  const std::string good = ResultText(good_params, good_bins);
+  const std::vector<Case> cases = {
+      {"string_bin", ResultText(R"({"visibility_bin": ["a", 0.3]})", good_bins),
+       "params.visibility_bin"},
+      {"empty_bin", ResultText(R"({"visibility_bin": []})", good_bins), "params.visibility_bin"},
+      {"name_number", ResultText(R"({"dataset_name": 5})", good_bins), "params.dataset_name"},
+      {"empty_range", ResultText(good_params, R"({"visibility": [{"range": []}]})"),
+       "breakdowns.visibility[0].range"},
+      {"string_range", ResultText(good_params, R"({"visibility": [{"range": ["0", 1]}]})"),
+       "breakdowns.visibility[0].range"},
+      {"truncated", good.substr(0, good.size() / 2), "not valid JSON"},
+      {"truncated_early", good.substr(0, 30), "not valid JSON"},
+      {"deep", ResultText(Nested(100000), good_bins), "nesting depth limit"},
+      {"duplicate", ResultText(R"({"dataset_name": "a", "dataset_name": "b"})", good_bins),
+       "params.dataset_name"},
+  };
+  {
+    const fs::path res = Path("res_good");
+    Save(res / "a.json", good);
+    const RunResult r = Occbench("leaderboard --results " + Quote(res.string()) + " --out " +
+                                 Quote(Path("lb_good").string()));
+    ASSERT_EQ(r.status, 0) << r.out;
+  }
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const fs::path res = Path("res_" + c.name);
+    Save(res / "good.json", good);
+    Save(res / "sub" / (c.name + ".json"), c.text);
+    const RunResult r = Occbench("leaderboard --results " + Quote(res.string()) + " --out " +
+                                 Quote(Path("lb_" + c.name).string()));
+    ExpectBadInput(r, (res / "sub" / (c.name + ".json")).string());
+    EXPECT_NE(r.out.find(c.names), std::string::npos) << r.out;
+  }
+}
+
+TEST_F(HostileInput, SymlinkLoopsUnderResultsExitTwoNamingThePath) {
+  const fs::path res = Path("res_loop");
+  Save(res / "good.json",
+       ResultText(R"({"dataset_name": "duck"})", R"({"visibility": []})"));
+  fs::create_symlink("loop.json", res / "loop.json");
+  const RunResult r = Occbench("leaderboard --results " + Quote(res.string()) + " --out " +
+                               Quote(Path("lb_loop").string()));
+  ExpectBadInput(r, (res / "loop.json").string());
+}
+
+}  // namespace
+}  // namespace occ
