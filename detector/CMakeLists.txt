@@ -40,6 +40,8 @@ add_library(occ_detector_cnn
 target_include_directories(occ_detector_cnn PUBLIC ${PROJECT_SOURCE_DIR}
                            PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_options(occ_detector_cnn PRIVATE ${TORCH_CXX_FLAGS})
+# torch/torch.h is most of each file's compile time: parse it once.
+target_precompile_headers(occ_detector_cnn PRIVATE <torch/torch.h>)
 # torch stays PRIVATE: cnn_detect.h and cnn_train.h, what apps/ includes, are
 # torch-free.
 target_link_libraries(occ_detector_cnn PUBLIC occ_dataset occ_geometry
