@@ -24,9 +24,11 @@ namespace {
 std::vector<fs::path> JsonFilesUnder(const fs::path& dir) {
   std::vector<fs::path> files;
   std::error_code ec;
+  fs::path last = dir;  // the entry before a listing error
   fs::recursive_directory_iterator it(dir, ec), end;
   for (; !ec && it != end; it.increment(ec)) {
-    const fs::path& p = it->path();
+    const fs::path p = it->path();
+    last = p;
     std::error_code sec;
     const fs::file_status st = fs::status(p, sec);
     if (sec && sec != std::errc::no_such_file_or_directory) {
@@ -37,8 +39,8 @@ std::vector<fs::path> JsonFilesUnder(const fs::path& dir) {
     if (fs::is_regular_file(st) && p.extension() == ".json") files.push_back(p);
   }
   if (ec) {
-    throw BadInput(it == end ? dir.string() : it->path().string(), "--results",
-                   "cannot list this folder: " + ec.message());
+    throw BadInput(last.string(), "--results",
+                   "cannot list the folder here: " + ec.message());
   }
   std::sort(files.begin(), files.end());
   return files;
