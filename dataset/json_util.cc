@@ -12,51 +12,77 @@ namespace occ {
 
 namespace {
 
-// Tracks where the parser is, to name the field of a syntax error, and
-// enforces what nlohmann's parser does not: the nesting limit (deeper values
-// would overflow the stack of the recursive code that later copies, merges
-// or dumps them) and unique keys in every object.
-class PathTracker {
+// A first pass over the text as nlohmann's SAX handler, building nothing:
+// it names the field of a syntax error and enforces what nlohmann's parser
+// does not, the nesting limit (deeper values would overflow the stack of the
+// recursive code that later copies, merges or dumps them) and unique keys in
+// every object. (A parse callback could do the same while building the value,
+// but nlohmann's callback parser rescans the enclosing list after every
+// object it ends: quadratic, 97 s against 1.5 s for 300,000 detections.)
+class JsonChecker {
  public:
-  explicit PathTracker(const std::string& file) : file_(file) {}
+  explicit JsonChecker(const std::string& file) : file_(file) {}
 
-  bool OnEvent(int depth, Json::parse_event_t event, const Json& parsed) {
-    using E = Json::parse_event_t;
-    switch (event) {
-      case E::object_start:
-      case E::array_start:
-        BeginValue();
-        // depth counts the lists and objects around this one.
-        if (depth >= kMaxJsonDepth) {
-          throw BadInput(file_, ShortValue(Path()),
-                         "nested deeper than " + std::to_string(kMaxJsonDepth) +
-                             " levels (the JSON nesting depth limit)");
-        }
-        frames_.push_back({event == E::array_start, -1, "", {}});
-        break;
-      case E::key:
-        if (!frames_.empty() && parsed.is_string()) {
-          Frame& f = frames_.back();
-          f.key = parsed.get<std::string>();
-          if (!f.keys.insert(f.key).second) {
-            throw BadInput(file_, Path(),
-                           "duplicate key (a key may appear once in an "
-                           "object)");
-          }
-        }
-        break;
-      case E::value:
-        BeginValue();
-        break;
-      case E::object_end:
-      case E::array_end:
-        if (!frames_.empty()) frames_.pop_back();
-        break;
+  bool null() { return Value(); }
+  bool boolean(bool) { return Value(); }
+  bool number_integer(Json::number_integer_t) { return Value(); }
+  bool number_unsigned(Json::number_unsigned_t) { return Value(); }
+  bool number_float(Json::number_float_t, const std::string&) { return Value(); }
+  bool string(Json::string_t&) { return Value(); }
+  bool binary(Json::binary_t&) { return Value(); }
+  bool start_object(std::size_t) { return Open(false); }
+  bool start_array(std::size_t) { return Open(true); }
+  bool end_object() { return Close(); }
+  bool end_array() { return Close(); }
+  bool key(Json::string_t& k) {
+    if (frames_.empty()) return true;
+    Frame& f = frames_.back();
+    f.key = k;
+    if (!f.keys.insert(k).second) {
+      throw BadInput(file_, Path(),
+                     "duplicate key (a key may appear once in an object)");
     }
     return true;
   }
+  bool parse_error(std::size_t, const std::string&, const Json::exception& e) {
+    // parse_error, out_of_range (1e999)
+    std::string what = e.what();
+    const size_t bracket = what.find("] ");
+    if (what.rfind("[json.exception", 0) == 0 && bracket != std::string::npos) {
+      what = what.substr(bracket + 2);
+    }
+    throw BadInput(file_, Path(), "not valid JSON: " + what);
+  }
 
-  // The path of the value being parsed when the error struck.
+ private:
+  struct Frame {
+    bool array;
+    long index;
+    std::string key;
+    std::set<std::string> keys;  // of an object, so far
+  };
+
+  bool Value() {
+    if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
+    return true;
+  }
+  bool Open(bool array) {
+    Value();
+    // frames_ holds the lists and objects around this one.
+    if (frames_.size() >= static_cast<size_t>(kMaxJsonDepth)) {
+      throw BadInput(file_, ShortValue(Path()),
+                     "nested deeper than " + std::to_string(kMaxJsonDepth) +
+                         " levels (the JSON nesting depth limit)");
+    }
+    frames_.push_back({array, -1, "", {}});
+    return true;
+  }
+  bool Close() {
+    if (!frames_.empty()) frames_.pop_back();
+    return true;
+  }
+
+  // The path of the value being read when the error struck.
   std::string Path() const {
     std::string out;
     for (size_t i = 0; i < frames_.size(); ++i) {
@@ -73,16 +99,6 @@ class PathTracker {
     return out;
   }
 
- private:
-  struct Frame {
-    bool array;
-    long index;
-    std::string key;
-    std::set<std::string> keys;  // of an object, so far
-  };
-  void BeginValue() {
-    if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
-  }
   const std::string& file_;
   std::vector<Frame> frames_;
 };
@@ -92,20 +108,9 @@ std::string Quote(const std::string& key) { return Json(key).dump(); }
 }  // namespace
 
 Json ParseJson(const std::string& text, const std::string& file) {
-  PathTracker tracker(file);
-  try {
-    return Json::parse(
-        text, [&tracker](int depth, Json::parse_event_t event, Json& parsed) {
-          return tracker.OnEvent(depth, event, parsed);
-        });
-  } catch (const Json::exception& e) {  // parse_error, out_of_range (1e999)
-    std::string what = e.what();
-    const size_t bracket = what.find("] ");
-    if (what.rfind("[json.exception", 0) == 0 && bracket != std::string::npos) {
-      what = what.substr(bracket + 2);
-    }
-    throw BadInput(file, tracker.Path(), "not valid JSON: " + what);
-  }
+  JsonChecker checker(file);
+  Json::sax_parse(text, &checker);  // throws BadInput for what it refuses
+  return Json::parse(text);         // the same grammar: valid here
 }
 
 Json LoadJsonFile(const std::filesystem::path& path, const ReadLimit& limit) {
