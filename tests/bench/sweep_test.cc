@@ -250,8 +250,9 @@ TEST(SweepConfig, BundledConfigsParseAndExpandBinsAndSeeds) {
     EXPECT_FALSE(p.cells.empty()) << b.name;
   }
   const SweepConfig paper = LoadSweepConfig("paper");
-  // 2 datasets x (3 detectors + 4 estimators x 3 ratios).
-  EXPECT_EQ(PlanSweep(paper, "o").cells.size(), 2u * (3 + 4 * 3));
+  // Per dataset: 4 detectors (2D), and 4 estimators x 3 ratios on each of
+  // the 2 detectors of estimate_from (3D).
+  EXPECT_EQ(PlanSweep(paper, "o").cells.size(), 2u * (4 + 2 * 4 * 3));
   const SweepConfig vis = LoadSweepConfig("visibility");
   ASSERT_EQ(vis.datasets.size(), 4u);
   EXPECT_EQ(vis.datasets[0].name, "duck-vis-v0.1-0.3");

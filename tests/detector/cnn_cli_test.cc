@@ -11,19 +11,30 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <iostream>
 #include <regex>
 #include <thread>
 
 #include "../common/cli.h"
+#include "bench/score2d.h"
+#include "dataset/detections_file.h"
+#include "dataset/estimates_file.h"
+#include "dataset/models.h"
 
 namespace occ::test {
 namespace {
 
 namespace fs = std::filesystem;
 
+// The bundled model's AP at ellipse IoU 0.5 on the held-out sets below
+// (measured, BENCHMARKS.md) minus 10 points.
+constexpr double kCupsFloor = 58;   // measured 68.5
+constexpr double kFruitFloor = 74;  // measured 84.1
+
 // A small network: the tiny preset's 160x120 images at scale 1.
 const char kSmall[] =
-    " --input-long 160 --crop 128 --width 16 --head 32 --batch 8 --threads 2";
+    " --input-long 160 --crop 128 --width 16 --head 32 --batch 8 --threads 1";
 
 class CnnCli : public ::testing::Test {
  protected:
@@ -33,16 +44,23 @@ class CnnCli : public ::testing::Test {
     const RunResult r = Occbench("generate --preset tiny --out " + Quote(Data()) +
                                  " --threads 2");
     ASSERT_EQ(r.status, 0) << r.out;
-    // The model of the fitting test, shared by the detection tests.
-    fit_ = new RunResult(Occbench(
-        "train-detector --method ellipse-cnn --data " + Quote(Data()) + " --val " +
-        Quote(Data()) + " --out " + Quote(Model()) + " --iterations 400" + kSmall));
+  }
+  // The fitting test's training run (ctest runs each test in a process of
+  // its own, so only the test that needs it pays for it).
+  static const RunResult& Fit() {
+    if (!fit_) {
+      fit_ = new RunResult(Occbench(
+          "train-detector --method ellipse-cnn --data " + Quote(Data()) + " --val " +
+          Quote(Data()) + " --out " + Quote(Model()) + " --iterations 800" + kSmall));
+    }
+    return *fit_;
   }
   static void TearDownTestSuite() {
     std::error_code ec;
     fs::remove_all(*root_, ec);
     delete root_;
     delete fit_;
+    fit_ = nullptr;
   }
   static std::string Data() { return (*root_ / "tiny").string(); }
   static std::string Model() { return (*root_ / "fit.pt").string(); }
@@ -54,7 +72,7 @@ fs::path* CnnCli::root_ = nullptr;
 RunResult* CnnCli::fit_ = nullptr;
 
 TEST_F(CnnCli, AFreshModelFitsItsSmallTrainingSet) {
-  ASSERT_EQ(fit_->status, 0) << fit_->out;
+  ASSERT_EQ(Fit().status, 0) << fit_->out;
   // The last epoch's validation on the training set itself (bench's AP at
   // ellipse IoU 0.5, every category of tiny: duck, cup, fruit, teapot).
   const std::regex line("val AP50 ([0-9.]+)");
@@ -64,7 +82,7 @@ TEST_F(CnnCli, AFreshModelFitsItsSmallTrainingSet) {
     last = std::stod((*it)[1]);
   EXPECT_GE(last, 90.0) << fit_->out;
   // One line per epoch (not a terminal: no progress bar).
-  EXPECT_NE(fit_->out.find("epoch 16/16 it 400/400"), std::string::npos) << fit_->out;
+  EXPECT_NE(fit_->out.find("epoch 32/32 it 800/800"), std::string::npos) << fit_->out;
   EXPECT_EQ(fit_->out.find('\r'), std::string::npos);
   ASSERT_TRUE(fs::exists(Model()));
   EXPECT_TRUE(fs::exists(Model() + ".checkpoint"));
@@ -120,8 +138,8 @@ TEST_F(CnnCli, AKilledAndResumedTrainingEndsWithTheSameModel) {
 }
 
 TEST_F(CnnCli, DetectionReadsTheRgbImagesAloneAndIsReproducible) {
-  ASSERT_EQ(fit_->status, 0) << fit_->out;
-  const std::string det = " --method ellipse-cnn --model " + Quote(Model()) + " --threads 2";
+  // The bundled model (compiled in: no --model).
+  const std::string det = " --method ellipse-cnn --threads 2";
   const RunResult a = Occbench("detect --data " + Quote(Data()) + det + " --out " +
                                Quote(Path("a.json")));
   ASSERT_EQ(a.status, 0) << a.out;
@@ -180,16 +198,52 @@ TEST_F(CnnCli, BadModelsAndDatasetsExitTwoNamingTheFile) {
   EXPECT_EQ(unc.status, 2) << unc.out;
   EXPECT_NE(unc.out.find("ellipse_unc_default.json"), std::string::npos) << unc.out;
 
-  // A dataset without rgb/.
-  ASSERT_EQ(fit_->status, 0) << fit_->out;
+  // A dataset without rgb/ (the bundled model).
   const fs::path copy = Path("no-rgb");
   fs::copy(Data(), copy, fs::copy_options::recursive);
   fs::remove_all(copy / "test" / "000000" / "rgb");
   const RunResult norgb = Occbench("detect --data " + Quote(copy.string()) +
-                                   " --method ellipse-cnn --model " + Quote(Model()) + out);
+                                   " --method ellipse-cnn" + out);
   EXPECT_EQ(norgb.status, 2) << norgb.out;
   EXPECT_NE(norgb.out.find("rgb/000000.png"), std::string::npos) << norgb.out;
   EXPECT_FALSE(fs::exists(Path("x.json")));
+}
+
+// AP at ellipse IoU 0.5 (percent) of a detections file, by category.
+double Ap50(const std::string& data, const std::string& detections) {
+  const DetectionsFile f = ReadDetections(detections);
+  const ModelCategories cats = ReadModelCategories(data);
+  Score2dOptions o;
+  o.iou_thresholds = {0.5};
+  return ScoreDetections(f.detections, ReadAllScenes(data), o, &cats).overall.AP_star;
+}
+
+TEST_F(CnnCli, TheBundledModelFindsHeldOutCupsAndFruit) {
+  // Small held-out sets: the first scene of the cups test preset (12 of its
+  // views) and two scenes of the fruit test preset, at their own seeds
+  // (never trained on). The floors are the values measured for the bundled
+  // model (BENCHMARKS.md, ellipse-cnn) minus a margin of 10 points.
+  const std::vector<std::pair<std::string, std::string>> sets = {
+      {"cups", R"({"preset": "cups", "scenes": 1, "camera": {"views": 12}})"},
+      {"fruit", R"({"preset": "fruit", "scenes": 2})"}};
+  const std::map<std::string, double> floor = {{"cups", kCupsFloor}, {"fruit", kFruitFloor}};
+  for (const auto& [name, config] : sets) {
+    {
+      std::ofstream f(Path(name + ".json"));
+      f << config;
+    }
+    const std::string data = Path("held-" + name);
+    const RunResult g = Occbench("generate --config " + Quote(Path(name + ".json")) +
+                                 " --out " + Quote(data) + " --threads 2");
+    ASSERT_EQ(g.status, 0) << g.out;
+    const std::string out = Path("held-" + name + ".json");
+    const RunResult d = Occbench("detect --data " + Quote(data) +
+                                 " --method ellipse-cnn --threads 2 --out " + Quote(out));
+    ASSERT_EQ(d.status, 0) << d.out;
+    const double ap50 = Ap50(data, out);
+    std::cout << name << ": AP at ellipse IoU 0.5 " << ap50 << "\n";
+    EXPECT_GE(ap50, floor.at(name)) << name;
+  }
 }
 
 }  // namespace
