@@ -31,8 +31,6 @@ double CpuSeconds() {
 
 // A folder under the system's temporary directory, removed with its
 // contents when this goes out of scope.
-bool HasBundledCnn() { return cnn::HasDefaultCnnModel(); }
-
 class ScratchDir {
  public:
   ScratchDir()
@@ -76,9 +74,9 @@ int CnnCases(const fs::path& data, const fs::path& scratch,
   if (!want_cnn) return cases;
   cnn::CnnDetectOptions d;
   d.threads = 2;
-  figure("pipeline_detect_ellipse_cnn_bundled_model", HasBundledCnn() ? 1 : 0,
+  figure("pipeline_detect_ellipse_cnn_bundled_model", cnn::HasDefaultCnnModel() ? 1 : 0,
          "bool");
-  if (!HasBundledCnn()) d.model = t.out;
+  if (!cnn::HasDefaultCnnModel()) d.model = t.out;
   std::vector<double> rate;
   for (int r = 0; r <= std::max(1, options.repeats / 2); ++r) {
     cnn::CnnDetectSummary s;

@@ -2,7 +2,6 @@
 // assembler's .incbin when detector/models/ellipse_cnn_default.pt exists at
 // configure time (OCC_CNN_DEFAULT_MODEL holds its path), so that the
 // executable carries it wherever it is installed.
-#include "dataset/atomic_io.h"
 #include "detector/cnn/cnn_net.h"
 #include "geometry/error.h"
 

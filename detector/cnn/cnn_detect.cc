@@ -172,9 +172,11 @@ std::vector<bool> DatasetCategories(const EllipseNet& net,
 
 std::vector<Detection> DetectDataset(EllipseNet& net,
                                      const std::filesystem::path& dir,
-                                     const CnnDetectOptions& o, int* images) {
-  std::vector<std::string> unknown;
-  const std::vector<bool> allowed = DatasetCategories(net, dir, &unknown);
+                                     const CnnDetectOptions& o, int* images,
+                                     std::vector<std::string>* unknown) {
+  std::vector<std::string> missing;
+  const std::vector<bool> allowed = DatasetCategories(net, dir, &missing);
+  if (unknown) *unknown = missing;
   std::vector<Detection> all;
   int n = 0;
   for (const auto& [scene_id, scene_dir] : ListScenes(dir)) {
@@ -217,16 +219,13 @@ DetectionsFile RunCnnDetector(const std::filesystem::path& dir,
   f.params["min_score"] = o.min_score;
   f.params["max_dets"] = o.max_dets;
   f.params["nms_iou"] = o.nms_iou;
-  {
-    std::vector<std::string> unknown;
-    DatasetCategories(net, dir, &unknown);
-    // What the model cannot find here: scored as missed.
-    f.params["categories_not_detected"] = unknown;
-    f.params["categories"] = net->config.categories;
-  }
   const auto t0 = std::chrono::steady_clock::now();
   int images = 0;
-  f.detections = DetectDataset(net, dir, o, &images);
+  std::vector<std::string> unknown;
+  f.detections = DetectDataset(net, dir, o, &images, &unknown);
+  // What the model cannot find here: scored as missed.
+  f.params["categories"] = net->config.categories;
+  f.params["categories_not_detected"] = unknown;
   if (summary) {
     summary->images = images;
     summary->detections = static_cast<int>(f.detections.size());

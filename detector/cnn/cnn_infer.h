@@ -32,10 +32,12 @@ std::vector<bool> DatasetCategories(const EllipseNet& net,
                                     const std::filesystem::path& dir,
                                     std::vector<std::string>* unknown);
 
-// The same on a loaded network (training's validation).
+// The same on a loaded network (training's validation); *unknown gets the
+// dataset's categories the model does not detect (DatasetCategories).
 std::vector<Detection> DetectDataset(EllipseNet& net,
                                      const std::filesystem::path& dir,
                                      const CnnDetectOptions& options,
-                                     int* images = nullptr);
+                                     int* images = nullptr,
+                                     std::vector<std::string>* unknown = nullptr);
 
 }  // namespace occ::cnn
