@@ -49,3 +49,5 @@ add_subdirectory(generator)
 add_subdirectory(perf)
 add_subdirectory(apps/occbench)
 add_subdirectory(tests)
+# Fuzz targets: replay smoke tests here, libFuzzer with OCC_FUZZ=ON (TESTING.md).
+add_subdirectory(fuzz)

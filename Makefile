@@ -16,7 +16,7 @@ APT_PACKAGES := build-essential cmake ninja-build pkg-config git \
   libtorch-dev libopenblas0-openmp \
   chromium slurm-wlm munge
 
-.PHONY: all deps build demo test clean
+.PHONY: all deps build demo test fuzz test-sanitize clean
 
 all: build
 
@@ -49,5 +49,49 @@ demo: deps $(BUILD_DIR)/CMakeCache.txt
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j$(JOBS)
 
+# Fuzzing (TESTING.md): libFuzzer targets of fuzz/ built with clang in their
+# own folder, every object compiled with ASan + UBSan and libFuzzer's
+# coverage, each target then run for FUZZ_SECONDS (wall clock; FUZZ_CPU=1
+# counts CPU seconds instead). New inputs stay in $(FUZZ_DIR)/fuzz-corpus/,
+# findings go to $(FUZZ_DIR)/fuzz-artifacts/. `make test` runs every target
+# over its seed corpus once, without clang (fuzz_smoke.* in ctest).
+FUZZ_DIR ?= build-fuzz
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS ?= fuzz_json fuzz_config fuzz_detections fuzz_estimates \
+  fuzz_results fuzz_png fuzz_mesh
+FUZZ_CXX ?= clang++-14
+SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined \
+  -fno-omit-frame-pointer
+FUZZ_FLAGS := -fsanitize=fuzzer-no-link $(SAN_FLAGS)
+
+$(FUZZ_DIR)/CMakeCache.txt:
+	cmake -S . -B $(FUZZ_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_CXX_COMPILER=$(FUZZ_CXX) -DOCC_FUZZ=ON \
+	  "-DCMAKE_CXX_FLAGS=$(FUZZ_FLAGS)" \
+	  "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined" \
+	  "-DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=address,undefined"
+
+fuzz: deps $(FUZZ_DIR)/CMakeCache.txt
+	cmake --build $(FUZZ_DIR) -j$(JOBS) --target occ_fuzz_targets
+	fuzz/run.sh $(FUZZ_DIR) $(FUZZ_SECONDS) $(if $(FUZZ_CPU),--cpu) $(FUZZ_TARGETS)
+
+# The whole suite under AddressSanitizer and UndefinedBehaviorSanitizer (gcc,
+# its own folder, -O1 with debug lines): every ctest test, the fuzz smoke
+# runs included, must pass with no report (TESTING.md).
+ASAN_DIR ?= build-asan
+ASAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=0 \
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+
+$(ASAN_DIR)/CMakeCache.txt:
+	cmake -S . -B $(ASAN_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
+	  "-DCMAKE_CXX_FLAGS=$(SAN_FLAGS)" \
+	  "-DCMAKE_EXE_LINKER_FLAGS=$(SAN_FLAGS)" \
+	  "-DCMAKE_SHARED_LINKER_FLAGS=$(SAN_FLAGS)"
+
+test-sanitize: deps $(ASAN_DIR)/CMakeCache.txt
+	cmake --build $(ASAN_DIR) -j$(JOBS)
+	cd $(ASAN_DIR) && $(ASAN_ENV) ctest --output-on-failure -j$(JOBS)
+
 clean:
-	rm -rf $(BUILD_DIR)
+	rm -rf $(BUILD_DIR) $(FUZZ_DIR) $(ASAN_DIR)
