@@ -10,6 +10,7 @@ add_library(occ_dataset
   bop_dataset.cc
   bop_scene.cc
   coco.cc
+  dataset_writer.cc
   dataset_info.cc
   detections_file.cc
   ellipse_gt.cc

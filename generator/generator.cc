@@ -9,11 +9,13 @@
 #include <chrono>
 #include <filesystem>
 #include <future>
+#include <map>
 
 #include "dataset/atomic_io.h"
 #include "dataset/bop_dataset.h"
 #include "dataset/coco.h"
 #include "dataset/dataset_info.h"
+#include "dataset/dataset_writer.h"
 #include "dataset/layout.h"
 #include "dataset/manifest.h"
 #include "dataset/models.h"
@@ -35,7 +37,7 @@ struct ViewResult {
   std::vector<GtPose> poses;
   std::vector<GtInfo> infos;
   std::vector<GtEllipse> ellipses;
-  std::vector<CocoAnnotation> coco;  // ids filled in later
+  std::vector<CocoAnnotation> coco;  // ids filled in by the writer
 };
 
 struct FrameJob {
@@ -43,8 +45,7 @@ struct FrameJob {
   Frame frame;
 };
 
-void WriteView(const fs::path& scene_dir, int scene_id, int im_id,
-               const PlannedScene& scene, const Frame& frame, ViewResult* out) {
+void WriteView(const fs::path& scene_dir, int im_id, const PlannedScene& scene, const Frame& frame, ViewResult* out) {
   const Camera& cam = scene.views[im_id].camera;
   const ViewAnnotation ann = AnnotateView(frame, cam, scene.instances);
   const int W = frame.width, H = frame.height;
@@ -72,7 +73,6 @@ void WriteView(const fs::path& scene_dir, int scene_id, int im_id,
     const GtInfo& info = ann.infos[g];
     if (info.px_count_visib == 0) continue;
     CocoAnnotation a;
-    a.image_id = CocoImageId(scene_id, im_id);
     a.category_id = scene.instances[g].obj_id;
     a.segmentation = EncodeRle(ann.masks_visib[g].data(), H, W);
     // COCO boxes cover whole pixels ([x, x + w) in pixel-edge coordinates,
@@ -104,8 +104,7 @@ std::string ModelCategory(const LibraryModel& m) {
   return stem.empty() ? m.spec.source : stem;
 }
 
-void WriteModels(const fs::path& root, const ModelSet& models) {
-  fs::create_directories(root / kModelsDirName);
+void WriteModels(DatasetWriter& writer, const ModelSet& models) {
   ModelsInfo info;
   for (size_t k = 0; k < models.models.size(); ++k) {
     const LibraryModel& m = *models.models[k];
@@ -120,10 +119,11 @@ void WriteModels(const fs::path& root, const ModelSet& models) {
         fs::is_regular_file(m.mesh.texture_path)) {
       const std::string name = "obj_" + Pad6(obj_id) +
                                fs::path(m.mesh.texture_path).extension().string();
-      WriteFile(root / kModelsDirName / name, ReadFileBytes(m.mesh.texture_path));
+      writer.WriteBytes(std::string(kModelsDirName) + "/" + name,
+                        ReadFileBytes(m.mesh.texture_path));
       ply.texture_file = name;
     }
-    WriteFile(ModelPlyPath(root, obj_id), EncodePly(ply));
+    writer.WriteBytes(ModelPlyPath("", obj_id).generic_string(), EncodePly(ply));
     ModelInfo mi;
     mi.category = ModelCategory(m);
     mi.diameter = m.diameter;
@@ -132,7 +132,7 @@ void WriteModels(const fs::path& root, const ModelSet& models) {
     mi.mvee = m.mvee;
     info[obj_id] = mi;
   }
-  WriteFile(ModelsInfoPath(root), EncodeModelsInfo(info));
+  writer.SetModelsInfo(info);
 }
 
 std::string ModelName(const LibraryModel& m) {
@@ -164,17 +164,12 @@ GenerateSummary Generate(const GeneratorConfig& config,
   ModelLibrary library;
   const ModelSet models = ResolveModels(config, options.source, &library);
   // Only after the config and models are known good does a folder appear.
-  StagedDirectory staged(options.out, options.force, kDatasetJsonName);
-  const fs::path root = staged.path();
+  DatasetWriter writer(options.out, options.force, config.split);
   Renderer renderer;
   RenderModels render_models(&renderer);
   PlanContext ctx{&config, options.source, &models, &renderer, &render_models};
 
   GenerateSummary summary;
-  std::vector<CocoImage> coco_images;
-  std::vector<CocoAnnotation> coco_annotations;
-  const bool test_split = config.split == kTestSplitName;
-  std::vector<TestTarget> test_targets;  // BOP19's, split "test" only
   const std::vector<int> scene_ids =
       options.shard ? ShardScenes(*options.shard, config.scenes) : ShardScenes({0, 1}, config.scenes);
   Progress progress(options.progress, static_cast<int>(scene_ids.size()) * config.camera.views,
@@ -184,9 +179,7 @@ GenerateSummary Generate(const GeneratorConfig& config,
                                        : std::string()));
   for (const int s : scene_ids) {
     const PlannedScene scene = PlanScene(ctx, s);
-    const fs::path scene_dir = SceneDir(root, config.split, s);
-    for (const char* sub : {"rgb", "depth", "mask", "mask_visib"})
-      fs::create_directories(scene_dir / sub);
+    const fs::path scene_dir = writer.CreateSceneDir(s, {"rgb", "depth", "mask", "mask_visib"});
     const int n = static_cast<int>(scene.views.size());
     std::vector<ViewResult> results(n);
     std::atomic<int> next{0};
@@ -221,49 +214,39 @@ GenerateSummary Generate(const GeneratorConfig& config,
             }) &
             tbb::make_filter<std::shared_ptr<FrameJob>, void>(
                 tbb::filter_mode::parallel, [&](std::shared_ptr<FrameJob> job) {
-                  WriteView(scene_dir, s, job->index, scene, job->frame,
+                  WriteView(scene_dir, job->index, scene, job->frame,
                             &results[job->index]);
                 }));
     SceneAnnotations ann;
     for (const AnnotatedInstance& a : scene.instances)
       ann.ellipsoids.push_back({a.inst_id, a.obj_id, a.mvee_w});
+    std::vector<CocoImage> coco_images;
+    std::map<int, std::vector<CocoAnnotation>> coco_annotations;
     for (int i = 0; i < n; ++i) {
       ann.camera[i] = results[i].camera;
       ann.gt[i] = results[i].poses;
       ann.gt_info[i] = results[i].infos;
       ann.gt_ellipse[i] = results[i].ellipses;
       CocoImage im;
-      im.id = CocoImageId(s, i);
       im.file_name = RgbPath(SceneDir("", config.split, s), i).generic_string();
       im.width = config.width;
       im.height = config.height;
-      im.scene_id = s;
       im.im_id = i;
       coco_images.push_back(im);
-      for (CocoAnnotation a : results[i].coco) {
-        a.id = static_cast<int64_t>(coco_annotations.size()) + 1;
-        coco_annotations.push_back(a);
-      }
+      coco_annotations[i] = std::move(results[i].coco);
       summary.annotations += static_cast<int>(results[i].poses.size());
     }
-    WriteSceneAnnotations(scene_dir, ann);
-    if (test_split) {
-      const std::vector<TestTarget> t = SceneTestTargets(s, ann.gt, ann.gt_info);
-      test_targets.insert(test_targets.end(), t.begin(), t.end());
-    }
+    writer.AddScene(s, ann, std::move(coco_images), std::move(coco_annotations));
     summary.images += n;
     ++summary.scenes;
     progress.Add(n);
   }
   progress.Finish();
 
-  WriteModels(root, models);
-  WriteModelsEval(root);
+  WriteModels(writer, models);
   // The dataset's camera: every view's K (ConfigIntrinsics) and depth scale.
-  WriteFile(root / kCameraJsonName,
-            EncodeCameraInfo(CameraInfoFromK(ConfigIntrinsics(config), config.width,
-                                             config.height, kDefaultDepthScale)));
-  if (test_split) WriteFile(root / kTestTargetsName, EncodeTestTargets(test_targets));
+  writer.SetCamera(CameraInfoFromK(ConfigIntrinsics(config), config.width, config.height,
+                                   kDefaultDepthScale));
   std::vector<CocoCategory> categories;
   for (size_t k = 0; k < models.models.size(); ++k)
     categories.push_back({static_cast<int>(k) + 1, ModelName(*models.models[k]),
@@ -274,15 +257,13 @@ GenerateSummary Generate(const GeneratorConfig& config,
                 "[cx, cy, a, b, theta] in occbench pixel-centre coordinates (pixel "
                 "(u, v) at integer u, v); add 0.5 to cx, cy for COCO's pixel-edge "
                 "coordinates"}};
-  fs::create_directories(root / kCocoDirName);
-  WriteFile(CocoInstancesPath(root, config.split),
-            BuildCocoInstances(coco_images, coco_annotations, categories, info).dump() + "\n");
+  writer.SetCocoHeader(categories, info);
   DatasetInfo dinfo;
   dinfo.config = Json::parse(ToJson(config).dump());
   dinfo.seed = config.seed;
   dinfo.occbench_version = OCCBENCH_VERSION_STRING;
-  WriteFile(root / kDatasetJsonName, EncodeDatasetInfo(dinfo));
-  summary.dataset_hash = WriteManifest(root);
+  writer.SetDatasetInfo(dinfo);
+  summary.dataset_hash = writer.Finish();
   if (options.shard) {
     // The completion marker, last: what the shard is.
     ShardRecord record;
@@ -293,9 +274,9 @@ GenerateSummary Generate(const GeneratorConfig& config,
     record.split = config.split;
     record.scenes = scene_ids;
     record.manifest_sha256 = summary.dataset_hash;
-    WriteFile(root / kShardRecordName, EncodeShardRecord(record));
+    writer.WriteUnlisted(kShardRecordName, EncodeShardRecord(record));
   }
-  staged.Commit();
+  writer.Commit();
   summary.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return summary;

@@ -5,8 +5,10 @@
 // order with annotation ids renumbered as one run numbers them,
 // test_targets_bop19.json (split "test") rebuilt from the merged scenes'
 // scene_gt.json and scene_gt_info.json, and MANIFEST.sha256 from the shards'
-// verified entries. Written into a staging folder and
-// renamed into place when whole.
+// verified entries. Written through the DatasetWriter that `generate` writes
+// with (dataset/dataset_writer.h), which assembles the COCO export, the test
+// targets and the manifest the same way for both, stages the folder and
+// renames it into place when whole.
 //
 // Refused (BadInput, exit 2), naming the shard, when one is missing (an index
 // of 0..N-1 that no given folder holds), incomplete (no completion marker,
