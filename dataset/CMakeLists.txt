@@ -20,6 +20,7 @@ add_library(occ_dataset
   manifest.cc
   method_file.cc
   models.cc
+  ply_read.cc
   png_io.cc
   scene_io.cc
   sha256.cc

@@ -15,6 +15,7 @@ std::string EncodeDatasetInfo(const DatasetInfo& info) {
   j["format"] = kDatasetFormat;
   j["occbench_version"] = info.occbench_version;
   j["seed"] = info.seed;
+  if (!info.source.is_null()) j["source"] = info.source;
   try {
     return j.dump(2) + "\n";
   } catch (const Json::type_error& e) {  // invalid UTF-8 in a string
@@ -39,7 +40,37 @@ DatasetInfo DecodeDatasetInfo(const std::string& text,
   info.config = config.json();
   info.seed = f["seed"].Uint64();
   info.occbench_version = f["occbench_version"].String();
+  if (const auto source = f.Find("source")) {
+    if (!source->json().is_object()) source->Fail("an object");
+    info.source = source->json();
+    if (const auto scenes = source->Find("scenes")) {
+      for (const auto& [scene_id, s] : scenes->IdMembers()) {
+        (void)scene_id;
+        if (const auto st = s.Find("static"))
+          if (!st->json().is_boolean()) st->Fail("true or false");
+      }
+    }
+  }
   return info;
+}
+
+std::map<int, std::string> NonStaticScenes(const DatasetInfo& info) {
+  std::map<int, std::string> out;
+  if (!info.source.is_object() || !info.source.contains("scenes")) return out;
+  const Json& scenes = info.source["scenes"];
+  if (!scenes.is_object()) return out;
+  for (const auto& [key, s] : scenes.items()) {
+    if (!s.is_object() || !s.contains("static") || s["static"] != false) continue;
+    int id = 0;
+    try {
+      id = std::stoi(key);
+    } catch (const std::exception&) {
+      continue;
+    }
+    out[id] = s.contains("note") && s["note"].is_string() ? s["note"].get<std::string>()
+                                                         : std::string("not static");
+  }
+  return out;
 }
 
 DatasetInfo ReadDatasetInfo(const std::filesystem::path& path) {

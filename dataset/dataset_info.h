@@ -4,12 +4,17 @@
 //   {"config": {...}, "format": "occbench-dataset/1",
 //    "occbench_version": "0.1.0+abc", "seed": 42}
 //
+// A dataset made by `annotate` from a BOP dataset also holds "source" (an
+// object: "kind": "bop", what was derived and how; generator/bop_annotate.h)
+// and a config of its name, split and image size only.
+//
 // Written indented, keys sorted (nlohmann's std::map order), so equal
 // configurations give equal bytes.
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <string>
 
 #include "dataset/json_util.h"
@@ -22,7 +27,12 @@ struct DatasetInfo {
   Json config = Json::object();
   uint64_t seed = 0;
   std::string occbench_version;
+  Json source;  // null: none (written only when set)
 };
+
+// The scenes that "source" marks as not static (annotate: objects moved, or
+// no common world frame), with the reason; empty for generated datasets.
+std::map<int, std::string> NonStaticScenes(const DatasetInfo& info);
 
 std::string EncodeDatasetInfo(const DatasetInfo& info);
 // BadInput naming the file and field; a different "format" is refused.

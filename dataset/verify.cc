@@ -170,7 +170,7 @@ std::pair<int, int> CheckDatasetJson(const fs::path& dir, Problems& p) {
     const std::string text = ReadFileBytes(path);
     const DatasetInfo info = DecodeDatasetInfo(text, path.string());
     if (auto j = ParseForMembers(text)) {
-      CheckMembers(*j, {"config", "format", "occbench_version", "seed"}, path,
+      CheckMembers(*j, {"config", "format", "occbench_version", "seed", "source"}, path,
                    "", p);
     }
     const Json& c = info.config;

@@ -10,6 +10,8 @@ add_library(occ_generator
   generator.cc
   shard.cc
   merge.cc
+  bop_source.cc
+  bop_annotate.cc
   slurm_generate.cc
 )
 target_include_directories(occ_generator PUBLIC ${PROJECT_SOURCE_DIR})

@@ -18,6 +18,7 @@
 #include "bench/result_file.h"
 #include "bench/score3d.h"
 #include "dataset/atomic_io.h"
+#include "dataset/dataset_info.h"
 #include "dataset/detections_file.h"
 #include "dataset/estimates_file.h"
 #include "dataset/manifest.h"
@@ -41,6 +42,15 @@ LoadedDataset LoadDataset(const std::string& dir) {
   d.hash = DatasetHash(dir);
   d.scenes = ReadAllScenes(dir);
   std::tie(d.width, d.height) = DatasetImageSize(dir);
+  // A dataset annotated from BOP marks scenes that are not static (objects
+  // moved, or no common world frame): say so for each.
+  const std::filesystem::path info = std::filesystem::path(dir) / "dataset.json";
+  if (std::filesystem::exists(info))
+    for (const auto& [scene_id, note] : NonStaticScenes(ReadDatasetInfo(info)))
+      std::fprintf(stderr,
+                   "occbench: note: scene %d of %s is not static (%s): unusable for multi-view "
+                   "estimation, its 3D results are not meaningful\n",
+                   scene_id, dir.c_str(), note.c_str());
   d.name = std::filesystem::path(dir).filename().string();
   if (d.name.empty()) {
     d.name = std::filesystem::path(dir).parent_path().filename().string();
