@@ -40,10 +40,11 @@ $(BUILD_DIR)/CMakeCache.txt:
 build: deps $(BUILD_DIR)/CMakeCache.txt
 	cmake --build $(BUILD_DIR) -j$(JOBS)
 
-# The demo needs only the executable (and the image module it loads), not
-# the tests and benchmarks: that keeps a fresh `make demo` short.
+# The demo needs only the executable (and the modules it loads: building it
+# builds them), not the tests and benchmarks: that keeps a fresh `make demo`
+# short.
 demo: deps $(BUILD_DIR)/CMakeCache.txt
-	cmake --build $(BUILD_DIR) -j$(JOBS) --target occbench occ_image_oiio
+	cmake --build $(BUILD_DIR) -j$(JOBS) --target occbench
 	$(OCCBENCH) demo --out $(DEMO_DIR)
 
 test: build
@@ -92,6 +93,13 @@ $(ASAN_DIR)/CMakeCache.txt:
 test-sanitize: deps $(ASAN_DIR)/CMakeCache.txt
 	cmake --build $(ASAN_DIR) -j$(JOBS)
 	cd $(ASAN_DIR) && $(ASAN_ENV) ctest --output-on-failure -j$(JOBS)
+
+# PREFIX/bin/occbench and the modules it loads, PREFIX/lib/occbench/*.so
+# (found relative to the executable: the installed tree can be moved).
+PREFIX ?= /usr/local
+install: deps $(BUILD_DIR)/CMakeCache.txt
+	cmake --build $(BUILD_DIR) -j$(JOBS) --target occbench
+	cmake --install $(BUILD_DIR) --prefix $(PREFIX)
 
 clean:
 	rm -rf $(BUILD_DIR) $(FUZZ_DIR) $(ASAN_DIR)

@@ -46,6 +46,25 @@ target_precompile_headers(occ_detector_cnn PRIVATE <torch/torch.h>)
 # torch-free.
 target_link_libraries(occ_detector_cnn PUBLIC occ_dataset occ_geometry
                       PRIVATE ${TORCH_LIBRARIES} TBB::tbb ${OpenCV_LIBS})
+
+# The executable does not link occ_detector_cnn: libtorch's static
+# initialisation costs every process that links it about 0.8 s, so the torch
+# code is the module libocc_cnn.so, loaded with dlopen only when ellipse-cnn
+# runs (cnn/cnn_api.h). Its copies of the static libraries stay private
+# (--exclude-libs): the module exports only occ_cnn_api.
+add_library(occ_cnn MODULE cnn/cnn_module.cc)
+target_link_libraries(occ_cnn PRIVATE occ_detector_cnn)
+target_link_options(occ_cnn PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined)
+install(TARGETS occ_cnn LIBRARY DESTINATION lib/occbench)
+# What the executable and the perf harness link instead: torch-free
+# forwarding functions that load the module on first use.
+add_library(occ_detector_cnn_loader cnn/cnn_loader.cc)
+target_include_directories(occ_detector_cnn_loader PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(occ_detector_cnn_loader PUBLIC occ_dataset occ_geometry
+                      PRIVATE ${CMAKE_DL_LIBS})
+add_dependencies(occ_detector_cnn_loader occ_cnn)
+set_source_files_properties(cnn/cnn_loader.cc PROPERTIES COMPILE_DEFINITIONS
+  "OCC_CNN_MODULE=\"$<TARGET_FILE:occ_cnn>\";OCC_CNN_MODULE_FILE=\"$<TARGET_FILE_NAME:occ_cnn>\"")
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              ${CMAKE_CURRENT_SOURCE_DIR}/models)
 if(EXISTS ${OCC_CNN_MODEL})

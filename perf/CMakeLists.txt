@@ -12,4 +12,4 @@ find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
 target_include_directories(occ_perf PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_perf PUBLIC occ_geometry occ_scenes occ_renderer
-  PRIVATE occ_estimator occ_generator occ_detector occ_detector_cnn CGAL::CGAL embree TBB::tbb)
+  PRIVATE occ_estimator occ_generator occ_detector occ_detector_cnn_loader CGAL::CGAL embree TBB::tbb)

@@ -27,10 +27,12 @@ target_link_libraries(occ_renderer
   PRIVATE embree TBB::tbb ${CMAKE_DL_LIBS})
 
 # OpenImageIO is loaded on demand (see image_oiio.h): a module of its own,
-# found by its build path.
+# found relative to the executable (installed: PREFIX/lib/occbench/), else
+# at its build path (geometry/module.h).
 add_library(occ_image_oiio MODULE image_oiio.cc)
 target_include_directories(occ_image_oiio PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_image_oiio PRIVATE OpenImageIO::OpenImageIO)
 add_dependencies(occ_renderer occ_image_oiio)
 set_source_files_properties(image.cc PROPERTIES COMPILE_DEFINITIONS
-  "OCC_IMAGE_OIIO_MODULE=\"$<TARGET_FILE:occ_image_oiio>\"")
+  "OCC_IMAGE_OIIO_MODULE=\"$<TARGET_FILE:occ_image_oiio>\";OCC_IMAGE_OIIO_FILE=\"$<TARGET_FILE_NAME:occ_image_oiio>\"")
+install(TARGETS occ_image_oiio LIBRARY DESTINATION lib/occbench)

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <mutex>
 
+#include "geometry/module.h"
 #include "renderer/image_oiio.h"
 
 namespace occ {
@@ -81,11 +82,10 @@ struct OiioModule {
 const OiioModule& Oiio() {
   static const OiioModule module = [] {
     OiioModule m;
-    void* handle = dlopen(OCC_IMAGE_OIIO_MODULE, RTLD_NOW | RTLD_LOCAL);
+    std::string error;
+    void* handle = OpenModule(OCC_IMAGE_OIIO_FILE, OCC_IMAGE_OIIO_MODULE, &error);
     if (!handle) {
-      const char* e = dlerror();
-      m.error = std::string("cannot load the image reader ") +
-                OCC_IMAGE_OIIO_MODULE + ": " + (e ? e : "dlopen failed");
+      m.error = "cannot load the image reader: " + error;
       return m;
     }
     m.read = reinterpret_cast<decltype(&occ_oiio_read)>(
@@ -94,7 +94,7 @@ const OiioModule& Oiio() {
         dlsym(handle, "occ_oiio_free"));
     if (!m.read || !m.free) {
       m.read = nullptr;
-      m.error = std::string("the image reader ") + OCC_IMAGE_OIIO_MODULE +
+      m.error = std::string("the image reader ") + OCC_IMAGE_OIIO_FILE +
                 " lacks occ_oiio_read/occ_oiio_free";
     }
     return m;  // the handle stays open for the life of the process

@@ -3,8 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <set>
+#include <thread>
 #include <opencv2/imgproc.hpp>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
 
 #include "dataset/estimates_file.h"
 #include "dataset/layout.h"
@@ -177,8 +181,11 @@ std::vector<Detection> DetectDataset(EllipseNet& net,
   std::vector<std::string> missing;
   const std::vector<bool> allowed = DatasetCategories(net, dir, &missing);
   if (unknown) *unknown = missing;
-  std::vector<Detection> all;
-  int n = 0;
+  struct Item {
+    int scene_id, im_id;
+    std::filesystem::path rgb;
+  };
+  std::vector<Item> items;
   for (const auto& [scene_id, scene_dir] : ListScenes(dir)) {
     const SceneCamera cams = ReadSceneCamera(scene_dir / kSceneCameraName);
     for (const auto& [im_id, cam] : cams) {
@@ -188,14 +195,37 @@ std::vector<Detection> DetectDataset(EllipseNet& net,
                        "missing: ellipse-cnn reads the RGB image of every "
                        "image in scene_camera.json");
       }
-      const ImageRgb8 rgb = ReadPngRgb8(p);
-      const std::vector<Detection> d =
-          DetectImage(net, rgb, scene_id, im_id, o, &allowed);
-      all.insert(all.end(), d.begin(), d.end());
-      ++n;
+      items.push_back({scene_id, im_id, p});
     }
   }
-  if (images) *images = n;
+  // One image per task, each network pass on one thread (torch's own
+  // threads set to 1 by RunCnnDetector): images in parallel rather than
+  // the operations of one image, so that torch's OpenMP team never waits on
+  // a core another process holds, and the bytes do not depend on the thread
+  // count (every image is computed the same way whatever runs beside it).
+  std::vector<std::vector<Detection>> per(items.size());
+  std::vector<std::exception_ptr> errors(items.size());
+  const int threads = o.threads > 0
+                          ? o.threads
+                          : static_cast<int>(std::thread::hardware_concurrency());
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                            std::max(1, threads));
+  tbb::parallel_for(size_t(0), items.size(), [&](size_t i) {
+    try {
+      const ImageRgb8 rgb = ReadPngRgb8(items[i].rgb);
+      per[i] = DetectImage(net, rgb, items[i].scene_id, items[i].im_id, o,
+                           &allowed);
+    } catch (...) {
+      errors[i] = std::current_exception();
+    }
+  });
+  // The first failing image in (scene, image) order, whatever ran first.
+  for (const std::exception_ptr& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+  std::vector<Detection> all;
+  for (const std::vector<Detection>& d : per) all.insert(all.end(), d.begin(), d.end());
+  if (images) *images = static_cast<int>(items.size());
   return all;
 }
 
@@ -211,7 +241,7 @@ DetectionsFile RunCnnDetector(const std::filesystem::path& dir,
   if (o.max_dets < 1) throw BadInput("", "--max-dets", "expected >= 1");
   EllipseNet net = o.model.empty() ? DefaultCnnModel() : ReadCnnModel(o.model);
   net->eval();
-  SetTorchThreads(o.threads);
+  SetTorchThreads(1);  // images in parallel instead (DetectDataset)
   DetectionsFile f;
   f.method = "ellipse-cnn";
   f.dataset = DatasetHash(dir);

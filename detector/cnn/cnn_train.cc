@@ -400,6 +400,7 @@ CnnTrainSummary TrainCnn(const CnnTrainOptions& o) {
     if (!o.val.empty() && o.validate) {
       net->eval();
       CnnDetectOptions d;
+      d.threads = o.threads;
       const std::vector<Detection> dets = DetectDataset(net, o.val, d);
       net->train();
       e["val"] = o.validate(o.val, dets);

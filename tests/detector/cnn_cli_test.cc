@@ -161,8 +161,10 @@ TEST_F(CnnCli, DetectionReadsTheRgbImagesAloneAndIsReproducible) {
   EXPECT_NE(bytes.find("\"category\""), std::string::npos);
   EXPECT_NE(bytes.find("\"sigma_obs\""), std::string::npos);
   EXPECT_EQ(bytes.find("\"inst_id\""), std::string::npos);
-  // Same input and threads, same bytes.
-  const RunResult c = Occbench("detect --data " + Quote(Data()) + det + " --out " +
+  // Same input, same bytes, whatever the thread count (images run in
+  // parallel, each on one thread).
+  const RunResult c = Occbench("detect --data " + Quote(Data()) +
+                               " --method ellipse-cnn --threads 1 --out " +
                                Quote(Path("c.json")));
   ASSERT_EQ(c.status, 0) << c.out;
   EXPECT_EQ(bytes, ReadText(Path("c.json")));
