@@ -73,6 +73,16 @@ void CheckLeaderboardFields(const ResultFile& r, const std::string& file) {
   if (const Json* v = Member(r.params, "visibility_bin")) {
     CheckBin(*v, file, "params.visibility_bin");
   }
+  // The metrics the tables show (SPEC section 5): numbers, or null where a
+  // cell has none; a string would be shown as missing, hiding the error.
+  for (const char* key : {"AP_star", "AP80", "MR_star", "MR80", "APtheta_star", "O3D",
+                          "angle_deg", "position_mm"}) {
+    const Json* v = Member(r.metrics, key);
+    if (v && !v->is_number() && !v->is_null()) {
+      throw BadInput(file, std::string("metrics.") + key,
+                     "expected a number, got " + ShortValue(v->dump()));
+    }
+  }
   const Json* vis = Member(r.breakdowns, "visibility");
   if (!vis) return;
   if (!vis->is_array()) {
@@ -415,18 +425,32 @@ LeaderboardTables BuildLeaderboard(const std::vector<LeaderboardEntry>& entries,
 
 LeaderboardTables WriteLeaderboard(const fs::path& results, const fs::path& out) {
   const std::vector<LeaderboardEntry> entries = CollectResults(results);
+  // The first folder of `out` that does not exist yet: removed again when
+  // a write fails (a full disk), so that no partial output stays behind.
+  std::error_code ec;
+  fs::path made = out;
+  while (!made.parent_path().empty() && made.parent_path() != made &&
+         !fs::exists(made.parent_path(), ec)) {
+    made = made.parent_path();
+  }
+  const bool existed = fs::exists(out, ec);
   fs::create_directories(out);
-  // Links from index.html to the result files, relative when possible.
-  std::string href =
-      fs::absolute(results).lexically_normal().lexically_relative(
-          fs::absolute(out).lexically_normal()).generic_string();
-  if (href.empty()) href = fs::absolute(results).generic_string();
-  if (!href.empty() && href.back() != '/') href += "/";
-  LeaderboardTables t = BuildLeaderboard(entries, href);
-  WriteFileAtomic(out / "leaderboard.md", t.markdown);
-  WriteFileAtomic(out / "leaderboard.csv", t.csv);
-  WriteFileAtomic(out / "index.html", t.html);
-  return t;
+  try {
+    // Links from index.html to the result files, relative when possible.
+    std::string href =
+        fs::absolute(results).lexically_normal().lexically_relative(
+            fs::absolute(out).lexically_normal()).generic_string();
+    if (href.empty()) href = fs::absolute(results).generic_string();
+    if (!href.empty() && href.back() != '/') href += "/";
+    LeaderboardTables t = BuildLeaderboard(entries, href);
+    WriteFileAtomic(out / "leaderboard.md", t.markdown);
+    WriteFileAtomic(out / "leaderboard.csv", t.csv);
+    WriteFileAtomic(out / "index.html", t.html);
+    return t;
+  } catch (...) {
+    if (!existed) fs::remove_all(made, ec);
+    throw;
+  }
 }
 
 }  // namespace occ

@@ -82,6 +82,16 @@ void ParseDatasets(JsonReader& r, const std::filesystem::path& base,
     if (has_config) {
       const std::filesystem::path p = d.String("config");
       proto.config = (p.is_absolute() ? p : base / p).lexically_normal().string();
+      // Checked here, before the sweep makes its folder: a config missing
+      // or not a file is the sweep config's bad field.
+      std::error_code ec;
+      if (!std::filesystem::is_regular_file(proto.config, ec)) {
+        throw d.Bad("config", "expected a generator config file, found " +
+                                  std::string(std::filesystem::exists(proto.config, ec)
+                                                  ? "no regular file"
+                                                  : "nothing") +
+                                  " at '" + ShortValue(proto.config) + "'");
+      }
     }
     if (d.Has("override")) {
       proto.override = d.json().at("override");

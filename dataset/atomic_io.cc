@@ -81,7 +81,13 @@ const char* NotAFileKind(mode_t mode) {
 }  // namespace
 
 std::string ReadFileBytes(const fs::path& path, const ReadLimit& limit) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
+  // Opened without blocking: a named pipe that no process writes to would
+  // block open() for ever (a FIFO put in a dataset); so opened it reads as
+  // empty, while a pipe with a writer (`<(...)`) is read as before.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd >= 0) ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+  std::FILE* f = fd >= 0 ? ::fdopen(fd, "rb") : nullptr;
+  if (f == nullptr && fd >= 0) ::close(fd);
   if (f == nullptr) {
     throw BadInput(
         path.string(), "",

@@ -1,6 +1,7 @@
 #include "dataset/sha256.h"
 
 #include <openssl/evp.h>
+#include <sys/stat.h>
 
 #include <cerrno>
 #include <cstdio>
@@ -58,6 +59,16 @@ std::string Sha256Hex(std::string_view bytes) {
 }
 
 std::string Sha256FileHex(const std::filesystem::path& path) {
+  // A file of a dataset: a named pipe, a device or a socket there is not
+  // one, and opening a pipe that no process writes to would block for ever.
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    throw BadInput(path.string(), "",
+                   std::string("expected a file, found ") +
+                       (S_ISFIFO(st.st_mode)  ? "a named pipe"
+                        : S_ISDIR(st.st_mode) ? "a folder"
+                                              : "no regular file"));
+  }
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(
       std::fopen(path.c_str(), "rb"), &std::fclose);
   if (f == nullptr) {

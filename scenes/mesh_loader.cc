@@ -79,6 +79,15 @@ bool AppendPart(const std::string& path, const aiScene& scene,
       const double len = w.norm();
       part->normals[i] = (len > 0 ? w / len : w).cast<float>();
     }
+    // A file's normals that are not finite (NaN in Q3D/earth.q3o) would
+    // reach the models' PLY files and the shading: the part's normals are
+    // then computed from its faces instead, as for a file without normals.
+    for (const Eigen::Vector3f& w : part->normals) {
+      if (!w.allFinite()) {
+        part->normals.clear();
+        break;
+      }
+    }
   }
   if (mesh.mTextureCoords[0] != nullptr) {
     part->uvs.resize(n);

@@ -1,8 +1,14 @@
 // occbench: one executable, `occbench VERB [options]` (SPEC section 4).
 // Exit status: 0 done, 2 bad input or usage, 1 any other failure.
 #include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <iostream>
+#include <vector>
 
 #include "apps/occbench/verbs.h"
 #include "dataset/json_util.h"
@@ -33,6 +39,35 @@ void CheckUtf8Arguments(const CLI::App& sub) {
   }
 }
 
+// Every verb writes --out as a staging file or folder beside it, renamed
+// when whole, and the folders leading to it are made: the nearest folder
+// of that path that exists must take new entries. One that cannot (a
+// read-only file system or bind mount, an immutable folder, permission
+// bits for a user other than root) is refused before any work, naming it,
+// instead of failing with exit 1 once the work is done. An existing --out
+// folder is written into (sweep, leaderboard) and is checked too.
+void CheckOutputFolder(const CLI::App& sub) {
+  namespace fs = std::filesystem;
+  const CLI::Option* opt = sub.get_option_no_throw("--out");
+  if (opt == nullptr || opt->results().empty()) return;
+  const fs::path out(opt->results().front());
+  std::error_code ec;
+  std::vector<fs::path> folders;
+  if (fs::is_directory(out, ec)) folders.push_back(out);
+  fs::path dir = out.parent_path().empty() ? fs::path(".") : out.parent_path();
+  while (!fs::exists(dir, ec) && dir.has_relative_path() && dir != dir.parent_path()) {
+    dir = dir.parent_path().empty() ? fs::path(".") : dir.parent_path();
+  }
+  if (fs::is_directory(dir, ec)) folders.push_back(dir);
+  for (const fs::path& f : folders) {
+    if (::access(f.c_str(), W_OK | X_OK) == 0) continue;
+    const int err = errno;
+    throw occ::BadInput(f.string(), "--out",
+                        std::string("the output folder cannot be written (") +
+                            std::strerror(err) + "); nothing was done");
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -51,6 +86,17 @@ int main(int argc, char** argv) {
   occ::app::AddSweepVerbs(app, verbs);
   occ::app::AddShowVerbs(app, verbs);
   occ::app::AddMergeVerbs(app, verbs);
+  // CLI11 reports a mistyped verb as "A subcommand is required", naming
+  // nothing: name it.
+  if (argc >= 2 && argv[1][0] != '-') {
+    try {
+      app.get_subcommand(argv[1]);
+    } catch (const CLI::OptionNotFound&) {
+      std::cerr << "occbench: error: unknown verb '" << occ::ShortValue(argv[1])
+                << "' (see occbench --help)\n";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -68,6 +114,7 @@ int main(int argc, char** argv) {
       auto it = verbs.find(sub);
       if (it == verbs.end()) continue;
       CheckUtf8Arguments(*sub);
+      CheckOutputFolder(*sub);
       return it->second();
     }
     std::cerr << "occbench: no verb given (see occbench --help)\n";

@@ -19,12 +19,26 @@ WORK=$(mktemp -d "${TMPDIR:-/tmp}/occ_all_testmodels_XXXXXX")
 trap 'rm -rf "$WORK"' EXIT
 export OCCBENCH TIMEOUT MEM_KB WORK
 
+# occbench ARGS under the time and memory limits; retried while the
+# executable is being relinked (126, 127: another build replaced it).
+run_occ() {
+  local s i
+  for i in 1 2 3 4 5; do
+    ( ulimit -v "$MEM_KB"; timeout "$TIMEOUT" "$OCCBENCH" "$@" )
+    s=$?
+    [ $s -ne 126 ] && [ $s -ne 127 ] && return $s
+    sleep 5
+  done
+  return $s
+}
+export -f run_occ
+
 one() {
   local f=$1 id
   id=$(printf '%s' "$f" | sha1sum | cut -c1-12)
   local d=$WORK/$id
   mkdir -p "$d"
-  ( ulimit -v "$MEM_KB"; timeout "$TIMEOUT" "$OCCBENCH" mvee "$f" ) > "$d/mvee.log" 2>&1
+  run_occ mvee "$f" > "$d/mvee.log" 2>&1
   local m=$?
   if [ $m -ne 0 ]; then
     case $m in
@@ -40,10 +54,12 @@ print(json.dumps({"preset": "tiny", "objects": [
   {"model": sys.argv[1], "size_mm": 110, "count": 1, "role": "target"},
   {"model": ["cup", "fruit", "teapot"], "size_mm": 100, "count": 3, "role": "distractor"}]}))
 PY
-  ( ulimit -v "$MEM_KB"; timeout "$TIMEOUT" "$OCCBENCH" generate --threads 1 \
-      --config "$d/config.json" --out "$d/out" ) > "$d/gen.log" 2>&1
+  run_occ generate --threads 1 --config "$d/config.json" --out "$d/out" \
+    > "$d/gen.log" 2>&1
   local g=$?
-  if [ $g -eq 0 ]; then
+  if [ $g -ne 0 ] && [ -n "$(ls -A "$d" | grep -E '^out(\.tmp-|$)')" ]; then
+    echo "left-behind-exit-$g	$f	$(ls "$d" | tr '\n' ' ')"
+  elif [ $g -eq 0 ]; then
     echo "generated	$f"
   elif [ $g -eq 2 ] && grep -qF -- "$f" "$d/gen.log"; then
     echo "refused-named	$f	$(grep -m1 -F -- "$f" "$d/gen.log" | cut -c1-300)"
