@@ -90,9 +90,12 @@ $(ASAN_DIR)/CMakeCache.txt:
 	  "-DCMAKE_EXE_LINKER_FLAGS=$(SAN_FLAGS)" \
 	  "-DCMAKE_SHARED_LINKER_FLAGS=$(SAN_FLAGS)"
 
+# SANITIZE_CTEST_ARGS passes ctest a selection (-R REGEX, -E REGEX); empty,
+# the default, runs every test.
+SANITIZE_CTEST_ARGS ?=
 test-sanitize: deps $(ASAN_DIR)/CMakeCache.txt
 	cmake --build $(ASAN_DIR) -j$(JOBS)
-	cd $(ASAN_DIR) && $(ASAN_ENV) ctest --output-on-failure -j$(JOBS)
+	cd $(ASAN_DIR) && $(ASAN_ENV) ctest --output-on-failure -j$(JOBS) $(SANITIZE_CTEST_ARGS)
 
 # PREFIX/bin/occbench and the modules it loads, PREFIX/lib/occbench/*.so
 # (found relative to the executable: the installed tree can be moved).

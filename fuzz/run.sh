@@ -23,9 +23,13 @@ if [ "${1:-}" = --cpu ]; then cpu_mode=1; shift; fi
 here=$(cd "$(dirname "$0")" && pwd)
 summary=$build/fuzz-summary.txt
 status=0
-# CPU seconds (user + sys) used so far by this script's finished children.
+# CPU seconds (user + sys) used so far by this script's finished children
+# (`times` in this shell: in a $(...) subshell it would count the subshell's).
+cpu_file=$(mktemp)
+trap 'rm -f "$cpu_file" "$cpu_file.now"' EXIT
 child_cpu() {
-  times | tail -1 | awk '{split($1,a,"m"); split($2,b,"m");
+  times >"$cpu_file"
+  tail -1 "$cpu_file" | awk '{split($1,a,"m"); split($2,b,"m");
     printf "%.1f\n", a[1]*60+a[2]+b[1]*60+b[2]}'
 }
 # Leaks are findings too (libFuzzer's default); the limits keep a "valid"
@@ -46,7 +50,8 @@ for t in "$@"; do
   esac
   log=$build/fuzz-$t.log
   : >"$log"
-  cpu_before=$(child_cpu) cpu_total=0 execs=0 crashed=0
+  child_cpu >"$cpu_file.now"
+  cpu_before=$(cat "$cpu_file.now") cpu_total=0 execs=0 crashed=0
   while :; do
     left=$seconds
     if [ $cpu_mode = 1 ]; then
@@ -56,10 +61,14 @@ for t in "$@"; do
     "$exe" "${flags[@]}" "${dict[@]}" -max_total_time="$left" \
       -artifact_prefix="$artifacts" "$corpus" "$here/corpus/$t" >>"$log" 2>&1
     rc=$?
-    cpu_total=$(awk -v a="$(child_cpu)" -v b="$cpu_before" 'BEGIN{printf "%.1f", a-b}')
+    child_cpu >"$cpu_file.now"
+    cpu_total=$(awk -v a="$(cat "$cpu_file.now")" -v b="$cpu_before" 'BEGIN{printf "%.1f", a-b}')
     n=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$log" | awk '{s+=$2} END{print s+0}')
     execs=$n
-    if [ $rc -ne 0 ]; then crashed=1; break; fi
+    # A finding leaves a crash-, leak-, timeout- or oom- file; a
+    # nonzero status without one (an interrupt) is not a finding.
+    if ls "$artifacts" | grep -qE "^(crash|leak|timeout|oom)-"; then crashed=1; break; fi
+    if [ $rc -ne 0 ]; then echo "$t: stopped with status $rc" >&2; break; fi
     [ $cpu_mode = 1 ] || break
   done
   files=$(find "$corpus" -type f | wc -l)
