@@ -1,0 +1,443 @@
+// `occbench annotate --bop` (issue 15) as a user runs it, on BOP datasets
+// made from a generated one: the generator's own ground truth is the
+// independent truth the annotation must give back.
+//
+// The source is the `tiny` preset (one scene, 4 objects, 8 views) with
+// occbench's files removed (scene_gt_ellipse.json, scene_gt_ellipsoid.json,
+// the models' "mvee", dataset.json, MANIFEST.sha256) and, unless a test keeps
+// them, cam_R_w2c / cam_t_w2c dropped from scene_camera.json; variants
+// rewrite its files as real BOP datasets differ.
+//
+// Tolerances: the PLY files hold float vertices, so the MVEE annotate
+// computes from them differs from the generator's (of the double vertices)
+// by about 1e-5 mm (measured: 6.6e-6 mm on the ellipsoids, 3.8e-6 on the
+// ellipse parameters); the tests allow 5e-5 mm and 5e-5 px.
+#include <gtest/gtest.h>
+#include <jpeglib.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "dataset/bop_scene.h"
+#include "dataset/dataset_info.h"
+#include "dataset/json_util.h"
+#include "dataset/layout.h"
+#include "dataset/manifest.h"
+#include "dataset/png_io.h"
+#include "dataset/scene_io.h"
+#include "tests/common/cli.h"
+
+namespace occ {
+namespace {
+
+namespace fs = std::filesystem;
+using test::Occbench;
+using test::Quote;
+using test::RunResult;
+
+constexpr double kMm = 5e-5, kPx = 5e-5;
+
+void WriteJson(const fs::path& p, const Json& j) {
+  std::ofstream(p) << j.dump() << "\n";
+}
+Json ReadJson(const fs::path& p) { return Json::parse(test::ReadText(p)); }
+
+// Every file's path and hash: the source must be unchanged by annotate.
+std::string TreeHash(const fs::path& dir) { return FormatManifest(ComputeManifest(dir)); }
+
+class AnnotateBop : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    generated_ = new test::TempFolder("occ_annotate_gen");
+    const RunResult r = Occbench("generate --preset tiny --threads 2 --out " +
+                                 Quote((generated_->path() / "tiny").string()));
+    ASSERT_EQ(r.status, 0) << r.out;
+  }
+  static void TearDownTestSuite() {
+    delete generated_;
+    generated_ = nullptr;
+  }
+  static fs::path Generated() { return generated_->path() / "tiny"; }
+  fs::path Scene(const fs::path& root) const { return root / "test" / "000000"; }
+
+  // The generated dataset as a BOP dataset (see the top of the file).
+  fs::path MakeBop(bool keep_cameras = false) {
+    const fs::path bop = tmp_.path() / "bop";
+    fs::copy(Generated(), bop, fs::copy_options::recursive);
+    fs::remove(bop / "dataset.json");
+    fs::remove(bop / "MANIFEST.sha256");
+    fs::remove(Scene(bop) / "scene_gt_ellipse.json");
+    fs::remove(Scene(bop) / "scene_gt_ellipsoid.json");
+    Json info = ReadJson(bop / "models" / "models_info.json");
+    for (auto& [k, v] : info.items()) v.erase("mvee");
+    WriteJson(bop / "models" / "models_info.json", info);
+    if (!keep_cameras) {
+      Json cams = ReadJson(Scene(bop) / "scene_camera.json");
+      for (auto& [k, v] : cams.items()) {
+        v.erase("cam_R_w2c");
+        v.erase("cam_t_w2c");
+      }
+      WriteJson(Scene(bop) / "scene_camera.json", cams);
+    }
+    return bop;
+  }
+
+  RunResult Annotate(const fs::path& bop, const std::string& extra = "") {
+    return Occbench("annotate --bop " + Quote(bop.string()) + " --out " + Quote(Out().string()) +
+                    " " + extra);
+  }
+  fs::path Out() const { return tmp_.path() / "out"; }
+
+  // Nothing under OUT, no staging folder beside it.
+  void ExpectNothingWritten() {
+    EXPECT_FALSE(fs::exists(Out()));
+    for (const auto& e : fs::directory_iterator(tmp_.path()))
+      EXPECT_EQ(e.path().filename().string().find("out.tmp"), std::string::npos) << e.path();
+  }
+
+  // Each GT's inst_id and ellipse as the generator wrote them; `same_inst`
+  // false: only the grouping (GTs with one inst_id here have one there).
+  void ExpectSameEllipses(const SceneAnnotations& a, const SceneAnnotations& b) {
+    ASSERT_EQ(a.gt_ellipse.size(), b.gt_ellipse.size());
+    for (const auto& [im, list] : a.gt_ellipse) {
+      const std::vector<GtEllipse>& other = b.gt_ellipse.at(im);
+      ASSERT_EQ(list.size(), other.size());
+      for (size_t g = 0; g < list.size(); ++g) {
+        EXPECT_EQ(list[g].inst_id, other[g].inst_id) << "image " << im << " GT " << g;
+        ASSERT_EQ(list[g].ellipse.has_value(), other[g].ellipse.has_value());
+        if (!list[g].ellipse) continue;
+        const Ellipse& x = *list[g].ellipse;
+        const Ellipse& y = *other[g].ellipse;
+        EXPECT_NEAR(x.cx, y.cx, kPx);
+        EXPECT_NEAR(x.cy, y.cy, kPx);
+        EXPECT_NEAR(x.a, y.a, kPx);
+        EXPECT_NEAR(x.b, y.b, kPx);
+        EXPECT_NEAR(x.theta, y.theta, kPx);
+        EXPECT_NEAR(list[g].visib_fract, other[g].visib_fract, 1e-12);
+      }
+    }
+  }
+
+  // Ellipsoids in the first image's camera frame (world frames differ by
+  // the choice of world).
+  void ExpectSameEllipsoids(const SceneAnnotations& a, const SceneAnnotations& b) {
+    ASSERT_EQ(a.ellipsoids.size(), b.ellipsoids.size());
+    const Camera& ca = a.camera.begin()->second.camera;
+    const Camera& cb = b.camera.begin()->second.camera;
+    for (size_t k = 0; k < a.ellipsoids.size(); ++k) {
+      const Ellipsoid& x = a.ellipsoids[k].ellipsoid;
+      const Ellipsoid& y = b.ellipsoids[k].ellipsoid;
+      EXPECT_EQ(a.ellipsoids[k].obj_id, b.ellipsoids[k].obj_id);
+      EXPECT_LT((ca.ToCamera(x.center) - cb.ToCamera(y.center)).norm(), kMm) << "instance " << k;
+      EXPECT_LT((x.axes - y.axes).cwiseAbs().maxCoeff(), kMm) << "instance " << k;
+      for (int i = 0; i < 3; ++i) {
+        const Eigen::Vector3d u = ca.R_w2c * x.R.col(i), v = cb.R_w2c * y.R.col(i);
+        EXPECT_GT(std::abs(u.dot(v)), 1 - 1e-6) << "instance " << k << " axis " << i;
+      }
+    }
+  }
+
+  Json Metrics(const fs::path& data, const std::string& tag) {
+    const fs::path det = tmp_.path() / (tag + "-det.json"), est = tmp_.path() / (tag + "-est.json");
+    const fs::path s2 = tmp_.path() / (tag + "-s2.json"), s3 = tmp_.path() / (tag + "-s3.json");
+    const std::string d = " --data " + Quote(data.string());
+    for (const std::string& cmd :
+         {"detect" + d + " --method ellipse-unc --out " + Quote(det.string()),
+          "score" + d + " --detections " + Quote(det.string()) + " --out " + Quote(s2.string()),
+          "estimate" + d + " --detections " + Quote(det.string()) + " --method e-var --out " +
+              Quote(est.string()),
+          "score" + d + " --estimates " + Quote(est.string()) + " --out " + Quote(s3.string())}) {
+      const RunResult r = Occbench(cmd);
+      EXPECT_EQ(r.status, 0) << cmd << "\n" << r.out;
+    }
+    return {{"2d", ReadJson(s2)["metrics"]}, {"3d", ReadJson(s3)["metrics"]}};
+  }
+
+  test::TempFolder tmp_{"occ_annotate"};
+  static test::TempFolder* generated_;
+};
+test::TempFolder* AnnotateBop::generated_ = nullptr;
+
+TEST_F(AnnotateBop, RoundTripGivesTheGeneratorsGroundTruthAndMetrics) {
+  const fs::path bop = MakeBop();
+  const std::string before = TreeHash(bop);
+  const RunResult r = Annotate(bop);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(TreeHash(bop), before) << "annotate changed its source";
+  const SceneAnnotations want = ReadSceneAnnotations(Scene(Generated()));
+  const SceneAnnotations got = ReadSceneAnnotations(Scene(Out()));
+  ExpectSameEllipses(want, got);
+  ExpectSameEllipsoids(want, got);
+  const RunResult v = Occbench("verify --data " + Quote(Out().string()));
+  EXPECT_EQ(v.status, 0) << v.out;
+  const DatasetInfo info = ReadDatasetInfo(Out() / "dataset.json");
+  EXPECT_EQ(info.source["kind"], "bop");
+  EXPECT_EQ(info.source["scenes"]["0"]["cameras"], "derived");
+  EXPECT_EQ(info.source["scenes"]["0"]["static"], true);
+  EXPECT_LT(info.source["worst_disagreement_mm"].get<double>(), 1e-6);
+
+  const Json m0 = Metrics(Generated(), "gen"), m1 = Metrics(Out(), "ann");
+  for (const char* k : {"AP_star", "AP80", "MR_star", "MR80", "APtheta_star"})
+    EXPECT_NEAR(m0["2d"][k].get<double>(), m1["2d"][k].get<double>(), 1e-9) << k;
+  EXPECT_EQ(m0["3d"]["estimable"], m1["3d"]["estimable"]);
+  EXPECT_EQ(m0["3d"]["estimated"], m1["3d"]["estimated"]);
+  EXPECT_NEAR(m0["3d"]["O3D"].get<double>(), m1["3d"]["O3D"].get<double>(), 0.05);
+  EXPECT_NEAR(m0["3d"]["angle_deg"].get<double>(), m1["3d"]["angle_deg"].get<double>(), 0.01);
+  EXPECT_NEAR(m0["3d"]["position_mm"].get<double>(), m1["3d"]["position_mm"].get<double>(), 0.01);
+}
+
+TEST_F(AnnotateBop, GivenCamerasAreKeptAndTheWorldIsTheirs) {
+  const fs::path bop = MakeBop(/*keep_cameras=*/true);
+  const RunResult r = Annotate(bop);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const SceneAnnotations want = ReadSceneAnnotations(Scene(Generated()));
+  const SceneAnnotations got = ReadSceneAnnotations(Scene(Out()));
+  ExpectSameEllipses(want, got);
+  for (size_t k = 0; k < want.ellipsoids.size(); ++k)
+    EXPECT_LT((want.ellipsoids[k].ellipsoid.center - got.ellipsoids[k].ellipsoid.center).norm(),
+              kMm);
+  EXPECT_EQ(ReadDatasetInfo(Out() / "dataset.json").source["scenes"]["0"]["cameras"],
+            "scene_camera");
+}
+
+TEST_F(AnnotateBop, SameBytesWhateverTheThreadCount) {
+  const fs::path bop = MakeBop();
+  ASSERT_EQ(Annotate(bop, "--threads 1").status, 0);
+  const std::string one = test::ReadText(Out() / "MANIFEST.sha256");
+  ASSERT_EQ(Annotate(bop, "--threads 2 --force").status, 0);
+  EXPECT_EQ(test::ReadText(Out() / "MANIFEST.sha256"), one);
+}
+
+TEST_F(AnnotateBop, SeveralInstancesOfOneObjIdAreGroupedByPosition) {
+  const fs::path bop = MakeBop();
+  Json gt = ReadJson(Scene(bop) / "scene_gt.json");
+  for (auto& [im, list] : gt.items())
+    for (Json& g : list) g["obj_id"] = 1;
+  WriteJson(Scene(bop) / "scene_gt.json", gt);
+  const RunResult r = Annotate(bop);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const SceneAnnotations want = ReadSceneAnnotations(Scene(Generated()));
+  const SceneAnnotations got = ReadSceneAnnotations(Scene(Out()));
+  ASSERT_EQ(got.ellipsoids.size(), want.ellipsoids.size());
+  for (const InstanceEllipsoid& e : got.ellipsoids) EXPECT_EQ(e.obj_id, 1);
+  for (const auto& [im, list] : want.gt_ellipse)
+    for (size_t g = 0; g < list.size(); ++g)
+      EXPECT_EQ(got.gt_ellipse.at(im)[g].inst_id, list[g].inst_id) << "image " << im;
+  EXPECT_EQ(ReadDatasetInfo(Out() / "dataset.json").source["scenes"]["0"]["static"], true);
+}
+
+TEST_F(AnnotateBop, AMovingObjectMarksTheSceneNotStaticAndEstimateSaysSo) {
+  const fs::path bop = MakeBop();
+  // Images 4..7: the first GT's object 60 mm further along the world's y
+  // (more than a quarter of its diameter: a second instance).
+  const SceneAnnotations orig = ReadSceneAnnotations(Scene(Generated()));
+  Json gt = ReadJson(Scene(bop) / "scene_gt.json");
+  for (int im = 4; im < 8; ++im) {
+    const Eigen::Vector3d d = orig.camera.at(im).camera.R_w2c * Eigen::Vector3d(0, 60, 0);
+    Json& t = gt[std::to_string(im)][0]["cam_t_m2c"];
+    for (int i = 0; i < 3; ++i) t[i] = t[i].get<double>() + d[i];
+  }
+  WriteJson(Scene(bop) / "scene_gt.json", gt);
+  const RunResult r = Annotate(bop);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const Json s = ReadDatasetInfo(Out() / "dataset.json").source["scenes"]["0"];
+  EXPECT_EQ(s["static"], false);
+  EXPECT_NE(s["note"].get<std::string>().find("moved"), std::string::npos) << s.dump();
+  const SceneAnnotations got = ReadSceneAnnotations(Scene(Out()));
+  EXPECT_EQ(got.ellipsoids.size(), orig.ellipsoids.size() + 1);
+  // The other objects still agree with the generator.
+  for (const auto& [im, list] : orig.gt_ellipse)
+    for (size_t g = 1; g < list.size(); ++g)
+      EXPECT_EQ(got.gt_ellipse.at(im)[g].inst_id, list[g].inst_id);
+  const fs::path det = tmp_.path() / "det.json";
+  ASSERT_EQ(Occbench("detect --data " + Quote(Out().string()) + " --method ellipse-unc --out " +
+                     Quote(det.string()))
+                .status,
+            0);
+  const RunResult e = Occbench("estimate --data " + Quote(Out().string()) + " --detections " +
+                               Quote(det.string()) + " --method e-var --out " +
+                               Quote((tmp_.path() / "est.json").string()));
+  EXPECT_EQ(e.status, 0) << e.out;
+  EXPECT_NE(e.out.find("scene 0"), std::string::npos) << e.out;
+  EXPECT_NE(e.out.find("not static"), std::string::npos) << e.out;
+}
+
+void WriteJpeg(const fs::path& path, const ImageRgb8& im) {
+  jpeg_compress_struct c;
+  jpeg_error_mgr err;
+  c.err = jpeg_std_error(&err);
+  jpeg_create_compress(&c);
+  FILE* f = std::fopen(path.c_str(), "wb");
+  ASSERT_NE(f, nullptr);
+  jpeg_stdio_dest(&c, f);
+  c.image_width = im.width;
+  c.image_height = im.height;
+  c.input_components = 3;
+  c.in_color_space = JCS_RGB;
+  jpeg_set_defaults(&c);
+  jpeg_set_quality(&c, 90, TRUE);
+  jpeg_start_compress(&c, TRUE);
+  for (int y = 0; y < im.height; ++y) {
+    JSAMPROW row = const_cast<JSAMPROW>(&im.data[size_t(y) * im.width * 3]);
+    jpeg_write_scanlines(&c, &row, 1);
+  }
+  jpeg_finish_compress(&c);
+  jpeg_destroy_compress(&c);
+  std::fclose(f);
+}
+
+TEST_F(AnnotateBop, JpegImages) {
+  const fs::path bop = MakeBop();
+  for (int im = 0; im < 8; ++im) {
+    const fs::path png = RgbPath(Scene(bop), im);
+    WriteJpeg(fs::path(png).replace_extension(".jpg"), ReadPngRgb8(png));
+    fs::remove(png);
+  }
+  const RunResult r = Annotate(bop);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_TRUE(fs::is_regular_file(Scene(Out()) / "rgb" / "000003.jpg"));
+  const Json coco = ReadJson(Out() / "coco" / "instances_test.json");
+  EXPECT_EQ(coco["images"][0]["file_name"], "test/000000/rgb/000000.jpg");
+  EXPECT_EQ(coco["images"][0]["width"], 160);
+  EXPECT_EQ(coco["images"][0]["height"], 120);
+  ExpectSameEllipses(ReadSceneAnnotations(Scene(Generated())), ReadSceneAnnotations(Scene(Out())));
+}
+
+TEST_F(AnnotateBop, GrayInsteadOfRgb) {
+  const fs::path bop = MakeBop();
+  fs::rename(Scene(bop) / "rgb", Scene(bop) / "gray");
+  const RunResult r = Annotate(bop);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const Json coco = ReadJson(Out() / "coco" / "instances_test.json");
+  EXPECT_EQ(coco["images"][5]["file_name"], "test/000000/gray/000005.png");
+  EXPECT_TRUE(fs::is_regular_file(Scene(Out()) / "gray" / "000005.png"));
+}
+
+TEST_F(AnnotateBop, AnImageLookingAwayHasNoEllipsesAndBboxVisibMinusOne) {
+  const fs::path bop = MakeBop();
+  // Image 3's camera turned 180 degrees about its y axis: every object is
+  // behind it, invisible, bbox_visib [-1, -1, -1, -1].
+  Eigen::Matrix3d Ry = Eigen::Matrix3d::Identity();
+  Ry(0, 0) = Ry(2, 2) = -1;
+  Json gt = ReadJson(Scene(bop) / "scene_gt.json");
+  Json info = ReadJson(Scene(bop) / "scene_gt_info.json");
+  for (size_t g = 0; g < gt["3"].size(); ++g) {
+    Json& p = gt["3"][g];
+    Eigen::Matrix3d R;
+    Eigen::Vector3d t;
+    for (int i = 0; i < 9; ++i) R(i / 3, i % 3) = p["cam_R_m2c"][i];
+    for (int i = 0; i < 3; ++i) t[i] = p["cam_t_m2c"][i];
+    R = Ry * R;
+    t = Ry * t;
+    for (int i = 0; i < 9; ++i) p["cam_R_m2c"][i] = R(i / 3, i % 3);
+    for (int i = 0; i < 3; ++i) p["cam_t_m2c"][i] = t[i];
+    info["3"][g] = {{"bbox_obj", {-1, -1, -1, -1}}, {"bbox_visib", {-1, -1, -1, -1}},
+                    {"px_count_all", 0}, {"px_count_valid", 0}, {"px_count_visib", 0},
+                    {"visib_fract", 0.0}};
+    const ImageGray8 empty{160, 120, std::vector<uint8_t>(160 * 120, 0)};
+    WritePng(MaskPath(Scene(bop), 3, int(g)), empty);
+    WritePng(MaskVisibPath(Scene(bop), 3, int(g)), empty);
+  }
+  WriteJson(Scene(bop) / "scene_gt.json", gt);
+  WriteJson(Scene(bop) / "scene_gt_info.json", info);
+  const RunResult r = Annotate(bop);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const SceneAnnotations want = ReadSceneAnnotations(Scene(Generated()));
+  const SceneAnnotations got = ReadSceneAnnotations(Scene(Out()));
+  for (const GtEllipse& e : got.gt_ellipse.at(3)) {
+    EXPECT_FALSE(e.ellipse.has_value());
+    EXPECT_FALSE(e.q.has_value());
+    EXPECT_FALSE(e.s.has_value());
+  }
+  for (const auto& [im, list] : want.gt_ellipse)
+    for (size_t g = 0; g < list.size(); ++g)
+      EXPECT_EQ(got.gt_ellipse.at(im)[g].inst_id, list[g].inst_id) << "image " << im;
+  EXPECT_EQ(ReadDatasetInfo(Out() / "dataset.json").source["scenes"]["0"]["static"], true);
+  const RunResult v = Occbench("verify --data " + Quote(Out().string()));
+  EXPECT_EQ(v.status, 0) << v.out;
+}
+
+TEST_F(AnnotateBop, WithoutSceneGtInfoVisibilityComesFromTheMasks) {
+  const fs::path bop = MakeBop();
+  fs::remove(Scene(bop) / "scene_gt_info.json");
+  const RunResult r = Annotate(bop);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(ReadDatasetInfo(Out() / "dataset.json").source["visibility"], "masks");
+  const SceneAnnotations want = ReadSceneAnnotations(Scene(Generated()));
+  const SceneAnnotations got = ReadSceneAnnotations(Scene(Out()));
+  int compared = 0;
+  for (const auto& [im, list] : want.gt_info)
+    for (size_t g = 0; g < list.size(); ++g) {
+      const GtInfo& w = list[g];
+      const GtInfo& o = got.gt_info.at(im)[g];
+      EXPECT_EQ(o.bbox_visib, w.bbox_visib);
+      EXPECT_EQ(o.px_count_visib, w.px_count_visib);
+      // Silhouettes inside the image: mask/ counts them whole.
+      const bool inside = w.bbox_obj[0] >= 0 && w.bbox_obj[1] >= 0 &&
+                          w.bbox_obj[0] + w.bbox_obj[2] < 160 && w.bbox_obj[1] + w.bbox_obj[3] < 120;
+      if (!inside) continue;
+      EXPECT_NEAR(o.visib_fract, w.visib_fract, 1e-12) << "image " << im << " GT " << g;
+      ++compared;
+    }
+  EXPECT_GT(compared, 0);
+}
+
+TEST_F(AnnotateBop, WithoutSceneGtInfoOrMasksExitsTwoNamingTheFile) {
+  const fs::path bop = MakeBop();
+  fs::remove(Scene(bop) / "scene_gt_info.json");
+  fs::remove_all(Scene(bop) / "mask");
+  const std::string before = TreeHash(bop);
+  const RunResult r = Annotate(bop);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("scene_gt_info.json"), std::string::npos) << r.out;
+  ExpectNothingWritten();
+  EXPECT_EQ(TreeHash(bop), before);
+}
+
+TEST_F(AnnotateBop, NoModelsExitsTwo) {
+  const fs::path bop = MakeBop();
+  fs::remove_all(bop / "models");
+  const RunResult r = Annotate(bop);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("models_info.json"), std::string::npos) << r.out;
+  ExpectNothingWritten();
+}
+
+TEST_F(AnnotateBop, AnUnreadablePlyExitsTwoNamingIt) {
+  const fs::path bop = MakeBop();
+  const fs::path ply = bop / "models" / "obj_000002.ply";
+  fs::resize_file(ply, 300);  // the header and a few vertices
+  const RunResult r = Annotate(bop);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("obj_000002.ply"), std::string::npos) << r.out;
+  ExpectNothingWritten();
+}
+
+TEST_F(AnnotateBop, SceneGtImagesThatSceneCameraLacksExitTwo) {
+  const fs::path bop = MakeBop();
+  Json cams = ReadJson(Scene(bop) / "scene_camera.json");
+  cams.erase("7");
+  WriteJson(Scene(bop) / "scene_camera.json", cams);
+  const RunResult r = Annotate(bop);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("scene_gt.json"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("'7'"), std::string::npos) << r.out;
+  ExpectNothingWritten();
+}
+
+TEST_F(AnnotateBop, CamerasForSomeImagesOnlyExitTwo) {
+  const fs::path bop = MakeBop(/*keep_cameras=*/true);
+  Json cams = ReadJson(Scene(bop) / "scene_camera.json");
+  cams["2"].erase("cam_R_w2c");
+  cams["2"].erase("cam_t_w2c");
+  WriteJson(Scene(bop) / "scene_camera.json", cams);
+  const RunResult r = Annotate(bop);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("2.cam_R_w2c"), std::string::npos) << r.out;
+  ExpectNothingWritten();
+}
+
+}  // namespace
+}  // namespace occ
