@@ -1,6 +1,7 @@
 #include "dataset/estimates_file.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <regex>
 #include <set>
@@ -195,46 +196,85 @@ EstimatesFile ReadEstimates(const std::filesystem::path& path) {
   return DecodeEstimates(ReadFileBytes(path, kMethodFileLimit), path.string());
 }
 
+namespace {
+
+// Whether `path` is a folder; a path that cannot be examined (ELOOP: a
+// symbolic link loop; EACCES) is bad input naming it, never a
+// filesystem_error (exit 1). A dangling link is simply no folder.
+bool IsFolder(const std::filesystem::path& path) {
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory) {
+    throw BadInput(path.string(), "", "cannot read this path: " + ec.message());
+  }
+  return std::filesystem::is_directory(st);
+}
+
+// The entries of a folder, sorted; a listing error is bad input naming it.
+std::vector<std::filesystem::path> Entries(const std::filesystem::path& dir) {
+  std::vector<std::filesystem::path> out;
+  std::error_code ec;
+  std::filesystem::directory_iterator it(dir, ec), end;
+  for (; !ec && it != end; it.increment(ec)) out.push_back(it->path());
+  if (ec)
+    throw BadInput(dir.string(), "",
+                   "cannot list this folder: " + ec.message());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
 std::map<int, std::filesystem::path> ListScenes(
     const std::filesystem::path& dataset) {
   namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!fs::is_directory(dataset, ec)) {
+  if (!IsFolder(dataset)) {
     throw BadInput(dataset.string(), "", "not a dataset folder");
   }
   std::vector<fs::path> splits;
   const fs::path info = dataset / kDatasetJsonName;
-  if (fs::exists(info)) {
+  if (fs::exists(fs::symlink_status(info))) {
     const DatasetInfo di = ReadDatasetInfo(info);
     if (di.config.contains("split") && di.config["split"].is_string()) {
-      splits.push_back(dataset / di.config["split"].get<std::string>());
+      const std::string split = di.config["split"].get<std::string>();
+      if (split.empty() || split.size() > 100 ||
+          split.find_first_not_of(
+              "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+              "0123456789_-") != std::string::npos) {
+        throw BadInput(info.string(), "config.split",
+                       "expected a folder name of 1 to 100 letters, digits, "
+                       "'_' or '-', got \"" +
+                           ShortValue(split) + "\"");
+      }
+      splits.push_back(dataset / split);
     }
   }
   const std::regex scene_name("[0-9]{6,}");
   auto holds_scenes = [&](const fs::path& dir) {
-    for (const auto& e : fs::directory_iterator(dir, ec)) {
-      if (e.is_directory() &&
-          std::regex_match(e.path().filename().string(), scene_name)) {
+    for (const fs::path& e : Entries(dir)) {
+      if (std::regex_match(e.filename().string(), scene_name) && IsFolder(e))
         return true;
-      }
     }
     return false;
   };
   if (splits.empty()) {
-    for (const auto& e : fs::directory_iterator(dataset, ec)) {
-      if (e.is_directory() && holds_scenes(e.path()))
-        splits.push_back(e.path());
+    for (const fs::path& e : Entries(dataset)) {
+      if (IsFolder(e) && holds_scenes(e)) splits.push_back(e);
     }
   }
-  if (splits.size() != 1 || !fs::is_directory(splits[0], ec)) {
+  if (splits.size() != 1 || !IsFolder(splits[0])) {
     throw BadInput(dataset.string(), "",
                    "expected exactly one split folder of scene folders");
   }
   std::map<int, fs::path> out;
-  for (const auto& e : fs::directory_iterator(splits[0], ec)) {
-    const std::string name = e.path().filename().string();
-    if (e.is_directory() && std::regex_match(name, scene_name)) {
-      out[std::stoi(name)] = e.path();
+  for (const fs::path& e : Entries(splits[0])) {
+    const std::string name = e.filename().string();
+    if (std::regex_match(name, scene_name) && IsFolder(e)) {
+      if (name.size() > 9) {
+        throw BadInput(e.string(), "",
+                       "expected a scene folder of at most 9 digits");
+      }
+      out[std::stoi(name)] = e;
     }
   }
   if (out.empty()) {

@@ -94,6 +94,27 @@ std::optional<Json> ParseForMembers(const std::string& text) {
   }
 }
 
+// Symbolic links anywhere in the dataset: occbench writes none (models_eval/
+// holds hard links or copies), and one that loops (`up -> ..`, `a -> a`)
+// sends a recursive reader round forever. Each is named, with its target.
+void CheckNoSymlinks(const fs::path& dir, Problems& p) {
+  std::error_code ec;
+  fs::recursive_directory_iterator it(dir, fs::directory_options::none, ec),
+      end;
+  for (; !ec && it != end; it.increment(ec)) {
+    std::error_code lec;
+    if (!it->is_symlink(lec)) continue;
+    std::error_code tec, sec;
+    const std::string target = fs::read_symlink(it->path(), tec).string();
+    (void)fs::exists(it->path(), sec);  // sets sec for a link that loops
+    std::string what = "a symbolic link (to \"" + ShortValue(target) + "\"";
+    if (sec && sec != std::errc::no_such_file_or_directory)
+      what += ", " + sec.message();
+    Add(p, it->path(), "", what + "): a dataset holds files and folders only");
+  }
+  if (ec) Add(p, dir, "", "cannot list the dataset: " + ec.message());
+}
+
 void CheckManifestFile(const fs::path& dir, VerifyReport& r) {
   const fs::path path = dir / kManifestName;
   Problems& p = r.problems;
@@ -633,6 +654,7 @@ VerifyReport VerifyDataset(const fs::path& dir, int threads) {
   VerifyReport r;
   Problems& p = r.problems;
   CheckManifestFile(dir, r);
+  CheckNoSymlinks(dir, p);
   std::pair<int, int> size = CheckDatasetJson(dir, p);
   const std::optional<ModelsInfo> models = CheckModels(dir, p);
   std::map<int, fs::path> scenes;

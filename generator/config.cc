@@ -6,6 +6,7 @@
 #include "dataset/json_util.h"
 #include "dataset/strict_json.h"
 #include "generator/presets.h"
+#include "geometry/error.h"
 
 namespace occ {
 namespace {
@@ -16,20 +17,30 @@ std::pair<int, int> IntRange(JsonReader& r, const std::string& key,
                              std::pair<int, int> fallback, int min, int max) {
   if (!r.Has(key)) return fallback;
   const nlohmann::json& v = r.json().at(key);
-  std::pair<int, int> out;
-  if (v.is_number_integer()) {
-    out = {v.get<int>(), v.get<int>()};
-  } else if (v.is_array() && v.size() == 2 && v[0].is_number_integer() &&
-             v[1].is_number_integer()) {
-    out = {v[0].get<int>(), v[1].get<int>()};
-  } else {
+  // Compared as 64-bit values before narrowing: get<int>() of 2^32 + 1 is 1.
+  auto in_range = [&](const nlohmann::json& x) {
+    if (x.is_number_unsigned())
+      return x.get<uint64_t>() <= static_cast<uint64_t>(max);
+    const int64_t n = x.get<int64_t>();
+    return n >= min && n <= max;
+  };
+  const bool one = v.is_number_integer();
+  const bool two = v.is_array() && v.size() == 2 && v[0].is_number_integer() &&
+                   v[1].is_number_integer();
+  if (!one && !two) {
     throw r.Bad(key, "expected an integer or [min, max] integers, got " +
-                         v.dump());
+                         ShortValue(v.dump()));
   }
-  if (out.first > out.second || out.first < min || out.second > max) {
-    throw r.Bad(key, "expected min <= max within [" + std::to_string(min) +
-                         ", " + std::to_string(max) + "]");
+  const std::string within =
+      "within [" + std::to_string(min) + ", " + std::to_string(max) + "]";
+  if (one ? !in_range(v) : !in_range(v[0]) || !in_range(v[1])) {
+    throw r.Bad(
+        key, "expected integers " + within + ", got " + ShortValue(v.dump()));
   }
+  const std::pair<int, int> out =
+      one ? std::make_pair(v.get<int>(), v.get<int>())
+          : std::make_pair(v[0].get<int>(), v[1].get<int>());
+  if (out.first > out.second) throw r.Bad(key, "expected min <= max " + within);
   return out;
 }
 
@@ -201,6 +212,12 @@ GeneratorConfig ParseGeneratorConfig(const nlohmann::json& j,
   JsonReader r(j, file);
   c.name = r.String("name", c.name);
   c.split = r.String("split", c.split);
+  // A folder name, and part of coco/instances_SPLIT.json (NAME_MAX 255).
+  if (c.split.size() > kMaxSplitNameBytes) {
+    throw r.Bad("split", "expected at most " +
+                             std::to_string(kMaxSplitNameBytes) +
+                             " bytes, got \"" + ShortValue(c.split) + "\"");
+  }
   for (char ch : c.split)
     if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-'))
       throw r.Bad("split", "expected letters, digits, '_' or '-'");

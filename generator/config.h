@@ -91,9 +91,13 @@ struct BackgroundConfig {
   bool random_color = false;
 };
 
+// The longest split name a config may give: it names a folder and the COCO
+// export coco/instances_SPLIT.json (README, Input limits).
+inline constexpr size_t kMaxSplitNameBytes = 100;
+
 struct GeneratorConfig {
   std::string name = "custom";
-  std::string split = "test";
+  std::string split = "test";  // letters, digits, '_', '-'; 1 to 100 bytes
   uint64_t seed = 0;
   int scenes = 1;
   int width = 640, height = 480;

@@ -231,7 +231,8 @@ void AddDetectVerbs(CLI::App& app, VerbTable& verbs) {
                   "(MASKS/SPLIT/SSSSSS/mask_visib/IIIIII_GGGGGG.png)");
   det->add_option("--noise", d.noise,
                   "oracle-noise: noise scale (0: exact GT)");
-  det->add_option("--seed", d.seed, "oracle-noise: 64-bit seed");
+  det->add_option("--seed", d.seed, "oracle-noise: 64-bit seed")
+      ->check(SeedValidator());
   det->add_option("--threads", d.threads, "Worker threads (0: all cores)")
       ->check(CLI::Range(0, 1024));
   verbs[det] = [] { return RunDetect(d); };
@@ -255,7 +256,8 @@ void AddDetectVerbs(CLI::App& app, VerbTable& verbs) {
   train->add_option("--width", t.width, "ellipse-cnn: first-stage channels (default 32)");
   train->add_option("--head", t.head, "ellipse-cnn: decoder/head channels (default 64)");
   train->add_option("--lr", t.lr, "ellipse-cnn: Adam learning rate (default 2e-3)");
-  train->add_option("--seed", t.seed, "ellipse-cnn: 64-bit seed (default 1)");
+  train->add_option("--seed", t.seed, "ellipse-cnn: 64-bit seed (default 1)")
+      ->check(SeedValidator());
   train->add_option("--threads", t.threads, "Worker threads (0: all cores)")
       ->check(CLI::Range(0, 1024));
   verbs[train] = [] {

@@ -127,6 +127,7 @@ void AddGenerateVerbs(CLI::App& app, VerbTable& verbs) {
   gen->add_option("--config", g.config, "Scene config JSON");
   gen->add_option("--out", g.out, "Output dataset folder")->required();
   gen->add_option("--seed", g.seed, "64-bit seed (overrides the config's)")
+      ->check(SeedValidator())
       ->each([](const std::string&) { g.seed_set = true; });
   gen->add_option("--threads", g.threads, "Worker threads (0: all cores)")
       ->check(CLI::Range(0, 1024));

@@ -201,5 +201,125 @@ TEST_F(HostileInput, SymlinkLoopsUnderResultsExitTwoNamingThePath) {
   ExpectBadInput(r, (res / "loop.json").string());
 }
 
+// A copy of the tiny dataset with `link` -> `target` made inside it.
+fs::path DatasetWithLink(const fs::path& data, const fs::path& copy,
+                         const std::string& link, const std::string& target) {
+  fs::remove_all(copy);
+  fs::copy(data, copy, fs::copy_options::recursive);
+  fs::create_symlink(target, copy / link);
+  return copy / link;
+}
+
+// Symbolic link loops inside a dataset: scene-named links pointing at each
+// other in the split folder (detect was exit 1, "filesystem error"), a link
+// to itself beside a scene's images, and a folder link back to the scene
+// (verify passed it: exit 0).
+TEST_F(HostileInput, SymlinkLoopsInADatasetExitTwoNamingThePath) {
+  struct Case {
+    std::string name, link, target, other_link, other_target;
+  };
+  const std::vector<Case> cases = {
+      {"scenes", "test/000001", "000002", "test/000002", "000001"},
+      {"self", "test/000000/rgb/loop.png", "loop.png", "", ""},
+      {"folder", "test/000000/depth/up", "..", "", ""},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const fs::path copy = Path("loop_" + c.name);
+    const fs::path link = DatasetWithLink(data_, copy, c.link, c.target);
+    if (!c.other_link.empty())
+      fs::create_symlink(c.other_target, copy / c.other_link);
+    const RunResult d = Occbench("detect --data " + Quote(copy.string()) +
+                                 " --method bbox --out " +
+                                 Quote(Path("loop_dets.json").string()));
+    if (c.name == "scenes") {
+      ExpectBadInput(d, (copy / "test").string());
+      EXPECT_NE(d.out.find("symbolic link"), std::string::npos) << d.out;
+    }
+    const RunResult v = Occbench("verify --data " + Quote(copy.string()));
+    EXPECT_EQ(v.status, 2) << v.out;
+    EXPECT_NE(v.out.find(link.string()), std::string::npos) << v.out;
+    EXPECT_NE(v.out.find("symbolic link"), std::string::npos) << v.out;
+  }
+}
+
+// A split name past the file system's name limit (NAME_MAX 255: the COCO
+// export's instances_SPLIT.json) was exit 1 with the whole name echoed; a
+// config under 16 MiB can hold a 10 MB one.
+TEST_F(HostileInput, ALongSplitNameIsRefusedQuotedShort) {
+  for (size_t n : {size_t{10'000'000}, size_t{300}}) {
+    SCOPED_TRACE(n);
+    const fs::path cfg = Path("split.json");
+    Save(cfg,
+         "{\"preset\": \"tiny\", \"split\": \"" + std::string(n, 's') + "\"}");
+    const RunResult r = Occbench("generate --config " + Quote(cfg.string()) +
+                                 " --out " + Quote(Path("never").string()));
+    ExpectBadInput(r, "split");
+    EXPECT_NE(r.out.find("(" + std::to_string(n) + " bytes)"),
+              std::string::npos)
+        << r.out.substr(0, 2000);
+    EXPECT_FALSE(fs::exists(Path("never")));
+    fs::remove(cfg);
+  }
+  // The split a dataset's dataset.json names, 50 MB of it, as detect reads it.
+  const fs::path copy = Path("split_ds");
+  fs::remove_all(copy);
+  fs::copy(data_, copy, fs::copy_options::recursive);
+  std::string info = test::ReadText(copy / "dataset.json");
+  const std::string key = "\"split\": \"test\"";
+  ASSERT_NE(info.find(key), std::string::npos);
+  info.replace(info.find(key), key.size(),
+               "\"split\": \"" + std::string(50'000'000, 's') + "\"");
+  Save(copy / "dataset.json", info);
+  const RunResult d = Occbench("detect --data " + Quote(copy.string()) +
+                               " --method bbox --out " +
+                               Quote(Path("split_dets.json").string()));
+  ExpectBadInput(d, "config.split");
+  EXPECT_NE(d.out.find("(50000000 bytes)"), std::string::npos)
+      << d.out.substr(0, 2000);
+  fs::remove_all(copy);
+}
+
+// An object count of 2^32 + 1 read as an int was 1 (exit 0).
+TEST_F(HostileInput, CountsPastIntAreRefusedNamingTheField) {
+  for (const std::string& count :
+       {std::string("4294967297"), std::string("[1, 4294967297]"),
+        std::string("[4294967297, 4294967297]"),
+        std::string("18446744073709551615"), std::string("-4294967295")}) {
+    SCOPED_TRACE(count);
+    const fs::path cfg = Path("count.json");
+    Save(cfg, R"({"preset": "tiny", "objects": [{"model": "duck", "count": )" +
+                  count + "}]}");
+    const RunResult r = Occbench("generate --config " + Quote(cfg.string()) +
+                                 " --out " + Quote(Path("never").string()));
+    ExpectBadInput(r, "objects[0].count");
+    EXPECT_FALSE(fs::exists(Path("never")));
+  }
+}
+
+// --seed -5 was read as 2^64 - 5 (exit 0); 2^64 and hex likewise passed.
+TEST_F(HostileInput, SeedsThatAreNotNonNegative64BitDecimalsAreRefused) {
+  for (const char* seed :
+       {"-5", "-0", "18446744073709551616", "0x10", "+5", "1.5", ""}) {
+    SCOPED_TRACE(seed);
+    const RunResult g =
+        Occbench("generate --preset tiny --seed " + Quote(seed) + " --out " +
+                 Quote(Path("never").string()));
+    ExpectBadInput(g, "--seed");
+    EXPECT_FALSE(fs::exists(Path("never")));
+    const RunResult d =
+        Occbench("detect --data " + Quote(data_.string()) +
+                 " --method oracle-noise --noise 1 --seed " + Quote(seed) +
+                 " --out " + Quote(Path("never.json").string()));
+    ExpectBadInput(d, "--seed");
+    EXPECT_FALSE(fs::exists(Path("never.json")));
+  }
+  const RunResult ok =
+      Occbench("detect --data " + Quote(data_.string()) +
+               " --method oracle-noise --noise 1 --seed 18446744073709551615" +
+               " --out " + Quote(Path("max_seed.json").string()));
+  EXPECT_EQ(ok.status, 0) << ok.out;
+}
+
 }  // namespace
 }  // namespace occ
