@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <map>
+#include <set>
+#include <tuple>
+#include <utility>
 
 #include "dataset/atomic_io.h"
 #include "dataset/json_util.h"
@@ -78,27 +81,39 @@ std::vector<TestTarget> SceneTestTargets(int scene_id, const SceneGt& gt,
           std::to_string(im_id) +
           ": scene_gt.json and scene_gt_info.json disagree on its GTs");
     }
-    std::map<int, int> count;  // obj_id -> GTs visible enough
-    for (size_t g = 0; g < poses.size(); ++g)
-      if (it->second[g].visib_fract >= kBop19VisibGtMin)
-        ++count[poses[g].obj_id];
-    for (const auto& [obj_id, n] : count)
-      out.push_back({scene_id, im_id, obj_id, n});
+    // obj_ids in the order their first GT visible enough comes in
+    // scene_gt.json, as bop_toolkit's enumerate_test_targets.py (a dict in
+    // insertion order) lists them.
+    const size_t first = out.size();
+    for (size_t g = 0; g < poses.size(); ++g) {
+      if (!(it->second[g].visib_fract >= kBop19VisibGtMin)) continue;
+      size_t k = first;
+      while (k < out.size() && out[k].obj_id != poses[g].obj_id) ++k;
+      if (k == out.size()) {
+        out.push_back({scene_id, im_id, poses[g].obj_id, 1});
+      } else {
+        ++out[k].inst_count;
+      }
+    }
   }
   return out;
 }
 
 std::string EncodeTestTargets(std::vector<TestTarget> targets) {
   const JsonOut out(kTestTargetsName);
-  std::sort(targets.begin(), targets.end(),
-            [](const TestTarget& a, const TestTarget& b) {
-              return a.Key() < b.Key();
-            });
+  // bop_toolkit's order: scenes and images ascending, an image's objects as
+  // given (SceneTestTargets: first appearance in scene_gt.json).
+  std::stable_sort(targets.begin(), targets.end(),
+                   [](const TestTarget& a, const TestTarget& b) {
+                     return std::make_pair(a.scene_id, a.im_id) <
+                            std::make_pair(b.scene_id, b.im_id);
+                   });
+  std::set<std::tuple<int, int, int>> seen;
   std::vector<Json> elements;
   for (size_t i = 0; i < targets.size(); ++i) {
     const TestTarget& t = targets[i];
     const std::string field = "[" + std::to_string(i) + "]";
-    if (i > 0 && targets[i - 1].Key() == t.Key())
+    if (!seen.insert(t.Key()).second)
       out.Fail(field, "(scene_id, im_id, obj_id) twice");
     if (t.inst_count < 1) out.Fail(field + ".inst_count", "must be >= 1");
     Json j;  // std::map order: im_id, inst_count, obj_id, scene_id

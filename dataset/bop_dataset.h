@@ -65,14 +65,16 @@ struct TestTarget {
   }
 };
 
-// A scene's targets, sorted by im_id, obj_id: scene_gt.json gives each GT's
+// A scene's targets in bop_toolkit's order (enumerate_test_targets.py): by
+// im_id, and within an image the obj_ids in the order of their first GT
+// with visib_fract >= 0.1 in scene_gt.json. scene_gt.json gives each GT's
 // obj_id, scene_gt_info.json (the same image ids, the same entry counts;
 // kFailure naming the image otherwise) its visib_fract.
 std::vector<TestTarget> SceneTestTargets(int scene_id, const SceneGt& gt,
                                          const SceneGtInfo& info);
 
-// Sorts by (scene_id, im_id, obj_id); kFailure for one key twice or an
-// inst_count < 1.
+// Sorts by (scene_id, im_id), stable (an image's targets keep their order);
+// kFailure for one (scene_id, im_id, obj_id) twice or an inst_count < 1.
 std::string EncodeTestTargets(std::vector<TestTarget> targets);
 // In file order (the order is verify's to check).
 std::vector<TestTarget> DecodeTestTargets(const std::string& text,

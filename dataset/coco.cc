@@ -1,5 +1,7 @@
 #include "dataset/coco.h"
 
+#include <algorithm>
+
 #include "geometry/error.h"
 
 namespace occ {
@@ -91,6 +93,22 @@ std::vector<uint32_t> RleCountsFromString(const std::string& s,
     counts.push_back(static_cast<uint32_t>(x));
   }
   return counts;
+}
+
+std::array<int, 4> CocoMaskBox(const uint8_t* mask, int height, int width) {
+  int x0 = width, y0 = height, x1 = -1, y1 = -1;
+  for (int y = 0; y < height; ++y) {
+    const uint8_t* row = mask + static_cast<size_t>(y) * width;
+    for (int x = 0; x < width; ++x) {
+      if (!row[x]) continue;
+      x0 = std::min(x0, x);
+      x1 = std::max(x1, x);
+      y0 = std::min(y0, y);
+      y1 = y;
+    }
+  }
+  if (x1 < 0) return {0, 0, 0, 0};
+  return {x0, y0, x1 - x0 + 1, y1 - y0 + 1};
 }
 
 int64_t RleArea(const Rle& rle) {

@@ -6,7 +6,9 @@
 #include <cstdio>
 #include <map>
 #include <set>
+#include <tuple>
 #include <utility>
+#include <vector>
 
 #include "dataset/atomic_io.h"
 #include "dataset/bop_dataset.h"
@@ -227,22 +229,52 @@ void CheckTestTargets(const fs::path& dir, const std::string& split,
       })) {
     return;
   }
-  for (size_t i = 1; i < found.size(); ++i) {
-    if (!(found[i - 1].Key() < found[i].Key())) {
+  std::set<std::tuple<int, int, int>> once;
+  for (size_t i = 0; i < found.size(); ++i) {
+    const auto image = [&](size_t k) {
+      return std::make_pair(found[k].scene_id, found[k].im_id);
+    };
+    if ((i > 0 && image(i) < image(i - 1)) ||
+        !once.insert(found[i].Key()).second) {
       Add(p, path, "[" + std::to_string(i) + "]",
-          "expected entries sorted by scene_id, im_id, obj_id, each once");
+          "expected entries sorted by scene_id, im_id, each (scene_id, "
+          "im_id, obj_id) once");
     }
   }
   if (!all_scenes) return;  // a broken scene was reported already
   std::map<std::tuple<int, int, int>, int> expected;  // -> inst_count
+  std::vector<std::tuple<int, int, int>> order;       // bop_toolkit's
   for (const auto& [scene_id, s] : scenes) {
     if (!Try(p, SceneDir(dir, split, scene_id), [&] {
           for (const TestTarget& t :
-               SceneTestTargets(scene_id, s.gt, s.gt_info))
+               SceneTestTargets(scene_id, s.gt, s.gt_info)) {
             expected[t.Key()] = t.inst_count;
+            order.push_back(t.Key());
+          }
         })) {
       return;
     }
+  }
+  // Within an image, the objects in the order of their first GT visible
+  // enough in scene_gt.json (bop_toolkit's enumerate_test_targets.py).
+  std::vector<std::tuple<int, int, int>> listed_order;
+  for (const TestTarget& t : found)
+    if (expected.count(t.Key())) listed_order.push_back(t.Key());
+  std::vector<std::tuple<int, int, int>> expected_order;
+  for (const auto& key : order)
+    if (once.count(key)) expected_order.push_back(key);
+  for (size_t i = 0; i < listed_order.size() && i < expected_order.size();
+       ++i) {
+    if (listed_order[i] == expected_order[i]) continue;
+    const auto& [s, im, obj] = expected_order[i];
+    Add(p, path, "",
+        "expected the objects of scene_id " + std::to_string(s) + ", im_id " +
+            std::to_string(im) +
+            " in the order of their first GT with visib_fract >= 0.1 in "
+            "scene_gt.json (bop_toolkit's), obj_id " +
+            std::to_string(obj) + " at this place, found obj_id " +
+            std::to_string(std::get<2>(listed_order[i])));
+    break;
   }
   auto where = [&](const TestTarget& t) {
     return "scene_id " + std::to_string(t.scene_id) + ", im_id " +

@@ -3,6 +3,7 @@
 #include <set>
 #include <utility>
 
+#include "dataset/bop_dataset.h"
 #include "dataset/coco.h"
 #include "dataset/json_util.h"
 #include "dataset/layout.h"
@@ -188,6 +189,41 @@ void CheckCocoFile(const fs::path& path, const std::string& split,
       Add(p, path, bbox.path(),
           "expected " + BoxText(expected) + " (bbox_visib of " + gt +
               " in whole pixels), found " + BoxText(found));
+    }
+    // bbox_obj: the in-image amodal mask's box (bop_toolkit's amodal COCO
+    // box), so inside the image, around bbox and inside the whole
+    // silhouette's box (scene_gt_info's bbox_obj in whole pixels). The masks
+    // themselves are checked against scene_gt_info.json per image.
+    const JsonField obj = a["bbox_obj"];
+    if (obj.Size() != 4) obj.Fail("[x, y, w, h]");
+    const Box o = {obj.At(0).Int(), obj.At(1).Int(), obj.At(2).Int(),
+                   obj.At(3).Int()};
+    const Box& w = info.bbox_obj;
+    auto inside = [](const Box& in, const Box& out) {  // [x, y, w, h] spans
+      return in[0] >= out[0] && in[1] >= out[1] &&
+             int64_t{in[0]} + in[2] <= int64_t{out[0]} + out[2] &&
+             int64_t{in[1]} + in[3] <= int64_t{out[1]} + out[3];
+    };
+    const bool in_image =
+        size.first <= 0 || inside(o, Box{0, 0, size.first, size.second});
+    if (!in_image || !inside(found, o) ||
+        !inside(o, Box{w[0], w[1], w[2] + 1, w[3] + 1})) {
+      Add(p, path, obj.path(),
+          "expected the box of the in-image part of the amodal mask (inside "
+          "the image, around bbox " +
+              BoxText(found) + ", inside bbox_obj " + BoxText(w) + " of " + gt +
+              " in whole pixels), found " + BoxText(o));
+    }
+    const bool ignore = info.visib_fract < kBop19VisibGtMin;
+    if (a["ignore"].Int(0, 1) != (ignore ? 1 : 0)) {
+      Add(p, path, field + ".ignore",
+          std::string("expected ") + (ignore ? "1" : "0") + " (visib_fract " +
+              std::to_string(info.visib_fract) + " of " + gt +
+              (ignore ? " < 0.1" : " >= 0.1") +
+              ", as bop_toolkit's calc_gt_coco.py)");
+    }
+    if (a["iscrowd"].Int(0, 1) != 0) {
+      Add(p, path, field + ".iscrowd", "expected 0 (no crowd regions)");
     }
   }
   for (const auto& [scene_id, s] : scenes) {

@@ -80,10 +80,11 @@ void WriteView(const fs::path& scene_dir, int im_id, const PlannedScene& scene, 
     // centres (w = x_max - x_min).
     a.bbox = {info.bbox_visib[0], info.bbox_visib[1], info.bbox_visib[2] + 1,
               info.bbox_visib[3] + 1};
-    a.bbox_obj = info.bbox_obj == kNoBox
-                     ? info.bbox_obj
-                     : Box{info.bbox_obj[0], info.bbox_obj[1], info.bbox_obj[2] + 1,
-                           info.bbox_obj[3] + 1};
+    // The amodal box of the in-image part of the silhouette (mask/), as
+    // bop_toolkit's calc_gt_coco.py; scene_gt_info's bbox_obj may leave the
+    // image.
+    a.bbox_obj = CocoMaskBox(ann.masks[g].data(), H, W);
+    a.ignore = info.visib_fract < kBop19VisibGtMin;  // as calc_gt_coco.py
     a.ellipse = ann.ellipses[g].ellipse;
     a.visib_fract = info.visib_fract;
     a.inst_id = scene.instances[g].inst_id;

@@ -102,9 +102,16 @@ TEST(DatasetTestTargets, CountsGtsAtLeastTenPercentVisiblePerObject) {
   info[1] = {Visible(0.05), Visible(0)};
   gt[2] = {{2}, {2}};
   info[2] = {Visible(0.3), Visible(0.01)};
+  // Image 3: objects in bop_toolkit's order (enumerate_test_targets.py, a
+  // dict in insertion order): 5 first (its first GT comes first), then 2;
+  // obj 4's first GT is not visible enough, its second is, so 4 comes last.
+  gt[3] = {{4}, {5}, {2}, {5}, {4}};
+  info[3] = {Visible(0.05), Visible(0.9), Visible(0.4), Visible(0.2),
+             Visible(0.6)};
   const std::vector<TestTarget> t = SceneTestTargets(7, gt, info);
-  const std::vector<TestTarget> want = {
-      {7, 0, 1, 2}, {7, 0, 3, 1}, {7, 2, 2, 1}};
+  const std::vector<TestTarget> want = {{7, 0, 1, 2}, {7, 0, 3, 1},
+                                        {7, 2, 2, 1}, {7, 3, 5, 2},
+                                        {7, 3, 2, 1}, {7, 3, 4, 1}};
   EXPECT_EQ(t, want);
 
   // Disagreeing files are refused.
@@ -112,22 +119,26 @@ TEST(DatasetTestTargets, CountsGtsAtLeastTenPercentVisiblePerObject) {
   EXPECT_THROW(SceneTestTargets(7, gt, info), Error);
 }
 
-TEST(DatasetTestTargets, SortedOneElementPerLine) {
+// By scene and image; an image's objects keep the order given (bop_toolkit's,
+// from SceneTestTargets), not sorted by obj_id.
+TEST(DatasetTestTargets, SortedByImageOneElementPerLine) {
   const std::string text = EncodeTestTargets(
-      {{1, 0, 2, 1}, {0, 3, 1, 2}, {0, 3, 4, 1}, {0, 10, 1, 1}, {0, 2, 5, 3}});
+      {{1, 0, 2, 1}, {0, 3, 4, 1}, {0, 3, 1, 2}, {0, 10, 1, 1}, {0, 2, 5, 3}});
   EXPECT_EQ(text,
             "[\n"
             "  {\"im_id\":2,\"inst_count\":3,\"obj_id\":5,\"scene_id\":0},\n"
-            "  {\"im_id\":3,\"inst_count\":2,\"obj_id\":1,\"scene_id\":0},\n"
             "  {\"im_id\":3,\"inst_count\":1,\"obj_id\":4,\"scene_id\":0},\n"
+            "  {\"im_id\":3,\"inst_count\":2,\"obj_id\":1,\"scene_id\":0},\n"
             "  {\"im_id\":10,\"inst_count\":1,\"obj_id\":1,\"scene_id\":0},\n"
             "  {\"im_id\":0,\"inst_count\":1,\"obj_id\":2,\"scene_id\":1}\n"
             "]\n");
   const std::vector<TestTarget> back = DecodeTestTargets(text, "t.json");
   ASSERT_EQ(back.size(), 5u);
-  EXPECT_EQ(back[1], (TestTarget{0, 3, 1, 2}));
+  EXPECT_EQ(back[2], (TestTarget{0, 3, 1, 2}));
   EXPECT_EQ(EncodeTestTargets({}), "[\n]\n");
   EXPECT_THROW(EncodeTestTargets({{0, 1, 1, 1}, {0, 1, 1, 2}}), Error);
+  EXPECT_THROW(EncodeTestTargets({{0, 1, 1, 1}, {0, 1, 2, 1}, {0, 1, 1, 2}}),
+               Error);
   EXPECT_THROW(EncodeTestTargets({{0, 1, 1, 0}}), Error);
   try {
     DecodeTestTargets(

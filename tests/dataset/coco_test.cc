@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <random>
 
 #include "geometry/error.h"
@@ -90,6 +91,21 @@ TEST(CocoRle, MalformedStringsAreBadInput) {
   EXPECT_THROW(RleCountsFromString(" 1", "f.json", "segmentation"), Error);
   Rle bad{2, 2, {1, 5}};
   EXPECT_THROW(DecodeRle(bad), Error);
+}
+
+// COCO's box counts whole pixels: [x, y, x_max - x_min + 1, y_max - y_min + 1]
+// (pycocotools' toBbox, bop_toolkit's bbox_from_binary_mask).
+TEST(Coco, MaskBoxCountsWholePixels) {
+  // 4 rows x 5 columns; set pixels at (x, y) = (1, 1), (3, 1), (2, 2).
+  const uint8_t mask[20] = {0, 0, 0, 0, 0,  //
+                            0, 1, 0, 9, 0,  //
+                            0, 0, 1, 0, 0,  //
+                            0, 0, 0, 0, 0};
+  EXPECT_EQ(CocoMaskBox(mask, 4, 5), (std::array<int, 4>{1, 1, 3, 2}));
+  const uint8_t one[6] = {0, 0, 0, 0, 0, 1};
+  EXPECT_EQ(CocoMaskBox(one, 2, 3), (std::array<int, 4>{2, 1, 1, 1}));
+  const uint8_t none[6] = {0, 0, 0, 0, 0, 0};
+  EXPECT_EQ(CocoMaskBox(none, 2, 3), (std::array<int, 4>{0, 0, 0, 0}));
 }
 
 TEST(Coco, InstancesStructure) {

@@ -187,6 +187,25 @@ TEST_F(VerifyTiny, CocoExportIsChecked) {
   EXPECT_TRUE(Names(r, file, "found none")) << Dump(r);
 }
 
+// COCO ignore (visib_fract < 0.1), iscrowd 0 and the amodal box inside the
+// image around the visible box, as bop_toolkit's calc_gt_coco.py writes them.
+TEST_F(VerifyTiny, CocoIgnoreAndAmodalBoxAreChecked) {
+  const fs::path file = CocoInstancesPath(data_, "test");
+  Json j = LoadJsonFile(file);
+  ASSERT_GT(j["annotations"].size(), 2u);
+  Json& a = j["annotations"][0];
+  a["ignore"] = 1 - a["ignore"].get<int>();
+  Json& b = j["annotations"][1];
+  b["bbox_obj"][2] =
+      b["bbox_obj"][2].get<int>() + 200;  // past the 160-pixel image
+  j["annotations"][2]["iscrowd"] = 1;
+  WriteFile(file, j.dump());
+  const VerifyReport r = VerifyDataset(data_);
+  EXPECT_TRUE(Names(r, file, "annotations[0].ignore")) << Dump(r);
+  EXPECT_TRUE(Names(r, file, "annotations[1].bbox_obj")) << Dump(r);
+  EXPECT_TRUE(Names(r, file, "annotations[2].iscrowd")) << Dump(r);
+}
+
 TEST_F(VerifyTiny, UnknownMemberIsReported) {
   const fs::path file = data_ / kDatasetJsonName;
   std::string text = ReadFileBytes(file);
@@ -330,6 +349,21 @@ TEST_F(VerifyTiny, TestTargetsChangedAreReported) {
   fs::remove(file);
   r = VerifyDataset(data_);
   EXPECT_TRUE(Names(r, file, "no such file")) << Dump(r);
+}
+
+// bop_toolkit's order: an image's objects in the order of their first GT
+// visible enough in scene_gt.json (tiny's image 0: obj_ids 1, 6, 10).
+TEST_F(VerifyTiny, TestTargetsOutOfBopToolkitsOrderAreReported) {
+  const fs::path file = data_ / "test_targets_bop19.json";
+  Json j = LoadJsonFile(file);
+  ASSERT_GT(j.size(), 2u);
+  ASSERT_EQ(j[0]["im_id"], j[1]["im_id"]);
+  std::swap(j[0], j[1]);
+  WriteFile(file, j.dump());
+  WriteManifest(data_);
+  const VerifyReport r = VerifyDataset(data_);
+  EXPECT_TRUE(Names(r, file, "order of their first GT")) << Dump(r);
+  EXPECT_EQ(r.problems.size(), 1u) << Dump(r);
 }
 
 // A dataset written before the three BOP files existed: each is named as

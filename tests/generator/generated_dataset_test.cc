@@ -345,6 +345,145 @@ TEST_F(GeneratedTiny, ModelsEvalIsModelsByteForByte) {
   EXPECT_NE(manifest.find("  test_targets_bop19.json\n"), std::string::npos);
 }
 
+// The order of bop_toolkit's enumerate_test_targets.py, from the scene
+// files: scenes and images ascending, within an image the obj_ids as a Python
+// dict's keys come (first GT of that object with visib_fract >= 0.1 in
+// scene_gt.json order).
+std::vector<std::tuple<int, int, int>> BopToolkitTargetOrder(
+    const fs::path& dir, const std::string& split) {
+  std::vector<std::tuple<int, int, int>> out;
+  std::vector<fs::path> scenes;
+  for (const auto& e : fs::directory_iterator(dir / split))
+    scenes.push_back(e.path());
+  std::sort(scenes.begin(), scenes.end());
+  for (const fs::path& scene : scenes) {
+    const int scene_id = std::stoi(scene.filename().string());
+    const nlohmann::json gt = RawJson(scene / "scene_gt.json");
+    const nlohmann::json info = RawJson(scene / "scene_gt_info.json");
+    std::vector<int> ims;
+    for (auto it = gt.begin(); it != gt.end(); ++it)
+      ims.push_back(std::stoi(it.key()));
+    std::sort(ims.begin(), ims.end());
+    for (int im : ims) {
+      std::vector<int> objs;
+      const nlohmann::json& g = gt.at(std::to_string(im));
+      for (size_t k = 0; k < g.size(); ++k) {
+        const int obj = g[k]["obj_id"].get<int>();
+        if (info.at(std::to_string(im))[k]["visib_fract"].get<double>() >=
+                0.1 &&
+            std::find(objs.begin(), objs.end(), obj) == objs.end())
+          objs.push_back(obj);
+      }
+      for (int obj : objs) out.emplace_back(scene_id, im, obj);
+    }
+  }
+  return out;
+}
+
+struct CocoCheck {
+  int annotations = 0, ignored = 0, truncated = 0;
+};
+
+// Every annotation of coco/instances_SPLIT.json against the written masks and
+// scene_gt_info.json, as bop_toolkit's calc_gt_coco.py makes its own:
+// bbox_obj the box of the in-image amodal mask (mask/) in whole pixels
+// (x_max - x_min + 1), bbox the visible mask's, ignore for visib_fract < 0.1,
+// iscrowd 0. `truncated` counts the GTs whose whole silhouette leaves the
+// image (scene_gt_info's bbox_obj), where the two amodal boxes differ.
+CocoCheck CheckCocoAgainstMasks(const fs::path& dir, const std::string& split) {
+  CocoCheck c;
+  const nlohmann::json coco =
+      RawJson(dir / "coco" / ("instances_" + split + ".json"));
+  std::map<int64_t, std::pair<int, int>> images;
+  for (const nlohmann::json& im : coco["images"])
+    images[im["id"].get<int64_t>()] = {im["scene_id"].get<int>(),
+                                       im["im_id"].get<int>()};
+  std::map<int, SceneAnnotations> scenes;
+  for (const nlohmann::json& a : coco["annotations"]) {
+    ++c.annotations;
+    const auto [scene_id, im] = images.at(a["image_id"].get<int64_t>());
+    const fs::path sdir = SceneDir(dir, split, scene_id);
+    if (!scenes.count(scene_id)) scenes[scene_id] = ReadSceneAnnotations(sdir);
+    const SceneAnnotations& s = scenes[scene_id];
+    const auto& ells = s.gt_ellipse.at(im);
+    size_t g = 0;
+    while (g < ells.size() && ells[g].inst_id != a["inst_id"].get<int>()) ++g;
+    EXPECT_LT(g, ells.size());
+    if (g == ells.size()) continue;
+    SCOPED_TRACE("scene " + std::to_string(scene_id) + " image " +
+                 std::to_string(im) + " GT " + std::to_string(g));
+    auto box_of = [](const ImageGray8& m) {
+      int x0 = m.width, y0 = m.height, x1 = -1, y1 = -1;
+      for (int v = 0; v < m.height; ++v)
+        for (int u = 0; u < m.width; ++u)
+          if (m.data[v * m.width + u]) {
+            x0 = std::min(x0, u), x1 = std::max(x1, u);
+            y0 = std::min(y0, v), y1 = std::max(y1, v);
+          }
+      return std::vector<int>{x0, y0, x1 - x0 + 1, y1 - y0 + 1};
+    };
+    const ImageGray8 amodal = ReadPngGray8(MaskPath(sdir, im, g));
+    const ImageGray8 visible = ReadPngGray8(MaskVisibPath(sdir, im, g));
+    EXPECT_EQ(a["bbox_obj"].get<std::vector<int>>(), box_of(amodal));
+    EXPECT_EQ(a["bbox"].get<std::vector<int>>(), box_of(visible));
+    const GtInfo& info = s.gt_info.at(im)[g];
+    const Box& whole = info.bbox_obj;
+    if (whole[0] < 0 || whole[1] < 0 || whole[0] + whole[2] >= amodal.width ||
+        whole[1] + whole[3] >= amodal.height)
+      ++c.truncated;
+    const bool ignore = info.visib_fract < 0.1;
+    c.ignored += ignore;
+    EXPECT_EQ(a["ignore"].get<int>(), ignore ? 1 : 0)
+        << "visib_fract " << info.visib_fract;
+    EXPECT_EQ(a["iscrowd"].get<int>(), 0);
+  }
+  return c;
+}
+
+TEST_F(GeneratedTiny, CocoIgnoreAndBoxesAreBopToolkits) {
+  const CocoCheck c = CheckCocoAgainstMasks(*dir_, config_->split);
+  EXPECT_GT(c.annotations, 0);
+  EXPECT_GT(c.ignored, 0);  // tiny has GTs under 0.1 with visible pixels
+  EXPECT_LT(c.ignored, c.annotations);
+}
+
+// tiny seen from 250 mm, with the distractors placed first: objects leave
+// the image (the amodal boxes differ from scene_gt_info's) and an image's
+// obj_ids come unsorted in scene_gt.json (8, 8, 2, 10), so the test targets'
+// order is bop_toolkit's and not a sort.
+TEST(GeneratedTruncated, CocoAmodalBoxesAndTargetOrderAreBopToolkits) {
+  const fs::path dir = fs::path(::testing::TempDir()) /
+                       ("occ_gen_trunc_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const fs::path cfg = dir.string() + ".json";
+  std::ofstream(cfg)
+      << R"({"preset": "tiny", "camera": {"radius_mm": [250, 250]},
+      "layout": {"targets_first": false},
+      "objects": [{"model": ["cup", "fruit", "teapot"], "role": "distractor", "count": [3, 3]},
+                  {"model": "duck", "role": "target", "count": [1, 1], "size_mm": 110}]})";
+  const GeneratorConfig config = LoadGeneratorConfig(cfg.string());
+  GenerateOptions o;
+  o.out = dir.string();
+  o.threads = 2;
+  Generate(config, o);
+  const CocoCheck c = CheckCocoAgainstMasks(dir, config.split);
+  EXPECT_GT(c.truncated, 0);
+  const std::vector<std::tuple<int, int, int>> want =
+      BopToolkitTargetOrder(dir, config.split);
+  ASSERT_FALSE(want.empty());
+  EXPECT_FALSE(
+      std::is_sorted(want.begin(), want.end()));  // the case is exercised
+  std::vector<std::tuple<int, int, int>> order;
+  for (const nlohmann::json& e : RawJson(dir / "test_targets_bop19.json"))
+    order.emplace_back(e["scene_id"].get<int>(), e["im_id"].get<int>(),
+                       e["obj_id"].get<int>());
+  EXPECT_EQ(order, want);
+  const VerifyReport r = VerifyDataset(dir, 2);
+  EXPECT_TRUE(r.ok()) << r.Summary(100);
+  fs::remove_all(dir);
+  fs::remove(cfg);
+}
+
 TEST_F(GeneratedTiny, TestTargetsAreTheGtsTenPercentVisible) {
   ASSERT_EQ(config_->split, "test");
   // (scene, image, object) -> GTs with visib_fract >= 0.1, from the scene
@@ -379,7 +518,7 @@ TEST_F(GeneratedTiny, TestTargetsAreTheGtsTenPercentVisible) {
     found[key] = e["inst_count"].get<int>();
   }
   EXPECT_EQ(found, want);
-  EXPECT_TRUE(std::is_sorted(order.begin(), order.end()));
+  EXPECT_EQ(order, BopToolkitTargetOrder(*dir_, config_->split));
   EXPECT_EQ(order.size(), found.size()) << "an entry twice";
   // The tiny preset has GTs under the threshold (one at 0.0996), so the rule
   // is exercised.
