@@ -80,6 +80,12 @@ DetectionsFile RunDetector(const std::filesystem::path& dir,
   if (o.method == Method::kEllipseUnc) {
     f.params["model"] = o.model.empty() ? "bundled default" : o.model.string();
   }
+  if (o.method == Method::kBbox || o.method == Method::kMaskfit) {
+    f.params["score"] =
+        "(free + 1) / (edges + 2): the share of the mask's boundary edges "
+        "that are the object's own silhouette (not a nearer surface, not the "
+        "image border)";
+  }
   const auto threads = Threads(o.threads);
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::vector<Detection>> per_image(data.images.size());

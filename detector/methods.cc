@@ -52,17 +52,18 @@ std::optional<Detection> DetectInstance(const ImageInput& image, int mask_index,
   d.obj_id = m.obj_id;
   d.inst_id = m.inst_id;
   d.bbox = m.Box();
-  d.score = 1;
   const Square q = SquareFromBox(d.bbox);
   if (!(q.l > 0)) return std::nullopt;
   d.q = q;
   switch (method) {
     case Method::kBbox:
       d.ellipse = InscribedEllipse(d.bbox);
+      d.score = FreeBoundaryScore(AnalyseSilhouette(image, mask_index));
       break;
     case Method::kMaskfit: {
       const Silhouette s = AnalyseSilhouette(image, mask_index);
       d.ellipse = FitVisibleEllipse(s, FitOptions{1 << 30}).mvee;
+      d.score = FreeBoundaryScore(s);
       break;
     }
     case Method::kEllipseUnc: {

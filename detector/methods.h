@@ -4,7 +4,9 @@
 //  - ellipse-unc: FitVisibleEllipse, then the UncModel's offset correction,
 //    six offset sigmas and sigma_obs (the paper's Ellipse R-CNN+); its score
 //    is exp(-sigma_obs), a quality estimate;
-// and oracle-noise (oracle.h). bbox and maskfit score 1. Every detection
+// and oracle-noise (oracle.h). bbox and maskfit score FreeBoundaryScore
+// (silhouette.h): the share of the mask's boundary that is the object's own
+// silhouette, not a nearer surface or the image border. Every detection
 // carries the mask's obj_id and inst_id, its box and Q, and the offsets of
 // its ellipse on Q. Masks whose Q has no size (one pixel) give none.
 #pragma once

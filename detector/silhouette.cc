@@ -64,4 +64,8 @@ Silhouette AnalyseSilhouette(const ImageInput& image, int mask_index,
   return s;
 }
 
+double FreeBoundaryScore(const Silhouette& s) {
+  return (static_cast<double>(s.free.size()) + 1) / (s.edges() + 2);
+}
+
 }  // namespace occ

@@ -42,4 +42,13 @@ struct Silhouette {
 Silhouette AnalyseSilhouette(const ImageInput& image, int mask_index,
                              const SilhouetteOptions& options = {});
 
+// The confidence of the bbox and maskfit detectors: the share of the
+// boundary that is the object's own silhouette, (free + 1) / (edges + 2),
+// in (0, 1). An unoccluded object inside the image scores near 1, one cut
+// by nearer surfaces or the image border lower (its visible part says less
+// of the whole object, so its box or ellipse is less likely right), and a
+// small mask, with few edges, is drawn towards 1/2. It uses only what the
+// detector sees (the mask, depth, the other masks); deterministic.
+double FreeBoundaryScore(const Silhouette& s);
+
 }  // namespace occ

@@ -6,9 +6,11 @@
 #include <stdlib.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <set>
 #include <string>
 
 #include "dataset/atomic_io.h"
@@ -91,6 +93,41 @@ TEST_F(DetectCli, EveryMethodIsDeterministicOverThreads) {
     for (const Detection& d : f.detections) {
       EXPECT_TRUE(d.inst_id && d.ellipse && d.q && d.offsets);
     }
+  }
+}
+
+// bbox and maskfit scored every detection 1, so COCO's ranking (ties keep
+// file order) made their AP depend on the order of the file: the same
+// detections reversed scored otherwise. Their scores now rank.
+TEST_F(DetectCli, BboxAndMaskfitScoresRankSoTheFileOrderDoesNotMatter) {
+  for (const std::string m : {"bbox", "maskfit"}) {
+    SCOPED_TRACE(m);
+    ASSERT_EQ(Detect(m, m + "_fwd.json").status, 0);
+    Json j = LoadJsonFile(Path(m + "_fwd.json"));
+    EXPECT_TRUE(j["params"].contains("score")) << "the score's definition";
+    std::set<double> scores;
+    for (const Json& d : j["detections"])
+      scores.insert(d["score"].get<double>());
+    EXPECT_GT(scores.size(), j["detections"].size() / 2) << "few ties";
+    for (double x : scores) {
+      EXPECT_GT(x, 0);
+      EXPECT_LT(x, 1);
+    }
+    std::reverse(j["detections"].begin(), j["detections"].end());
+    WriteFile(Path(m + "_rev.json"), j.dump());
+    Json metrics[2];
+    for (int k = 0; k < 2; ++k) {
+      const std::string in = Path(m + (k ? "_rev.json" : "_fwd.json"));
+      const std::string out = Path(m + (k ? "_rev_r.json" : "_fwd_r.json"));
+      const RunResult r =
+          Occbench("score --data " + Quote(Data()) + " --detections " +
+                   Quote(in) + " --out " + Quote(out));
+      ASSERT_EQ(r.status, 0) << r.out;
+      metrics[k] = LoadJsonFile(out)["metrics"];
+    }
+    for (const char* key :
+         {"AP_star", "AP80", "MR_star", "MR80", "APtheta_star"})
+      EXPECT_EQ(metrics[0][key], metrics[1][key]) << key;
   }
 }
 

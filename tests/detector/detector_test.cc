@@ -85,6 +85,33 @@ TEST(Silhouette, SplitsFreeOccludedAndBorderEdges) {
   for (const auto& p : b.border) EXPECT_TRUE(p.x() == -0.5 || p.y() == -0.5);
 }
 
+// The bbox and maskfit confidence: (free + 1) / (edges + 2) of the mask's
+// boundary. A 40 x 60 rectangle in front of everything has 2 (40 + 60) free
+// edges; the ellipse scores less occluded by it, or cut by the image border,
+// than alone.
+TEST(DetectorScore, BboxAndMaskfitRankByTheFreeShareOfTheBoundary) {
+  const ImageInput front = Render(kTruth, 100, 140, 40, 100);
+  for (Method m : {Method::kBbox, Method::kMaskfit}) {
+    SCOPED_TRACE(MethodName(m));
+    auto score = [&](const ImageInput& in, int k) {
+      const std::optional<Detection> d = DetectInstance(in, k, m, nullptr);
+      EXPECT_TRUE(d.has_value());
+      return d ? d->score : -1.0;
+    };
+    EXPECT_DOUBLE_EQ(score(front, 1), 201.0 / 202.0);
+    const double alone = score(Render(kTruth, 300, 300, 0, 0), 0);
+    const double occluded = score(front, 0);
+    Ellipse left = kTruth;
+    left.cx = 20;
+    const double cut = score(Render(left, 300, 300, 0, 0), 0);
+    EXPECT_GT(alone, 0.99);  // every edge free: (n + 1) / (n + 2), n > 100
+    EXPECT_LT(alone, 1);
+    EXPECT_LT(occluded, alone - 0.1);
+    EXPECT_LT(cut, alone - 0.1);
+    EXPECT_GT(cut, 0);
+  }
+}
+
 TEST(EllipseFit, RecoversTheOccludedEllipseAndCoversTheMask) {
   for (int cut : {125, 110, 100}) {
     const ImageInput in = Render(kTruth, cut, 200, 0, 150);
