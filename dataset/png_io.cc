@@ -17,6 +17,10 @@ namespace occ {
 
 namespace {
 
+// The most bytes libpng may allocate for one chunk read whole (text,
+// colour profiles): see DecodeRaw.
+constexpr png_alloc_size_t kMaxPngChunkBytes = 8 * 1000 * 1000;
+
 // libpng reports errors through longjmp; nothing between setjmp and libpng
 // owns a C++ object with a destructor, so every owned buffer lives in the
 // caller's frame and is reached through a pointer.
@@ -176,6 +180,19 @@ bool DecodeRaw(Source* src, Want want, Decoded* out, ErrorState* err) {
   }
   png_set_read_fn(png, src, OnRead);
   png_set_user_limits(png, 1 << 16, 1 << 16);
+  // libpng allocates an ancillary chunk (text, iCCP, ...) at its declared
+  // length before reading it: found by fuzz_png, an 82-byte file declaring
+  // an iTXt of 1.6 GB made it allocate and touch 1.6 GB (the chunk malloc
+  // limit did not stop it). None of them bears on the pixels we read: they
+  // are skipped unread (the skip reads through OnRead, which stops at the
+  // end of the bytes), and any other chunk is bounded to 8 MB.
+  static const png_byte kSkipped[] = {
+      'i', 'C', 'C', 'P', '\0', 'i', 'T', 'X', 't', '\0', 't', 'E', 'X', 't', '\0',
+      'z', 'T', 'X', 't', '\0', 's', 'P', 'L', 'T', '\0', 'e', 'X', 'I', 'f', '\0',
+      'p', 'C', 'A', 'L', '\0', 's', 'C', 'A', 'L', '\0'};
+  png_set_keep_unknown_chunks(png, PNG_HANDLE_CHUNK_NEVER, kSkipped,
+                              static_cast<int>(sizeof(kSkipped) / 5));
+  png_set_chunk_malloc_max(png, kMaxPngChunkBytes);
 #ifdef PNG_IGNORE_ADLER32
   // Every IDAT chunk's CRC-32 is still checked (libpng's default for
   // critical chunks), which catches any damaged byte; zlib's Adler-32 over

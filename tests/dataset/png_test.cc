@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <sys/resource.h>
 
 #include "dataset/atomic_io.h"
 #include "dataset/png_io.h"
@@ -151,6 +152,44 @@ TEST(Png, TruncatedAndForeignFilesAreBadInput) {
   EXPECT_THROW(DecodePngGray8("{\"json\": true}", "x.png"), Error);
   test::TempDir dir;
   EXPECT_THROW(ReadPngRgb8(dir.path() / "missing.png"), Error);
+}
+
+long PeakRssKb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss;
+}
+
+// Found by fuzz_png (fuzz/corpus/fuzz_png/oom-itxt-1.6GB.png): libpng
+// allocated (and touched) an ancillary chunk at its declared length before
+// reading it, 1.6 GB for an 82-byte file. Bad input, and the reader's peak
+// memory stays far below the declared length.
+TEST(Png, ChunkDeclaringGigabytesIsBadInputWithoutAllocatingThem) {
+  // IHDR of a 2x2 16-bit RGBA image, then a chunk claiming 0x63606049 bytes.
+  const std::string fuzzed(
+      "\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR\x00\x00\x00\x02\x00\x00\x00"
+      "\x02\x10\x06\x00\x00\x00\"&\xd1g\x00\x00\x00\x1ciCCPIDATNG\r\n"
+      "\x1a\n\x00\x00\x00\rIJDR\x00\x00\x00\x02\x00\x00\x00\x02\x10"
+      "\x06\x00\x00\x00\"c``IiTXt\x82",
+      82);
+  // One of ours with a text chunk of 1.5 GiB declared after the header.
+  std::string ours = EncodePng(TestDepth(4, 3));
+  ours.insert(33, std::string("\x60\x00\x00\x00tEXt", 8));
+  const long before = PeakRssKb();
+  for (const std::string& bytes : {fuzzed, ours}) {
+    for (int want = 0; want < 3; ++want) {
+      try {
+        if (want == 0) DecodePngRgb8(bytes, "big.png");
+        if (want == 1) DecodePngGray8(bytes, "big.png");
+        if (want == 2) DecodePngGray16(bytes, "big.png");
+        FAIL() << "decoded " << want;
+      } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), Error::Kind::kBadInput) << e.what();
+        EXPECT_EQ(e.file(), "big.png");
+      }
+    }
+  }
+  EXPECT_LT(PeakRssKb() - before, 200 * 1024) << "peak RSS grew (KiB)";
 }
 
 // Decoding into an image that held another one: a larger buffer is reused
