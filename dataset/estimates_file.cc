@@ -70,6 +70,10 @@ EstimateEntry ReadEntry(JsonReader& r) {
       !(M.determinant() > 0)) {
     throw r.Bad("R", "expected a rotation matrix (row-major, det +1)");
   }
+  // Within the 1e-5 accepted above but not a rotation to the writers' 1e-6:
+  // the nearest rotation, so that what was read is canonical (found by
+  // fuzz_estimates: such a file read, then failed to be written back).
+  if (!IsCanonical(e.ellipsoid)) e.ellipsoid = Canonical(e.ellipsoid);
   e.views_used = ReadIds(r, "views_used");
   r.CheckNoUnknownKeys();
   return e;

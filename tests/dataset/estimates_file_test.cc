@@ -157,6 +157,24 @@ TEST(EstimatesFile, NonCanonicalIsRefusedWhenWriting) {
   EXPECT_THROW(EncodeEstimates(f), Error);
 }
 
+// Found by fuzz_estimates (fuzz/corpus/fuzz_estimates/r-nearly-a-rotation.json):
+// R off a rotation by less than the reader's 1e-5 was read as it stood and
+// then refused by the writer (kFailure, "not canonical"). Read, it is the
+// nearest rotation; exact rotations are kept bit for bit.
+TEST(EstimatesFile, NearlyRotationIsReadAsTheNearestRotation) {
+  const EstimatesFile f = Sample();
+  Json j = Json::parse(EncodeEstimates(f));
+  j["estimates"][0]["R"][0] = j["estimates"][0]["R"][0].get<double>() + 5e-6;
+  const EstimatesFile g = DecodeEstimates(j.dump(), "near.json");
+  const Eigen::Matrix3d& R = g.estimates[0].ellipsoid.R;
+  EXPECT_LT((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(),
+            1e-12);
+  EXPECT_NEAR((R - f.estimates[0].ellipsoid.R).cwiseAbs().maxCoeff(), 0, 1e-5);
+  EXPECT_EQ(g.estimates[1].ellipsoid.R, f.estimates[1].ellipsoid.R);
+  const EstimatesFile h = DecodeEstimates(EncodeEstimates(g), "again.json");
+  EXPECT_EQ(EncodeEstimates(h), EncodeEstimates(g));
+}
+
 SceneAnnotations TwoInstanceScene() {
   SceneAnnotations s;
   for (int i = 0; i < 2; ++i) {
