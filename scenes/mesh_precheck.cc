@@ -93,7 +93,27 @@ int PlyTypeBytes(const std::string& t) {
   return 0;
 }
 
+// A header without an end_header line (in its first kHeaderBytes) makes
+// assimp's PLY reader loop forever (found by fuzz_mesh: "ply", "format ascii
+// 1.0" and nothing after it).
+bool HasEndHeader(const std::string& head) {
+  std::istringstream in(head);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream words(line);
+    std::string w;
+    if (words >> w && w == "end_header") return true;
+  }
+  return false;
+}
+
 void CheckPly(const std::string& path, const std::string& head, uint64_t size) {
+  if (!HasEndHeader(head)) {
+    throw BadInput(path, "header",
+                   "a PLY header without an end_header line in its first " +
+                       std::to_string(kHeaderBytes) +
+                       " bytes (a truncated or corrupt file): refused before reading it");
+  }
   std::istringstream in(head);
   std::string line;
   bool ascii = true, ended = false;

@@ -10,6 +10,8 @@
 // slightly truncated files that assimp reads pass) is refused as bad input
 // naming the file and the counts. Formats without such counts (OBJ, ASCII STL) grow
 // with the file; binary STL's facet count is checked by assimp itself.
+// A PLY header with no end_header line in its first 64 KiB is refused too
+// (assimp's reader never returns on one).
 #pragma once
 
 #include <string>

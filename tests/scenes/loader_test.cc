@@ -9,6 +9,7 @@
 #include "geometry/error.h"
 #include "scenes/bundled_models.h"
 #include "scenes/mesh_loader.h"
+#include "scenes/mesh_precheck.h"
 #include "scenes/procedural.h"
 
 namespace occ {
@@ -88,6 +89,44 @@ TEST(Loader, BadFilesAreBadInputNamingTheFile) {
       EXPECT_NE(std::string(e.what()).find(path), std::string::npos);
     }
   }
+}
+
+// Found by fuzz_mesh (fuzz/corpus/fuzz_mesh/ply_no_end_header.bin): assimp's
+// PLY reader never returns on a header without end_header. The header check
+// refuses such a file before assimp sees it; a complete header still loads.
+TEST(Loader, PlyHeaderWithoutEndHeaderIsRefusedUnread) {
+  const std::string path = ::testing::TempDir() + "/occ_no_end_header.ply";
+  for (const std::string text :
+       {"ply\n", "ply\nformat ascii 1.0\n",
+        "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\n",
+        "ply\nformat ascii 1.0\nelement vertex 8\nproperty by Blender\n"}) {
+    SCOPED_TRACE(text);
+    {
+      std::ofstream f(path, std::ios::binary | std::ios::trunc);
+      f << text;
+    }
+    for (int load = 0; load < 2; ++load) {
+      try {
+        if (load) LoadModel(path);
+        else CheckMeshHeader(path);
+        ADD_FAILURE() << "accepted";
+      } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
+        EXPECT_EQ(e.file(), path);
+        EXPECT_EQ(e.field(), "header");
+        EXPECT_NE(e.message().find("end_header"), std::string::npos) << e.what();
+      }
+    }
+  }
+  {
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    f << "ply\r\nformat ascii 1.0\r\nelement vertex 3\r\nproperty float x\r\n"
+         "property float y\r\nproperty float z\r\nelement face 1\r\n"
+         "property list uchar int vertex_indices\r\nend_header\r\n"
+         "0 0 0\r\n1 0 0\r\n0 1 0\r\n3 0 1 2\r\n";
+  }
+  EXPECT_NO_THROW(CheckMeshHeader(path));
+  EXPECT_EQ(LoadModel(path).TriangleCount(), 1u);
 }
 
 TEST(Procedural, FruitAndCupAreClosedAndSized) {
