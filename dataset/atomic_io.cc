@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <sys/file.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <unistd.h>
@@ -168,8 +169,20 @@ void LinkOrCopyFile(const fs::path& from, const fs::path& to) {
   // EXDEV (another file system), EPERM (FAT, some network mounts), EMLINK.
   fs::copy_file(from, to, fs::copy_options::none, ec);
   if (ec) {
+    std::string why = ec.message();
+    // libstdc++ reports a short sendfile() as EIO; a full disk is the usual
+    // cause, and the message should say so.
+    struct statvfs vfs;
+    std::error_code size_ec;
+    const uintmax_t need = fs::file_size(from, size_ec);
+    if (::statvfs(to.parent_path().c_str(), &vfs) == 0 && !size_ec &&
+        static_cast<uintmax_t>(vfs.f_bavail) * vfs.f_frsize < need) {
+      why = std::strerror(ENOSPC);
+    }
+    std::error_code rm_ec;
+    fs::remove(to, rm_ec);
     throw Error(Error::Kind::kFailure, to.string(), "",
-                "cannot link or copy " + from.string() + ": " + ec.message());
+                "cannot link or copy " + from.string() + ": " + why);
   }
 }
 

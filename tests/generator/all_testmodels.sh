@@ -42,7 +42,12 @@ one() {
   local m=$?
   if [ $m -ne 0 ]; then
     case $m in
-      2) echo "unread	$f" ;;
+      2)
+        if grep -qF -- "$f" "$d/mvee.log"; then
+          echo "unread	$f	$(grep -m1 -F -- "$f" "$d/mvee.log" | sed "s|.*$f: ||" | cut -c1-200)"
+        else
+          echo "unread-unnamed	$f	$(head -1 "$d/mvee.log" | cut -c1-200)"
+        fi ;;
       124) echo "mvee-timeout	$f" ;;
       *) echo "mvee-exit-$m	$f" ;;
     esac
@@ -62,7 +67,7 @@ PY
   elif [ $g -eq 0 ]; then
     echo "generated	$f"
   elif [ $g -eq 2 ] && grep -qF -- "$f" "$d/gen.log"; then
-    echo "refused-named	$f	$(grep -m1 -F -- "$f" "$d/gen.log" | cut -c1-300)"
+    echo "refused-named	$f	$(grep -m1 -F -- "$f" "$d/gen.log" | sed "s|.*$f: ||" | cut -c1-200)"
   elif [ $g -eq 2 ]; then
     echo "refused-unnamed	$f	$(tail -1 "$d/gen.log" | cut -c1-300)"
   elif [ $g -eq 124 ]; then
@@ -79,6 +84,9 @@ find "$MODELS" -type f -print0 | sort -z | xargs -0 -n1 -P "$JOBS" bash -c 'one 
 sort "$WORK/results.tsv" > "${RESULTS:-$WORK/sorted.tsv}"
 echo "files: $(wc -l < "$WORK/results.tsv")"
 cut -f1 "$WORK/results.tsv" | sort | uniq -c | sort -rn
+echo "--- reasons given (mvee's for unread files, generate's for refused ones):"
+grep -E '^(unread|refused-named)	' "$WORK/results.tsv" | cut -f1,3 |
+  sed -E 's/[0-9]+/N/g' | sort | uniq -c | sort -rn
 echo "--- not fine (should be none):"
 grep -Ev '^(unread|generated|refused-named)	' "$WORK/results.tsv" || echo "(none)"
 bad=$(grep -cEv '^(unread|generated|refused-named)	' "$WORK/results.tsv")

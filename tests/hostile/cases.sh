@@ -103,6 +103,12 @@ hcase config background-image-garbage 2 '$T/bg/a.png' 'put "$T/bg/a.png" "not a 
 hcase config color-mix-above-one 2 '$T/c.json|objects[0].appearance.color_mix' 'tgen "\"objects\": [{\"model\": \"duck\", \"size_mm\": 100, \"count\": 1, \"role\": \"target\", \"appearance\": {\"color_mix\": [2, 3]}}]"'
 hcase config unreachable-visibility 2 '$T/c.json|visibility' 'tgen "\"visibility\": {\"mode\": \"sequence\", \"range\": [0.0, 0.0001], \"max_layouts\": 1, \"candidates_factor\": 1}"'
 
+# Split names, counts past int, negative seeds (c923621).
+hcase config split-long 2 '$T/c.json|split|(10000000 bytes)' 'tgen "\"split\": \"$(head -c 10000000 /dev/zero | tr "\0" s)\""'
+hcase config split-slash 2 '$T/c.json|split' 'tgen "\"split\": \"../up\""'
+hcase config count-past-int 2 '$T/c.json|objects[0].count' 'tgen "\"objects\": [{\"model\": \"duck\", \"size_mm\": 100, \"count\": 4294967297}]"'
+hcase config seed-negative 2 '$T/c.json|seed' 'tgen "\"seed\": -1"'
+
 # --- generate's options ------------------------------------------------------
 hcase cli preset-unknown 2 '--preset|tiny' 'occ generate --preset huge --out "$OUT"'
 hcase cli shard-over 2 '--shard' 'occ generate --preset tiny --shard 3/2 --out "$OUT"'
@@ -111,6 +117,7 @@ hcase cli shard-letters 2 '--shard' 'occ generate --preset tiny --shard a/b --ou
 hcase cli visibility-reversed 2 '--visibility' 'occ generate --preset tiny --visibility 0.9:0.1 --out "$OUT"'
 hcase cli visibility-letters 2 '--visibility' 'occ generate --preset tiny --visibility low:high --out "$OUT"'
 hcase cli threads-negative 2 '--threads' 'occ generate --preset tiny --threads -1 --out "$OUT"'
+hcase cli seed-negative 2 '--seed' 'occ generate --preset tiny --seed -1 --out "$OUT"'
 hcase cli seed-letters 2 '--seed' 'occ generate --preset tiny --seed abc --out "$OUT"'
 hcase cli out-exists 2 '$T/have|--force' 'mkdir "$T/have"; occ generate --preset tiny --out "$T/have"'
 hcase cli out-is-file 2 '$T/have' 'put "$T/have" x; occ generate --preset tiny --force --out "$T/have"'
@@ -191,7 +198,7 @@ hcase detections bbox-negative 2 '$T/det.json|detections[0].bbox' 'det "{\"scene
 # hcase detections ellipse-a-below-b 2 '$T/det.json|detections[0].ellipse' 'det "$(D "\"ellipse\": [80, 60, 5, 10, 0]")"'
 hcase detections ellipse-four 2 '$T/det.json|detections[0].ellipse' 'det "$(D "\"ellipse\": [80, 60, 10, 5]")"'
 hcase detections offsets-five 2 '$T/det.json|detections[0].offsets' 'det "$(D "\"offsets\": [0, 0, 0, 0, 0]")"'
-hcase detections sigma-negative 2 '$T/det.json|detections[0].sigma' 'det "$(D "\"offsets\": [0, 0, 0, 0, 0, 0], \"sigma\": [1, 1, 1, 1, 1, -1]")"'
+hcase detections sigma-negative 2 '$T/det.json|detections[0].sigma' 'det "$(D "\"Q\": [85.5, 63.5, 48.0], \"offsets\": [0, 0, 0, 0, 0, 0], \"sigma\": [1, 1, 1, 1, 1, -1]")"'
 hcase detections scene-unknown 2 '$T/det.json|scene_id' 'det "{\"scene_id\": 7, \"im_id\": 0, \"obj_id\": 1, \"score\": 1, \"bbox\": [1, 1, 5, 5]}"'
 hcase detections image-unknown 2 '$T/det.json|im_id' 'det "{\"scene_id\": 0, \"im_id\": 99, \"obj_id\": 1, \"score\": 1, \"bbox\": [1, 1, 5, 5]}"'
 hcase detections obj-and-category 2 '$T/det.json|detections[0]' 'det "$(D "\"category\": \"duck\"")"'
@@ -277,8 +284,10 @@ hcase dataset targets-missing 2 'test_targets_bop19.json' 'data; rm "$T/d/test_t
 hcase dataset models-eval-missing 2 'models_eval' 'data; rm -r "$T/d/models_eval"; occ verify --data "$T/d"'
 hcase dataset model-ply-garbage 2 'obj_000001.ply' 'data; put "$T/d/models/obj_000001.ply" "ply garbage"; occ verify --data "$T/d"'
 hcase dataset show-rgb-garbage 2 'rgb/000000.png' 'data; put "$T/d/$S0/rgb/000000.png" "garbage"; occ show --data "$T/d" --scene 0 --image 0 --out "$OUT"'
-# Left out, a defect reported (issue 14): a symbolic link loop inside a dataset: verify exits 0 (another engineer is fixing symlink loops in datasets; add the case when that lands).
-# hcase dataset scene-dir-loop-verify 2 'loop' 'data; ln -s . "$T/d/$S0/loop"; occ verify --data "$T/d"'
+
+# Symbolic links in a dataset (c923621): a loop and a link to a folder.
+hcase dataset symlink-loop-verify 2 '$S0/loop|symbolic link' 'data; ln -s loop "$T/d/$S0/loop"; occ verify --data "$T/d"'
+hcase dataset symlink-cycle-verify 2 '$S0/cyc|symbolic link' 'data; ln -s . "$T/d/$S0/cyc"; occ verify --data "$T/d"'
 
 # --- meshes (assimp-testmodels: invalid/ and hostile files) ----------------
 for f in empty.3ds empty.ase empty.lwo empty.md5mesh empty.obj empty.off empty.ply empty.raw \
@@ -299,14 +308,19 @@ hcase mesh obj-nan 2 '$T/nan.obj' 'put "$T/nan.obj" "$(printf "v nan 0 0\nv 1 0 
 hcase mesh obj-huge-coords 0 '' 'put "$T/big.obj" "$(printf "v 0 0 0\nv 1e38 0 0\nv 0 1e38 0\nv 0 0 1e38\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n")"; mesh_target "$T/big.obj"'
 hcase mesh stl-truncated 2 '$T/t.stl' 'head -c 300 "$M/STL/Spider_binary.stl" > "$T/t.stl"; occ mvee "$T/t.stl"'
 hcase mesh gltf-missing-buffer 2 '$T/g/m.gltf' 'mkdir -p "$T/g"; cp "$M/glTF2/BoxTextured-glTF/BoxTextured.gltf" "$T/g/m.gltf"; occ mvee "$T/g/m.gltf"'
+# Q3D/earth.q3o has normals that are not finite: generate exited 1
+# ("PLY: normal not finite", no file named) before they were recomputed.
+hcase mesh q3o-nan-normals-generates 0 '' 'mesh_target "$M/Q3D/earth.q3o"'
 hcase mesh tetra-generates 0 '' 'put "$T/t.obj" "$(printf "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n")"; mesh_target "$T/t.obj"'
 
 # --- faults: kill -9 at seeded moments, full disk, read-only output --------
-for n in 1 2 3 4; do
+for n in 1 2 3 4 5 6; do
   hcase fault "kill-generate-$n" 0 '' "fault_generate $n"
 done
-for n in 1 2 3; do
+for n in 1 2 3 4; do
   hcase fault "kill-merge-$n" 0 '' "fault_merge $n"
+done
+for n in 1 2 3; do
   hcase fault "kill-sweep-$n" 0 '' "fault_sweep $n"
 done
 hcase fault full-disk-generate 1 'No space left on device|$T/full/out' 'full "$T/full"; OUT=$T/full/out; occ generate --preset tiny --out "$OUT"'

@@ -131,27 +131,51 @@ data() { cp -r "$DATA" "$T/d"; }
 S0=test/000000
 
 # --- faults ------------------------------------------------------------
-# The seeded moment of fault case N: a delay in [LO, HI) seconds, the same
-# on every run (the seed is the case number).
-moment() { awk -v s="$1" -v lo="$2" -v hi="$3" 'BEGIN { srand(s); printf "%.2f", lo + (hi - lo) * rand() }'; }
+# The seeded moment of fault case N in a run of NAME, the same on every run
+# (the seed is N): a fraction in [5 %, 95 %) of the work an uninterrupted
+# run of the setup did, so that the moments spread over the work on a fast
+# machine as on a loaded one. The work is the files it wrote
+# ($W/files.NAME: generate, whose files appear as it renders) or else its
+# seconds ($W/seconds.NAME: merge and sweep, whose files come in bursts).
+moment() {
+  local f=$W/files.$2
+  [ -f "$f" ] || f=$W/seconds.$2
+  awk -v s="$1" -v n="$(cat "$f")" \
+    'BEGIN { srand(s); printf "%.3f", n * (0.05 + 0.9 * rand()) }'
+}
+# Files written so far under $OUT and its staging folders.
+written() { find "$T" -mindepth 1 -maxdepth 1 -name 'out*' -exec find {} -type f \; 2> /dev/null | wc -l; }
 
-# killed N LO HI CMD...: runs CMD in its own session, kills its whole group
-# with SIGKILL at moment N, and reaps it. Says whether it finished first.
+# killed N NAME CMD...: runs CMD in its own session and kills its whole
+# group with SIGKILL at moment N (polling the files written every 10 ms, or
+# after so many seconds), then reaps it. Says when, or that it finished
+# first.
 killed() {
-  local n=$1 lo=$2 hi=$3
-  shift 3
-  local d
-  d=$(moment "$n" "$lo" "$hi")
+  local n=$1 name=$2
+  shift 2
+  local k w=0 at
+  k=$(moment "$n" "$name")
   setsid "$@" > "$T/killed.log" 2>&1 &
   local pid=$!
-  sleep "$d"
+  if [ -f "$W/files.$name" ]; then
+    k=${k%.*}
+    while kill -0 "$pid" 2> /dev/null; do
+      w=$(written)
+      [ "$w" -ge "$k" ] && break
+      sleep 0.01
+    done
+    at="after $w of $(cat "$W/files.$name") files"
+  else
+    sleep "$k"
+    at="at $k s of $(cat "$W/seconds.$name") s"
+  fi
   if kill -0 "$pid" 2> /dev/null; then
     kill -9 -- "-$pid" 2> /dev/null
     wait "$pid" 2> /dev/null
-    echo "killed at ${d} s"
+    echo "killed $at"
   else
     wait "$pid"
-    echo "finished (status $?) before ${d} s"
+    echo "finished (status $?) before the moment ($at)"
   fi
 }
 
@@ -190,30 +214,33 @@ rerun_same() {
 
 # fault_generate N: kill -9 generate (3 scenes of tiny) at moment N.
 fault_generate() {
-  killed "$1" 0.3 3.5 "$OCC" generate --config "$W/gen3.json" --threads 1 --out "$OUT"
+  killed "$1" generate "$OCC" generate --config "$W/gen3.json" --threads 1 --out "$OUT"
   rerun_same "$W/ref3" occ generate --config "$W/gen3.json" --threads 1 --out "$OUT"
 }
-# fault_merge N: kill -9 merge of the three shards of that config.
+# fault_merge N: kill -9 merge of three shards (12 scenes of tiny); the
+# rerun gives the bytes of the uninterrupted merge of the setup.
 fault_merge() {
-  killed "$1" 0.2 1.6 "$OCC" merge --out "$OUT" "$W/shards"
-  rerun_same "$W/ref3" occ merge --out "$OUT" "$W/shards"
+  killed "$1" merge "$OCC" merge --out "$OUT" "$W/shards"
+  rerun_same "$W/merged" occ merge --out "$OUT" "$W/shards"
 }
 # A sweep folder's files, the results' timing members left out (the only
-# member a rerun changes), the logs and the step cache aside.
+# member a rerun changes), its path written SWEEP and the sweep_key (a hash
+# of the commands, which hold the path) left out, the logs and the step
+# cache aside.
 sweep_view() {
   rm -rf "$2"
   mkdir -p "$2"
-  (cd "$1" && find data detections estimates scores results -type f 2> /dev/null | sort) |
+  (cd "$1" && find data detections estimates scores results -type f -not -path '*.tmp*' 2> /dev/null | sort) |
     while read -r f; do
       mkdir -p "$2/$(dirname "$f")"
-      sed '/"timing": {/,/}/d' "$1/$f" > "$2/$f"
+      sed -e '/"timing": {/,/}/d' -e '/"sweep_key": /d' -e "s|$1|SWEEP|g" "$1/$f" > "$2/$f"
     done
 }
 # fault_sweep N: kill -9 sweep and the step it runs (its process group) at
 # moment N; every file already under OUT is whole (as an uninterrupted run
 # wrote it), a rerun resumes and ends with the same files.
 fault_sweep() {
-  killed "$1" 1 14 "$OCC" sweep --config "$W/sweep.json" --out "$OUT"
+  killed "$1" sweep "$OCC" sweep --config "$W/sweep.json" --out "$OUT"
   if [ -e "$OUT" ]; then
     sweep_view "$OUT" "$T/partial"
     (cd "$T/partial" && find . -type f) | while read -r f; do

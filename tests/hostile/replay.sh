@@ -40,6 +40,17 @@ finish() {
 }
 trap finish EXIT
 
+# A copy of the executable, so that a build relinking it during the replay
+# (other work in the same tree) cannot mix two versions in one comparison;
+# its modules are still found at their build paths.
+for i in $(seq 30); do
+  cp "$OCC" "$W/occbench" 2> /dev/null && "$W/occbench" --version > /dev/null 2>&1 && break
+  sleep 2
+done
+"$W/occbench" --version > /dev/null 2>&1 || { echo "cannot run a copy of $OCC"; exit 1; }
+[ -n "${SETUP_OCCBENCH:-}" ] || SETUP_OCCBENCH=$W/occbench
+OCC=$W/occbench
+
 # --- the table -----------------------------------------------------------
 KINDS=() IDS=() STATUS=() EXPECT=() CMDS=()
 hcase() {  # hcase KIND ID STATUS 'EXPECTED|STRINGS' 'COMMAND'
@@ -68,6 +79,24 @@ setup_log=$W/setup.log
 (
   . "$HERE/helpers.sh"
   OCC=$(realpath "${SETUP_OCCBENCH:-$OCC}")
+  # counted NAME DIR CMD...: CMD, then the number of files it wrote under
+  # DIR in $W/files.NAME (the fault cases kill at moments within them).
+  counted() {
+    local name=$1 dir=$2
+    shift 2
+    "$@"
+    find "$dir" -type f | wc -l > "$W/files.$name"
+  }
+  # timed NAME CMD...: CMD, its seconds in $W/seconds.NAME (run alone, so
+  # that the fault cases' moments fall within such a run).
+  timed() {
+    local name=$1 a b
+    shift
+    a=$(date +%s.%N)
+    "$@"
+    b=$(date +%s.%N)
+    awk -v a="$a" -v b="$b" 'BEGIN { printf "%.3f\n", b - a }' > "$W/seconds.$name"
+  }
   o() { occ "$@" >> "$setup_log" 2>&1 || { echo "setup: occbench $* failed" >&2; tail -5 "$setup_log" >&2; exit 1; }; }
   # The tiny dataset, a detections, an estimates and a result file of it.
   (
@@ -78,28 +107,33 @@ setup_log=$W/setup.log
     o score --data "$W/tiny" --detections "$W/dets.json" --out "$W/r2d.json"
     o score --data "$W/tiny" --estimates "$W/est.json" --out "$W/r3d.json"
   ) &
-  # Three scenes of tiny, whole and as three shards: what kills interrupt.
+  # Three scenes of tiny: what generate kills interrupt.
   if needs fault_generate || needs fault_merge || needs /shards; then
     (
       printf '{"preset": "tiny", "scenes": 3}' > "$W/gen3.json"
-      o generate --config "$W/gen3.json" --threads 1 --out "$W/ref3"
+      counted generate "$W/ref3" o generate --config "$W/gen3.json" --threads 1 --out "$W/ref3"
+      # Twelve scenes as three shards: what merge kills interrupt (a merge
+      # of three scenes is over in 0.1 s).
+      printf '{"preset": "tiny", "scenes": 12}' > "$W/gen12.json"
       mkdir -p "$W/shards"
       for s in 0 1 2; do
-        o generate --config "$W/gen3.json" --threads 1 --shard "$s/3" --out "$W/shards/shard-$s-of-3"
+        o generate --config "$W/gen12.json" --threads 1 --shard "$s/3" --out "$W/shards/shard-$s-of-3"
       done
-    ) &
-  fi
-  # A sweep of tiny (one detector, one estimator), uninterrupted.
-  if needs fault_sweep || needs sweep.json; then
-    (
-      printf '%s' '{"format": "occbench-sweep/1", "name": "hostile", "datasets": [{"name": "t", "preset": "tiny", "seed": 1}], "detectors": ["bbox"], "estimators": ["bbox-plus"], "estimate_from": "bbox", "view_ratios": [1]}' > "$W/sweep.json"
-      o sweep --config "$W/sweep.json" --out "$W/sweep_ref"
-      T=$W sweep_view "$W/sweep_ref" "$W/sweep_view"
     ) &
   fi
   fail=0
   for j in $(jobs -p); do wait "$j" || fail=1; done
-  [ $fail = 0 ]
+  [ $fail = 0 ] || exit 1
+  # Timed alone: the merge of those shards and a sweep of tiny (one
+  # detector, one estimator), uninterrupted.
+  if needs fault_merge; then
+    timed merge o merge --out "$W/merged" "$W/shards"
+  fi
+  if needs fault_sweep || needs sweep.json; then
+    printf '%s' '{"format": "occbench-sweep/1", "name": "hostile", "datasets": [{"name": "t", "preset": "tiny", "seed": 1}], "detectors": ["bbox"], "estimators": ["bbox-plus"], "estimate_from": "bbox", "view_ratios": [1]}' > "$W/sweep.json"
+    timed sweep o sweep --config "$W/sweep.json" --out "$W/sweep_ref"
+    T=$W sweep_view "$W/sweep_ref" "$W/sweep_view"
+  fi
 ) || { echo "setup failed"; cat "$setup_log"; exit 1; }
 t1=$(date +%s.%N)
 
@@ -149,7 +183,8 @@ run_case() {
   local secs
   secs=$(awk -v a="$start" -v b="$end" 'BEGIN { printf "%.1f", b - a }')
   if [ ${#why[@]} -eq 0 ]; then
-    printf 'PASS\t%s\t%s s\n' "${KINDS[$i]}/$id" "$secs" > "$W/result/$i"
+    printf 'PASS\t%s\t%s s\t%s\n' "${KINDS[$i]}/$id" "$secs" \
+      "$([ "${KINDS[$i]}" = fault ] && tr '\n' ' ' < "$T/log" | cut -c1-200)" > "$W/result/$i"
   else
     {
       printf 'FAIL\t%s\t%s s\t' "${KINDS[$i]}/$id" "$secs"
@@ -180,7 +215,10 @@ for i in "${SEL[@]}"; do
     continue
   fi
   case $(cut -f1 "$r" | head -1) in
-    PASS) pass=$((pass + 1)); [ "${VERBOSE:-0}" = 1 ] && cat "$r" ;;
+    PASS)
+      pass=$((pass + 1))
+      [ "${VERBOSE:-0}" = 1 ] || [ "${KINDS[$i]}" = fault ] && cat "$r"
+      ;;
     SKIP) skip=$((skip + 1)); cat "$r" ;;
     *) failed=$((failed + 1)); cat "$r" ;;
   esac
