@@ -4,7 +4,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <iostream>
 #include <set>
@@ -19,6 +21,23 @@ namespace occ {
 namespace {
 
 namespace fs = std::filesystem;
+
+// What `annotate` reads of a BOP dataset besides the image files it links:
+// camera.json, models/ and the split's scene JSON files (sorted).
+std::vector<std::string> BopInputs(const fs::path& bop, const std::string& split) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  if (fs::is_regular_file(bop / "camera.json", ec)) out.push_back((bop / "camera.json").string());
+  for (fs::directory_iterator it(bop / "models", ec), end; !ec && it != end; it.increment(ec))
+    if (it->is_regular_file()) out.push_back(it->path().string());
+  for (fs::directory_iterator it(bop / split, ec), end; !ec && it != end; it.increment(ec)) {
+    if (!it->is_directory()) continue;
+    for (const char* name : {"scene_camera.json", "scene_gt.json", "scene_gt_info.json"})
+      if (fs::is_regular_file(it->path() / name)) out.push_back((it->path() / name).string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
 
 // The generator config file of a dataset with an override: the preset or
 // the config it names, with the override merged in when generated.
@@ -72,7 +91,10 @@ SweepPlan PlanSweep(const SweepConfig& c, const fs::path& out) {
     g.id = "generate/" + d.name;
     g.kind = "generate";
     g.argv = {"generate"};
-    if (d.override.is_null()) {
+    if (!d.bop.empty()) {
+      g.argv = {"annotate", "--bop", d.bop, "--split", d.bop_split};
+      g.inputs = BopInputs(d.bop, d.bop_split);
+    } else if (d.override.is_null()) {
       if (!d.preset.empty()) {
         g.argv.insert(g.argv.end(), {"--preset", d.preset});
       } else {

@@ -4,7 +4,9 @@
 // A sweep config ("occbench-sweep/1", JSON) names
 //   datasets    [{"name", "preset" | "config", "override" (a JSON merge patch
 //               onto the preset or config), "seed" | "seeds" [..],
-//               "visibility" [lo, hi] | "visibility_bins" [[lo, hi], ..]}]
+//               "visibility" [lo, hi] | "visibility_bins" [[lo, hi], ..]}
+//               or {"name", "bop": PATH, "split": "test"}: a BOP dataset,
+//               annotated (`occbench annotate`) instead of generated]
 //               each seed and bin expands into its own dataset, named
 //               NAME[-sSEED][-vLO-HI];
 //   detectors   ["bbox", "maskfit", "ellipse-unc", "oracle-noise"]: a 2D cell
@@ -61,6 +63,9 @@ struct SweepDataset {
   std::string group;   // the entry's name before seed and bin expansion
   std::string preset;  // exactly one of preset and config
   std::string config;  // path, resolved against the sweep config's folder
+  // Or a BOP dataset's folder (resolved likewise) and split: annotated by
+  // `occbench annotate`, keyed by the bytes of its models and scene files.
+  std::string bop, bop_split = "test";
   Json override;       // merge patch, or null
   std::optional<uint64_t> seed;
   std::optional<std::pair<double, double>> visibility;

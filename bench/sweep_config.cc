@@ -74,9 +74,26 @@ void ParseDatasets(JsonReader& r, const std::filesystem::path& base,
     if (!FileSafe(proto.group)) {
       throw d.Bad("name", "expected letters, digits, '-', '_' or '.'");
     }
-    const bool has_preset = d.Has("preset"), has_config = d.Has("config");
-    if (has_preset == has_config) {
-      throw d.Bad("preset", "expected exactly one of \"preset\" and \"config\"");
+    const bool has_preset = d.Has("preset"), has_config = d.Has("config"),
+               has_bop = d.Has("bop");
+    if (int(has_preset) + int(has_config) + int(has_bop) != 1) {
+      throw d.Bad("preset", "expected exactly one of \"preset\", \"config\" and \"bop\"");
+    }
+    if (has_bop) {
+      // A BOP dataset on disk, annotated once (`occbench annotate`).
+      const std::filesystem::path p = d.String("bop");
+      proto.bop = (p.is_absolute() ? p : base / p).lexically_normal().string();
+      std::error_code ec;
+      if (!std::filesystem::is_directory(proto.bop, ec))
+        throw d.Bad("bop", "expected a BOP dataset folder, found none at '" +
+                               ShortValue(proto.bop) + "'");
+      if (d.Has("split")) proto.bop_split = d.String("split");
+      for (const char* key : {"override", "seed", "seeds", "visibility", "visibility_bins"})
+        if (d.Has(key))
+          throw d.Bad(key, "expected no \"" + std::string(key) +
+                               "\" with \"bop\" (a BOP dataset is annotated as it is)");
+    } else if (d.Has("split")) {
+      throw d.Bad("split", "expected \"split\" only with \"bop\"");
     }
     if (has_preset) proto.preset = d.String("preset");
     if (has_config) {

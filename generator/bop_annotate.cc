@@ -7,6 +7,7 @@
 #include <Eigen/LU>
 #include <Eigen/SVD>
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -402,6 +403,49 @@ ImageOut AnnotateImage(const BopScene& scene, int im_id, const BopImage& im,
   return out;
 }
 
+// Only the GTs (and models) of the given obj_ids; each kept GT remembers
+// its index in the source (its mask files' name); scenes left without a GT
+// are dropped.
+void KeepObjects(const std::vector<int>& objects, BopSource* src) {
+  const std::set<int> keep(objects.begin(), objects.end());
+  std::set<int> known;
+  for (const BopModel& m : src->models) known.insert(m.obj_id);
+  for (const int o : keep)
+    if (!known.count(o))
+      throw BadInput((src->models_dir / kModelsInfoName).string(), "--objects",
+                     "obj_id " + std::to_string(o) + " is not among the models");
+  src->models.erase(std::remove_if(src->models.begin(), src->models.end(),
+                                   [&](const BopModel& m) { return !keep.count(m.obj_id); }),
+                    src->models.end());
+  std::vector<BopScene> scenes;
+  for (BopScene& scene : src->scenes) {
+    bool any = false;
+    for (auto& [im_id, im] : scene.images) {
+      BopImage kept = im;
+      kept.gts.clear();
+      kept.masks.clear();
+      kept.masks_visib.clear();
+      kept.source_gt.clear();
+      std::vector<GtInfo> infos;
+      for (size_t g = 0; g < im.gts.size(); ++g) {
+        if (!keep.count(im.gts[g].obj_id)) continue;
+        kept.gts.push_back(im.gts[g]);
+        kept.masks.push_back(im.masks[g]);
+        kept.masks_visib.push_back(im.masks_visib[g]);
+        kept.source_gt.push_back(im.source_gt[g]);
+        if (scene.gt_info) infos.push_back(scene.gt_info->at(im_id)[g]);
+      }
+      if (scene.gt_info) (*scene.gt_info)[im_id] = infos;
+      any |= !kept.gts.empty();
+      im = std::move(kept);
+    }
+    if (any) scenes.push_back(std::move(scene));
+  }
+  if (scenes.empty())
+    throw BadInput(src->split, "--objects", "no GT of these objects in the split");
+  src->scenes = std::move(scenes);
+}
+
 std::vector<std::pair<int, int>> ReadTargetImages(const fs::path& path) {
   const std::vector<TestTarget> targets = DecodeTestTargets(ReadFileBytes(path), path.string());
   std::set<std::pair<int, int>> images;
@@ -431,7 +475,8 @@ AnnotateBopSummary AnnotateBop(const AnnotateBopOptions& options) {
     if (targets_path.is_relative() && !fs::exists(targets_path, ec)) targets_path = root / targets_path;
     only = ReadTargetImages(targets_path);
   }
-  const BopSource src = ReadBopSource(root, options.split, options.models, only);
+  BopSource src = ReadBopSource(root, options.split, options.models, only);
+  if (!options.objects.empty()) KeepObjects(options.objects, &src);
   {
     std::error_code ec;
     const fs::path a = fs::weakly_canonical(root, ec), b = fs::weakly_canonical(options.out, ec);
@@ -531,8 +576,14 @@ AnnotateBopSummary AnnotateBop(const AnnotateBopOptions& options) {
       };
       place(im.image);
       place(im.depth);
-      for (const std::string& m : im.masks) place(m);
-      for (const std::string& m : im.masks_visib) place(m);
+      // Masks under the GT's index in OUT's scene_gt.json.
+      for (size_t g = 0; g < im.gts.size(); ++g) {
+        const std::string name = "/" + Pad6(im_id) + "_" + Pad6(static_cast<int64_t>(g)) + ".png";
+        if (!im.masks[g].empty())
+          writer.PlaceFile(scene.dir / im.masks[g], scene_rel + "/mask" + name);
+        if (!im.masks_visib[g].empty())
+          writer.PlaceFile(scene.dir / im.masks_visib[g], scene_rel + "/mask_visib" + name);
+      }
       ann.camera[im_id] = outs[i].camera;
       ann.gt[im_id] = outs[i].gts;
       ann.gt_info[im_id] = outs[i].infos;
@@ -577,8 +628,15 @@ AnnotateBopSummary AnnotateBop(const AnnotateBopOptions& options) {
   auto place_folder = [&](const fs::path& from, const std::string& to) {
     std::vector<fs::path> files;
     for (fs::directory_iterator it(from, ec), end; !ec && it != end; it.increment(ec))
-      if (it->is_regular_file() && it->path().filename() != kModelsInfoName)
+      if (it->is_regular_file() && it->path().filename() != kModelsInfoName) {
+        // obj_NNNNNN.* of a model left out (--objects) stays out.
+        const std::string name = it->path().filename().string();
+        if (name.size() > 10 && name.compare(0, 4, "obj_") == 0 &&
+            std::all_of(name.begin() + 4, name.begin() + 10, ::isdigit) &&
+            !models.count(std::stoi(name.substr(4, 6))))
+          continue;
         files.push_back(it->path());
+      }
     std::sort(files.begin(), files.end());
     for (const fs::path& p : files) writer.PlaceFile(p, to + "/" + p.filename().string());
   };
@@ -614,6 +672,7 @@ AnnotateBopSummary AnnotateBop(const AnnotateBopOptions& options) {
                   {"split", options.split},
                   {"models", options.models},
                   {"targets", targets_path.empty() ? Json(nullptr) : Json(targets_path.filename().string())},
+                  {"objects", options.objects.empty() ? Json(nullptr) : Json(options.objects)},
                   {"pose_tolerance_mm", options.pose_tolerance_mm},
                   {"instance_matching", "MVEE centres within a quarter of the model's diameter"},
                   {"visibility", visibility_from_masks ? "masks" : "scene_gt_info"},

@@ -13,6 +13,11 @@
 // "source" record (below) and MANIFEST.sha256, all through the DatasetWriter
 // that `generate` writes with.
 //
+// With objects, only those obj_ids' GTs and models are kept (the others stay
+// in the images as unannotated occluders; masks are renamed to the kept
+// GTs' indices) and scenes without such a GT are left out. Camera
+// derivation and static checks then use the kept objects only.
+//
 // Cameras in a world frame: cam_R_w2c / cam_t_w2c where scene_camera.json
 // gives them for every image; otherwise the world is the scene's first
 // image's camera, and each later image's camera is the rigid motion that
@@ -63,6 +68,7 @@ struct AnnotateBopOptions {
   std::string split = "test";
   std::string models = "models";   // or "models_eval"
   std::string targets;             // a test targets file: only its images
+  std::vector<int> objects;        // only these obj_ids' GTs (empty: all)
   double pose_tolerance_mm = 5.0;  // static-scene check
   int threads = 0;                 // 0: all cores
   bool force = false;

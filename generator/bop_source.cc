@@ -266,6 +266,7 @@ BopSource ReadBopSource(const fs::path& root, const std::string& split,
         const std::string name = stem + "_" + Pad6(static_cast<int64_t>(g));
         im.masks.push_back(FindFile(dir, "mask", name, {".png"}));
         im.masks_visib.push_back(FindFile(dir, "mask_visib", name, {".png"}));
+        im.source_gt.push_back(static_cast<int>(g));
       }
     });
     src.scenes.push_back(std::move(scene));

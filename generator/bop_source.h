@@ -32,8 +32,10 @@ struct BopImage {
   std::string depth;  // "depth/000000.png" or "" when missing
   int width = 0, height = 0;  // of the image file
   std::vector<GtPose> gts;
-  // Per GT, scene-relative paths or "" when missing.
+  // Per GT, scene-relative paths or "" when missing, and the GT's index in
+  // the source's scene_gt.json.
   std::vector<std::string> masks, masks_visib;
+  std::vector<int> source_gt;
 };
 
 struct BopScene {

@@ -13,9 +13,12 @@
 #include "detector/cnn/cnn_detect.h"
 #include "detector/cnn/cnn_train.h"
 #include "detector/detect.h"
+#include "generator/bop_annotate.h"
 #include "generator/config.h"
 #include "generator/generator.h"
 #include "perf/timing.h"
+#include "dataset/json_util.h"
+#include "dataset/layout.h"
 
 namespace occ {
 namespace {
@@ -87,6 +90,74 @@ int CnnCases(const fs::path& data, const fs::path& scratch,
   return cases + 1;
 }
 
+// LM-O's size: one scene of 1214 images at 640x480 with 8 objects in each,
+// as a BOP dataset (occbench's files and cam_R_w2c/cam_t_w2c removed), so
+// that annotate derives every camera and groups every GT.
+constexpr char kLmoSizeConfig[] = R"({
+  "name": "lmo-size", "split": "test", "seed": 3, "scenes": 1,
+  "image": {"width": 640, "height": 480, "hfov_deg": 55, "rgb_samples": 1},
+  "objects": [
+    {"model": "duck", "size_mm": 110, "count": 1, "role": "target"},
+    {"model": ["cup", "fruit", "teapot", "wuson"], "size_mm": 110, "count": 7, "role": "distractor"}
+  ],
+  "layout": {"kind": "table", "radius_mm": 260, "gap_mm": 4, "compact": true, "targets_first": true},
+  "camera": {"trajectory": "hemisphere", "views": 1214, "radius_mm": [650, 800],
+             "elevation_range_deg": [15, 45]},
+  "visibility": {"mode": "none"},
+  "background": {"kind": "pattern"}
+})";
+
+void StripToBop(const fs::path& root) {
+  fs::remove(root / kDatasetJsonName);
+  fs::remove(root / kManifestName);
+  for (const auto& scene : fs::directory_iterator(root / "test")) {
+    fs::remove(scene.path() / kSceneGtEllipseName);
+    fs::remove(scene.path() / kSceneGtEllipsoidName);
+    const fs::path cam_path = scene.path() / kSceneCameraName;
+    Json cams = LoadJsonFile(cam_path);
+    for (auto& [k, v] : cams.items()) {
+      v.erase("cam_R_w2c");
+      v.erase("cam_t_w2c");
+    }
+    WriteFile(cam_path, cams.dump());
+  }
+  const fs::path info_path = ModelsInfoPath(root);
+  Json info = LoadJsonFile(info_path);
+  for (auto& [k, v] : info.items()) v.erase("mvee");
+  WriteFile(info_path, info.dump());
+}
+
+// pipeline_annotate_lmo_size_s: `annotate --bop` of an LM-O-sized dataset
+// (generated here first, not timed) at 2 threads, hard links and the
+// manifest included; median of options.repeats / 3 (at least 1) runs.
+int AnnotateCases(const fs::path& scratch, const PerfOptions& options,
+                  const PerfFigure& figure) {
+  const fs::path bop = scratch / "lmo-size";
+  GenerateOptions g;
+  g.threads = 2;
+  g.out = bop.string();
+  const GenerateSummary gs =
+      Generate(ParseGeneratorConfig(Json::parse(kLmoSizeConfig), "lmo-size"), g);
+  StripToBop(bop);
+  AnnotateBopOptions a;
+  a.bop = bop.string();
+  a.out = (scratch / "lmo-size-annotated").string();
+  a.threads = 2;
+  a.force = true;
+  std::vector<double> seconds;
+  AnnotateBopSummary s;
+  for (int r = 0; r < std::max(1, options.repeats / 3); ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    s = AnnotateBop(a);
+    seconds.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  figure("pipeline_annotate_lmo_size_images", gs.images, "count");
+  figure("pipeline_annotate_lmo_size_gts", s.gts, "count");
+  figure("pipeline_annotate_lmo_size_s", Median(seconds), "s");
+  return 1;
+}
+
 }  // namespace
 
 int PipelinePerfCases(const PerfOptions& options, const PerfFigure& figure) {
@@ -103,9 +174,13 @@ int PipelinePerfCases(const PerfOptions& options, const PerfFigure& figure) {
     want_detect |= wants("pipeline_detect_" + m.second + "_instances_per_s");
   const bool want_cnn = wants("pipeline_detect_ellipse_cnn_images_per_s");
   const bool want_train = wants("pipeline_train_ellipse_cnn_iteration_ms");
-  if (!want_generate && !want_detect && !want_cnn && !want_train) return 0;
+  const bool want_annotate = wants("pipeline_annotate_lmo_size_s");
+  if (!want_generate && !want_detect && !want_cnn && !want_train && !want_annotate) return 0;
 
   ScratchDir scratch;
+  int annotate_cases = 0;
+  if (want_annotate) annotate_cases = AnnotateCases(scratch.path(), options, figure);
+  if (!want_generate && !want_detect && !want_cnn && !want_train) return annotate_cases;
   const GeneratorConfig config = LoadPreset("duck");
   GenerateOptions g;
   g.threads = 2;
@@ -124,7 +199,7 @@ int PipelinePerfCases(const PerfOptions& options, const PerfFigure& figure) {
     cpu.push_back(CpuSeconds() - c0);
     rates.push_back(s.images / wall);
   }
-  int cases = 0;
+  int cases = annotate_cases;
   if (want_generate) {
     figure("pipeline_generate_duck_images_per_s", Median(rates), "images/s");
     figure("pipeline_generate_duck_cpu_s", Median(cpu), "s");

@@ -11,6 +11,10 @@
 //    ..._1_thread for one; RunDetector's own time (masks and depth read
 //    from disk included, the scene annotations excluded), median over
 //    options.repeats interleaved rounds.
+//  - pipeline_annotate_lmo_size_s: `annotate --bop` of a dataset of LM-O's
+//    size (1214 images at 640x480, 8 objects per image, generated first and
+//    stripped of occbench's files and camera poses) with 2 threads, hard
+//    links and the manifest included (issue 15 target: < 10 s).
 #pragma once
 
 #include "perf/perf.h"

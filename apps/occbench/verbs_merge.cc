@@ -52,6 +52,10 @@ void AddMergeVerbs(CLI::App& app, VerbTable& verbs) {
   annotate->add_option("--targets", a.targets,
                        "A test targets file (e.g. test_targets_bop19.json, relative to --bop): "
                        "only the images it lists");
+  annotate->add_option("--objects", a.objects,
+                       "Only these obj_ids' GTs (e.g. --objects 9: LM-O's duck); the others stay "
+                       "in the images, unannotated")
+      ->delimiter(',');
   annotate->add_option("--pose-tolerance-mm", a.pose_tolerance_mm,
                        "Largest disagreement of an instance's world position across images in a "
                        "static scene")

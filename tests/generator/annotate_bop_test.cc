@@ -202,6 +202,57 @@ TEST_F(AnnotateBop, GivenCamerasAreKeptAndTheWorldIsTheirs) {
             "scene_camera");
 }
 
+// tiny's GTs are obj_ids 1, 6, 10, 10: keep the one of obj_id 6, GT 1.
+TEST_F(AnnotateBop, ObjectsKeepsOnlyThoseGtsWithTheirMasks) {
+  const fs::path bop = MakeBop();
+  const RunResult r = Annotate(bop, "--objects 6");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const SceneAnnotations want = ReadSceneAnnotations(Scene(Generated()));
+  const SceneAnnotations got = ReadSceneAnnotations(Scene(Out()));
+  ASSERT_EQ(got.ellipsoids.size(), 1u);
+  EXPECT_EQ(got.ellipsoids[0].obj_id, 6);
+  const Json info = ReadJson(Out() / "models" / "models_info.json");
+  EXPECT_EQ(info.size(), 1u);
+  EXPECT_TRUE(info.contains("6"));
+  for (const auto& [im, list] : want.gt)
+    for (size_t g = 0; g < list.size(); ++g) {
+      if (list[g].obj_id != 6) continue;
+      ASSERT_EQ(got.gt.at(im).size(), 1u);
+      // The kept GT's masks are renamed to its new index 0.
+      EXPECT_EQ(test::ReadText(MaskVisibPath(Scene(Out()), im, 0)),
+                test::ReadText(MaskVisibPath(Scene(Generated()), im, int(g))));
+      ASSERT_TRUE(got.gt_ellipse.at(im)[0].ellipse.has_value());
+      EXPECT_NEAR(got.gt_ellipse.at(im)[0].ellipse->cx, want.gt_ellipse.at(im)[g].ellipse->cx, kPx);
+    }
+  const RunResult v = Occbench("verify --data " + Quote(Out().string()));
+  EXPECT_EQ(v.status, 0) << v.out;
+}
+
+TEST_F(AnnotateBop, SweepAnnotatesABopEntryOnceAndScoresIt) {
+  const fs::path bop = MakeBop();
+  const fs::path cfg = tmp_.path() / "sweep.json";
+  WriteJson(cfg, {{"format", "occbench-sweep/1"},
+                  {"name", "real"},
+                  {"datasets", {{{"name", "real"}, {"bop", bop.string()}, {"split", "test"}}}},
+                  {"detectors", {"ellipse-unc"}},
+                  {"estimators", {"e-var"}},
+                  {"view_ratios", {1}}});
+  const fs::path out = tmp_.path() / "sweep";
+  const RunResult r = Occbench("sweep --config " + Quote(cfg.string()) + " --out " +
+                               Quote(out.string()));
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_TRUE(fs::is_regular_file(out / "data" / "real" / "MANIFEST.sha256"));
+  const SceneAnnotations got = ReadSceneAnnotations(Scene(out / "data" / "real"));
+  ExpectSameEllipses(ReadSceneAnnotations(Scene(Generated())), got);
+  int results = 0;
+  for (const auto& e : fs::directory_iterator(out / "results" / "real")) results += e.is_regular_file();
+  EXPECT_EQ(results, 2);  // the 2D cell and the 3D cell
+  const RunResult again = Occbench("sweep --config " + Quote(cfg.string()) + " --out " +
+                                   Quote(out.string()));
+  ASSERT_EQ(again.status, 0) << again.out;
+  EXPECT_EQ(again.out.find("ran     generate/real"), std::string::npos) << again.out;
+}
+
 TEST_F(AnnotateBop, SameBytesWhateverTheThreadCount) {
   const fs::path bop = MakeBop();
   ASSERT_EQ(Annotate(bop, "--threads 1").status, 0);
