@@ -152,6 +152,10 @@ std::mutex& ImportMutex() {
 
 Model LoadModel(const std::string& path) {
   std::error_code ec;
+  if (path.size() > 4096) {  // PATH_MAX: no such file, and not echoed whole
+    throw BadInput(ShortValue(path), "",
+                   "no such mesh file (a path past 4096 bytes)");
+  }
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw BadInput(path, "", "no such mesh file");
   }

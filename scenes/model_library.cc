@@ -60,8 +60,9 @@ Model LoadSource(const ModelSpec& spec, std::string* file) {
     std::string names;
     for (const BundledModel& m : BundledModels()) names += m.name + ", ";
     throw BadInput("", "source",
-                   "unknown model '" + s + "' (expected a bundled name: " +
-                       names + "leaf, or the path of a mesh file)");
+                   "unknown model '" + ShortValue(s) +
+                       "' (expected a bundled name: " + names +
+                       "leaf, or the path of a mesh file)");
   }
   *file = s;
   return LoadModel(s);

@@ -112,14 +112,15 @@ struct EstimateArgs {
   std::string data, detections, method, out, associate;
   int views = 0, threads = 0;
   double view_ratio = 0;
-  long long view_seed = -1;
+  unsigned long long view_seed = 0;
+  bool view_seed_set = false;
 };
 
-ViewSelection Selection(int views, double ratio, long long seed) {
+ViewSelection Selection(int views, double ratio, std::optional<uint64_t> seed) {
   ViewSelection s;
   s.views = views;
   s.view_ratio = ratio;
-  if (seed >= 0) s.view_seed = static_cast<uint64_t>(seed);
+  s.view_seed = seed;
   if (const std::string p = s.Problem(); !p.empty()) {
     throw BadInput("", "--views/--view-ratio", p);
   }
@@ -186,7 +187,9 @@ std::unique_ptr<tbb::global_control> Threads(int threads) {
 
 int RunEstimate(const EstimateArgs& a) {
   const EstimationMethod method = Method(a.method);
-  const ViewSelection sel = Selection(a.views, a.view_ratio, a.view_seed);
+  const ViewSelection sel = Selection(
+      a.views, a.view_ratio,
+      a.view_seed_set ? std::optional<uint64_t>(a.view_seed) : std::nullopt);
   const auto limit = Threads(a.threads);
   const LoadedDataset d = LoadDataset(a.data);
   const LoadedDetections loaded = LoadDetections(a.detections, d, a.associate);
@@ -382,7 +385,9 @@ void AddEstimateVerbs(CLI::App& app, VerbTable& verbs) {
   k->excludes(r);
   est->add_option("--view-seed", e.view_seed,
                   "With --views or --view-ratio: draw the kept views at random "
-                  "with this seed instead of spreading them evenly");
+                  "with this seed instead of spreading them evenly")
+      ->check(SeedValidator())
+      ->each([](const std::string&) { e.view_seed_set = true; });
   est->add_option("--associate", e.associate,
                   "gt: oracle association (for detections without inst_id; "
                   "inst_ids in the file are ignored): per image, each "

@@ -280,6 +280,21 @@ TEST_F(HostileInput, ALongSplitNameIsRefusedQuotedShort) {
   fs::remove_all(copy);
 }
 
+// A 10 MB model name or mesh path was echoed whole in the message.
+TEST_F(HostileInput, ALongModelNameOrMeshPathIsQuotedShort) {
+  for (const std::string& model :
+       {std::string(10'000'000, 'm'), "/" + std::string(10'000'000, 'm')}) {
+    const fs::path cfg = Path("model.json");
+    Save(cfg, R"({"preset": "tiny", "objects": [{"model": ")" + model +
+                  R"(", "count": 1}]})");
+    const RunResult r = Occbench("generate --config " + Quote(cfg.string()) +
+                                 " --out " + Quote(Path("never").string()));
+    ExpectBadInput(r, "(" + std::to_string(model.size()) + " bytes)");
+    EXPECT_FALSE(fs::exists(Path("never")));
+    fs::remove(cfg);
+  }
+}
+
 // An object count of 2^32 + 1 read as an int was 1 (exit 0).
 TEST_F(HostileInput, CountsPastIntAreRefusedNamingTheField) {
   for (const std::string& count :
@@ -298,6 +313,7 @@ TEST_F(HostileInput, CountsPastIntAreRefusedNamingTheField) {
 }
 
 // --seed -5 was read as 2^64 - 5 (exit 0); 2^64 and hex likewise passed.
+// (oracle-noise detections carry inst_ids: estimate reads them as they are.)
 TEST_F(HostileInput, SeedsThatAreNotNonNegative64BitDecimalsAreRefused) {
   for (const char* seed :
        {"-5", "-0", "18446744073709551616", "0x10", "+5", "1.5", ""}) {
@@ -319,6 +335,23 @@ TEST_F(HostileInput, SeedsThatAreNotNonNegative64BitDecimalsAreRefused) {
                " --method oracle-noise --noise 1 --seed 18446744073709551615" +
                " --out " + Quote(Path("max_seed.json").string()));
   EXPECT_EQ(ok.status, 0) << ok.out;
+  // estimate --view-seed -5 was taken as "no seed" (-1 meant none): exit 0.
+  for (const char* seed : {"-5", "-1", "18446744073709551616"}) {
+    SCOPED_TRACE(seed);
+    const RunResult e =
+        Occbench("estimate --data " + Quote(data_.string()) + " --detections " +
+                 Quote(Path("max_seed.json").string()) +
+                 " --method bbox-plus --view-ratio 0.5 --view-seed " +
+                 Quote(seed) + " --out " + Quote(Path("never.json").string()));
+    ExpectBadInput(e, "--view-seed");
+    EXPECT_FALSE(fs::exists(Path("never.json")));
+  }
+  const RunResult e = Occbench(
+      "estimate --data " + Quote(data_.string()) + " --detections " +
+      Quote(Path("max_seed.json").string()) +
+      " --method bbox-plus --view-ratio 0.5 --view-seed " +
+      "18446744073709551615 --out " + Quote(Path("est.json").string()));
+  EXPECT_EQ(e.status, 0) << e.out;
 }
 
 }  // namespace
