@@ -295,6 +295,50 @@ Box MaskBox(const ImageGray8& m, int64_t* count) {
   return {x0, y0, x1 - x0, y1 - y0};
 }
 
+// EncodeRle of a mask whose set pixels all lie in box (BOP's pixel-centre
+// [x, y, w, h]): the same counts, scanning only the box's columns and rows.
+Rle EncodeRleInBox(const ImageGray8& m, const Box& box) {
+  const int W = m.width, H = m.height;
+  const int x0 = std::max(box[0], 0), x1 = std::min(box[0] + box[2], W - 1);
+  const int y0 = std::max(box[1], 0), y1 = std::min(box[1] + box[3], H - 1);
+  Rle rle{H, W, {}};
+  uint8_t previous = 0;
+  uint64_t run = uint64_t(x0) * H;  // the zero columns before the box
+  for (int x = x0; x <= x1; ++x) {
+    if (previous && y0 > 0) {  // zero rows above the box end a run of ones
+      rle.counts.push_back(static_cast<uint32_t>(run));
+      run = 0;
+      previous = 0;
+    }
+    run += y0;
+    for (int y = y0; y <= y1; ++y) {
+      const uint8_t v = m.data[size_t(y) * W + x] ? 1 : 0;
+      if (v != previous) {
+        rle.counts.push_back(static_cast<uint32_t>(run));
+        run = 0;
+        previous = v;
+      }
+      ++run;
+    }
+    if (y1 < H - 1) {  // zero rows below the box
+      if (previous) {
+        rle.counts.push_back(static_cast<uint32_t>(run));
+        run = 0;
+        previous = 0;
+      }
+      run += H - 1 - y1;
+    }
+  }
+  if (previous && x1 < W - 1) {
+    rle.counts.push_back(static_cast<uint32_t>(run));
+    run = 0;
+    previous = 0;
+  }
+  run += uint64_t(W - 1 - x1) * H;  // the zero columns after it
+  rle.counts.push_back(static_cast<uint32_t>(run));
+  return rle;
+}
+
 ImageGray8 ReadMask(const fs::path& path, int width, int height) {
   ImageGray8 m = ReadPngGray8(path);
   if (m.width != width || m.height != height)
@@ -334,10 +378,17 @@ ImageOut AnnotateImage(const BopScene& scene, int im_id, const BopImage& im,
     const bool have_visib = !im.masks_visib[g].empty(), have_mask = !im.masks[g].empty();
     if (have_visib && (coco_from_masks || !scene.gt_info))
       visib = ReadMask(scene.dir / im.masks_visib[g], im.width, im.height);
-    if (have_mask) amodal = ReadMask(scene.dir / im.masks[g], im.width, im.height);
     if (scene.gt_info) {
       info = scene.gt_info->at(im_id)[g];
+      // The amodal mask only where the silhouette leaves the image (its
+      // in-image box is then not bbox_obj clipped, in general).
+      const Box& o = info.bbox_obj;
+      const bool inside = o != kNoBox && o[0] >= 0 && o[1] >= 0 && o[0] + o[2] < im.width &&
+                          o[1] + o[3] < im.height;
+      if (have_mask && !inside && o != kNoBox)
+        amodal = ReadMask(scene.dir / im.masks[g], im.width, im.height);
     } else {
+      if (have_mask) amodal = ReadMask(scene.dir / im.masks[g], im.width, im.height);
       const std::string need =
           (scene.dir / kSceneGtInfoName).string();
       if (!have_visib || !have_mask)
@@ -373,7 +424,11 @@ ImageOut AnnotateImage(const BopScene& scene, int im_id, const BopImage& im,
     a.category_id = im.gts[g].obj_id;
     const Box& b = info.bbox_visib;
     if (!visib.data.empty()) {
-      a.segmentation = EncodeRle(visib.data.data(), im.height, im.width);
+      a.segmentation = EncodeRleInBox(visib, b);
+      // A mask with pixels outside bbox_visib (a dataset whose files
+      // disagree): the whole mask.
+      if (RleArea(a.segmentation) != info.px_count_visib)
+        a.segmentation = EncodeRle(visib.data.data(), im.height, im.width);
     } else {  // no mask_visib/: the visible box as the region
       std::vector<uint8_t> rect(size_t(im.width) * im.height, 0);
       for (int y = std::max(b[1], 0); y <= std::min(b[1] + b[3], im.height - 1); ++y)

@@ -16,6 +16,7 @@
 #include <jpeglib.h>
 
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -25,8 +26,10 @@
 #include "dataset/json_util.h"
 #include "dataset/layout.h"
 #include "dataset/manifest.h"
+#include "dataset/ply_read.h"
 #include "dataset/png_io.h"
 #include "dataset/scene_io.h"
+#include "geometry/error.h"
 #include "tests/common/cli.h"
 
 namespace occ {
@@ -172,6 +175,17 @@ TEST_F(AnnotateBop, RoundTripGivesTheGeneratorsGroundTruthAndMetrics) {
   ExpectSameEllipsoids(want, got);
   const RunResult v = Occbench("verify --data " + Quote(Out().string()));
   EXPECT_EQ(v.status, 0) << v.out;
+  // The COCO export's regions and boxes as generate wrote them.
+  const Json c0 = ReadJson(Generated() / "coco" / "instances_test.json");
+  const Json c1 = ReadJson(Out() / "coco" / "instances_test.json");
+  ASSERT_EQ(c0["annotations"].size(), c1["annotations"].size());
+  for (size_t i = 0; i < c0["annotations"].size(); ++i) {
+    const Json& x = c0["annotations"][i];
+    const Json& y = c1["annotations"][i];
+    for (const char* k : {"image_id", "category_id", "segmentation", "area", "bbox", "inst_id"})
+      EXPECT_EQ(x[k], y[k]) << "annotation " << i << " " << k;
+  }
+  EXPECT_EQ(c0["images"], c1["images"]);
   const DatasetInfo info = ReadDatasetInfo(Out() / "dataset.json");
   EXPECT_EQ(info.source["kind"], "bop");
   EXPECT_EQ(info.source["scenes"]["0"]["cameras"], "derived");
@@ -488,6 +502,62 @@ TEST_F(AnnotateBop, CamerasForSomeImagesOnlyExitTwo) {
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("2.cam_R_w2c"), std::string::npos) << r.out;
   ExpectNothingWritten();
+}
+
+// BOP ships models as ascii or binary PLY with normals, colours or texture
+// coordinates, sometimes with extra elements before the vertices.
+TEST(ReadPlyVertices, AsciiAndBinaryWithExtraPropertiesAndElements) {
+  test::TempFolder tmp("occ_ply");
+  const fs::path ascii = tmp.path() / "a.ply";
+  std::ofstream(ascii) << "ply\nformat ascii 1.0\ncomment made by hand\n"
+                          "element camera 1\nproperty float f\nproperty list uchar int ids\n"
+                          "element vertex 2\nproperty float x\nproperty float nx\n"
+                          "property double y\nproperty float z\nproperty uchar red\n"
+                          "element face 0\nproperty list uchar int vertex_indices\nend_header\n"
+                          "1.5 2 7 8\n1 0 2 3 255\n-4.25 1 5e2 6 0\n";
+  const std::vector<Eigen::Vector3d> a = ReadPlyVertices(ascii);
+  ASSERT_EQ(a.size(), 2u);
+  EXPECT_EQ(a[0], Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(a[1], Eigen::Vector3d(-4.25, 500, 6));
+
+  // Big endian: x, y, z as float, then a uchar.
+  const fs::path big = tmp.path() / "b.ply";
+  {
+    std::ofstream f(big, std::ios::binary);
+    f << "ply\r\nformat binary_big_endian 1.0\r\nelement vertex 1\r\nproperty float x\r\n"
+         "property float y\r\nproperty float z\r\nproperty uchar alpha\r\nend_header\n";
+    for (const float v : {1.0f, -2.0f, 0.5f}) {
+      uint32_t u;
+      std::memcpy(&u, &v, 4);
+      const char b[4] = {char(u >> 24), char(u >> 16), char(u >> 8), char(u)};
+      f.write(b, 4);
+    }
+    f.put(7);
+  }
+  const std::vector<Eigen::Vector3d> b = ReadPlyVertices(big);
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_EQ(b[0], Eigen::Vector3d(1, -2, 0.5));
+
+  const fs::path no_z = tmp.path() / "c.ply";
+  std::ofstream(no_z) << "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+                         "property float y\nend_header\n1 2\n";
+  try {
+    ReadPlyVertices(no_z);
+    ADD_FAILURE() << "no z accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
+    EXPECT_NE(std::string(e.what()).find("no property z"), std::string::npos) << e.what();
+  }
+  const fs::path truncated = tmp.path() / "d.ply";
+  std::ofstream(truncated) << "ply\nformat binary_little_endian 1.0\nelement vertex 3\n"
+                              "property float x\nproperty float y\nproperty float z\n"
+                              "end_header\n12345678";
+  try {
+    ReadPlyVertices(truncated);
+    ADD_FAILURE() << "truncated file accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("vertex 0"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
