@@ -29,8 +29,8 @@ namespace fs = std::filesystem;
 
 // The bundled model's AP at ellipse IoU 0.5 on the held-out sets below
 // (measured, BENCHMARKS.md) minus 10 points.
-constexpr double kCupsFloor = 58;   // measured 68.5
-constexpr double kFruitFloor = 74;  // measured 84.1
+constexpr double kCupsFloor = 82;   // measured 92.4 (the 5000-iteration model)
+constexpr double kFruitFloor = 85;  // measured 95.4
 
 // A small network: the tiny preset's 160x120 images at scale 1.
 const char kSmall[] =
