@@ -1,6 +1,7 @@
 #include "dataset/atomic_io.h"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/statvfs.h>
@@ -82,10 +83,26 @@ const char* NotAFileKind(mode_t mode) {
 }  // namespace
 
 std::string ReadFileBytes(const fs::path& path, const ReadLimit& limit) {
-  // Opened without blocking: a named pipe that no process writes to would
-  // block open() for ever (a FIFO put in a dataset); so opened it reads as
-  // empty, while a pipe with a writer (`<(...)`) is read as before.
+  // Opened without blocking: a named pipe that no process opens for
+  // writing would block open() for ever (a FIFO put in a dataset). A pipe
+  // is then waited on for a writer's first bytes (or its end) for at most
+  // kPipeWaitMs, and read as before.
   const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  struct stat pre;
+  if (fd >= 0 && ::fstat(fd, &pre) == 0 && S_ISFIFO(pre.st_mode)) {
+    constexpr int kPipeWaitMs = 10000;
+    struct pollfd p = {fd, POLLIN, 0};
+    int r;
+    do {
+      r = ::poll(&p, 1, kPipeWaitMs);
+    } while (r < 0 && errno == EINTR);
+    if (r == 0) {
+      ::close(fd);
+      throw BadInput(path.string(), "",
+                     "a named pipe that no process wrote to within " +
+                         std::to_string(kPipeWaitMs / 1000) + " s");
+    }
+  }
   if (fd >= 0) ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
   std::FILE* f = fd >= 0 ? ::fdopen(fd, "rb") : nullptr;
   if (f == nullptr && fd >= 0) ::close(fd);
