@@ -50,6 +50,12 @@ done
 "$W/occbench" --version > /dev/null 2>&1 || { echo "cannot run a copy of $OCC"; exit 1; }
 [ -n "${SETUP_OCCBENCH:-}" ] || SETUP_OCCBENCH=$W/occbench
 OCC=$W/occbench
+# Cases run with 6 GB of address space (a mesh that would take 16 GB must be
+# refused, not tried), except under AddressSanitizer (make test-sanitize),
+# whose shadow memory alone reserves terabytes of address space.
+MEM_LIMIT="ulimit -v 6000000;"
+grep -qa __asan_init "$OCC" && MEM_LIMIT=""
+export MEM_LIMIT
 
 # --- the table -----------------------------------------------------------
 KINDS=() IDS=() STATUS=() EXPECT=() CMDS=()
@@ -147,7 +153,7 @@ run_case() {
   local start end s
   start=$(date +%s.%N)
   T=$T OUT=$OUT timeout -k 5 "$to" bash -c \
-    '. "$HERE/helpers.sh"; ulimit -v 6000000; cd "$T"; '"${CMDS[$i]}" \
+    '. "$HERE/helpers.sh"; '"$MEM_LIMIT"' cd "$T"; '"${CMDS[$i]}" \
     > "$T/log" 2>&1 < /dev/null
   s=$?
   end=$(date +%s.%N)
