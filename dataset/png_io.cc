@@ -3,6 +3,7 @@
 #include <png.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <cmath>
 #include <csetjmp>
 #include <cstdio>
@@ -147,6 +148,7 @@ struct Decoded {
   std::vector<uint8_t>* pixels = nullptr;
   std::vector<uint16_t>* pixels16 = nullptr;
   std::vector<png_bytep> rows;
+  int rows_needed = -1;  // >= 0: only the first rows_needed rows are read
 };
 
 const char* ColorTypeName(int color_type) {
@@ -265,8 +267,15 @@ bool DecodeRaw(Source* src, Want want, Decoded* out, ErrorState* err) {
   for (int y = 0; y < out->height; ++y) {
     out->rows[y] = base + y * row_bytes;
   }
-  png_read_image(png, out->rows.data());
-  png_read_end(png, nullptr);
+  if (out->rows_needed >= 0 && out->rows_needed < out->height &&
+      png_get_interlace_type(png, info) == PNG_INTERLACE_NONE) {
+    for (int y = 0; y < out->rows_needed; ++y) png_read_row(png, out->rows[y], nullptr);
+    std::memset(base + out->rows_needed * row_bytes, 0,
+                (out->height - out->rows_needed) * row_bytes);
+  } else {
+    png_read_image(png, out->rows.data());
+    png_read_end(png, nullptr);
+  }
   png_destroy_read_struct(&png, &info, nullptr);
   return true;
 }
@@ -275,7 +284,7 @@ bool DecodeRaw(Source* src, Want want, Decoded* out, ErrorState* err) {
 // (width and height 0), never half-filled.
 template <typename Image>
 void DecodeInto(const std::string& bytes, Want want, const std::string& file,
-                Image* image) {
+                Image* image, int rows_needed = -1) {
   image->width = image->height = 0;
   Source src{reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), 0};
   if (bytes.size() < 8 ||
@@ -284,6 +293,7 @@ void DecodeInto(const std::string& bytes, Want want, const std::string& file,
     throw BadInput(file, "", "not a PNG file");
   }
   Decoded d;
+  d.rows_needed = rows_needed;
   if constexpr (std::is_same_v<Image, ImageGray16>) {
     d.pixels16 = &image->data;
   } else {
@@ -354,6 +364,12 @@ ImageRgb8 ReadPngRgb8(const std::filesystem::path& path) {
 
 ImageGray8 ReadPngGray8(const std::filesystem::path& path) {
   return DecodePngGray8(ReadFileBytes(path), path.string());
+}
+
+ImageGray8 ReadPngGray8Top(const std::filesystem::path& path, int rows) {
+  ImageGray8 image;
+  DecodeInto(ReadFileBytes(path), Want::kGray8, path.string(), &image, std::max(rows, 0));
+  return image;
 }
 
 ImageGray16 ReadPngGray16(const std::filesystem::path& path) {

@@ -73,6 +73,10 @@ ImageGray16 DecodePngGray16(const std::string& bytes, const std::string& file);
 ImageRgb8 ReadPngRgb8(const std::filesystem::path& path);
 ImageGray8 ReadPngGray8(const std::filesystem::path& path);
 ImageGray16 ReadPngGray16(const std::filesystem::path& path);
+// The first `rows` rows of an 8-bit greyscale PNG (the rest zero, neither
+// inflated nor checked; an interlaced file is read whole): for masks whose
+// set pixels are known to end above that row.
+ImageGray8 ReadPngGray8Top(const std::filesystem::path& path, int rows);
 // The same into *image, reusing its buffer: reading many images of one size
 // allocates (and page-faults) once. *image is empty after a failure.
 void ReadPngGray8(const std::filesystem::path& path, ImageGray8* image);

@@ -339,8 +339,9 @@ Rle EncodeRleInBox(const ImageGray8& m, const Box& box) {
   return rle;
 }
 
-ImageGray8 ReadMask(const fs::path& path, int width, int height) {
-  ImageGray8 m = ReadPngGray8(path);
+// rows >= 0: only the first rows rows are read (the rest zero).
+ImageGray8 ReadMask(const fs::path& path, int width, int height, int rows = -1) {
+  ImageGray8 m = rows >= 0 ? ReadPngGray8Top(path, rows) : ReadPngGray8(path);
   if (m.width != width || m.height != height)
     throw BadInput(path.string(), "",
                    "a " + std::to_string(m.width) + "x" + std::to_string(m.height) +
@@ -376,10 +377,14 @@ ImageOut AnnotateImage(const BopScene& scene, int im_id, const BopImage& im,
     GtInfo info;
     ImageGray8 visib, amodal;
     const bool have_visib = !im.masks_visib[g].empty(), have_mask = !im.masks[g].empty();
-    if (have_visib && (coco_from_masks || !scene.gt_info))
+    if (have_visib && !scene.gt_info)
       visib = ReadMask(scene.dir / im.masks_visib[g], im.width, im.height);
     if (scene.gt_info) {
       info = scene.gt_info->at(im_id)[g];
+      // For the COCO region: the rows down to bbox_visib's last.
+      const Box& bv = info.bbox_visib;
+      if (have_visib && coco_from_masks && bv != kNoBox && info.px_count_visib > 0)
+        visib = ReadMask(scene.dir / im.masks_visib[g], im.width, im.height, bv[1] + bv[3] + 1);
       // The amodal mask only where the silhouette leaves the image (its
       // in-image box is then not bbox_obj clipped, in general).
       const Box& o = info.bbox_obj;
@@ -427,8 +432,10 @@ ImageOut AnnotateImage(const BopScene& scene, int im_id, const BopImage& im,
       a.segmentation = EncodeRleInBox(visib, b);
       // A mask with pixels outside bbox_visib (a dataset whose files
       // disagree): the whole mask.
-      if (RleArea(a.segmentation) != info.px_count_visib)
+      if (RleArea(a.segmentation) != info.px_count_visib) {
+        visib = ReadMask(scene.dir / im.masks_visib[g], im.width, im.height);
         a.segmentation = EncodeRle(visib.data.data(), im.height, im.width);
+      }
     } else {  // no mask_visib/: the visible box as the region
       std::vector<uint8_t> rect(size_t(im.width) * im.height, 0);
       for (int y = std::max(b[1], 0); y <= std::min(b[1] + b[3], im.height - 1); ++y)
