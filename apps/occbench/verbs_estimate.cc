@@ -378,10 +378,24 @@ void AddEstimateVerbs(CLI::App& app, VerbTable& verbs) {
   est->add_option("--method", e.method,
                   "bbox-plus, ellipse-plus, e-var, evar-kl")
       ->required();
+  // Given, 0 is refused as any other count below 1 (0 is only the default:
+  // every view); the ratio likewise must be in (0, 1].
   auto* k = est->add_option("--views", e.views,
-                            "Keep K views spread evenly along each sequence");
+                            "Keep K views spread evenly along each sequence")
+                ->check(CLI::Range(1, 100000));
   auto* r = est->add_option("--view-ratio", e.view_ratio,
-                            "Keep round(R N) views spread evenly");
+                            "Keep round(R N) views spread evenly")
+                ->check(CLI::Validator(
+                    [](std::string& v) {
+                      double q = 0;
+                      try {
+                        q = std::stod(v);
+                      } catch (...) {
+                      }
+                      return q > 0 && q <= 1 ? std::string()
+                                             : "a ratio in (0, 1] expected, got " + v;
+                    },
+                    "RATIO in (0, 1]"));
   k->excludes(r);
   est->add_option("--view-seed", e.view_seed,
                   "With --views or --view-ratio: draw the kept views at random "

@@ -134,6 +134,8 @@ hcase cli detect-method 2 '--method' 'occ detect --data "$DATA" --method yolo --
 hcase cli estimate-method 2 '--method' 'occ estimate --data "$DATA" --detections "$W/dets.json" --method svd --out "$OUT"'
 hcase cli views-negative 2 '--views' 'occ estimate --data "$DATA" --detections "$W/dets.json" --method bbox-plus --views -1 --out "$OUT"'
 hcase cli view-ratio-negative 2 '--view-ratio' 'occ estimate --data "$DATA" --detections "$W/dets.json" --method bbox-plus --view-ratio -0.5 --out "$OUT"'
+hcase cli views-zero 2 '--views' 'occ estimate --data "$DATA" --detections "$W/dets.json" --method bbox-plus --views 0 --out "$OUT"'
+hcase cli view-ratio-zero 2 '--view-ratio' 'occ estimate --data "$DATA" --detections "$W/dets.json" --method bbox-plus --view-ratio 0 --out "$OUT"'
 hcase cli view-ratio-two 2 '--view-ratio' 'occ estimate --data "$DATA" --detections "$W/dets.json" --method bbox-plus --view-ratio 2 --out "$OUT"'
 hcase cli score-both 2 '--detections' 'occ score --data "$DATA" --detections "$W/dets.json" --estimates "$W/est.json" --out "$OUT"'
 hcase cli show-scene-missing 2 '--scene' 'occ show --data "$DATA" --scene 99 --image 0 --out "$OUT"'
