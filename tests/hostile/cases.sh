@@ -325,6 +325,9 @@ done
 for n in 1 2 3; do
   hcase fault "kill-sweep-$n" 0 '' "fault_sweep $n"
 done
+for n in 1 2 3; do
+  hcase fault "kill-annotate-$n" 0 '' "fault_annotate $n"
+done
 hcase fault full-disk-generate 1 'No space left on device|$T/full/out' 'full "$T/full"; OUT=$T/full/out; occ generate --preset tiny --out "$OUT"'
 hcase fault full-disk-generate-midway 1 'No space left on device|$T/full/out' 'tmpfs "$T/full" 1m; occ generate --preset tiny --out "$T/full/out"'
 hcase fault full-disk-merge 1 'No space left on device|$T/full/out' 'tmpfs "$T/full" 1m; occ merge --out "$T/full/out" "$W/shards"'

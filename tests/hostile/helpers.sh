@@ -172,7 +172,11 @@ killed() {
   if kill -0 "$pid" 2> /dev/null; then
     kill -9 -- "-$pid" 2> /dev/null
     wait "$pid" 2> /dev/null
-    echo "killed $at"
+    if [ -n "$(staging "$T" out)" ]; then
+      echo "killed $at, mid-work (a staging folder left)"
+    else
+      echo "killed $at"
+    fi
   else
     wait "$pid"
     echo "finished (status $?) before the moment ($at)"
@@ -222,6 +226,13 @@ fault_generate() {
 fault_merge() {
   killed "$1" merge "$OCC" merge --out "$OUT" "$W/shards"
   rerun_same "$W/merged" occ merge --out "$OUT" "$W/shards"
+}
+# fault_annotate N: kill -9 `annotate --bop` of the three-scene dataset
+# (another writer of datasets); the rerun gives the bytes of the setup's
+# uninterrupted run.
+fault_annotate() {
+  killed "$1" annotate "$OCC" annotate --bop "$W/ref3" --out "$OUT"
+  rerun_same "$W/annotated" occ annotate --bop "$W/ref3" --out "$OUT"
 }
 # A sweep folder's files, the results' timing members left out (the only
 # member a rerun changes), its path written SWEEP and the sweep_key (a hash

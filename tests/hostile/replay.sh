@@ -114,7 +114,7 @@ setup_log=$W/setup.log
     o score --data "$W/tiny" --estimates "$W/est.json" --out "$W/r3d.json"
   ) &
   # Three scenes of tiny: what generate kills interrupt.
-  if needs fault_generate || needs fault_merge || needs /shards; then
+  if needs fault_generate || needs fault_merge || needs fault_annotate || needs /shards; then
     (
       printf '{"preset": "tiny", "scenes": 3}' > "$W/gen3.json"
       counted generate "$W/ref3" o generate --config "$W/gen3.json" --threads 1 --out "$W/ref3"
@@ -134,6 +134,9 @@ setup_log=$W/setup.log
   # detector, one estimator), uninterrupted.
   if needs fault_merge; then
     timed merge o merge --out "$W/merged" "$W/shards"
+  fi
+  if needs fault_annotate; then
+    timed annotate o annotate --bop "$W/ref3" --out "$W/annotated"
   fi
   if needs fault_sweep || needs sweep.json; then
     printf '%s' '{"format": "occbench-sweep/1", "name": "hostile", "datasets": [{"name": "t", "preset": "tiny", "seed": 1}], "detectors": ["bbox"], "estimators": ["bbox-plus"], "estimate_from": "bbox", "view_ratios": [1]}' > "$W/sweep.json"
