@@ -65,6 +65,9 @@ struct SceneFrames {
   bool derived = false;
   bool is_static = true;
   std::string note;
+  // Derived cameras: images with no GT to place their camera by (after
+  // --objects); their camera is written as the world's, which it is not.
+  std::vector<int> no_camera;
 };
 
 Rigid GtPoseRigid(const GtPose& g) { return {g.R_m2c, g.t_m2c}; }
@@ -183,6 +186,7 @@ SceneFrames FrameScene(const BopScene& scene, const std::map<int, ModelData>& mo
         }
       }
       if (best_count == 0) {
+        if (im.gts.empty()) f.no_camera.push_back(im_id);
         if (!im.gts.empty()) {
           f.is_static = false;
           f.note = "image " + std::to_string(im_id) +
@@ -675,6 +679,7 @@ AnnotateBopSummary AnnotateBop(const AnnotateBopOptions& options) {
                {"instances", static_cast<int>(f.instances.size())},
                {"worst_disagreement_mm", worst}};
     if (!f.note.empty()) sj["note"] = f.note;
+    if (!f.no_camera.empty()) sj["images_without_camera"] = f.no_camera;
     scenes_json[std::to_string(scene.scene_id)] = sj;
     summary.worst_disagreement_mm = std::max(summary.worst_disagreement_mm, worst);
     summary.instances += static_cast<int>(f.instances.size());

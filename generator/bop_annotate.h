@@ -53,7 +53,9 @@
 // dataset.json "source": {"kind": "bop", "name": <source folder name>,
 //   "split", "models", "targets", "images", "cameras": "scene_camera" |
 //   "derived" per scene, "pose_tolerance_mm", "scenes": {"SSSSSS": {"static",
-//   "cameras", "instances", "worst_disagreement_mm", "note"}},
+//   "cameras", "instances", "worst_disagreement_mm", "note",
+//   "images_without_camera": derived cameras only, images with no GT to place
+//   them by (their scene_camera.json pose is the first image's, not theirs)}},
 //   "visibility": "scene_gt_info" | "masks", "coco_segmentation":
 //   "mask_visib" | "bbox_visib"}.
 #pragma once
