@@ -35,6 +35,8 @@ child_cpu() {
 # Leaks are findings too (libFuzzer's default); the limits keep a "valid"
 # input from growing without bound: 2 GiB of RSS (a malloc larger than that
 # is reported at once), 64 KiB inputs, 30 s per input.
+# Leaks inside assimp (not ours, fuzz/lsan.supp) are not findings.
+export LSAN_OPTIONS="suppressions=$here/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 flags=(-rss_limit_mb=2048 -malloc_limit_mb=2048 -max_len=65536 -timeout=30
        -print_final_stats=1)
 
