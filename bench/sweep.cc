@@ -53,6 +53,46 @@ std::string OverrideConfig(const SweepDataset& d) {
   return j.dump(2) + "\n";
 }
 
+}  // namespace
+
+void CheckSweepDatasets(
+    const SweepConfig& config,
+    const std::function<void(const Json& generator_config, const std::string& file)>& check) {
+  std::vector<std::string> groups;
+  for (const SweepDataset& d : config.datasets) {
+    if (std::find(groups.begin(), groups.end(), d.group) != groups.end()) continue;
+    groups.push_back(d.group);
+    if (!d.bop.empty()) continue;  // annotated, not generated
+    const std::string entry = "datasets[" + std::to_string(groups.size() - 1) + "]";
+    Json j;
+    if (!d.preset.empty()) {
+      j = d.override.is_null() ? Json::object() : d.override;
+      j["preset"] = d.preset;
+    } else {
+      j = LoadJsonFile(d.config);
+      if (!d.override.is_null()) j.merge_patch(d.override);
+    }
+    try {
+      check(j, d.preset.empty() ? d.config : config.file);
+    } catch (const Error& e) {
+      std::string field = entry;
+      std::string message = e.message();
+      if (!d.preset.empty() && e.field() == "preset") {
+        field += ".preset";
+      } else if (!d.preset.empty()) {
+        field += ".override" + (e.field().empty() ? "" : "." + e.field());
+      } else {
+        field += ".config";
+        message = (e.file().empty() ? "" : e.file() + ": ") +
+                  (e.field().empty() ? "" : "field '" + e.field() + "': ") + e.message();
+      }
+      throw Error(e.kind(), config.file, field, message);
+    }
+  }
+}
+
+namespace {
+
 Json DatasetParams(const SweepConfig& c, const SweepDataset& d) {
   Json p = {{"sweep", c.name},
             {"dataset_name", d.name},

@@ -46,6 +46,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -96,6 +97,18 @@ SweepConfig ParseSweepConfig(const Json& j, const std::string& file,
                              const std::filesystem::path& base_dir);
 // A file, or the name of a bundled config (paper, visibility, views, demo).
 SweepConfig LoadSweepConfig(const std::string& name_or_path);
+
+// Checks every generated dataset's generator config before a sweep starts
+// (bench/ cannot read the generator's presets, SPEC section 1: the caller
+// gives `check`, which resolves a config's JSON, `{"preset": NAME, ...}`
+// included, and throws occ::Error naming its field). An error is rethrown
+// naming the sweep config's file and the entry: `datasets[N].preset`,
+// `datasets[N].override.FIELD` or `datasets[N].config` (with the config
+// file's own field in the message). Each entry of the file is checked once,
+// not once per seed or bin.
+void CheckSweepDatasets(
+    const SweepConfig& config,
+    const std::function<void(const Json& generator_config, const std::string& file)>& check);
 
 struct BundledSweep {
   std::string name, description, json;

@@ -276,7 +276,10 @@ GeneratorConfig ParseGeneratorConfig(const nlohmann::json& j,
 }
 
 GeneratorConfig LoadGeneratorConfig(const std::string& path) {
-  nlohmann::json j = LoadJsonFile(path, kConfigFileLimit);
+  return ResolveGeneratorConfig(LoadJsonFile(path, kConfigFileLimit), path);
+}
+
+GeneratorConfig ResolveGeneratorConfig(nlohmann::json j, const std::string& path) {
   if (j.is_object() && j.contains("preset")) {
     // {"preset": NAME, ...}: the preset with the rest merged into it as a
     // JSON merge patch (RFC 7386: objects merge, anything else replaces,

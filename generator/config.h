@@ -120,6 +120,8 @@ GeneratorConfig ParseGeneratorConfig(const nlohmann::json& j,
 // A file holding {"preset": NAME, ...} starts from that preset and merges
 // the rest into it (JSON merge patch): {"preset": "duck", "scenes": 2}.
 GeneratorConfig LoadGeneratorConfig(const std::string& path);
+// The same for a config already read (`path` names it in errors).
+GeneratorConfig ResolveGeneratorConfig(nlohmann::json j, const std::string& path);
 
 // The resolved config as JSON (every field, defaults filled in).
 nlohmann::ordered_json ToJson(const GeneratorConfig& c);

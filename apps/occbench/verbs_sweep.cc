@@ -12,6 +12,7 @@
 #include "bench/leaderboard.h"
 #include "bench/sweep.h"
 #include "bench/sweep_slurm.h"
+#include "generator/config.h"
 #include "geometry/error.h"
 #include "occbench/version.h"
 
@@ -51,6 +52,12 @@ int RunSweepVerb(const SweepArgs& a) {
     throw BadInput("", "--config/--out", "give --config FILE|NAME and --out DIR");
   }
   const SweepConfig config = LoadSweepConfig(a.config);
+  // Every generator config the sweep will generate, before any folder is
+  // made (an unknown preset or a bad override field: exit 2 now, not a
+  // failed generate step later).
+  CheckSweepDatasets(config, [](const Json& j, const std::string& file) {
+    ResolveGeneratorConfig(j, file);
+  });
   if (!a.launcher.empty()) {
     if (a.launcher != "slurm") {
       throw BadInput("", "--launcher", "expected 'slurm', got '" + a.launcher + "'");

@@ -195,8 +195,13 @@ TEST_F(SweepCli, ResultNamesTheDatasetAndItsCommandReproducesIt) {
 }
 
 TEST_F(SweepCli, FailedCellIsRecordedAndTheSweepGoesOn) {
+  // A failure that only generating finds (the configs themselves are
+  // checked before the sweep starts: BadConfigsExitTwoNamingTheField): a
+  // model file that does not exist.
   Json c = TinySweep();
-  c["datasets"][1]["override"] = Json::parse(R"({"image": {"width": -5}})");
+  c["datasets"][1]["override"] = Json::parse(
+      R"({"objects": [{"model": "/nonexistent/occbench-model.obj", "size_mm": 110,
+                       "count": 1, "role": "target"}]})");
   WriteJson(config_, c);
   const RunResult r = Sweep();
   EXPECT_EQ(r.status, 1) << r.out;
@@ -204,7 +209,7 @@ TEST_F(SweepCli, FailedCellIsRecordedAndTheSweepGoesOn) {
   const ResultFile bad = ReadResult(out_ / "results" / "b" / "detect-bbox.json");
   EXPECT_EQ(bad.status, "failed");
   EXPECT_NE(bad.error.find("generate/b exited with status 2"), std::string::npos) << bad.error;
-  EXPECT_NE(bad.error.find("width"), std::string::npos) << bad.error;
+  EXPECT_NE(bad.error.find("no such mesh file"), std::string::npos) << bad.error;
   EXPECT_TRUE(bad.metrics.empty());
   const ResultFile good = ReadResult(out_ / "results" / "a" / "detect-bbox.json");
   EXPECT_EQ(good.status, "ok");
@@ -227,7 +232,17 @@ TEST_F(SweepCli, BadConfigsExitTwoNamingTheField) {
                         Case{R"({"view_ratios": [0]})", "view_ratios[0]"},
                         Case{R"({"views": ["some"]})", "views[0]"},
                         Case{R"({"format": "occbench-sweep/2"})", "format"},
-                        Case{R"({"colour": 1})", "colour"}}) {
+                        Case{R"({"colour": 1})", "colour"},
+                        // The generator configs of the datasets, checked
+                        // before the sweep starts (each entry once, its
+                        // seeds not repeated in the message).
+                        Case{R"({"datasets": [{"name": "a", "preset": "tiny"},
+                                              {"name": "b", "preset": "huge"}]})",
+                             "datasets[1].preset"},
+                        Case{R"({"datasets": [{"name": "a", "preset": "tiny", "seeds": [1, 2]},
+                                              {"name": "b", "preset": "tiny",
+                                               "override": {"image": {"width": -5}}}]})",
+                             "datasets[1].override.image.width"}}) {
     Json c = TinySweep();
     c.merge_patch(Json::parse(k.patch));
     WriteJson(config_, c);

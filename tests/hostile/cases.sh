@@ -155,14 +155,14 @@ hcase sweep format 2 '$T/s.json|format' 'swraw "{\"format\": \"occbench-sweep/2\
 hcase sweep unknown-key 2 '$T/s.json|colour' 'sw ", \"colour\": 1"'
 hcase sweep datasets-missing 2 '$T/s.json|datasets' 'swraw "{\"format\": \"occbench-sweep/1\", \"name\": \"a\", \"detectors\": [\"bbox\"]}"'
 hcase sweep datasets-object 2 '$T/s.json|datasets' 'swraw "{\"format\": \"occbench-sweep/1\", \"name\": \"a\", \"datasets\": {}, \"detectors\": [\"bbox\"]}"'
-# Left out, a defect reported (issue 14): a sweep dataset of an unknown preset is found only when its generate step runs: exit 1 and the sweep folder made (bench cannot read presets: SPEC section 1).
-# hcase sweep dataset-preset 2 '$T/s.json|datasets[0]' 'swraw "{\"format\": \"occbench-sweep/1\", \"name\": \"a\", \"datasets\": [{\"name\": \"t\", \"preset\": \"huge\"}], \"detectors\": [\"bbox\"]}"'
+# A sweep dataset's generator config is checked before the sweep starts (CheckSweepDatasets; was exit 1 at its generate step, the sweep folder made).
+hcase sweep dataset-preset 2 '$T/s.json|datasets[0].preset' 'swraw "{\"format\": \"occbench-sweep/1\", \"name\": \"a\", \"datasets\": [{\"name\": \"t\", \"preset\": \"huge\"}], \"detectors\": [\"bbox\"]}"'
 hcase sweep dataset-config-missing 2 '$T/s.json|datasets[0].config|$T/none.json' 'swraw "{\"format\": \"occbench-sweep/1\", \"name\": \"a\", \"datasets\": [{\"name\": \"t\", \"config\": \"$T/none.json\"}], \"detectors\": [\"bbox\"]}"'
 hcase sweep dataset-name-slash 2 '$T/s.json|datasets[0].name' 'swraw "{\"format\": \"occbench-sweep/1\", \"name\": \"a\", \"datasets\": [{\"name\": \"../t\", \"preset\": \"tiny\"}], \"detectors\": [\"bbox\"]}"'
 hcase sweep dataset-names-twice 2 '$T/s.json|datasets' 'swraw "{\"format\": \"occbench-sweep/1\", \"name\": \"a\", \"datasets\": [{\"name\": \"t\", \"preset\": \"tiny\"}, {\"name\": \"t\", \"preset\": \"tiny\"}], \"detectors\": [\"bbox\"]}"'
 hcase sweep override-not-object 2 '$T/s.json|override' 'swraw "{\"format\": \"occbench-sweep/1\", \"name\": \"a\", \"datasets\": [{\"name\": \"t\", \"preset\": \"tiny\", \"override\": 5}], \"detectors\": [\"bbox\"]}"'
-# Left out, a defect reported (issue 14): an override giving a bad generator field fails the generate step: exit 1, the sweep folder made.
-# hcase sweep override-bad-field 2 '$T/s.json|image.width' 'swraw "{\"format\": \"occbench-sweep/1\", \"name\": \"a\", \"datasets\": [{\"name\": \"t\", \"preset\": \"tiny\", \"override\": {\"image\": {\"width\": -1}}}], \"detectors\": [\"bbox\"]}"'
+hcase sweep override-bad-field 2 '$T/s.json|datasets[0].override.image.width' 'swraw "{\"format\": \"occbench-sweep/1\", \"name\": \"a\", \"datasets\": [{\"name\": \"t\", \"preset\": \"tiny\", \"override\": {\"image\": {\"width\": -1}}}], \"detectors\": [\"bbox\"]}"'
+hcase sweep dataset-config-bad-field 2 '$T/s.json|datasets[0].config|$T/c.json|scenes' 'put "$T/c.json" "{\"preset\": \"tiny\", \"scenes\": 0}"; swraw "{\"format\": \"occbench-sweep/1\", \"name\": \"a\", \"datasets\": [{\"name\": \"t\", \"config\": \"$T/c.json\"}], \"detectors\": [\"bbox\"]}"'
 hcase sweep detector-unknown 2 '$T/s.json|detectors' 'sw ", \"detectors\": [\"yolo\"]"'
 hcase sweep estimator-unknown 2 '$T/s.json|estimators' 'sw ", \"estimators\": [\"svd\"]"'
 hcase sweep estimate-from-unknown 2 '$T/s.json|estimate_from' 'sw ", \"estimate_from\": \"yolo\""'
