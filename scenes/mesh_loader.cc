@@ -1,6 +1,7 @@
 #include "scenes/mesh_loader.h"
 
 #include <Eigen/Dense>
+#include <assimp/ai_assert.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
@@ -13,6 +14,7 @@
 #include <fstream>
 #include <functional>
 #include <mutex>
+#include <stdexcept>
 
 #include "geometry/error.h"
 #include "scenes/mesh_precheck.h"
@@ -235,3 +237,18 @@ Model LoadModel(const std::string& path) {
 }
 
 }  // namespace occ
+
+// assimp 5.2 (Debian) keeps its internal assertions and a failed one aborts
+// the process: found by fuzz_mesh, a mangled PLY fails "numOut !=
+// pMesh->mNumFaces" in TriangulateProcess.cpp and `occbench mvee` died of
+// SIGABRT. Defined here, this takes the place of assimp's own (libassimp
+// calls it through its PLT) and throws instead: Importer::ReadFile turns the
+// exception into a failed import, which LoadModel reports as bad input.
+namespace Assimp {
+void aiAssertViolation(const char* failedExpression, const char* file,
+                       int line) {
+  throw std::runtime_error(std::string("assimp failed its own check '") +
+                           failedExpression + "' (" + file + ":" +
+                           std::to_string(line) + ")");
+}
+}  // namespace Assimp

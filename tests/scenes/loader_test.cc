@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -127,6 +128,33 @@ TEST(Loader, PlyHeaderWithoutEndHeaderIsRefusedUnread) {
   }
   EXPECT_NO_THROW(CheckMeshHeader(path));
   EXPECT_EQ(LoadModel(path).TriangleCount(), 1u);
+}
+
+// Found by fuzz_mesh (fuzz/corpus/fuzz_mesh/ply_assimp_assert.bin: a PLY
+// header with a mangled element line, then OFF text): assimp failed its own
+// assertion in its triangulation step and aborted the process. Bad input.
+TEST(Loader, FileFailingAnAssimpAssertionIsBadInput) {
+  const std::filesystem::path corpus =
+      std::filesystem::path(__FILE__).parent_path() /
+      "../../fuzz/corpus/fuzz_mesh/ply_assimp_assert.bin";
+  std::ifstream in(corpus, std::ios::binary);
+  ASSERT_TRUE(in) << corpus;
+  std::string bytes((std::istreambuf_iterator<char>(in)),
+                    std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 1u);
+  const std::string path = ::testing::TempDir() + "/occ_assimp_assert.ply";
+  {
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    f << bytes.substr(1);  // the fuzz input's first byte picks the extension
+  }
+  try {
+    LoadModel(path);
+    ADD_FAILURE() << "loaded";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
+    EXPECT_EQ(e.file(), path);
+    EXPECT_NE(e.message().find("assimp"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Procedural, FruitAndCupAreClosedAndSized) {
