@@ -2,6 +2,11 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <iterator>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -167,6 +172,219 @@ void CheckPly(const std::string& path, const std::string& head, uint64_t size) {
   if (TooMany(need, size, consumed)) Refuse(path, what + " elements", need, size);
 }
 
+// The whole PLY file against its header, before assimp reads it: assimp
+// 5.2's PLY reader crashes (SIGBUS, double free) or runs for minutes on files
+// whose body does not match their header (fuzz_mesh, fuzz/open/fuzz_mesh):
+// mangled ascii lines, lists longer than their line, face indices past the
+// vertices. Checked: the header's grammar (ply, format, comment/obj_info,
+// element NAME COUNT, property TYPE NAME, property list CTYPE ITYPE NAME,
+// end_header; other lines are skipped); in ascii, each element item on its own line with exactly the
+// numbers its properties make, integers where the type is an integer; in
+// binary, every item within the file; list lengths at most kMaxListLength;
+// and the face element's vertex_indices (or vertex_index) within the vertex
+// count. Content after the last element is ignored, as assimp does.
+constexpr uint64_t kMaxListLength = 1 << 16;
+
+struct PlyProperty {
+  std::string name, type, count_type;  // count_type: lists only
+  bool list = false;
+};
+struct PlyElement {
+  std::string name;
+  uint64_t count = 0;
+  std::vector<PlyProperty> properties;
+};
+
+bool PlyIntegerType(const std::string& t) {
+  return t != "float" && t != "float32" && t != "double" && t != "float64";
+}
+
+[[noreturn]] void BadPly(const std::string& path, const std::string& field,
+                         const std::string& message) {
+  throw BadInput(path, field, message + " (a corrupt PLY file: refused before reading it)");
+}
+
+bool ParseNumber(const std::string& t, bool integer, double* out) {
+  if (t.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(t.c_str(), &end);
+  if (end != t.c_str() + t.size() || errno == ERANGE || !std::isfinite(v)) return false;
+  if (integer && v != std::floor(v)) return false;
+  *out = v;
+  return true;
+}
+
+bool IsIndexList(const PlyElement& e, const PlyProperty& p) {
+  return e.name == "face" && p.list && (p.name == "vertex_indices" || p.name == "vertex_index");
+}
+
+// Reads one binary value of `type` at data[*at] (little or big endian).
+bool ReadBinary(const std::string& data, size_t* at, const std::string& type, bool big,
+                double* out) {
+  const int n = PlyTypeBytes(type);
+  if (n == 0 || *at + n > data.size()) return false;
+  unsigned char b[8];
+  for (int i = 0; i < n; ++i) b[i] = static_cast<unsigned char>(data[*at + (big ? n - 1 - i : i)]);
+  *at += n;
+  uint64_t u = 0;
+  for (int i = n - 1; i >= 0; --i) u = (u << 8) | b[i];
+  const std::string& t = type;
+  if (t == "char" || t == "int8") *out = static_cast<int8_t>(u);
+  else if (t == "uchar" || t == "uint8") *out = static_cast<uint8_t>(u);
+  else if (t == "short" || t == "int16") *out = static_cast<int16_t>(u);
+  else if (t == "ushort" || t == "uint16") *out = static_cast<uint16_t>(u);
+  else if (t == "int" || t == "int32") *out = static_cast<int32_t>(u);
+  else if (t == "uint" || t == "uint32") *out = static_cast<uint32_t>(u);
+  else if (t == "float" || t == "float32") {
+    uint32_t v = static_cast<uint32_t>(u);
+    float f;
+    std::memcpy(&f, &v, 4);
+    *out = f;
+  } else {
+    double d;
+    std::memcpy(&d, &u, 8);
+    *out = d;
+  }
+  return true;
+}
+
+void CheckPlyBody(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  const std::string data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  // Header, line by line.
+  size_t at = 0;
+  int line_no = 0;
+  auto next_line = [&](std::string* line) {
+    if (at >= data.size()) return false;
+    size_t end = data.find('\n', at);
+    if (end == std::string::npos) end = data.size();
+    *line = data.substr(at, end - at);
+    if (!line->empty() && line->back() == '\r') line->pop_back();
+    at = end + 1;
+    ++line_no;
+    return true;
+  };
+  std::string line, format;
+  std::vector<PlyElement> elements;
+  bool ended = false;
+  while (next_line(&line)) {
+    std::istringstream words(line);
+    std::string w;
+    if (!(words >> w)) continue;  // a blank line
+    const std::string where = "header line " + std::to_string(line_no);
+    if (line_no == 1) {
+      if (w != "ply") BadPly(path, "header", where + ": expected 'ply'");
+    } else if (w == "format") {
+      std::string v;
+      words >> format >> v;
+      if (format != "ascii" && format != "binary_little_endian" && format != "binary_big_endian")
+        BadPly(path, "header", where + ": unknown format '" + ShortValue(format) + "'");
+    } else if (w == "comment" || w == "obj_info") {
+    } else if (w == "element") {
+      PlyElement e;
+      std::string n, extra;
+      words >> e.name >> n;
+      if (e.name.empty() || !ParseCount(n, &e.count) || (words >> extra))
+        BadPly(path, "header", where + ": expected 'element NAME COUNT'");
+      elements.push_back(e);
+    } else if (w == "property") {
+      PlyProperty p;
+      std::string extra;
+      words >> p.type;
+      if (p.type == "list") {
+        p.list = true;
+        words >> p.count_type >> p.type;
+        if (!PlyIntegerType(p.count_type) || PlyTypeBytes(p.count_type) == 0)
+          BadPly(path, "header", where + ": a list's count type must be an integer type");
+      }
+      words >> p.name;
+      if (elements.empty() || PlyTypeBytes(p.type) == 0 || p.name.empty() || (words >> extra))
+        BadPly(path, "header", where + ": expected 'property TYPE NAME' after an element");
+      elements.back().properties.push_back(p);
+    } else if (w == "end_header") {
+      ended = true;
+      break;
+    }
+    // Any other line is skipped, as assimp skips it (the test model
+    // PLY/Wuson.ply has "Created by Blender3D ..." without "comment"); a
+    // mangled "property" line so skipped leaves its element's items with
+    // more numbers than the header makes, refused below.
+  }
+  if (!ended || format.empty()) BadPly(path, "header", "no format line or no end_header");
+  uint64_t vertices = 0;
+  bool has_vertices = false;
+  for (const PlyElement& e : elements)
+    if (e.name == "vertex") vertices = e.count, has_vertices = true;
+  const bool big = format == "binary_big_endian";
+  for (const PlyElement& e : elements) {
+    for (uint64_t i = 0; i < e.count; ++i) {
+      const std::string item = "element " + e.name + " item " + std::to_string(i);
+      auto check_index = [&](const PlyElement& el, const PlyProperty& p, double v) {
+        if (IsIndexList(el, p) && has_vertices && !(v >= 0 && v < static_cast<double>(vertices)))
+          BadPly(path, e.name + " " + std::to_string(i),
+                 "vertex index " + ShortValue(std::to_string(static_cast<long long>(v))) +
+                     " outside the " + std::to_string(vertices) + " vertices");
+      };
+      if (format == "ascii") {
+        do {
+          if (!next_line(&line)) BadPly(path, e.name + " " + std::to_string(i),
+                                        "the file ends before " + item);
+        } while (line.find_first_not_of(" \t") == std::string::npos);
+        std::istringstream words(line);
+        std::vector<std::string> tokens;
+        for (std::string t; words >> t;) tokens.push_back(t);
+        size_t k = 0;
+        const std::string where = "line " + std::to_string(line_no) + " (" + item + ")";
+        for (const PlyProperty& p : e.properties) {
+          double v = 0;
+          if (p.list) {
+            if (k >= tokens.size() || !ParseNumber(tokens[k++], true, &v) || v < 0 ||
+                v > kMaxListLength)
+              BadPly(path, e.name + " " + std::to_string(i),
+                     where + ": expected a list length for " + p.name);
+            const uint64_t n = static_cast<uint64_t>(v);
+            for (uint64_t j = 0; j < n; ++j) {
+              if (k >= tokens.size() || !ParseNumber(tokens[k++], PlyIntegerType(p.type), &v))
+                BadPly(path, e.name + " " + std::to_string(i),
+                       where + ": expected " + std::to_string(n) + " numbers in " + p.name);
+              check_index(e, p, v);
+            }
+          } else if (k >= tokens.size() ||
+                     !ParseNumber(tokens[k++], PlyIntegerType(p.type), &v)) {
+            BadPly(path, e.name + " " + std::to_string(i),
+                   where + ": expected a number (" + p.type + ") for " + p.name);
+          }
+        }
+        if (k != tokens.size())
+          BadPly(path, e.name + " " + std::to_string(i),
+                 where + ": " + std::to_string(tokens.size()) + " values where the header makes " +
+                     std::to_string(k));
+      } else {
+        for (const PlyProperty& p : e.properties) {
+          double v = 0;
+          if (p.list) {
+            if (!ReadBinary(data, &at, p.count_type, big, &v))
+              BadPly(path, e.name + " " + std::to_string(i), "the file ends within " + item);
+            if (v < 0 || v > kMaxListLength)
+              BadPly(path, e.name + " " + std::to_string(i),
+                     "a list length of " + ShortValue(std::to_string(static_cast<long long>(v))) +
+                         " for " + p.name);
+            const uint64_t n = static_cast<uint64_t>(v);
+            for (uint64_t j = 0; j < n; ++j) {
+              if (!ReadBinary(data, &at, p.type, big, &v))
+                BadPly(path, e.name + " " + std::to_string(i), "the file ends within " + item);
+              check_index(e, p, v);
+            }
+          } else if (!ReadBinary(data, &at, p.type, big, &v)) {
+            BadPly(path, e.name + " " + std::to_string(i), "the file ends within " + item);
+          }
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 
 void CheckMeshHeader(const std::string& path) {
@@ -180,6 +398,7 @@ void CheckMeshHeader(const std::string& path) {
   const std::string ext = Lower(std::filesystem::path(path).extension().string());
   if (head.compare(0, 3, "ply") == 0) {
     CheckPly(path, head, size);
+    CheckPlyBody(path);
   } else if (ext == ".off") {
     CheckOff(path, head, size);
   }

@@ -4,6 +4,8 @@
 // models of several materials as targets (label used twice), absurd config
 // numbers (reported as another field), and staging folders of killed runs.
 #include <gtest/gtest.h>
+
+#include <map>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -130,6 +132,11 @@ TEST(HostileMesh, DeclaredCountsTheFileCannotHoldAreRefusedUnread) {
 
 TEST(HostileMesh, EveryValidOffAndPlyTestModelPassesTheHeaderCheck) {
   // The check refuses only what cannot be: no file assimp reads is refused.
+  // Two PLY test models that assimp does not read either ("Mesh contains no
+  // faces") are refused by the body check, with the reason.
+  const std::map<std::string, std::string> refused = {
+      {"pond.0.ply", "the file ends within element vertex item 70048"},
+      {"issue623.ply", "expected a list length for vertex_indices"}};
   int checked = 0;
   for (const auto& e : fs::recursive_directory_iterator(kModels)) {
     std::string ext = e.path().extension().string();
@@ -140,6 +147,12 @@ TEST(HostileMesh, EveryValidOffAndPlyTestModelPassesTheHeaderCheck) {
                                   Quote(e.path().string()),
                               60);
     ++checked;
+    const auto known = refused.find(e.path().filename().string());
+    if (known != refused.end()) {
+      EXPECT_EQ(r.status, 2) << e.path() << r.out;
+      EXPECT_NE(r.out.find(known->second), std::string::npos) << e.path() << r.out;
+      continue;
+    }
     EXPECT_EQ(r.out.find("refused before reading"), std::string::npos) << e.path() << r.out;
   }
   EXPECT_GT(checked, 10);

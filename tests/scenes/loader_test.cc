@@ -1,6 +1,9 @@
 // Loading meshes with assimp, and the procedural models.
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <cstring>
+
 #include <Eigen/Geometry>
 #include <cmath>
 #include <filesystem>
@@ -153,7 +156,77 @@ TEST(Loader, FileFailingAnAssimpAssertionIsBadInput) {
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
     EXPECT_EQ(e.file(), path);
-    EXPECT_NE(e.message().find("assimp"), std::string::npos) << e.what();
+    // Since the PLY body check (mesh_precheck.cc) this input is refused
+    // before assimp reads it; either way, bad input naming the file.
+    EXPECT_TRUE(e.message().find("assimp") != std::string::npos ||
+                e.message().find("refused before reading it") != std::string::npos)
+        << e.what();
+  }
+}
+
+// Files whose body does not match their header crashed assimp 5.2's PLY
+// reader (SIGBUS, double free; fuzz_mesh): the body check refuses them,
+// naming the item. Hand-made cases of what the fuzzer found.
+TEST(Loader, PlyBodyThatDoesNotMatchItsHeaderIsRefusedUnread) {
+  const std::string head =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  struct Case {
+    std::string body, field, says;
+  };
+  for (const Case& c : {
+           Case{"0 0 0\n1 0 0\n0 1\n3 0 1 2\n", "vertex 2", "expected a number"},
+           Case{"0 0 0\n1 0 0 7\n0 1 0\n3 0 1 2\n", "vertex 1", "4 values where the header makes 3"},
+           Case{"0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n", "face 0", "vertex index 9 outside the 3"},
+           Case{"0 0 0\n1 0 0\n0 1 0\n3 0 1\n", "face 0", "expected 3 numbers"},
+           Case{"0 0 0\n1 0 0\n0 1 0\n", "face 0", "the file ends before"},
+           Case{"0 0 0\n1 0 0\n0 1 0\n99999999 0 1 2\n", "face 0", "list length"},
+           Case{"0 0 0\n1.5.2 0 0\n0 1 0\n3 0 1 2\n", "vertex 1", "expected a number"}}) {
+    SCOPED_TRACE(c.body);
+    const std::string path = ::testing::TempDir() + "/occ_ply_body.ply";
+    {
+      std::ofstream f(path, std::ios::binary | std::ios::trunc);
+      f << head << c.body;
+    }
+    try {
+      LoadModel(path);
+      ADD_FAILURE() << "loaded";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
+      EXPECT_EQ(e.file(), path);
+      EXPECT_EQ(e.field(), c.field) << e.what();
+      EXPECT_NE(e.message().find(c.says), std::string::npos) << e.what();
+    }
+  }
+  // The same mesh, whole, loads; so does it in binary (big endian).
+  const std::string path = ::testing::TempDir() + "/occ_ply_ok.ply";
+  {
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    f << head << "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  }
+  EXPECT_NO_THROW(LoadModel(path));
+  {
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    f << "ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty float x\n"
+         "property float y\nproperty float z\nelement face 1\n"
+         "property list uchar int vertex_indices\nend_header\n";
+    const float v[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    for (float x : v) {
+      uint32_t u;
+      std::memcpy(&u, &x, 4);
+      for (int k = 3; k >= 0; --k) f.put(static_cast<char>((u >> (8 * k)) & 0xff));
+    }
+    f.put(3);
+    for (int i : {0, 1, 7}) {  // 7: past the 3 vertices
+      for (int k = 3; k >= 0; --k) f.put(static_cast<char>((uint32_t(i) >> (8 * k)) & 0xff));
+    }
+  }
+  try {
+    LoadModel(path);
+    ADD_FAILURE() << "loaded";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.field(), "face 0") << e.what();
+    EXPECT_NE(e.message().find("vertex index 7"), std::string::npos) << e.what();
   }
 }
 
