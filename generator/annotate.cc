@@ -30,6 +30,23 @@ const AmodalMask* FindAmodal(const Frame& frame, int label) {
 
 }  // namespace
 
+GtEllipse MakeGtEllipse(int inst_id, double visib_fract, const Projection& projection,
+                        const Box& bbox_visib) {
+  GtEllipse e;
+  e.inst_id = inst_id;
+  e.visib_fract = visib_fract;
+  if (projection.status == ProjectionStatus::kEllipse) e.ellipse = projection.ellipse;
+  if (bbox_visib != kNoBox) {
+    const Box& b = bbox_visib;
+    const Square q = SquareFromBox(Eigen::Vector4d(b[0], b[1], b[2], b[3]));
+    if (q.l > 0) {
+      e.q = q;
+      if (e.ellipse) e.s = VisibilityScale(*e.ellipse, q);
+    }
+  }
+  return e;
+}
+
 ViewAnnotation AnnotateView(const Frame& frame, const Camera& camera,
                             const std::vector<AnnotatedInstance>& instances) {
   ViewAnnotation out;
@@ -88,20 +105,8 @@ ViewAnnotation AnnotateView(const Frame& frame, const Camera& camera,
                            : 0.0;
     out.infos.push_back(info);
 
-    GtEllipse e;
-    e.inst_id = a.inst_id;
-    e.visib_fract = info.visib_fract;
-    const Projection proj = ProjectEllipsoid(a.mvee_w, camera);
-    if (proj.status == ProjectionStatus::kEllipse) e.ellipse = proj.ellipse;
-    if (info.bbox_visib != kNoBox) {
-      const Box& b = info.bbox_visib;
-      const Square q = SquareFromBox(Eigen::Vector4d(b[0], b[1], b[2], b[3]));
-      if (q.l > 0) {
-        e.q = q;
-        if (e.ellipse) e.s = VisibilityScale(*e.ellipse, q);
-      }
-    }
-    out.ellipses.push_back(e);
+    out.ellipses.push_back(MakeGtEllipse(a.inst_id, info.visib_fract,
+                                         ProjectEllipsoid(a.mvee_w, camera), info.bbox_visib));
   }
   return out;
 }

@@ -16,6 +16,7 @@
 
 #include "dataset/bop_scene.h"
 #include "dataset/ellipse_gt.h"
+#include "geometry/projection.h"
 #include "renderer/renderer.h"
 
 namespace occ {
@@ -35,6 +36,12 @@ struct ViewAnnotation {
   // Image-size masks per GT (1 inside): amodal and visible.
   std::vector<std::vector<uint8_t>> masks, masks_visib;
 };
+
+// The GT ellipse of one instance in one view, as generate and annotate
+// write it: the projected MVEE when it projects to an ellipse, Q from
+// bbox_visib (when it has one) and the ellipse's visibility scale on Q.
+GtEllipse MakeGtEllipse(int inst_id, double visib_fract, const Projection& projection,
+                        const Box& bbox_visib);
 
 // One entry per instance, in the order given (inst_id order).
 ViewAnnotation AnnotateView(const Frame& frame, const Camera& camera,

@@ -16,6 +16,7 @@
 #include "dataset/dataset_writer.h"
 #include "dataset/layout.h"
 #include "dataset/png_io.h"
+#include "generator/annotate.h"
 #include "generator/bop_source.h"
 #include "generator/progress.h"
 #include "geometry/error.h"
@@ -413,20 +414,10 @@ ImageOut AnnotateImage(const BopScene& scene, int im_id, const BopImage& im,
           info.px_count_all > 0 ? double(info.px_count_visib) / info.px_count_all : 0.0;
     }
     out.infos.push_back(info);
-    GtEllipse e;
-    e.inst_id = inst[g];
-    e.visib_fract = info.visib_fract;
-    const Projection proj = ProjectEllipsoid(Transformed(m.mvee, GtPoseRigid(im.gts[g])), in_camera);
-    if (proj.status == ProjectionStatus::kEllipse) e.ellipse = proj.ellipse;
-    if (info.bbox_visib != kNoBox) {
-      const Box& b = info.bbox_visib;
-      const Square q = SquareFromBox(Eigen::Vector4d(b[0], b[1], b[2], b[3]));
-      if (q.l > 0) {
-        e.q = q;
-        if (e.ellipse) e.s = VisibilityScale(*e.ellipse, q);
-      }
-    }
-    out.ellipses.push_back(e);
+    out.ellipses.push_back(MakeGtEllipse(
+        inst[g], info.visib_fract,
+        ProjectEllipsoid(Transformed(m.mvee, GtPoseRigid(im.gts[g])), in_camera),
+        info.bbox_visib));
     if (info.px_count_visib == 0 || info.bbox_visib == kNoBox) continue;
     // COCO, as generate writes it: boxes of whole pixels.
     CocoAnnotation a;
@@ -461,7 +452,7 @@ ImageOut AnnotateImage(const BopScene& scene, int im_id, const BopImage& im,
     }
     a.bbox_obj = obj == kNoBox ? Box{0, 0, 0, 0} : Box{obj[0], obj[1], obj[2] + 1, obj[3] + 1};
     a.ignore = info.visib_fract < kBop19VisibGtMin;
-    a.ellipse = e.ellipse;
+    a.ellipse = out.ellipses.back().ellipse;
     a.visib_fract = info.visib_fract;
     a.inst_id = inst[g];
     out.coco.push_back(std::move(a));
