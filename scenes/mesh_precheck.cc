@@ -396,7 +396,9 @@ void CheckMeshHeader(const std::string& path) {
   f.read(head.data(), static_cast<std::streamsize>(head.size()));
   head.resize(static_cast<size_t>(std::max<std::streamsize>(0, f.gcount())));
   const std::string ext = Lower(std::filesystem::path(path).extension().string());
-  if (head.compare(0, 3, "ply") == 0) {
+  // assimp takes a file for PLY by its extension or by a "ply" magic in any
+  // case ("plY" hung it: fuzz_mesh); CheckPlyBody then wants exactly "ply".
+  if (ext == ".ply" || Lower(head.substr(0, 3)) == "ply") {
     CheckPly(path, head, size);
     CheckPlyBody(path);
   } else if (ext == ".off") {

@@ -132,11 +132,14 @@ TEST(HostileMesh, DeclaredCountsTheFileCannotHoldAreRefusedUnread) {
 
 TEST(HostileMesh, EveryValidOffAndPlyTestModelPassesTheHeaderCheck) {
   // The check refuses only what cannot be: no file assimp reads is refused.
-  // Two PLY test models that assimp does not read either ("Mesh contains no
-  // faces") are refused by the body check, with the reason.
+  // Three PLY test models that assimp does not read either ("Mesh contains
+  // no faces", an empty file) are refused by the check, with the reason.
   const std::map<std::string, std::string> refused = {
       {"pond.0.ply", "the file ends within element vertex item 70048"},
-      {"issue623.ply", "expected a list length for vertex_indices"}};
+      {"issue623.ply", "expected a list length for vertex_indices"},
+      // Empty: the check now runs on every .ply (assimp takes a file for
+      // PLY by its extension too), and refuses it before assimp does.
+      {"empty.ply", "without an end_header line"}};
   int checked = 0;
   for (const auto& e : fs::recursive_directory_iterator(kModels)) {
     std::string ext = e.path().extension().string();
