@@ -80,8 +80,15 @@ void CheckOff(const std::string& path, const std::string& head, uint64_t size) {
   size_t k = 1;
   const std::string prefix = tokens[0].substr(0, tokens[0].size() - 3);
   if (prefix.find('n') != std::string::npos) ++k;  // nOFF: the dimension first
+  // The counts as assimp reads them: the leading digits ("65000627429496729.0"
+  // is 65000627429496729 to it, and made it allocate 63 GB: fuzz_mesh).
+  auto leading = [](const std::string& t, uint64_t* out) {
+    size_t n = 0;
+    while (n < t.size() && t[n] >= '0' && t[n] <= '9') ++n;
+    return ParseCount(t.substr(0, n), out);
+  };
   uint64_t nv = 0, nf = 0;
-  if (tokens.size() < k + 2 || !ParseCount(tokens[k], &nv) || !ParseCount(tokens[k + 1], &nf))
+  if (tokens.size() < k + 2 || !leading(tokens[k], &nv) || !leading(tokens[k + 1], &nf))
     return;
   const uint64_t need = std::min(kHuge, Times(nv, 6) + Times(nf, 2));
   if (TooMany(need, size, consumed))
