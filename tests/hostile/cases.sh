@@ -345,3 +345,14 @@ hcase fault ro-leaderboard 2 '$T/ro' 'robind "$T/ro"; mkdir "$T/res"; cp "$W/r2d
 hcase fault ro-sweep 2 '$T/ro' 'robind "$T/ro"; occ sweep --config "$W/sweep.json" --out "$T/ro/sw"'
 hcase fault ro-show 2 '$T/ro' 'robind "$T/ro"; occ show --data "$DATA" --scene 0 --image 0 --out "$T/ro/a.png"'
 hcase fault ro-nested-out 2 '$T/ro' 'robind "$T/ro"; occ generate --preset tiny --out "$T/ro/a/b/out"'
+# Permission bits (read-only for the user who runs occbench; as root that is
+# uid 65534 through setpriv, as any other user the user itself): refused up
+# front naming the folder; the writable control shows the user can run it.
+hcase fault perm-control-detect 0 '' 'user_dir "$T/rw"; uocc detect --data "$DATA" --method bbox --out "$T/rw/d.json" && test -s "$T/rw/d.json"'
+hcase fault perm-owner-555-generate 2 '$T/ro|--out' 'user_dir "$T/ro" 555; uocc generate --preset duck --out "$T/ro/out"'
+hcase fault perm-owner-555-nested 2 '$T/ro' 'user_dir "$T/ro" 555; uocc generate --preset tiny --out "$T/ro/a/b/out"'
+hcase fault perm-no-search-score 2 '$T/ro' 'user_dir "$T/ro" 666; uocc score --data "$DATA" --detections "$W/dets.json" --out "$T/ro/r.json"'
+hcase fault perm-foreign-detect 2 '$T/ro' 'foreign_dir "$T/ro"; uocc detect --data "$DATA" --method bbox --out "$T/ro/d.json"'
+hcase fault perm-foreign-leaderboard 2 '$T/ro' 'foreign_dir "$T/ro"; mkdir "$T/res"; cp "$W/r2d.json" "$T/res/"; chmod -R a+rX "$T/res"; uocc leaderboard --results "$T/res" --out "$T/ro/lb"'
+hcase fault perm-owner-555-sweep 2 '$T/ro' 'user_dir "$T/ro" 555; uocc sweep --config "$W/sweep.json" --out "$T/ro/sw"'
+hcase fault perm-owner-555-merge 2 '$T/ro' 'user_dir "$T/ro" 555; uocc merge --out "$T/ro/out" "$W/shards"'

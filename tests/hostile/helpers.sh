@@ -304,3 +304,42 @@ immutable() {
     exit 77
   }
 }
+
+# --- permission bits, as a user they apply to ---------------------------
+# Root ignores permission bits, so these cases run occbench as an
+# unprivileged user: as root, nobody (uid and gid 65534, through setpriv,
+# no groups, no capabilities); as any other user, that user itself. A root
+# that cannot switch users (setpriv missing, or no CAP_SETUID) skips (77).
+NOBODY=65534
+as_user() {  # as_user CMD...: CMD as that user (an executable, not a function)
+  if [ "$(id -u)" != 0 ]; then
+    "$@"
+    return
+  fi
+  setpriv --reuid=$NOBODY --regid=$NOBODY --clear-groups --inh-caps=-all \
+    --bounding-set=-all "$@"
+}
+# uocc ARGS: occbench ARGS as that user (the inputs under $W readable to it).
+uocc() {
+  if [ "$(id -u)" = 0 ]; then
+    as_user true 2> "$T/setpriv.log" || {
+      echo "SKIP: cannot run as uid $NOBODY: $(cat "$T/setpriv.log")"
+      exit 77
+    }
+    chmod a+rx "$W" "$W/case" "$T"  # mktemp -d made $W 0700
+  fi
+  as_user "$OCC" "$@"
+}
+# user_dir DIR [MODE]: DIR owned by that user, with MODE (default 755).
+user_dir() {
+  mkdir -p "$1"
+  [ "$(id -u)" = 0 ] && chown $NOBODY:$NOBODY "$1"
+  chmod "${2:-755}" "$1"
+}
+# foreign_dir DIR: DIR (mode 755) owned by a user other than that one: root
+# when running as root; skipped (77) otherwise (no other owner can be made).
+foreign_dir() {
+  [ "$(id -u)" = 0 ] || { echo "SKIP: not root: cannot make a folder another user owns"; exit 77; }
+  mkdir -p "$1"
+  chmod 755 "$1"
+}
