@@ -264,8 +264,12 @@ std::shared_ptr<const LibraryModel> ModelLibrary::Build(const ModelSpec& spec) {
   }
   const Eigen::Vector3d shift(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()),
                               lo.z());
+  // Rounded to float, as the models' PLY files store them and Embree renders
+  // them: the MVEE, hull and footprint are then those of the written model,
+  // so `annotate --bop` on a generated dataset recomputes the same MVEE.
   for (TriangleMesh& p : model.parts)
-    for (Eigen::Vector3d& v : p.positions) v -= shift;
+    for (Eigen::Vector3d& v : p.positions)
+      v = (v - shift).cast<float>().cast<double>();
 
   // One part per material, in order of first appearance.
   for (const TriangleMesh& p : model.parts) {

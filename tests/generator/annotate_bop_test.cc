@@ -8,10 +8,10 @@
 // them, cam_R_w2c / cam_t_w2c dropped from scene_camera.json; variants
 // rewrite its files as real BOP datasets differ.
 //
-// Tolerances: the PLY files hold float vertices, so the MVEE annotate
-// computes from them differs from the generator's (of the double vertices)
-// by about 1e-5 mm (measured: 6.6e-6 mm on the ellipsoids, 3.8e-6 on the
-// ellipse parameters); the tests allow 5e-5 mm and 5e-5 px.
+// Tolerances: the 1e-6 mm and 1e-6 px. The generator computes each
+// MVEE from its model's vertices rounded to float, which is what the PLY
+// files hold, so annotate recomputes it from the same points; what is left
+// is the cameras recovered from the objects' poses.
 #include <gtest/gtest.h>
 #include <jpeglib.h>
 
@@ -40,7 +40,7 @@ using test::Occbench;
 using test::Quote;
 using test::RunResult;
 
-constexpr double kMm = 5e-5, kPx = 5e-5;
+constexpr double kMm = 1e-6, kPx = 1e-6;
 
 void WriteJson(const fs::path& p, const Json& j) {
   std::ofstream(p) << j.dump() << "\n";
