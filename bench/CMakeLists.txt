@@ -7,6 +7,7 @@ add_library(occ_bench
   score2d.cc
   score2d_report.cc
   score3d.cc
+  score3d_report.cc
   process.cc
   sweep.cc
   sweep_config.cc

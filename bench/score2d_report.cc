@@ -150,4 +150,15 @@ std::string FormatDetectionTable(const DetectionScoreRun& run) {
   return out;
 }
 
+Json DetectionValidationMetrics(const std::filesystem::path& dir,
+                                const std::vector<Detection>& dets) {
+  const std::map<int, SceneAnnotations> scenes = ReadAllScenes(dir);
+  const ModelCategories categories = ReadModelCategories(dir);
+  Score2dOptions half;
+  half.iou_thresholds = {0.5};
+  const Score2d s50 = ScoreDetections(dets, scenes, half, &categories);
+  const Score2d s = ScoreDetections(dets, scenes, {}, &categories);
+  return {{"AP50", s50.overall.AP_star}, {"AP_star", s.overall.AP_star}};
+}
+
 }  // namespace occ

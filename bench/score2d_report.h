@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "bench/calibration.h"
 #include "bench/result_file.h"
@@ -37,5 +38,12 @@ ResultFile DetectionResult(const DetectionScoreRun& run,
 
 // Overall metrics, then one line per visibility bin, then calibration.
 std::string FormatDetectionTable(const DetectionScoreRun& run);
+
+// Validation of a detector in training (ellipse-cnn's per-epoch check,
+// detector/cnn/cnn_train.h): {"AP50": AP* at ellipse IoU 0.5 alone,
+// "AP_star": AP* at the paper's thresholds} of `detections` on dataset
+// `dir`, over its models' categories.
+Json DetectionValidationMetrics(const std::filesystem::path& dir,
+                                const std::vector<Detection>& detections);
 
 }  // namespace occ

@@ -73,6 +73,18 @@ std::map<int, std::string> NonStaticScenes(const DatasetInfo& info) {
   return out;
 }
 
+std::string NonStaticSceneNotes(const std::filesystem::path& dataset) {
+  const std::filesystem::path info = dataset / "dataset.json";
+  if (!std::filesystem::exists(info)) return "";
+  std::string out;
+  for (const auto& [scene_id, note] : NonStaticScenes(ReadDatasetInfo(info))) {
+    out += "occbench: note: scene " + std::to_string(scene_id) + " of " + dataset.string() +
+           " is not static (" + note +
+           "): unusable for multi-view estimation, its 3D results are not meaningful\n";
+  }
+  return out;
+}
+
 DatasetInfo ReadDatasetInfo(const std::filesystem::path& path) {
   return DecodeDatasetInfo(ReadFileBytes(path), path.string());
 }

@@ -33,6 +33,9 @@ struct DatasetInfo {
 // The scenes that "source" marks as not static (annotate: objects moved, or
 // no common world frame), with the reason; empty for generated datasets.
 std::map<int, std::string> NonStaticScenes(const DatasetInfo& info);
+// What `estimate` and `score --estimates` print on stderr for those scenes of
+// the dataset folder (its dataset.json), a line each; "" for none.
+std::string NonStaticSceneNotes(const std::filesystem::path& dataset);
 
 std::string EncodeDatasetInfo(const DatasetInfo& info);
 // BadInput naming the file and field; a different "format" is refused.

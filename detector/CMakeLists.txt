@@ -17,6 +17,7 @@ add_library(occ_detector
   methods.cc
   oracle.cc
   silhouette.cc
+  train_detector.cc
   unc_model.cc
 )
 target_include_directories(occ_detector PUBLIC ${PROJECT_SOURCE_DIR}

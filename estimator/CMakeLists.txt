@@ -8,6 +8,7 @@ add_library(occ_estimator
   estimator.cc
   linear_solvers.cc
   refine.cc
+  run_estimator.cc
   tracks.cc
   view_selection.cc
 )
