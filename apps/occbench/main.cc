@@ -79,12 +79,16 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough(false);
   occ::app::VerbTable verbs;
+  // In the order of `occbench --help`.
   occ::app::AddGeometryVerbs(app, verbs);
+  occ::app::AddPerfVerbs(app, verbs);
   occ::app::AddGenerateVerbs(app, verbs);
   occ::app::AddDetectVerbs(app, verbs);
+  occ::app::AddScoreVerbs(app, verbs);
   occ::app::AddEstimateVerbs(app, verbs);
   occ::app::AddSweepVerbs(app, verbs);
   occ::app::AddShowVerbs(app, verbs);
+  occ::app::AddVerifyVerbs(app, verbs);
   occ::app::AddMergeVerbs(app, verbs);
   // CLI11 reports a mistyped verb as "A subcommand is required", naming
   // nothing: name it.

@@ -32,17 +32,15 @@ inline CLI::Validator SeedValidator() {
 
 using VerbTable = std::map<const CLI::App*, std::function<int()>>;
 
-void AddGeometryVerbs(CLI::App& app, VerbTable& verbs);  // mvee, perf
+void AddGeometryVerbs(CLI::App& app, VerbTable& verbs);  // mvee
+void AddPerfVerbs(CLI::App& app, VerbTable& verbs);      // perf
 void AddGenerateVerbs(CLI::App& app, VerbTable& verbs);  // generate
-void AddSweepVerbs(CLI::App& app, VerbTable& verbs);     // sweep, leaderboard, demo
-void AddShowVerbs(CLI::App& app, VerbTable& verbs);      // show, verify
-void AddMergeVerbs(CLI::App& app, VerbTable& verbs);     // merge
-void AddDetectVerbs(CLI::App& app, VerbTable& verbs);    // detect, train-detector, score
+void AddDetectVerbs(CLI::App& app, VerbTable& verbs);    // detect, train-detector
+void AddScoreVerbs(CLI::App& app, VerbTable& verbs);     // score
 void AddEstimateVerbs(CLI::App& app, VerbTable& verbs);  // estimate, estimate-sweep
-
-// score --estimates: O3D, axis-angle and position errors (SPEC section 6)
-// into an occbench-result/1 file; `command` is recorded in it.
-int RunScoreEstimates(const std::string& data, const std::string& estimates,
-                      const std::string& out, const std::string& command);
+void AddSweepVerbs(CLI::App& app, VerbTable& verbs);     // sweep, leaderboard, demo
+void AddShowVerbs(CLI::App& app, VerbTable& verbs);      // show
+void AddVerifyVerbs(CLI::App& app, VerbTable& verbs);    // verify
+void AddMergeVerbs(CLI::App& app, VerbTable& verbs);     // merge
 
 }  // namespace occ::app

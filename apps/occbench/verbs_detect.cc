@@ -1,24 +1,21 @@
-// detect, train-detector and score: argument parsing and dispatch to
-// detector/ and bench/ (score --estimates goes to RunScoreEstimates).
+// detect and train-detector (SPEC section 4): argument parsing and dispatch
+// to detector/ (detect.h, train_detector.h; the learned detector through
+// detector/cnn/), ellipse-cnn's validation scores from bench/.
 #include <unistd.h>
 
-#include <cmath>
 #include <cstdio>
-#include <iostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "apps/occbench/verbs.h"
 #include "bench/result_file.h"
-#include "bench/score2d.h"
 #include "bench/score2d_report.h"
 #include "dataset/detections_file.h"
-#include "dataset/estimates_file.h"
-#include "dataset/manifest.h"
-#include "dataset/models.h"
 #include "detector/cnn/cnn_detect.h"
 #include "detector/cnn/cnn_train.h"
 #include "detector/detect.h"
+#include "detector/train_detector.h"
 #include "geometry/error.h"
 
 namespace occ::app {
@@ -40,11 +37,6 @@ struct TrainArgs {
   int input_long = 256, width = 32, head = 64;
   double lr = 2e-3;
   unsigned long long seed = 1;
-};
-
-struct ScoreArgs {
-  std::string data, detections, estimates, by, out;
-  double bin_width = 0.1;
 };
 
 int RunDetectCnn(const DetectArgs& a) {
@@ -88,19 +80,6 @@ int RunDetect(const DetectArgs& a) {
   return 0;
 }
 
-// Validation AP of ellipse-cnn during training: 2D scoring from bench/ at
-// ellipse IoU 0.5 and the paper's thresholds.
-Json ValidationMetrics(const std::filesystem::path& dir,
-                       const std::vector<Detection>& dets) {
-  const std::map<int, SceneAnnotations> scenes = ReadAllScenes(dir);
-  const ModelCategories categories = ReadModelCategories(dir);
-  Score2dOptions half;
-  half.iou_thresholds = {0.5};
-  const Score2d s50 = ScoreDetections(dets, scenes, half, &categories);
-  const Score2d s = ScoreDetections(dets, scenes, {}, &categories);
-  return {{"AP50", s50.overall.AP_star}, {"AP_star", s.overall.AP_star}};
-}
-
 int RunTrainCnn(const TrainArgs& a, const std::string& command) {
   cnn::CnnTrainOptions o;
   for (const std::string& d : a.data) o.data.push_back(d);
@@ -118,7 +97,7 @@ int RunTrainCnn(const TrainArgs& a, const std::string& command) {
   o.seed = a.seed;
   o.progress = isatty(2) != 0;
   o.command = command;
-  o.validate = ValidationMetrics;
+  o.validate = DetectionValidationMetrics;
   const cnn::CnnTrainSummary s = cnn::TrainCnn(o);
   std::printf("wrote %s: %d iterations (from %d) in %.1f s\n", a.out.c_str(),
               s.iterations, s.start_iteration, s.seconds);
@@ -136,82 +115,20 @@ int RunTrain(const TrainArgs& a, const std::string& command) {
                    "only ellipse-cnn trains in iterations (ellipse-unc is a "
                    "closed fit)");
   }
-  std::vector<std::vector<TrainingSample>> sets;
-  Json datasets = Json::array();
-  size_t total = 0;
-  for (const std::string& d : a.data) {
-    sets.push_back(CollectTrainingSamples(d, a.threads));
-    const std::vector<TrainingSample>& s = sets.back();
-    total += s.size();
-    datasets.push_back(
-        {{"path", d}, {"dataset", DatasetHash(d)}, {"instances", s.size()}});
-  }
-  // Each dataset weighs the same in the loss, however many instances it has.
-  std::vector<TrainingSample> samples;
-  for (std::vector<TrainingSample>& s : sets) {
-    for (TrainingSample& t : s) {
-      t.weight = double(total) / (sets.size() * s.size());
-      samples.push_back(t);
-    }
-  }
-  UncModel m = TrainUncModel(samples);
-  m.training["balance"] = "each dataset weighs the same";
-  m.training["datasets"] = datasets;
-  m.training["command"] = command;
-  WriteModel(a.out, m);
-  // In-sample calibration, for a first look.
-  std::array<int, 6> inside{};
-  for (const TrainingSample& t : samples) {
-    const UncPrediction p = PredictUnc(m, t.features, t.fit);
-    const auto e = OffsetErrors(t.gt, p.offsets);
-    for (int j = 0; j < 6; ++j) inside[j] += std::abs(e[j]) <= p.sigma[j];
-  }
+  TrainDetectorOptions o;
+  o.data.assign(a.data.begin(), a.data.end());
+  o.out = a.out;
+  o.threads = a.threads;
+  o.command = command;
+  const TrainDetectorSummary s = TrainUncDetector(o);
   std::printf(
       "wrote %s: trained on %zu instances; in-sample share within 1 "
       "sigma:",
-      a.out.c_str(), samples.size());
-  for (int j = 0; j < 6; ++j)
-    std::printf(" %.3f", double(inside[j]) / samples.size());
+      a.out.c_str(), s.instances);
+  for (double share : s.within_one_sigma) std::printf(" %.3f", share);
   std::printf("\n");
   return 0;
 }
-
-int RunScore(const ScoreArgs& a, const std::string& command) {
-  if (a.detections.empty() == a.estimates.empty()) {
-    throw BadInput("", "--detections/--estimates",
-                   "give exactly one of --detections FILE or --estimates FILE");
-  }
-  if (!a.estimates.empty()) {
-    return RunScoreEstimates(a.data, a.estimates, a.out, command);
-  }
-  Score2dOptions o;
-  if (!a.by.empty()) {
-    if (a.by != "visibility") {
-      throw BadInput("", "--by",
-                     "expected 'visibility', got '" + ShortValue(a.by) + "'");
-    }
-    if (!(a.bin_width > 0 && a.bin_width <= 1)) {
-      throw BadInput("", "--bin-width", "expected a width in (0, 1]");
-    }
-    // Scoring is linear in the number of bins (1 / width, rounded up).
-    if (std::ceil(1 / a.bin_width - 1e-9) > kMaxVisibilityBins) {
-      char least[32];
-      std::snprintf(least, sizeof least, "%g", 1.0 / kMaxVisibilityBins);
-      throw BadInput("", "--bin-width",
-                     "expected a width giving at most " +
-                         std::to_string(kMaxVisibilityBins) +
-                         " visibility bins (a width of at least " + least +
-                         "; README, Input limits)");
-    }
-    o.bin_width = a.bin_width;
-  }
-  const DetectionScoreRun run = ScoreDetectionsFile(a.data, a.detections, o);
-  WriteResult(a.out, DetectionResult(run, a.detections, command));
-  std::cout << FormatDetectionTable(run) << "wrote " << a.out << "\n";
-  return 0;
-}
-
-std::string Quoted(std::vector<std::string> argv) { return ShellCommand(argv); }
 
 }  // namespace
 
@@ -279,32 +196,7 @@ void AddDetectVerbs(CLI::App& app, VerbTable& verbs) {
       std::snprintf(lr, sizeof lr, "%.6g", t.lr);
       argv.insert(argv.end(), {"--lr", lr, "--seed", std::to_string(t.seed)});
     }
-    return RunTrain(t, Quoted(argv));
-  };
-
-  static ScoreArgs s;
-  CLI::App* score =
-      app.add_subcommand("score", "Score detections or estimates");
-  score->add_option("--data", s.data, "Dataset folder")->required();
-  score->add_option("--detections", s.detections, "Detections file");
-  score->add_option("--estimates", s.estimates, "Estimates file");
-  score->add_option("--by", s.by, "Breakdown (visibility)");
-  score->add_option("--bin-width", s.bin_width,
-                    "Visibility bin width (default 0.1)");
-  score->add_option("--out", s.out, "Result file")->required();
-  verbs[score] = [] {
-    std::vector<std::string> argv = {"occbench", "score", "--data", s.data};
-    if (!s.detections.empty())
-      argv.insert(argv.end(), {"--detections", s.detections});
-    if (!s.estimates.empty())
-      argv.insert(argv.end(), {"--estimates", s.estimates});
-    if (!s.by.empty()) {
-      char w[32];
-      std::snprintf(w, sizeof w, "%.15g", s.bin_width);
-      argv.insert(argv.end(), {"--by", s.by, "--bin-width", w});
-    }
-    argv.insert(argv.end(), {"--out", s.out});
-    return RunScore(s, Quoted(argv));
+    return RunTrain(t, ShellCommand(argv));
   };
 }
 

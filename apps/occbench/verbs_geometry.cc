@@ -1,4 +1,4 @@
-// mvee (one mesh, or --bundled: the table of every bundled model) and perf.
+// mvee (one mesh, or --bundled: the table of every bundled model).
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -8,7 +8,6 @@
 #include "apps/occbench/verbs.h"
 #include "geometry/error.h"
 #include "geometry/mvee.h"
-#include "perf/perf.h"
 #include "scenes/bundled_models.h"
 #include "scenes/mesh_loader.h"
 
@@ -102,18 +101,6 @@ void AddGeometryVerbs(CLI::App& app, VerbTable& verbs) {
   m->add_flag("--json", mvee.json, "Print JSON");
   m->add_flag("--bundled", mvee.bundled, "The table of every bundled model");
   verbs[m] = [] { return RunMvee(mvee); };
-
-  static PerfOptions perf{DefaultModelsDir(), "", 7};
-  CLI::App* p = app.add_subcommand(
-      "perf", "Perf harness: one figure per line, 'name: value unit'");
-  p->add_option("--filter", perf.filter, "Run only cases whose name contains this");
-  p->add_option("--repeats", perf.repeats, "Timed runs per case (median)")
-      ->check(CLI::Range(1, 1000));
-  p->add_option("--models-dir", perf.models_dir, "assimp-testmodels folder");
-  verbs[p] = [] {
-    RunPerf(perf, std::cout);
-    return 0;
-  };
 }
 
 }  // namespace occ::app

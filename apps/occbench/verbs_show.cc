@@ -1,13 +1,10 @@
-// show (overlay pictures, bench/overlay.h) and verify (dataset check,
-// dataset/verify.h), SPEC section 4: argument parsing and dispatch only.
+// show (overlay pictures, bench/overlay.h), SPEC section 4: argument parsing
+// and dispatch only.
 #include <cstdio>
-#include <iostream>
 #include <string>
-#include <vector>
 
 #include "apps/occbench/verbs.h"
 #include "bench/overlay.h"
-#include "dataset/verify.h"
 #include "geometry/error.h"
 
 namespace occ::app {
@@ -51,16 +48,6 @@ int RunShow(const ShowArgs& a) {
   return 0;
 }
 
-int RunVerify(const std::string& data, int threads) {
-  const VerifyReport r = VerifyDataset(data, threads);
-  if (r.ok()) {
-    std::cout << data << ": " << r.Summary();
-    return 0;
-  }
-  std::cerr << data << ": dataset check failed:\n" << r.Summary(20);
-  return 2;
-}
-
 }  // namespace
 
 void AddShowVerbs(CLI::App& app, VerbTable& verbs) {
@@ -91,17 +78,6 @@ void AddShowVerbs(CLI::App& app, VerbTable& verbs) {
   show->add_flag("--no-labels", s.no_labels,
                  "Shapes only: no visibilities, scores, sigmas or legend");
   verbs[show] = [] { return RunShow(s); };
-
-  static std::string vdata;
-  static int vthreads = 0;
-  CLI::App* verify = app.add_subcommand(
-      "verify",
-      "Check a dataset: manifest, JSON formats (SPEC section 3), masks "
-      "against the counts and boxes; exit 2 listing what is wrong");
-  verify->add_option("--data", vdata, "Dataset folder")->required();
-  verify->add_option("--threads", vthreads, "Worker threads (0: all cores)")
-      ->check(CLI::Range(0, 1024));
-  verbs[verify] = [] { return RunVerify(vdata, vthreads); };
 }
 
 }  // namespace occ::app
