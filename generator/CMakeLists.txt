@@ -5,6 +5,12 @@ add_library(occ_generator
   config.cc
   presets.cc
   annotate.cc
+  streams.cc
+  plan_models.cc
+  plan_draws.cc
+  occluders.cc
+  plan_static.cc
+  plan_per_view.cc
   scene_plan.cc
   progress.cc
   generator.cc

@@ -14,6 +14,12 @@
 //    every target's visibility falls in the range (up to max_tries draws).
 // When the range cannot be met: occ::Error kBadInput naming the config file,
 // the field "visibility.range", the scene, the range and what was reached.
+//
+// The planner's files: plan_models (the models and their renderer
+// handles), plan_draws (what both planners draw and measure: objects,
+// layout, cameras, lights, backgrounds, visibility), occluders (per-view
+// occluder draws and the aimed fallback), plan_static, plan_per_view, and
+// streams (every random sub-stream by name).
 #pragma once
 
 #include <memory>
@@ -22,21 +28,12 @@
 
 #include "generator/annotate.h"
 #include "generator/config.h"
+#include "generator/plan_models.h"
+#include "geometry/error.h"
 #include "renderer/renderer.h"
 #include "scenes/layout.h"
 
 namespace occ {
-
-// The dataset's models: every model a config can place, with its obj_id.
-struct ModelSet {
-  std::vector<std::shared_ptr<const LibraryModel>> models;  // obj_id = index + 1
-  // Per config group: per pool entry, the variants' indices into `models`.
-  std::vector<std::vector<std::vector<int>>> group_models;
-  std::shared_ptr<const LibraryModel> leaf;  // canopy leaves, or null
-};
-
-ModelSet ResolveModels(const GeneratorConfig& config, const std::string& file,
-                       ModelLibrary* library);
 
 struct PlannedView {
   Camera camera;
@@ -56,37 +53,10 @@ struct PlannedScene {
   std::vector<PlannedView> views;            // im_id order
   // Appearance of each layout object (drawn per scene), or empty when the
   // config randomises none (generator/config.h AppearanceConfig); the
-  // ground plane's. Drawn from Purpose::kMaterial streams: instance i of
-  // the layout (seed, scene, 0, i), the plane (seed, scene, 0, 2^32), extra
-  // k of view v (seed, scene, v, 2^33 + k).
+  // ground plane's. Drawn from generator/streams.h kObjectAppearance,
+  // kPlaneAppearance and kExtraAppearance.
   std::vector<Appearance> appearance;
   Appearance plane_appearance;
-};
-
-// Renderer models for library models and static meshes, added once.
-class RenderModels {
- public:
-  explicit RenderModels(Renderer* renderer) : renderer_(renderer) {}
-  // One handle per material part (textures kept): unannotated geometry.
-  const std::vector<int>& Handles(const LibraryModel* model);
-  // The handle of the model's merged mesh (LibraryModel::mesh): what an
-  // annotated instance of a model of several parts is drawn with.
-  int Merged(const LibraryModel* model);
-  int Static(const TriangleMesh* mesh);
-  // Instances of a layout plus per-view extras (labels = inst_ids), with
-  // the appearances of PlannedScene and PlannedView where given (a null or
-  // empty list: the models' own colours).
-  std::vector<RenderInstance> Instances(const Layout& layout,
-                                        const std::vector<PlacedObject>& extra,
-                                        const std::vector<Appearance>* appearance = nullptr,
-                                        const std::vector<Appearance>* extra_appearance = nullptr,
-                                        const Appearance* plane_appearance = nullptr);
-
- private:
-  Renderer* renderer_;
-  std::map<const LibraryModel*, std::vector<int>> handles_;
-  std::map<const LibraryModel*, int> merged_;
-  std::map<std::string, int> static_keys_;
 };
 
 struct PlanContext {
@@ -95,6 +65,10 @@ struct PlanContext {
   const ModelSet* models = nullptr;
   Renderer* renderer = nullptr;
   RenderModels* render_models = nullptr;
+  // Bad input about the config's `field`, naming the config.
+  Error Bad(const std::string& field, const std::string& message) const {
+    return BadInput(file, field, message);
+  }
 };
 
 // The K of every view (scenes/trajectory.h's IntrinsicsFromFov of the
