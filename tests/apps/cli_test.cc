@@ -2,7 +2,6 @@
 // verb, `mvee` output, and every file under assimp-testmodels fed to `mvee`
 // (each must give 0 or 2, never a crash).
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <array>
@@ -14,36 +13,23 @@
 #include <thread>
 #include <vector>
 
+#include "tests/common/cli.h"
+
 namespace {
 
-struct RunResult {
-  int status = -1;  // exit status, or 128 + signal, or -1
-  std::string out;  // stdout and stderr together
-};
-
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-RunResult Occbench(const std::string& args) {
-  // `timeout` turns a hang into status 124 rather than a stuck test.
-  const std::string cmd =
-      "timeout 120 " + Quote(OCC_BINARY) + " " + args + " 2>&1";
-  RunResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  if (WIFEXITED(st)) r.status = WEXITSTATUS(st);
-  else if (WIFSIGNALED(st)) r.status = 128 + WTERMSIG(st);
-  return r;
-}
+using occ::test::Quote;
+using occ::test::RunResult;
 
 const std::string kModels = OCC_MODELS_DIR;
+
+// Every command of this suite is a quick one, bounded at 120 s rather than
+// cli.h's hang guard: `mvee` of a test model or broken file that takes
+// longer (status 124) fails its test as a crash does.
+constexpr int kQuickTimeoutS = 120;
+
+RunResult Occbench(const std::string& args) {
+  return occ::test::Occbench(args, kQuickTimeoutS);
+}
 
 TEST(Cli, HelpForEveryVerb) {
   EXPECT_EQ(Occbench("--help").status, 0);

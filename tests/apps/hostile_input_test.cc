@@ -11,14 +11,13 @@
 #include <string>
 
 #include "tests/common/cli.h"
+#include "tests/common/temp_folder.h"
+#include "tests/common/tiny_dataset.h"
 
-namespace occ {
+namespace occ::test {
 namespace {
 
 namespace fs = std::filesystem;
-using test::Occbench;
-using test::Quote;
-using test::RunResult;
 
 std::string Nested(int depth) {
   std::string s;
@@ -40,23 +39,20 @@ void ExpectBadInput(const RunResult& r, const std::string& names) {
   EXPECT_LT(r.out.size(), 2000u) << r.out.substr(0, 2000);
 }
 
+// data_: the shared tiny dataset (tests/common/tiny_dataset.h), read only;
+// the tests that damage a dataset copy it into their folder first.
 class HostileInput : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    tmp_ = new test::TempFolder("occ_hostile_test");
-    data_ = tmp_->path() / "tiny";
-    const RunResult r =
-        Occbench("generate --preset tiny --threads 2 --out " + Quote(data_.string()));
-    ASSERT_EQ(r.status, 0) << r.out;
+    tmp_ = new TempFolder("occ_hostile_test");
   }
   static void TearDownTestSuite() { delete tmp_; }
   fs::path Path(const std::string& name) const { return tmp_->path() / name; }
 
-  static test::TempFolder* tmp_;
-  static fs::path data_;
+  static TempFolder* tmp_;
+  const fs::path data_ = TinyDataset();
 };
-test::TempFolder* HostileInput::tmp_ = nullptr;
-fs::path HostileInput::data_;
+TempFolder* HostileInput::tmp_ = nullptr;
 
 TEST_F(HostileInput, DeepConfigsExitTwoNamingTheFileAndTheDepthLimit) {
   const std::string deep = Nested(100000);
@@ -265,7 +261,7 @@ TEST_F(HostileInput, ALongSplitNameIsRefusedQuotedShort) {
   const fs::path copy = Path("split_ds");
   fs::remove_all(copy);
   fs::copy(data_, copy, fs::copy_options::recursive);
-  std::string info = test::ReadText(copy / "dataset.json");
+  std::string info = ReadText(copy / "dataset.json");
   const std::string key = "\"split\": \"test\"";
   ASSERT_NE(info.find(key), std::string::npos);
   info.replace(info.find(key), key.size(),
@@ -355,4 +351,4 @@ TEST_F(HostileInput, SeedsThatAreNotNonNegative64BitDecimalsAreRefused) {
 }
 
 }  // namespace
-}  // namespace occ
+}  // namespace occ::test

@@ -13,6 +13,5 @@ occ_test(bench_sweep_test SOURCES sweep_test.cc leaderboard_test.cc
          sweep_associate_test.cc LIBS occ_bench)
 target_include_directories(bench_sweep_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(bench_sweep_test occbench)
-# Generates the tiny preset with the occbench binary, then draws on it.
-occ_test(bench_overlay_test SOURCES overlay_test.cc LIBS occ_bench)
-add_dependencies(bench_overlay_test occbench)
+# Draws on the shared tiny dataset.
+occ_test(bench_overlay_test SOURCES overlay_test.cc LIBS occ_bench TINY)

@@ -6,8 +6,6 @@
 #include "bench/overlay.h"
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -18,22 +16,21 @@
 #include "dataset/manifest.h"
 #include "dataset/png_io.h"
 #include "geometry/error.h"
-#include "tests/dataset/temp_dir.h"
+#include "tests/common/cli.h"
+#include "tests/common/temp_folder.h"
+#include "tests/common/tiny_dataset.h"
 
 namespace occ {
 namespace {
 
 namespace fs = std::filesystem;
 
+// occbench ARGS: its exit status, its stderr into *err.
 int RunOccbench(const std::string& args, std::string* err = nullptr) {
-  const std::string base = fs::temp_directory_path() /
-                           ("occ_overlay_cmd_" + std::to_string(::getpid()));
-  const std::string cmd =
-      std::string(OCC_BINARY) + " " + args + " >/dev/null 2>'" + base + ".err'";
-  const int status = std::system(cmd.c_str());
-  if (err) *err = ReadFileBytes(base + ".err");
-  fs::remove(base + ".err");
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const test::RunResult r =
+      test::Occbench(args, test::kTimeoutS, test::Stderr::kApart);
+  if (err) *err = r.err;
+  return r.status;
 }
 
 using Rgb = std::array<int, 3>;
@@ -52,11 +49,11 @@ Rgb At(const ImageRgb8& img, int u, int v) {
 
 class OverlayTiny : public ::testing::Test {
  protected:
+  // The shared tiny dataset (tests/common/tiny_dataset.h) and its exact
+  // detections.
   static void SetUpTestSuite() {
-    dir_ = new test::TempDir();
+    dir_ = new test::TempFolder();
     const std::string d = data().string();
-    ASSERT_EQ(
-        RunOccbench("generate --preset tiny --threads 2 --out '" + d + "'"), 0);
     ASSERT_EQ(RunOccbench("detect --data '" + d +
                           "' --method oracle-noise --noise 0 --out '" +
                           detections().string() + "'"),
@@ -66,7 +63,7 @@ class OverlayTiny : public ::testing::Test {
     delete dir_;
     dir_ = nullptr;
   }
-  static fs::path data() { return dir_->path() / "tiny"; }
+  static fs::path data() { return test::TinyDataset(); }
   static fs::path detections() { return dir_->path() / "exact.json"; }
 
   // Over all views, the share of points along each GT ellipse (wholly inside
@@ -108,10 +105,10 @@ class OverlayTiny : public ::testing::Test {
     return total ? double(hits) / total : 0;
   }
 
-  static test::TempDir* dir_;
-  test::TempDir work_;
+  static test::TempFolder* dir_;
+  test::TempFolder work_;
 };
-test::TempDir* OverlayTiny::dir_ = nullptr;
+test::TempFolder* OverlayTiny::dir_ = nullptr;
 
 TEST_F(OverlayTiny, GtEllipsesAreGreenWhereTheyRun) {
   const OverlayInputs in = LoadOverlayInputs(data(), 0);

@@ -11,14 +11,11 @@
 
 #include "tests/common/cli.h"
 
-namespace occ {
+namespace occ::test {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-using test::Occbench;
-using test::Quote;
-using test::ReadText;
 
 json Load(const fs::path& p) { return json::parse(ReadText(p)); }
 void Save(const fs::path& p, const json& j) { std::ofstream(p) << j.dump(); }
@@ -26,18 +23,18 @@ void Save(const fs::path& p, const json& j) { std::ofstream(p) << j.dump(); }
 class ScoreCategoryCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new test::TempFolder("occ_score_category");
+    dir_ = new TempFolder("occ_score_category");
     // tiny without shape variants: duck, cup, fruit and teapot, one obj_id
     // each.
     Save(Path("one.json"), json::parse(R"({"preset": "tiny", "objects": [
            {"model": "duck", "size_mm": 110, "count": 1, "role": "target"},
            {"model": ["cup", "fruit", "teapot"], "size_mm": 100, "count": 3,
             "role": "distractor", "vary_shape": false}]})"));
-    const test::RunResult g =
+    const RunResult g =
         Occbench("generate --config " + Quote(Path("one.json")) + " --out " +
                  Quote(Data()));
     ASSERT_EQ(g.status, 0) << g.out;
-    const test::RunResult d =
+    const RunResult d =
         Occbench("detect --data " + Quote(Data()) + " --method maskfit --out " +
                  Quote(Path("obj.json")));
     ASSERT_EQ(d.status, 0) << d.out;
@@ -58,15 +55,15 @@ class ScoreCategoryCli : public ::testing::Test {
     }
     return d;
   }
-  static test::RunResult Score(const std::string& dets,
+  static RunResult Score(const std::string& dets,
                                const std::string& out) {
     return Occbench("score --data " + Quote(Data()) + " --detections " +
                     Quote(dets) + " --out " + Quote(out));
   }
-  static test::TempFolder* dir_;
+  static TempFolder* dir_;
 };
 
-test::TempFolder* ScoreCategoryCli::dir_ = nullptr;
+TempFolder* ScoreCategoryCli::dir_ = nullptr;
 
 TEST_F(ScoreCategoryCli, OneModelPerCategoryScoresAsObjIds) {
   const json info = Load(fs::path(Data()) / "models" / "models_info.json");
@@ -74,9 +71,9 @@ TEST_F(ScoreCategoryCli, OneModelPerCategoryScoresAsObjIds) {
   for (const auto& [id, m] : info.items()) categories.insert(m["category"]);
   ASSERT_EQ(categories.size(), info.size());  // one to one
   Save(Path("cat.json"), ByCategory());
-  const test::RunResult a = Score(Path("obj.json"), Path("r_obj.json"));
+  const RunResult a = Score(Path("obj.json"), Path("r_obj.json"));
   ASSERT_EQ(a.status, 0) << a.out;
-  const test::RunResult b = Score(Path("cat.json"), Path("r_cat.json"));
+  const RunResult b = Score(Path("cat.json"), Path("r_cat.json"));
   ASSERT_EQ(b.status, 0) << b.out;
   const json ra = Load(Path("r_obj.json")), rb = Load(Path("r_cat.json"));
   EXPECT_GT(ra["metrics"]["AP_star"].get<double>(), 0);
@@ -114,7 +111,7 @@ TEST_F(ScoreCategoryCli, RefusesMalformedCategoryFiles) {
     SCOPED_TRACE(c.what);
     const std::string path = Path("bad.json"), out = Path("r_bad.json");
     Save(path, c.file);
-    const test::RunResult r = Score(path, out);
+    const RunResult r = Score(path, out);
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_NE(r.out.find(path), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("'" + c.field + "'"), std::string::npos) << r.out;
@@ -123,4 +120,4 @@ TEST_F(ScoreCategoryCli, RefusesMalformedCategoryFiles) {
 }
 
 }  // namespace
-}  // namespace occ
+}  // namespace occ::test

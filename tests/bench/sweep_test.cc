@@ -19,13 +19,10 @@
 #include "dataset/sha256.h"
 #include "tests/common/cli.h"
 
-namespace occ {
+namespace occ::test {
 namespace {
 
 namespace fs = std::filesystem;
-using test::Occbench;
-using test::Quote;
-using test::RunResult;
 
 // A sweep over the tiny preset: datasets a and b (b with 6 views), the box
 // and ellipse-unc detectors, ellipse-plus on all and half of the views.
@@ -75,7 +72,7 @@ Json WithoutTiming(const std::string& text) {
 
 class SweepCli : public ::testing::Test {
  protected:
-  test::TempFolder tmp_{"occ_sweep_test"};
+  TempFolder tmp_{"occ_sweep_test"};
   fs::path config_ = tmp_.path() / "sweep.json";
   fs::path out_ = tmp_.path() / "out";
 
@@ -186,7 +183,7 @@ TEST_F(SweepCli, ResultNamesTheDatasetAndItsCommandReproducesIt) {
   fs::create_directories(again / "estimates" / "a");
   fs::create_directories(again / "scores" / "a");
   const std::string bin = fs::path(OCC_BINARY).parent_path().string();
-  const RunResult run = test::Shell("PATH=" + Quote(bin) + ":$PATH; " + cmd);
+  const RunResult run = Shell("PATH=" + Quote(bin) + ":$PATH; " + cmd);
   ASSERT_EQ(run.status, 0) << cmd << "\n" << run.out;
   const ResultFile mine =
       ReadResult(again / "scores" / "a" / "estimate-ellipse-plus-ratio-0.5.json");
@@ -292,4 +289,4 @@ TEST(SweepConfig, BundledConfigsParseAndExpandBinsAndSeeds) {
 }
 
 }  // namespace
-}  // namespace occ
+}  // namespace occ::test

@@ -24,9 +24,8 @@ occ_test(dataset_detections_test SOURCES detections_file_test.cc LIBS occ_datase
 
 occ_test(dataset_estimates_test SOURCES estimates_file_test.cc LIBS occ_dataset)
 
-# Generates the tiny preset with the occbench binary, then damages copies.
-occ_test(dataset_verify_test SOURCES verify_test.cc LIBS occ_dataset)
-add_dependencies(dataset_verify_test occbench)
+# Damages copies of the shared tiny dataset.
+occ_test(dataset_verify_test SOURCES verify_test.cc LIBS occ_dataset TINY)
 
 # Hostile JSON and files: nesting, duplicate keys, size limits, long values.
 occ_test(dataset_hostile_input_test SOURCES hostile_input_test.cc LIBS occ_dataset)

@@ -6,7 +6,7 @@
 #include <stdexcept>
 
 #include "geometry/error.h"
-#include "tests/dataset/temp_dir.h"
+#include "tests/common/temp_folder.h"
 
 namespace occ {
 namespace {
@@ -15,7 +15,7 @@ namespace fs = std::filesystem;
 using test::Entries;
 
 TEST(AtomicIo, WriteFileAtomicReplacesAndLeavesNoTemporary) {
-  test::TempDir dir;
+  test::TempFolder dir;
   const fs::path p = dir.path() / "a.json";
   WriteFileAtomic(p, "first");
   WriteFileAtomic(p, "second, longer");
@@ -24,7 +24,7 @@ TEST(AtomicIo, WriteFileAtomicReplacesAndLeavesNoTemporary) {
 }
 
 TEST(AtomicIo, WriteIntoMissingFolderFailsAndLeavesNothing) {
-  test::TempDir dir;
+  test::TempFolder dir;
   try {
     WriteFileAtomic(dir.path() / "no" / "a.json", "x");
     FAIL();
@@ -36,7 +36,7 @@ TEST(AtomicIo, WriteIntoMissingFolderFailsAndLeavesNothing) {
 }
 
 TEST(AtomicIo, ReadMissingFileIsBadInputNamingIt) {
-  test::TempDir dir;
+  test::TempFolder dir;
   try {
     ReadFileBytes(dir.path() / "missing.json");
     FAIL();
@@ -47,7 +47,7 @@ TEST(AtomicIo, ReadMissingFileIsBadInputNamingIt) {
 }
 
 TEST(StagedDirectory, CommitRenamesIntoPlace) {
-  test::TempDir dir;
+  test::TempFolder dir;
   const fs::path target = dir.path() / "sub" / "out";
   {
     StagedDirectory staged(target, false);
@@ -62,7 +62,7 @@ TEST(StagedDirectory, CommitRenamesIntoPlace) {
 }
 
 TEST(StagedDirectory, ExceptionLeavesNothingBehind) {
-  test::TempDir dir;
+  test::TempFolder dir;
   const fs::path target = dir.path() / "out";
   try {
     StagedDirectory staged(target, false);
@@ -75,7 +75,7 @@ TEST(StagedDirectory, ExceptionLeavesNothingBehind) {
 }
 
 TEST(StagedDirectory, RefusesExistingTargetWithoutForce) {
-  test::TempDir dir;
+  test::TempFolder dir;
   const fs::path target = dir.path() / "out";
   fs::create_directory(target);
   WriteFile(target / "old.txt", "old");
@@ -92,7 +92,7 @@ TEST(StagedDirectory, RefusesExistingTargetWithoutForce) {
 }
 
 TEST(StagedDirectory, ForceReplacesWholeFolder) {
-  test::TempDir dir;
+  test::TempFolder dir;
   const fs::path target = dir.path() / "out";
   fs::create_directory(target);
   WriteFile(target / "old.txt", "old");
@@ -108,7 +108,7 @@ TEST(StagedDirectory, ForceReplacesWholeFolder) {
 }
 
 TEST(StagedDirectory, ForceRefusesFolderWithoutMarker) {
-  test::TempDir dir;
+  test::TempFolder dir;
   const fs::path target = dir.path() / "home";
   fs::create_directory(target);
   WriteFile(target / "thesis.tex", "precious");
@@ -121,7 +121,7 @@ TEST(StagedDirectory, ForceRefusesFolderWithoutMarker) {
 }
 
 TEST(StagedDirectory, ForceRefusesFileAndCurrentDirectory) {
-  test::TempDir dir;
+  test::TempFolder dir;
   WriteFile(dir.path() / "file", "x");
   EXPECT_THROW(StagedDirectory(dir.path() / "file", true), Error);
   const fs::path cwd = fs::current_path();
@@ -132,7 +132,7 @@ TEST(StagedDirectory, ForceRefusesFileAndCurrentDirectory) {
 }
 
 TEST(StagedDirectory, TrailingSlashNamesTheSameFolder) {
-  test::TempDir dir;
+  test::TempFolder dir;
   {
     StagedDirectory staged(dir.path() / "out/", false);
     WriteFile(staged.path() / "a", "a");

@@ -12,7 +12,7 @@
 
 #include "dataset/atomic_io.h"
 #include "geometry/error.h"
-#include "tests/dataset/temp_dir.h"
+#include "tests/common/temp_folder.h"
 
 namespace occ {
 namespace {
@@ -151,7 +151,7 @@ TEST(DatasetTestTargets, SortedByImageOneElementPerLine) {
 }
 
 TEST(DatasetLinkOrCopyFile, RegularFileWithTheSameBytes) {
-  test::TempDir dir;
+  test::TempFolder dir;
   const fs::path from = dir.path() / "a.ply", to = dir.path() / "b.ply";
   WriteFile(from, std::string("ply\0binary", 10));
   LinkOrCopyFile(from, to);
@@ -166,7 +166,7 @@ TEST(DatasetLinkOrCopyFile, RegularFileWithTheSameBytes) {
 TEST(DatasetLinkOrCopyFile, CopiesAcrossFileSystems) {
   // /dev/shm is usually another file system than the temp folder, where no
   // hard link can be made.
-  test::TempDir dir;
+  test::TempFolder dir;
   struct stat a, b;
   if (::stat(dir.path().c_str(), &a) != 0 || ::stat("/dev/shm", &b) != 0 ||
       a.st_dev == b.st_dev || ::access("/dev/shm", W_OK) != 0) {

@@ -3,7 +3,6 @@
 // files the way bop_toolkit's inout.load_json(keys_to_int=True) does.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <stdexcept>
 
 #include "dataset/atomic_io.h"
@@ -15,7 +14,8 @@
 #include "dataset/png_io.h"
 #include "dataset/scene_io.h"
 #include "geometry/error.h"
-#include "tests/dataset/temp_dir.h"
+#include "tests/common/cli.h"
+#include "tests/common/temp_folder.h"
 
 namespace occ {
 namespace {
@@ -101,7 +101,7 @@ void WriteTinyDataset(const fs::path& root) {
 }
 
 TEST(Dataset, StagedWriteCommitVerifyAndReadBack) {
-  test::TempDir dir;
+  test::TempFolder dir;
   const fs::path out = dir.path() / "ds";
   {
     StagedDirectory staged(out, false, kDatasetJsonName);
@@ -111,10 +111,9 @@ TEST(Dataset, StagedWriteCommitVerifyAndReadBack) {
   EXPECT_EQ(test::Entries(dir.path()), std::vector<std::string>{"ds"});
   EXPECT_TRUE(VerifyManifest(out).ok());
   const std::string cd = "cd '" + out.string() + "' && ";
-  EXPECT_EQ(
-      std::system(
-          (cd + "sha256sum -c --quiet --strict " + kManifestName).c_str()),
-      0);
+  const test::RunResult sum =
+      test::Shell(cd + "sha256sum -c --quiet --strict " + kManifestName);
+  EXPECT_EQ(sum.status, 0) << sum.out;
   const SceneAnnotations a = ReadSceneAnnotations(SceneDir(out, "test", 0));
   EXPECT_EQ(a.gt_info.at(1)[0].px_count_visib, 25);
   const ImageGray8 m =
@@ -128,13 +127,13 @@ TEST(Dataset, StagedWriteCommitVerifyAndReadBack) {
   EXPECT_EQ(ReadModelsInfo(ModelsInfoPath(out)).at(1).diameter, 50);
 
   // Same inputs, same bytes: the dataset hash is reproducible.
-  test::TempDir again;
+  test::TempFolder again;
   WriteTinyDataset(again.path());
   EXPECT_EQ(DatasetHash(again.path()), DatasetHash(out));
 }
 
 TEST(Dataset, FailureMidwayLeavesNoOutputFolder) {
-  test::TempDir dir;
+  test::TempFolder dir;
   try {
     StagedDirectory staged(dir.path() / "ds", false);
     WriteTinyDataset(staged.path());
@@ -145,10 +144,10 @@ TEST(Dataset, FailureMidwayLeavesNoOutputFolder) {
 }
 
 TEST(Dataset, PythonJsonReadsEveryFileAsBopToolkitDoes) {
-  if (std::system("python3 -c 'import json' >/dev/null 2>&1") != 0) {
+  if (test::Shell("python3 -c 'import json'").status != 0) {
     GTEST_SKIP() << "python3 not available";
   }
-  test::TempDir dir;
+  test::TempFolder dir;
   WriteTinyDataset(dir.path());
   // bop_toolkit's load_json(keys_to_int=True), then the reshapes of
   // load_scene_camera / load_scene_gt, with plain lists.
@@ -187,7 +186,8 @@ print('ok')
   WriteFile(dir.path() / "check.py", script);
   const std::string cmd = "python3 '" + (dir.path() / "check.py").string() +
                           "' '" + dir.path().string() + "'";
-  EXPECT_EQ(std::system(cmd.c_str()), 0);
+  const test::RunResult r = test::Shell(cmd);
+  EXPECT_EQ(r.status, 0) << r.out;
 }
 
 }  // namespace

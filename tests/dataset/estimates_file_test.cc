@@ -8,7 +8,7 @@
 #include <functional>
 
 #include "geometry/error.h"
-#include "tests/dataset/temp_dir.h"
+#include "tests/common/temp_folder.h"
 
 namespace occ {
 namespace {
@@ -75,7 +75,7 @@ TEST(EstimatesFile, RoundTripIsExact) {
 }
 
 TEST(EstimatesFile, WriteAndReadFile) {
-  test::TempDir dir;
+  test::TempFolder dir;
   const auto path = dir.path() / "est.json";
   WriteEstimates(path, Sample());
   EXPECT_EQ(ReadEstimates(path).estimates.size(), 2u);

@@ -15,7 +15,7 @@
 #include "dataset/json_util.h"
 #include "dataset/strict_json.h"
 #include "geometry/error.h"
-#include "tests/dataset/temp_dir.h"
+#include "tests/common/temp_folder.h"
 
 namespace occ {
 namespace {
@@ -64,7 +64,7 @@ TEST(JsonDepth, TheLimitItselfIsAcceptedOneMoreIsNot) {
 }
 
 TEST(JsonDepth, LoadJsonFileRefusesADeepFile) {
-  test::TempDir dir;
+  test::TempFolder dir;
   const fs::path p = dir.path() / "deep.json";
   WriteFile(p, "{\"preset\": \"tiny\", \"image\": " + Nested(100000, '{', "1") + "}");
   const Error e = BadInputOf([&] { LoadJsonFile(p); });
@@ -98,13 +98,13 @@ TEST(ReadLimits, DevZeroIsRefusedBeforeReading) {
 }
 
 TEST(ReadLimits, AFolderIsRefused) {
-  test::TempDir dir;
+  test::TempFolder dir;
   const Error e = BadInputOf([&] { ReadFileBytes(dir.path()); });
   EXPECT_NE(e.message().find("a folder"), std::string::npos) << e.what();
 }
 
 TEST(ReadLimits, ARegularFilePastTheLimitIsRefusedNamingTheKind) {
-  test::TempDir dir;
+  test::TempFolder dir;
   const fs::path p = dir.path() / "big.json";
   WriteFile(p, std::string(2000, ' '));
   const ReadLimit small{1000, "a test file"};
@@ -115,7 +115,7 @@ TEST(ReadLimits, ARegularFilePastTheLimitIsRefusedNamingTheKind) {
 }
 
 TEST(ReadLimits, APipeIsReadUpToTheLimit) {
-  test::TempDir dir;
+  test::TempFolder dir;
   const fs::path fifo = dir.path() / "fifo";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   std::signal(SIGPIPE, SIG_IGN);  // the writer sees EPIPE once the reader stops

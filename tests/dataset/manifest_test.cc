@@ -3,13 +3,12 @@
 
 #include <gtest/gtest.h>
 
-#include <cstdlib>
-
 #include "dataset/atomic_io.h"
 #include "dataset/layout.h"
 #include "dataset/sha256.h"
 #include "geometry/error.h"
-#include "tests/dataset/temp_dir.h"
+#include "tests/common/cli.h"
+#include "tests/common/temp_folder.h"
 
 namespace occ {
 namespace {
@@ -29,10 +28,10 @@ void MakeTree(const fs::path& root) {
   WriteFile(root / "train" / "000000" / "a.txt", std::string(100000, 'x'));
 }
 
-int Shell(const std::string& command) { return std::system(command.c_str()); }
+int Shell(const std::string& command) { return test::Shell(command).status; }
 
 TEST(Manifest, SortedListingWithoutTheManifestItself) {
-  test::TempDir dir;
+  test::TempFolder dir;
   MakeTree(dir.path());
   WriteFile(dir.path() / kManifestName, "stale");
   EXPECT_EQ(ListDatasetFiles(dir.path()),
@@ -43,7 +42,7 @@ TEST(Manifest, SortedListingWithoutTheManifestItself) {
 }
 
 TEST(Manifest, Sha256sumCheckPassesAndFormatMatchesSha256sum) {
-  test::TempDir dir;
+  test::TempFolder dir;
   MakeTree(dir.path());
   const std::string hash = WriteManifest(dir.path());
   const std::string cd = "cd '" + dir.path().string() + "' && ";
@@ -66,14 +65,14 @@ TEST(Manifest, Sha256sumCheckPassesAndFormatMatchesSha256sum) {
 }
 
 TEST(Manifest, SameTreeSameHash) {
-  test::TempDir a, b;
+  test::TempFolder a, b;
   MakeTree(a.path());
   MakeTree(b.path());
   EXPECT_EQ(WriteManifest(a.path()), WriteManifest(b.path()));
 }
 
 TEST(Manifest, TamperingIsDetected) {
-  test::TempDir dir;
+  test::TempFolder dir;
   MakeTree(dir.path());
   WriteManifest(dir.path());
   WriteFile(dir.path() / "train/000000/rgb/000009.png", "NINE");
@@ -117,7 +116,7 @@ TEST(Manifest, MalformedManifestNamesTheLine) {
       EXPECT_EQ(e.field(), "line 2");
     }
   }
-  test::TempDir dir;
+  test::TempFolder dir;
   EXPECT_THROW(VerifyManifest(dir.path()), Error);  // no manifest
   EXPECT_THROW(DatasetHash(dir.path()), Error);
 }

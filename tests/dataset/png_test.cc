@@ -11,7 +11,7 @@
 #include "dataset/atomic_io.h"
 #include "dataset/png_io.h"
 #include "geometry/error.h"
-#include "tests/dataset/temp_dir.h"
+#include "tests/common/temp_folder.h"
 
 namespace occ {
 namespace {
@@ -61,7 +61,7 @@ std::vector<T> ReadWithOiio(const fs::path& path, int* w, int* h, int* ch) {
 }
 
 TEST(Png, RgbRoundTripAndIndependentDecode) {
-  test::TempDir dir;
+  test::TempFolder dir;
   const ImageRgb8 im = TestRgb(67, 45, 1);
   const fs::path p = dir.path() / "rgb.png";
   WritePng(p, im);
@@ -78,7 +78,7 @@ TEST(Png, RgbRoundTripAndIndependentDecode) {
 }
 
 TEST(Png, DepthRoundTripIsBigEndianOnDisk) {
-  test::TempDir dir;
+  test::TempFolder dir;
   const ImageGray16 im = TestDepth(31, 17);
   const fs::path p = dir.path() / "depth.png";
   WritePng(p, im);
@@ -90,7 +90,7 @@ TEST(Png, DepthRoundTripIsBigEndianOnDisk) {
 }
 
 TEST(Png, MaskRoundTrip) {
-  test::TempDir dir;
+  test::TempFolder dir;
   std::vector<uint8_t> bits(40 * 30);
   for (size_t i = 0; i < bits.size(); ++i) bits[i] = (i % 7) < 3;
   const ImageGray8 mask = MaskImage(40, 30, bits.data());
@@ -118,7 +118,7 @@ TEST(Png, BytesAreDeterministicAndDependOnlyOnOptions) {
 }
 
 TEST(Png, WrongKindNamesTheFileAndWhatWasExpected) {
-  test::TempDir dir;
+  test::TempFolder dir;
   const fs::path p = dir.path() / "000003.png";
   WritePng(p, TestRgb(8, 8, 3));
   try {
@@ -150,7 +150,7 @@ TEST(Png, TruncatedAndForeignFilesAreBadInput) {
     }
   }
   EXPECT_THROW(DecodePngGray8("{\"json\": true}", "x.png"), Error);
-  test::TempDir dir;
+  test::TempFolder dir;
   EXPECT_THROW(ReadPngRgb8(dir.path() / "missing.png"), Error);
 }
 
@@ -196,7 +196,7 @@ TEST(Png, ChunkDeclaringGigabytesIsBadInputWithoutAllocatingThem) {
 // and a smaller one grown, with the same pixels as a fresh decode; after a
 // failure the image is empty.
 TEST(Png, ReadIntoReusesTheBufferAndIsEmptiedByAFailure) {
-  test::TempDir dir;
+  test::TempFolder dir;
   std::vector<uint8_t> big_bits(50 * 40), small_bits(9 * 7);
   for (size_t i = 0; i < big_bits.size(); ++i) big_bits[i] = (i % 5) == 0;
   for (size_t i = 0; i < small_bits.size(); ++i) small_bits[i] = (i % 3) == 1;

@@ -12,7 +12,7 @@
 #include "dataset/layout.h"
 #include "dataset/scene_io.h"
 #include "geometry/error.h"
-#include "tests/dataset/temp_dir.h"
+#include "tests/common/temp_folder.h"
 
 namespace occ {
 namespace {
@@ -122,13 +122,13 @@ void ExpectSame(const SceneAnnotations& a, const SceneAnnotations& b) {
 }
 
 TEST(SceneFiles, RoundTripIsExactAndBytesAreStable) {
-  test::TempDir dir;
+  test::TempFolder dir;
   const SceneAnnotations s = RandomScene(1);
   WriteSceneAnnotations(dir.path(), s);
   const SceneAnnotations back = ReadSceneAnnotations(dir.path());
   ExpectSame(s, back);
   // Writing what was read gives the same bytes.
-  test::TempDir again;
+  test::TempFolder again;
   WriteSceneAnnotations(again.path(), back);
   for (const char* name : {kSceneCameraName, kSceneGtName, kSceneGtInfoName,
                            kSceneGtEllipseName, kSceneGtEllipsoidName}) {
@@ -314,7 +314,7 @@ TEST(SceneFiles, BadInputInEveryFile) {
 }
 
 TEST(SceneFiles, CrossFileInconsistencyIsReported) {
-  test::TempDir dir;
+  test::TempFolder dir;
   SceneAnnotations s = RandomScene(3);
   WriteSceneAnnotations(dir.path(), s);
   // Drop one ellipse entry of image 4 on disk.
@@ -332,7 +332,7 @@ TEST(SceneFiles, CrossFileInconsistencyIsReported) {
   ExpectBad([&] { ReadSceneAnnotations(dir.path()); },
             (dir.path() / kSceneGtEllipseName).string(), "2[0].inst_id");
   // Writing inconsistent annotations is refused before any file is written.
-  test::TempDir empty;
+  test::TempFolder empty;
   s.gt_info.erase(5);
   EXPECT_THROW(WriteSceneAnnotations(empty.path(), s), Error);
   EXPECT_TRUE(test::Entries(empty.path()).empty());

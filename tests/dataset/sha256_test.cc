@@ -7,7 +7,7 @@
 
 #include "dataset/atomic_io.h"
 #include "geometry/error.h"
-#include "tests/dataset/temp_dir.h"
+#include "tests/common/temp_folder.h"
 
 namespace occ {
 namespace {
@@ -45,7 +45,7 @@ TEST(Sha256, StreamingEqualsOneShot) {
 }
 
 TEST(Sha256, FileHashEqualsBytesHash) {
-  test::TempDir dir;
+  test::TempFolder dir;
   std::string bytes;
   for (int i = 0; i < 3000000; ++i) bytes.push_back(static_cast<char>(i * 7));
   WriteFile(dir.path() / "f.bin", bytes);
@@ -53,7 +53,7 @@ TEST(Sha256, FileHashEqualsBytesHash) {
 }
 
 TEST(Sha256, MissingFileIsBadInputNamingIt) {
-  test::TempDir dir;
+  test::TempFolder dir;
   try {
     Sha256FileHex(dir.path() / "nope.bin");
     FAIL();

@@ -6,8 +6,6 @@
 #include "dataset/verify.h"
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -20,50 +18,31 @@
 #include "dataset/layout.h"
 #include "dataset/manifest.h"
 #include "dataset/png_io.h"
-#include "tests/dataset/temp_dir.h"
+#include "tests/common/cli.h"
+#include "tests/common/temp_folder.h"
+#include "tests/common/tiny_dataset.h"
 
 namespace occ {
 namespace {
 
 namespace fs = std::filesystem;
 
-// Runs the occbench binary; returns its exit status, stderr into *err.
-int RunOccbench(const std::string& args, std::string* err = nullptr,
-                std::string* out = nullptr) {
-  const std::string base = fs::temp_directory_path() /
-                           ("occ_verify_cmd_" + std::to_string(::getpid()));
-  const std::string cmd = std::string(OCC_BINARY) + " " + args + " >'" + base +
-                          ".out' 2>'" + base + ".err'";
-  const int status = std::system(cmd.c_str());
-  if (err) *err = ReadFileBytes(base + ".err");
-  if (out) *out = ReadFileBytes(base + ".out");
-  fs::remove(base + ".out");
-  fs::remove(base + ".err");
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+// occbench verify --data DATA, stdout and stderr apart.
+test::RunResult RunVerify(const fs::path& data) {
+  return test::Occbench("verify --data " + test::Quote(data.string()),
+                        test::kTimeoutS, test::Stderr::kApart);
 }
 
 class VerifyTiny : public ::testing::Test {
  protected:
-  // One pristine tiny dataset per test process (ctest runs each test in a
-  // process of its own, several at once).
-  static void SetUpTestSuite() {
-    pristine_ = new test::TempDir();
-    const std::string cmd = std::string(OCC_BINARY) +
-                            " generate --preset tiny --threads 2 --out '" +
-                            (pristine_->path() / "tiny").string() +
-                            "' >/dev/null";
-    ASSERT_EQ(std::system(cmd.c_str()), 0);
-  }
-  static void TearDownTestSuite() {
-    delete pristine_;
-    pristine_ = nullptr;
-  }
-  // A copy to damage.
+  // A copy of the shared tiny dataset (tests/common/tiny_dataset.h) to
+  // damage.
   void SetUp() override {
     data_ = work_.path() / "tiny";
-    fs::copy(pristine_->path() / "tiny", data_, fs::copy_options::recursive);
+    fs::copy(Pristine(), data_, fs::copy_options::recursive);
     scene_ = data_ / "test" / "000000";
   }
+  static fs::path Pristine() { return test::TinyDataset(); }
 
   // True when some problem names `file` (and, if given, a field or message
   // containing `what`).
@@ -79,16 +58,14 @@ class VerifyTiny : public ::testing::Test {
 
   // verify from the command line: exit 2 and stderr naming the file.
   void ExpectCliNames(const fs::path& file) {
-    std::string err;
-    EXPECT_EQ(RunOccbench("verify --data '" + data_.string() + "'", &err), 2);
-    EXPECT_NE(err.find(file.string()), std::string::npos) << err;
+    const test::RunResult r = RunVerify(data_);
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.err.find(file.string()), std::string::npos) << r.err;
   }
 
-  static test::TempDir* pristine_;
-  test::TempDir work_;
+  test::TempFolder work_;
   fs::path data_, scene_;
 };
-test::TempDir* VerifyTiny::pristine_ = nullptr;
 
 TEST_F(VerifyTiny, FreshDatasetPasses) {
   const VerifyReport r = VerifyDataset(data_);
@@ -106,12 +83,10 @@ TEST_F(VerifyTiny, FreshDatasetPasses) {
   EXPECT_EQ(r.masks, masks);
   EXPECT_GT(masks, 8);
 
-  std::string err, out;
-  EXPECT_EQ(RunOccbench("verify --data '" + data_.string() + "'", &err, &out),
-            0)
-      << err;
-  EXPECT_NE(out.find("ok:"), std::string::npos) << out;
-  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+  const test::RunResult v = RunVerify(data_);
+  EXPECT_EQ(v.status, 0) << v.err;
+  EXPECT_NE(v.out.find("ok:"), std::string::npos) << v.out;
+  EXPECT_EQ(std::count(v.out.begin(), v.out.end(), '\n'), 1) << v.out;
 }
 
 TEST_F(VerifyTiny, SameReportWithOneThread) {
@@ -171,7 +146,7 @@ TEST_F(VerifyTiny, JsonTypeChangedIsReported) {
   const VerifyReport r = VerifyDataset(data_);
   EXPECT_TRUE(Names(r, file, "obj_id")) << Dump(r);
   // The masks are still checked against scene_gt_info.json.
-  EXPECT_EQ(r.masks, VerifyDataset(pristine_->path() / "tiny").masks);
+  EXPECT_EQ(r.masks, VerifyDataset(Pristine()).masks);
 }
 
 TEST_F(VerifyTiny, CocoExportIsChecked) {
@@ -262,9 +237,9 @@ TEST_F(VerifyTiny, LongListsAreCapped) {
       s.find("... and " + std::to_string(r.problems.size() - 20) + " more"),
       std::string::npos)
       << s;
-  std::string err;
-  EXPECT_EQ(RunOccbench("verify --data '" + data_.string() + "'", &err), 2);
-  EXPECT_LE(std::count(err.begin(), err.end(), '\n'), 23) << err;
+  const test::RunResult v = RunVerify(data_);
+  EXPECT_EQ(v.status, 2);
+  EXPECT_LE(std::count(v.err.begin(), v.err.end(), '\n'), 23) << v.err;
 }
 
 TEST_F(VerifyTiny, CameraJsonChangedIsReported) {
@@ -289,7 +264,7 @@ TEST_F(VerifyTiny, CameraJsonTypesAreChecked) {
   VerifyReport r = VerifyDataset(data_);
   EXPECT_TRUE(Names(r, file, "width")) << Dump(r);
   ExpectCliNames(file);
-  j = LoadJsonFile(pristine_->path() / "tiny" / "camera.json");
+  j = LoadJsonFile(Pristine() / "camera.json");
   j["height"] = 121;  // an integer, but not dataset.json's
   j["fov"] = 60;      // not a camera.json member
   WriteFile(file, j.dump());
@@ -340,7 +315,7 @@ TEST_F(VerifyTiny, TestTargetsChangedAreReported) {
   EXPECT_EQ(r.problems.size(), 2u) << Dump(r);
   ExpectCliNames(file);
   // An entry for an object the image does not show enough of.
-  j = LoadJsonFile(pristine_->path() / "tiny" / "test_targets_bop19.json");
+  j = LoadJsonFile(Pristine() / "test_targets_bop19.json");
   j.push_back(
       {{"im_id", 0}, {"inst_count", 1}, {"obj_id", 99}, {"scene_id", 0}});
   WriteFile(file, j.dump());
@@ -416,11 +391,9 @@ TEST_F(VerifyTiny, CocoCategoriesAgreeWithTheModels) {
 }
 
 TEST_F(VerifyTiny, NotAFolderIsBadInput) {
-  std::string err;
-  EXPECT_EQ(
-      RunOccbench("verify --data '" + (data_ / "nope").string() + "'", &err),
-      2);
-  EXPECT_NE(err.find("nope"), std::string::npos) << err;
+  const test::RunResult v = RunVerify(data_ / "nope");
+  EXPECT_EQ(v.status, 2);
+  EXPECT_NE(v.err.find("nope"), std::string::npos) << v.err;
 }
 
 }  // namespace

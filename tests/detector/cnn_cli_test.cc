@@ -16,11 +16,13 @@
 #include <regex>
 #include <thread>
 
-#include "../common/cli.h"
 #include "bench/score2d.h"
 #include "dataset/detections_file.h"
 #include "dataset/estimates_file.h"
 #include "dataset/models.h"
+#include "tests/common/cli.h"
+#include "tests/common/temp_folder.h"
+#include "tests/common/tiny_dataset.h"
 
 namespace occ::test {
 namespace {
@@ -36,15 +38,11 @@ constexpr double kFruitFloor = 85;  // measured 95.4
 const char kSmall[] =
     " --input-long 160 --crop 128 --width 16 --head 32 --batch 8 --threads 1";
 
+// The shared tiny dataset (tests/common/tiny_dataset.h); models and
+// outputs in a folder of the suite's own.
 class CnnCli : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    std::string templ = (fs::temp_directory_path() / "occ_cnn_test_XXXXXX").string();
-    root_ = new fs::path(::mkdtemp(templ.data()));
-    const RunResult r = Occbench("generate --preset tiny --out " + Quote(Data()) +
-                                 " --threads 2");
-    ASSERT_EQ(r.status, 0) << r.out;
-  }
+  static void SetUpTestSuite() { root_ = new TempFolder("occ_cnn_test"); }
   // The fitting test's training run (ctest runs each test in a process of
   // its own, so only the test that needs it pays for it).
   static const RunResult& Fit() {
@@ -56,19 +54,19 @@ class CnnCli : public ::testing::Test {
     return *fit_;
   }
   static void TearDownTestSuite() {
-    std::error_code ec;
-    fs::remove_all(*root_, ec);
     delete root_;
     delete fit_;
     fit_ = nullptr;
   }
-  static std::string Data() { return (*root_ / "tiny").string(); }
-  static std::string Model() { return (*root_ / "fit.pt").string(); }
-  static std::string Path(const std::string& name) { return (*root_ / name).string(); }
-  static fs::path* root_;
+  static std::string Data() { return TinyDataset().string(); }
+  static std::string Model() { return (root_->path() / "fit.pt").string(); }
+  static std::string Path(const std::string& name) {
+    return (root_->path() / name).string();
+  }
+  static TempFolder* root_;
   static RunResult* fit_;
 };
-fs::path* CnnCli::root_ = nullptr;
+TempFolder* CnnCli::root_ = nullptr;
 RunResult* CnnCli::fit_ = nullptr;
 
 TEST_F(CnnCli, AFreshModelFitsItsSmallTrainingSet) {
@@ -89,11 +87,12 @@ TEST_F(CnnCli, AFreshModelFitsItsSmallTrainingSet) {
 }
 
 TEST_F(CnnCli, AKilledAndResumedTrainingEndsWithTheSameModel) {
-  // The same command in two folders (relative paths, so that the recorded
+  // The same command in two folders (a relative --out, so that the recorded
   // command is the same too): one runs through, one is killed after its
   // first checkpoint and resumed.
-  const std::string train = "train-detector --method ellipse-cnn --data ../tiny "
-                            "--out model.pt --iterations 75" + std::string(kSmall);
+  const std::string train = "train-detector --method ellipse-cnn --data " +
+                            Quote(Data()) + " --out model.pt --iterations 75" +
+                            std::string(kSmall);
   fs::create_directories(Path("through"));
   fs::create_directories(Path("killed"));
   const RunResult a = Shell("cd " + Quote(Path("through")) + " && " +
@@ -128,10 +127,11 @@ TEST_F(CnnCli, AKilledAndResumedTrainingEndsWithTheSameModel) {
   EXPECT_EQ(ReadText(Path("through") + "/model.pt"), ReadText(Path("killed") + "/model.pt"));
 
   // A checkpoint of other options is refused, naming the option.
-  const RunResult c = Shell("cd " + Quote(Path("killed")) + " && " + Quote(OCC_BINARY) +
-                            " train-detector --method ellipse-cnn --data ../tiny --out "
-                            "other.pt --iterations 80" + std::string(kSmall) +
-                            " --resume model.pt.checkpoint");
+  const RunResult c =
+      Shell("cd " + Quote(Path("killed")) + " && " + Quote(OCC_BINARY) +
+            " train-detector --method ellipse-cnn --data " + Quote(Data()) +
+            " --out other.pt --iterations 80" + std::string(kSmall) +
+            " --resume model.pt.checkpoint");
   EXPECT_EQ(c.status, 2) << c.out;
   EXPECT_NE(c.out.find("model.pt.checkpoint"), std::string::npos) << c.out;
   EXPECT_NE(c.out.find("options.iterations"), std::string::npos) << c.out;

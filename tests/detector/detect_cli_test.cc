@@ -3,12 +3,8 @@
 // masks, result files, and exit status 2 naming the entry and the field for
 // broken detections files.
 #include <gtest/gtest.h>
-#include <stdlib.h>
-#include <sys/wait.h>
 
 #include <algorithm>
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <set>
 #include <string>
@@ -18,66 +14,36 @@
 #include "dataset/json_util.h"
 #include "dataset/layout.h"
 #include "dataset/scene_io.h"
+#include "tests/common/cli.h"
+#include "tests/common/temp_folder.h"
+#include "tests/common/tiny_dataset.h"
 
-namespace occ {
+namespace occ::test {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct RunResult {
-  int status = -1;
-  std::string out;
-};
-
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-RunResult Occbench(const std::string& args) {
-  const std::string cmd =
-      "timeout 300 " + Quote(OCC_BINARY) + " " + args + " 2>&1";
-  RunResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0)
-    r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  if (WIFEXITED(st)) r.status = WEXITSTATUS(st);
-  return r;
-}
-
+// The shared tiny dataset (tests/common/tiny_dataset.h); the outputs in a
+// folder of the suite's own.
 class DetectCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    std::string templ =
-        (fs::temp_directory_path() / "occ_detect_test_XXXXXX").string();
-    root_ = new fs::path(::mkdtemp(templ.data()));
-    const RunResult r = Occbench("generate --preset tiny --out " +
-                                 Quote(Data()) + " --threads 2");
-    ASSERT_EQ(r.status, 0) << r.out;
+    root_ = new TempFolder("occ_detect_test");
   }
-  static void TearDownTestSuite() {
-    std::error_code ec;
-    fs::remove_all(*root_, ec);
-    delete root_;
-  }
-  static std::string Data() { return (*root_ / "tiny").string(); }
+  static void TearDownTestSuite() { delete root_; }
+  static std::string Data() { return TinyDataset().string(); }
   static std::string Path(const std::string& name) {
-    return (*root_ / name).string();
+    return (root_->path() / name).string();
   }
   static RunResult Detect(const std::string& method, const std::string& out,
                           const std::string& extra = "") {
     return Occbench("detect --data " + Quote(Data()) + " --method " + method +
                     " --out " + Quote(Path(out)) + " " + extra);
   }
-  static fs::path* root_;
+  static TempFolder* root_;
 };
 
-fs::path* DetectCli::root_ = nullptr;
+TempFolder* DetectCli::root_ = nullptr;
 
 TEST_F(DetectCli, EveryMethodIsDeterministicOverThreads) {
   for (const char* m : {"bbox", "maskfit", "ellipse-unc", "oracle-noise"}) {
@@ -167,7 +133,7 @@ TEST_F(DetectCli, OracleAtNoiseZeroIsTheGtAndScoresPerfectly) {
 }
 
 TEST_F(DetectCli, OutsideMasksInTheSameNaming) {
-  const fs::path masks = *root_ / "masks";
+  const fs::path masks = root_->path() / "masks";
   const fs::path dst = masks / "test" / "000000" / "mask_visib";
   fs::create_directories(dst);
   // Only image 0's masks.
@@ -266,4 +232,4 @@ TEST_F(DetectCli, TrainDetectorWritesAModelThatDetectUses) {
 }
 
 }  // namespace
-}  // namespace occ
+}  // namespace occ::test

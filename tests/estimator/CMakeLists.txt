@@ -17,8 +17,6 @@ add_executable(estimator_diagnose estimator_diagnose.cc)
 target_include_directories(estimator_diagnose PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(estimator_diagnose PRIVATE occ_estimator TBB::tbb)
 
-# The verbs as a user runs them (needs the occbench executable).
+# The verbs as a user runs them, on the shared tiny dataset.
 occ_test(estimator_cli_test SOURCES estimate_cli_test.cc associate_cli_test.cc
-  LIBS nlohmann_json::nlohmann_json)
-target_include_directories(estimator_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
-add_dependencies(estimator_cli_test occbench)
+  LIBS nlohmann_json::nlohmann_json TINY)

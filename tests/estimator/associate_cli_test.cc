@@ -12,31 +12,28 @@
 #include <string>
 
 #include "tests/common/cli.h"
+#include "tests/common/temp_folder.h"
+#include "tests/common/tiny_dataset.h"
 
-namespace occ {
+namespace occ::test {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-using test::Occbench;
-using test::Quote;
-using test::ReadText;
 
 json Load(const fs::path& p) { return json::parse(ReadText(p)); }
 void Save(const fs::path& p, const json& j) { std::ofstream(p) << j.dump(); }
 
+// The shared tiny dataset (tests/common/tiny_dataset.h) and its detections.
 class AssociateCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new test::TempFolder("occ_associate_cli");
-    const test::RunResult g =
-        Occbench("generate --preset tiny --out " + Quote(Data()));
-    ASSERT_EQ(g.status, 0) << g.out;
-    const test::RunResult d =
+    dir_ = new TempFolder("occ_associate_cli");
+    const RunResult d =
         Occbench("detect --data " + Quote(Data()) + " --method maskfit --out " +
                  Quote(Path("mf.json")));
     ASSERT_EQ(d.status, 0) << d.out;
-    const test::RunResult o = Occbench(
+    const RunResult o = Occbench(
         "detect --data " + Quote(Data()) +
         " --method oracle-noise --noise 0 --out " + Quote(Path("or.json")));
     ASSERT_EQ(o.status, 0) << o.out;
@@ -61,11 +58,11 @@ class AssociateCli : public ::testing::Test {
     }
   }
   static void TearDownTestSuite() { delete dir_; }
-  static std::string Data() { return Path("data"); }
+  static std::string Data() { return TinyDataset().string(); }
   static std::string Path(const std::string& name) {
     return (dir_->path() / name).string();
   }
-  static test::RunResult Estimate(const std::string& dets,
+  static RunResult Estimate(const std::string& dets,
                                   const std::string& method,
                                   const std::string& out,
                                   const std::string& extra = "") {
@@ -73,13 +70,13 @@ class AssociateCli : public ::testing::Test {
                     Quote(dets) + " --method " + method + " --out " +
                     Quote(out) + extra);
   }
-  static test::TempFolder* dir_;
+  static TempFolder* dir_;
 };
 
-test::TempFolder* AssociateCli::dir_ = nullptr;
+TempFolder* AssociateCli::dir_ = nullptr;
 
 TEST_F(AssociateCli, DetectionsWithoutInstIdAreRefusedWithoutAnAssociation) {
-  const test::RunResult r =
+  const RunResult r =
       Estimate(Path("mf_noinst.json"), "ellipse-plus", Path("refused.json"));
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find(Path("mf_noinst.json")), std::string::npos) << r.out;
@@ -95,9 +92,9 @@ TEST_F(AssociateCli, OracleAssociationGivesTheInstIdEstimates) {
     SCOPED_TRACE(m);
     const std::string by_id = Path(std::string("id_") + m + ".json");
     const std::string by_gt = Path(std::string("gt_") + m + ".json");
-    const test::RunResult a = Estimate(Path("mfv.json"), m, by_id);
+    const RunResult a = Estimate(Path("mfv.json"), m, by_id);
     ASSERT_EQ(a.status, 0) << a.out;
-    const test::RunResult b =
+    const RunResult b =
         Estimate(Path("mfv_noinst.json"), m, by_gt, " --associate gt");
     ASSERT_EQ(b.status, 0) << b.out;
     EXPECT_NE(b.out.find(std::to_string(n) +
@@ -118,7 +115,7 @@ TEST_F(AssociateCli, OracleAssociationGivesTheInstIdEstimates) {
 
 TEST_F(AssociateCli, EveryMaskfitDetectionIsMatchedOrCounted) {
   const size_t n = Load(Path("mf.json"))["detections"].size();
-  const test::RunResult r = Estimate(Path("mf_noinst.json"), "ellipse-plus",
+  const RunResult r = Estimate(Path("mf_noinst.json"), "ellipse-plus",
                                      Path("all.json"), " --associate gt");
   ASSERT_EQ(r.status, 0) << r.out;
   const json p = Load(Path("all.json"))["params"];
@@ -130,10 +127,10 @@ TEST_F(AssociateCli, EveryMaskfitDetectionIsMatchedOrCounted) {
 
 TEST_F(AssociateCli, AssociateGtIgnoresTheFilesInstIds) {
   // The same association with or without the file's inst_ids.
-  const test::RunResult a = Estimate(Path("mf.json"), "ellipse-plus",
+  const RunResult a = Estimate(Path("mf.json"), "ellipse-plus",
                                      Path("with.json"), " --associate gt");
   ASSERT_EQ(a.status, 0) << a.out;
-  const test::RunResult b = Estimate(Path("mf_noinst.json"), "ellipse-plus",
+  const RunResult b = Estimate(Path("mf_noinst.json"), "ellipse-plus",
                                      Path("without.json"), " --associate gt");
   ASSERT_EQ(b.status, 0) << b.out;
   const json ea = Load(Path("with.json")), eb = Load(Path("without.json"));
@@ -141,7 +138,7 @@ TEST_F(AssociateCli, AssociateGtIgnoresTheFilesInstIds) {
   EXPECT_EQ(ea["params"]["ignored_inst_ids"],
             Load(Path("mf.json"))["detections"].size());
   EXPECT_EQ(eb["params"]["ignored_inst_ids"], 0);
-  const test::RunResult u = Estimate(Path("mf_noinst.json"), "ellipse-plus",
+  const RunResult u = Estimate(Path("mf_noinst.json"), "ellipse-plus",
                                      Path("x.json"), " --associate nearest");
   EXPECT_EQ(u.status, 2) << u.out;
   EXPECT_NE(u.out.find("--associate"), std::string::npos) << u.out;
@@ -151,15 +148,16 @@ TEST_F(AssociateCli, EstimateSweepTakesTheAssociation) {
   // Exact oracle detections (sigmas for e-var and evar-kl), no inst_id.
   const std::string base = "estimate-sweep --data " + Quote(Data()) +
                            " --detections " + Quote(Path("or_noinst.json"));
-  const test::RunResult refused = Occbench(base);
+  const RunResult refused = Occbench(base);
   EXPECT_EQ(refused.status, 2) << refused.out;
-  const test::RunResult r =
+  const RunResult r =
       Occbench(base + " --associate gt --out " + Quote(Path("sweep")));
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("Average O3D"), std::string::npos) << r.out;
-  const json e = Load(fs::path(Path("sweep")) / "data_evar-kl_1.json");
+  // Named after the dataset's folder, tiny.
+  const json e = Load(fs::path(Path("sweep")) / "tiny_evar-kl_1.json");
   EXPECT_EQ(e["params"]["associate"], "gt");
 }
 
 }  // namespace
-}  // namespace occ
+}  // namespace occ::test

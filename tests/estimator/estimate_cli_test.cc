@@ -3,42 +3,21 @@
 // is the dataset's own scene_gt_ellipsoid.json. Bad inputs exit 2 naming
 // the entry.
 #include <gtest/gtest.h>
-#include <stdlib.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
-#include <vector>
 
+#include "tests/common/cli.h"
+#include "tests/common/temp_folder.h"
+#include "tests/common/tiny_dataset.h"
+
+namespace occ::test {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-struct RunResult {
-  int status = -1;
-  std::string out;  // stdout and stderr together
-};
-
-RunResult Occbench(const std::string& args) {
-  const std::string cmd =
-      "timeout 300 '" + std::string(OCC_BINARY) + "' " + args + " 2>&1";
-  RunResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0)
-    r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  if (WIFEXITED(st)) r.status = WEXITSTATUS(st);
-  return r;
-}
 
 json Load(const fs::path& p) {
   std::ifstream in(p);
@@ -47,47 +26,38 @@ json Load(const fs::path& p) {
 
 void Save(const fs::path& p, const json& j) { std::ofstream(p) << j.dump(); }
 
-// One tiny dataset and its exact detections for the whole suite.
+// The shared tiny dataset (tests/common/tiny_dataset.h) and its exact
+// detections for the whole suite.
 class EstimateCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    std::string templ =
-        (fs::temp_directory_path() / "occ_estimate_cli_XXXXXX").string();
-    std::vector<char> buf(templ.begin(), templ.end());
-    buf.push_back('\0');
-    dir_ = new fs::path(::mkdtemp(buf.data()));
-    const RunResult g =
-        Occbench("generate --preset tiny --out " + (*dir_ / "data").string());
-    ASSERT_EQ(g.status, 0) << g.out;
+    dir_ = new TempFolder("occ_estimate_cli");
     const RunResult d =
-        Occbench("detect --data " + Data() +
+        Occbench("detect --data " + Quote(Data()) +
                  " --method oracle-noise --noise 0 --out " + Path("det.json"));
     ASSERT_EQ(d.status, 0) << d.out;
   }
-  static void TearDownTestSuite() {
-    std::error_code ec;
-    fs::remove_all(*dir_, ec);
-    delete dir_;
-  }
-  static std::string Data() { return (*dir_ / "data").string(); }
+  static void TearDownTestSuite() { delete dir_; }
+  static std::string Data() { return TinyDataset().string(); }
   static std::string Path(const std::string& name) {
-    return (*dir_ / name).string();
+    return (dir_->path() / name).string();
   }
-  static fs::path* dir_;
+  static TempFolder* dir_;
 };
 
-fs::path* EstimateCli::dir_ = nullptr;
+TempFolder* EstimateCli::dir_ = nullptr;
 
 TEST_F(EstimateCli, ExactDetectionsGiveTheGtEllipsoids) {
   for (const char* m : {"ellipse-plus", "e-var", "evar-kl"}) {
     SCOPED_TRACE(m);
     const std::string est = Path(std::string(m) + ".json");
     const RunResult e =
-        Occbench("estimate --data " + Data() + " --detections " +
+        Occbench("estimate --data " + Quote(Data()) + " --detections " +
                  Path("det.json") + " --method " + m + " --out " + est);
     ASSERT_EQ(e.status, 0) << e.out;
-    const RunResult s = Occbench("score --data " + Data() + " --estimates " +
-                                 est + " --out " + Path("r.json"));
+    const RunResult s =
+        Occbench("score --data " + Quote(Data()) + " --estimates " + est +
+                 " --out " + Path("r.json"));
     ASSERT_EQ(s.status, 0) << s.out;
     const json r = Load(Path("r.json"));
     EXPECT_EQ(r["task"], "estimation3d");
@@ -116,7 +86,7 @@ TEST_F(EstimateCli, ExactDetectionsGiveTheGtEllipsoids) {
 
 TEST_F(EstimateCli, ViewSelectionIsRecordedAndShared) {
   for (const char* m : {"bbox-plus", "evar-kl"}) {
-    const RunResult e = Occbench("estimate --data " + Data() +
+    const RunResult e = Occbench("estimate --data " + Quote(Data()) +
                                  " --detections " + Path("det.json") +
                                  " --method " + m + " --view-ratio 0.5 --out " +
                                  Path(std::string("half_") + m + ".json"));
@@ -133,7 +103,7 @@ TEST_F(EstimateCli, ViewSelectionIsRecordedAndShared) {
 }
 
 TEST_F(EstimateCli, BadInputExitsTwoNamingTheEntry) {
-  const std::string base = "estimate --data " + Data() + " --out " +
+  const std::string base = "estimate --data " + Quote(Data()) + " --out " +
                            Path("bad_out.json") + " --detections ";
   // Usage.
   EXPECT_EQ(Occbench(base + Path("det.json") + " --method evar").status, 2);
@@ -165,14 +135,14 @@ TEST_F(EstimateCli, BadInputExitsTwoNamingTheEntry) {
   json e = Load(Path("bad_out.json"));
   e["estimates"][1]["obj_id"] = 999;
   Save(Path("bad_est.json"), e);
-  r = Occbench("score --data " + Data() + " --estimates " +
+  r = Occbench("score --data " + Quote(Data()) + " --estimates " +
                Path("bad_est.json") + " --out " + Path("r2.json"));
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("estimates[1].obj_id"), std::string::npos) << r.out;
   e = Load(Path("bad_out.json"));
   e["dataset"] = std::string(64, '0');
   Save(Path("bad_est.json"), e);
-  r = Occbench("score --data " + Data() + " --estimates " +
+  r = Occbench("score --data " + Quote(Data()) + " --estimates " +
                Path("bad_est.json") + " --out " + Path("r2.json"));
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("dataset"), std::string::npos) << r.out;
@@ -181,7 +151,7 @@ TEST_F(EstimateCli, BadInputExitsTwoNamingTheEntry) {
 
 TEST_F(EstimateCli, SweepPrintsBothTables) {
   const RunResult r =
-      Occbench("estimate-sweep --data " + Data() + " --detections " +
+      Occbench("estimate-sweep --data " + Quote(Data()) + " --detections " +
                Path("det.json") + " --views 5 --out " + Path("sweep"));
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("Average O3D"), std::string::npos);
@@ -192,3 +162,4 @@ TEST_F(EstimateCli, SweepPrintsBothTables) {
 }
 
 }  // namespace
+}  // namespace occ::test

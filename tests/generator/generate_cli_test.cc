@@ -13,30 +13,23 @@
 
 #include "dataset/png_io.h"
 #include "tests/common/cli.h"
+#include "tests/common/temp_folder.h"
 
+namespace occ::test {
 namespace {
 
 namespace fs = std::filesystem;
 
-using occ::test::Occbench;
-using occ::test::ReadText;
-using occ::test::RunResult;
-
-fs::path Temp(const std::string& name) {
-  const fs::path p = fs::path(::testing::TempDir()) / name;
-  fs::remove_all(p);
-  return p;
-}
-
 TEST(Generate, SameManifestWithOneAndTwoThreads) {
-  const fs::path a = Temp("occ_det_1"), b = Temp("occ_det_2");
+  const TempFolder tmp("occ_generate_cli");
+  const fs::path a = tmp.path() / "occ_det_1", b = tmp.path() / "occ_det_2";
   ASSERT_EQ(Occbench("generate --preset tiny --threads 1 --out " + a.string()).status, 0);
   ASSERT_EQ(Occbench("generate --preset tiny --threads 2 --out " + b.string()).status, 0);
   const std::string ma = ReadText(a / "MANIFEST.sha256");
   EXPECT_FALSE(ma.empty());
   EXPECT_EQ(ma, ReadText(b / "MANIFEST.sha256"));
   // Another seed gives another dataset.
-  const fs::path c = Temp("occ_det_3");
+  const fs::path c = tmp.path() / "occ_det_3";
   ASSERT_EQ(Occbench("generate --preset tiny --seed 7 --out " + c.string()).status, 0);
   EXPECT_NE(ma, ReadText(c / "MANIFEST.sha256"));
   // An existing output is refused without --force, replaced with it.
@@ -67,6 +60,7 @@ struct BadCase {
 };
 
 TEST(Generate, BadConfigsExitTwoNamingFileAndFieldAndLeaveNothing) {
+  const TempFolder tmp("occ_generate_cli");
   const std::string models = OCC_MODELS_DIR;
   const std::vector<BadCase> cases = {
       {"unknown_key", TinyWith(kGoodObjects, R"(, "colour": 3)"), "colour"},
@@ -89,12 +83,12 @@ TEST(Generate, BadConfigsExitTwoNamingFileAndFieldAndLeaveNothing) {
   };
   for (const BadCase& c : cases) {
     SCOPED_TRACE(c.name);
-    const fs::path cfg = Temp(std::string("occ_bad_") + c.name + ".json");
+    const fs::path cfg = tmp.path() / (std::string("occ_bad_") + c.name + ".json");
     {
       std::ofstream f(cfg);
       f << c.config;
     }
-    const fs::path out = Temp(std::string("occ_bad_out_") + c.name);
+    const fs::path out = tmp.path() / (std::string("occ_bad_out_") + c.name);
     const RunResult r = Occbench("generate --config " + cfg.string() + " --out " + out.string());
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_NE(r.out.find(cfg.string()), std::string::npos) << r.out;
@@ -121,7 +115,8 @@ TEST(Generate, VisibilityOverrideAndBadPreset) {
 // in the bin, counted from its written masks, and the bytes do not depend
 // on the thread count.
 TEST(Generate, PerViewReachesANarrowBin) {
-  const fs::path cfg = Temp("occ_pv.json");
+  const TempFolder tmp("occ_generate_cli");
+  const fs::path cfg = tmp.path() / "occ_pv.json";
   {
     std::ofstream f(cfg);
     f << R"({"name": "pv", "split": "train", "scenes": 2, "seed": 5,
@@ -133,7 +128,7 @@ TEST(Generate, PerViewReachesANarrowBin) {
                  "elevation_range_deg": [5, 60]},
       "visibility": {"mode": "per-view", "range": [0.45, 0.5], "max_tries": 10}})";
   }
-  const fs::path a = Temp("occ_pv_1"), b = Temp("occ_pv_2");
+  const fs::path a = tmp.path() / "occ_pv_1", b = tmp.path() / "occ_pv_2";
   const RunResult r = Occbench("generate --config " + cfg.string() + " --threads 1 --out " + a.string());
   ASSERT_EQ(r.status, 0) << r.out;
   ASSERT_EQ(Occbench("generate --config " + cfg.string() + " --threads 2 --out " + b.string()).status, 0);
@@ -168,3 +163,4 @@ TEST(Generate, PerViewReachesANarrowBin) {
 }
 
 }  // namespace
+}  // namespace occ::test

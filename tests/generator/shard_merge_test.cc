@@ -13,20 +13,12 @@
 #include <string>
 
 #include "tests/common/cli.h"
+#include "tests/common/temp_folder.h"
 
+namespace occ::test {
 namespace {
 
 namespace fs = std::filesystem;
-
-using occ::test::Occbench;
-using occ::test::ReadText;
-using occ::test::RunResult;
-
-fs::path Temp(const std::string& name) {
-  const fs::path p = fs::path(::testing::TempDir()) / name;
-  fs::remove_all(p);
-  return p;
-}
 
 // Every file under dir (relative path -> bytes).
 std::map<std::string, std::string> Files(const fs::path& dir) {
@@ -60,8 +52,7 @@ const char* kTiny5 = R"({"name": "tiny5", "split": "test", "seed": 1, "scenes": 
   "visibility": {"mode": "none"},
   "background": {"kind": "pattern"}})";
 
-fs::path WriteConfig(const std::string& name, const std::string& text) {
-  const fs::path p = Temp(name);
+fs::path WriteConfig(const fs::path& p, const std::string& text) {
   std::ofstream(p) << text;
   return p;
 }
@@ -73,9 +64,10 @@ std::string ShardArgs(const fs::path& base, int n) {
 }
 
 TEST(ShardMerge, TinyAsThreeShardsIsTheOneProcessDataset) {
+  const TempFolder tmp("occ_shard_merge");
   // tiny has one scene: shards 1 and 2 hold none, and still merge.
-  const fs::path one = Temp("occ_sm_tiny_one"), base = Temp("occ_sm_tiny_shards"),
-                 merged = Temp("occ_sm_tiny_merged");
+  const fs::path one = tmp.path() / "occ_sm_tiny_one", base = tmp.path() / "occ_sm_tiny_shards",
+                 merged = tmp.path() / "occ_sm_tiny_merged";
   ASSERT_EQ(Occbench("generate --preset tiny --seed 5 --out " + one.string()).status, 0);
   for (int i = 0; i < 3; ++i) {
     const RunResult r = Occbench("generate --preset tiny --seed 5 --shard " + std::to_string(i) +
@@ -90,9 +82,10 @@ TEST(ShardMerge, TinyAsThreeShardsIsTheOneProcessDataset) {
 }
 
 TEST(ShardMerge, FiveScenesAsThreeShardsAndEveryRefusal) {
-  const fs::path cfg = WriteConfig("occ_sm_tiny5.json", kTiny5);
-  const fs::path one = Temp("occ_sm5_one"), base = Temp("occ_sm5_shards"),
-                 merged = Temp("occ_sm5_merged");
+  const TempFolder tmp("occ_shard_merge");
+  const fs::path cfg = WriteConfig(tmp.path() / "occ_sm_tiny5.json", kTiny5);
+  const fs::path one = tmp.path() / "occ_sm5_one", base = tmp.path() / "occ_sm5_shards",
+                 merged = tmp.path() / "occ_sm5_merged";
   ASSERT_EQ(Occbench("generate --config " + cfg.string() + " --threads 2 --out " + one.string()).status, 0);
   for (int i = 0; i < 3; ++i) {
     const RunResult r = Occbench("generate --config " + cfg.string() + " --threads 1 --shard " +
@@ -119,9 +112,9 @@ TEST(ShardMerge, FiveScenesAsThreeShardsAndEveryRefusal) {
   ASSERT_EQ(m.status, 0) << m.out;
   ExpectSameTree(one, merged);
   // `sha256sum -c` accepts the merged manifest.
-  EXPECT_EQ(std::system(("cd '" + merged.string() + "' && sha256sum --quiet -c MANIFEST.sha256").c_str()), 0);
+  EXPECT_EQ(Shell("cd '" + merged.string() + "' && sha256sum --quiet -c MANIFEST.sha256").status, 0);
 
-  const fs::path out = Temp("occ_sm5_refused");
+  const fs::path out = tmp.path() / "occ_sm5_refused";
   auto refused = [&](const std::string& shards, const std::string& named, const std::string& why) {
     const RunResult r = Occbench("merge --out " + out.string() + " " + shards);
     EXPECT_EQ(r.status, 2) << r.out;
@@ -136,7 +129,7 @@ TEST(ShardMerge, FiveScenesAsThreeShardsAndEveryRefusal) {
   // Missing: index 1 absent.
   refused(s0 + " " + s2, "shard 1/3", "missing");
   // Incomplete: no completion marker; a scene file gone.
-  const fs::path broken = Temp("occ_sm5_broken");
+  const fs::path broken = tmp.path() / "occ_sm5_broken";
   fs::copy(s1, broken, fs::copy_options::recursive);
   fs::remove(broken / "shard.json");
   refused(s0 + " " + broken.string() + " " + s2, broken.string(), "no completion marker");
@@ -150,12 +143,12 @@ TEST(ShardMerge, FiveScenesAsThreeShardsAndEveryRefusal) {
   std::ofstream(broken / "test/000001/scene_gt.json", std::ios::app) << " ";
   refused(s0 + " " + broken.string() + " " + s2, broken.string(), "1 different");
   // Another seed.
-  const fs::path other = Temp("occ_sm5_seed9");
+  const fs::path other = tmp.path() / "occ_sm5_seed9";
   ASSERT_EQ(Occbench("generate --config " + cfg.string() + " --seed 9 --shard 1/3 --out " +
                      other.string()).status, 0);
   refused(s0 + " " + other.string() + " " + s2, other.string(), "another seed: 9");
   // Another shard count, and the same shard twice.
-  const fs::path four = Temp("occ_sm5_of4");
+  const fs::path four = tmp.path() / "occ_sm5_of4";
   ASSERT_EQ(Occbench("generate --config " + cfg.string() + " --shard 1/4 --out " + four.string()).status, 0);
   refused(s0 + " " + four.string() + " " + s2, four.string(), "one of 4 shards");
   refused(s0 + " " + s1.string() + " " + s1.string() + " " + s2, s1.string(), "given twice");
@@ -167,7 +160,8 @@ TEST(ShardMerge, FiveScenesAsThreeShardsAndEveryRefusal) {
 }
 
 TEST(ShardMerge, BadShardSpecsExitTwo) {
-  const fs::path out = Temp("occ_sm_bad_spec");
+  const TempFolder tmp("occ_shard_merge");
+  const fs::path out = tmp.path() / "occ_sm_bad_spec";
   for (const char* spec : {"3/3", "1", "-1/3", "a/b", "0/0", "1/2/3"}) {
     const RunResult r = Occbench(std::string("generate --preset tiny --shard ") + spec + " --out " + out.string());
     EXPECT_EQ(r.status, 2) << spec << ": " << r.out;
@@ -181,3 +175,4 @@ TEST(ShardMerge, BadShardSpecsExitTwo) {
 }
 
 }  // namespace
+}  // namespace occ::test

@@ -1,13 +1,13 @@
 // RGB against analytic shading: Lambert plus ambient on planes, shadows,
 // textures, and the three kinds of background.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <array>
 #include <cmath>
 #include <filesystem>
 
 #include "renderer/renderer.h"
+#include "tests/common/temp_folder.h"
 #include "tests/renderer/render_test_util.h"
 
 namespace occ {
@@ -23,12 +23,6 @@ void ExpectRgbNear(const std::array<int, 3>& got, const Eigen::Vector3d& linear,
   for (int k = 0; k < 3; ++k)
     EXPECT_NEAR(got[k], test::SrgbByte(linear[k]), tol)
         << where << " channel " << k;
-}
-
-std::string TempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() /
-          ("occ_render_test_" + std::to_string(getpid()) + "_" + name))
-      .string();
 }
 
 ViewSpec Oblique(int w, int h) {
@@ -156,7 +150,8 @@ TEST(Shading, TextureIsSampledAtTheInterpolatedUv) {
   // 2 x 2 texture, row 0 on top: red, green / blue, white.
   const uint8_t texels[12] = {200, 30, 30,  30,  200, 30,
                               30,  30, 200, 220, 220, 220};
-  const std::string path = TempPath("texture.png");
+  const test::TempFolder tmp("occ_render_test");
+  const std::string path = (tmp.path() / "texture.png").string();
   test::WriteRgbImage(path, 2, 2, texels);
   Renderer r;
   TriangleMesh plane = test::MakePlane(100);
@@ -184,7 +179,7 @@ TEST(Shading, TextureIsSampledAtTheInterpolatedUv) {
   }
   std::filesystem::remove(path);
   // A missing texture falls back to the base colour, with a warning.
-  plane.texture_path = TempPath("missing.png");
+  plane.texture_path = (tmp.path() / "missing.png").string();
   r.AddModel(plane);
   EXPECT_EQ(r.Warnings().size(), 1u);
 }
@@ -260,7 +255,8 @@ TEST(Background, ImageIsScaledToCover) {
     rgb[3 * p + 1] = 0;
     rgb[3 * p + 2] = left ? 0 : 255;
   }
-  const std::string path = TempPath("background.png");
+  const test::TempFolder tmp("occ_render_test");
+  const std::string path = (tmp.path() / "background.png").string();
   test::WriteRgbImage(path, 4, 2, rgb);
   Renderer r;
   ViewSpec view = Oblique(80, 80);
