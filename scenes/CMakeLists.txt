@@ -10,10 +10,12 @@ add_library(occ_scenes
   leaf.cc
   variants.cc
   model_library.cc
+  mvee_report.cc
   layout.cc
   layout_table.cc
   layout_volume.cc
   trajectory.cc
 )
 target_include_directories(occ_scenes PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(occ_scenes PUBLIC occ_geometry PRIVATE assimp::assimp)
+target_link_libraries(occ_scenes PUBLIC occ_geometry
+                      PRIVATE assimp::assimp nlohmann_json::nlohmann_json)
