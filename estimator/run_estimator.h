@@ -1,8 +1,8 @@
 // Running the bundled estimators over a dataset's detections (SPEC section
 // 4: `estimate`, and `estimate-sweep`): the dataset and the detections file
-// are read and checked once, each detection is given its
-// instance (associate.h), the tracks of the kept views are built (tracks.h)
-// and every track is estimated (estimator.h). Tracks run in parallel (TBB);
+// are read and checked once, each detection is given its instance
+// (associate.h), the tracks of the kept views are built (tracks.h) and every
+// track is estimated (estimator.h). Tracks run in parallel (TBB);
 // the output bytes never depend on the thread count.
 #pragma once
 
@@ -42,7 +42,8 @@ struct EstimateSummary {
 };
 
 // The estimates file of `method` for dataset `data` from the detections
-// file `detections` (its hash, the options and the association in params).
+// file `detections` (the dataset's hash; in params the detections file and
+// its method, the view selection and the association).
 // BadInput for bad options, an unreadable dataset or a detections file that
 // does not match it. Scenes that dataset.json marks as not static are noted
 // on stderr.
