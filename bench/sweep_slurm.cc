@@ -22,27 +22,21 @@ int SweepOnSlurm(const SweepConfig& config, const SlurmSweepOptions& o,
   job.name = "occbench-sweep-" + config.name;
   job.work_dir = work / "slurm";
   job.chdir = work;
-  job.cpus_per_task = o.threads;
-  job.partition = o.partition;
-  job.time_limit = o.time_limit;
+  cluster::ApplySettings(o.slurm, &job);
   for (const SweepDataset& d : config.datasets) {
-    std::string cmd = cluster::ShellQuote(o.executable) + " sweep --config " +
+    std::string cmd = cluster::ShellQuote(o.slurm.executable) + " sweep --config " +
                       cluster::ShellQuote(source) + " --out " +
                       cluster::ShellQuote(work.string()) + " --dataset " +
                       cluster::ShellQuote(d.name);
-    if (o.threads > 0) cmd += " --threads " + std::to_string(o.threads);
+    if (o.slurm.threads > 0) cmd += " --threads " + std::to_string(o.slurm.threads);
     if (o.force) cmd += " --force";
     job.commands.push_back(cmd);
   }
-  if (o.dry_run) {
+  if (o.slurm.dry_run) {
     out << cluster::SbatchScript(job);
     return 0;
   }
-  cluster::LaunchOptions lo;
-  lo.progress = o.progress;
-  lo.poll_seconds = o.poll_seconds;
-  lo.sbatch = o.sbatch;
-  lo.squeue = o.squeue;
+  cluster::LaunchOptions lo = o.slurm.launch;
   lo.on_submit = [&](const std::string& id) {
     out << "submitted " << job.name << " as job " << id << ": "
         << job.commands.size() << " tasks (one per dataset), script "

@@ -11,19 +11,14 @@
 #include <string>
 
 #include "bench/sweep.h"
+#include "cluster/slurm.h"
 
 namespace occ {
 
 struct SlurmSweepOptions {
   std::filesystem::path out;
-  std::string executable;  // the occbench binary the tasks run
-  int threads = 0;         // per task (and --cpus-per-task); 0: all cores
   bool force = false;
-  bool dry_run = false;  // print the sbatch script, submit nothing
-  std::string partition, time_limit;
-  bool progress = false;
-  double poll_seconds = 2;
-  std::string sbatch = "sbatch", squeue = "squeue";
+  cluster::SlurmSettings slurm;  // threads: each task's --threads
 };
 
 // 0 when every task and cell ended well, 1 otherwise (failed tasks are named

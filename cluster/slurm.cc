@@ -396,6 +396,22 @@ bool JobActive(const std::string& job_id, const LaunchOptions& options) {
   return false;
 }
 
+void ApplySettings(const SlurmSettings& settings, ArrayJob* job) {
+  job->partition = settings.partition;
+  job->time_limit = settings.time_limit;
+  job->cpus_per_task = settings.threads;
+}
+
+void CheckUnlaunched(const SlurmSettings& settings,
+                     const std::vector<std::pair<bool, std::string>>& more) {
+  std::vector<std::pair<bool, std::string>> given = {{!settings.partition.empty(), "--partition"},
+                                                     {!settings.time_limit.empty(), "--time"},
+                                                     {settings.dry_run, "--dry-run"}};
+  given.insert(given.end(), more.begin(), more.end());
+  for (const auto& [is_given, flag] : given)
+    if (is_given) throw BadInput("", flag, "only with --launcher slurm");
+}
+
 ArrayResult Run(const ArrayJob& job, const LaunchOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::string id = Submit(job, options);

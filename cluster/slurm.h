@@ -34,6 +34,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace occ::cluster {
@@ -92,6 +93,29 @@ struct LaunchOptions {
   // Called once the job is submitted (job id), e.g. to print it.
   std::function<void(const std::string&)> on_submit;
 };
+
+// What a verb's `--launcher slurm` options say, the same for every verb
+// that launches (generate, sweep): where and how long its tasks run, and how
+// the launcher submits and waits. The verb adds its own job (name, work
+// folder, commands).
+struct SlurmSettings {
+  std::string partition;   // --partition; empty: the cluster's default
+  std::string time_limit;  // --time; empty: the cluster's default
+  int threads = 0;         // per task: its --threads and --cpus-per-task; 0: all cores
+  bool dry_run = false;    // --dry-run: print the sbatch script, submit nothing
+  std::string executable;  // the occbench binary the tasks run
+  LaunchOptions launch;    // --poll, progress (on a terminal), sbatch and squeue
+};
+
+// The job's partition, time limit and cpus_per_task from the settings.
+void ApplySettings(const SlurmSettings& settings, ArrayJob* job);
+
+// Without a launcher the settings' options mean nothing: BadInput naming
+// the first given of --partition, --time and --dry-run, then of `more`
+// (a verb's own, e.g. {shards given, "--shards"}), "only with --launcher
+// slurm".
+void CheckUnlaunched(const SlurmSettings& settings,
+                     const std::vector<std::pair<bool, std::string>>& more = {});
 
 // Writes the script (atomically), removes the run indices' old markers and
 // logs, submits it and returns the job id.

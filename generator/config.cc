@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "dataset/json_util.h"
 #include "dataset/strict_json.h"
@@ -411,6 +412,94 @@ nlohmann::ordered_json ToJson(const GeneratorConfig& c) {
 }  // namespace occ
 
 namespace occ {
+
+namespace {
+
+// `field` is `under` or lies under it ("visibility.range[0]" under
+// "visibility.range").
+bool LiesUnder(const std::string& field, const std::string& under) {
+  if (field.compare(0, under.size(), under) != 0) return false;
+  return field.size() == under.size() || field[under.size()] == '.' ||
+         field[under.size()] == '[';
+}
+
+Error OptionError(const ConfigOverride& o, const std::string& field, const std::string& message) {
+  return BadInput("", o.option,
+                  "'" + ShortValue(o.value) + "'" + (field.empty() ? "" : " (" + field + ")") +
+                      ": " + message);
+}
+
+}  // namespace
+
+void ConfigOrigin::SetBy(const ConfigOverride& o) { setters_.push_back(o); }
+
+const ConfigOverride* ConfigOrigin::SetterOf(const std::string& field) const {
+  for (auto it = setters_.rbegin(); it != setters_.rend(); ++it)
+    for (const std::string& f : it->fields)
+      if (LiesUnder(field, f)) return &*it;
+  return nullptr;
+}
+
+Error ConfigOrigin::Bad(const std::string& field, const std::string& message) const {
+  if (const ConfigOverride* o = SetterOf(field)) return OptionError(*o, field, message);
+  return BadInput(file_, field, message);
+}
+
+ConfigOverride SeedOverride(uint64_t seed) {
+  ConfigOverride o;
+  o.option = "--seed";
+  o.value = std::to_string(seed);
+  o.fields = {"seed"};
+  o.patch = {{"seed", seed}};
+  return o;
+}
+
+ConfigOverride VisibilityOverride(const std::string& text, const GeneratorConfig& config) {
+  ConfigOverride o;
+  o.option = "--visibility";
+  o.value = text;
+  const size_t colon = text.find(':');
+  double lo = 0, hi = 0;
+  try {
+    if (colon == std::string::npos) throw std::invalid_argument("no colon");
+    size_t used = 0;
+    lo = std::stod(text.substr(0, colon), &used);
+    if (used != colon) throw std::invalid_argument("trailing");
+    const std::string rest = text.substr(colon + 1);
+    hi = std::stod(rest, &used);
+    if (used != rest.size()) throw std::invalid_argument("trailing");
+  } catch (const std::exception&) {
+    throw BadInput("", o.option, "expected MIN:MAX, got '" + ShortValue(text) + "'");
+  }
+  o.fields = {"visibility.range"};
+  o.patch = {{"visibility", {{"range", {lo, hi}}}}};
+  if (config.visibility.mode == VisibilityMode::kNone) {
+    o.fields.push_back("visibility.mode");
+    o.patch["visibility"]["mode"] = "sequence";
+  }
+  return o;
+}
+
+GeneratorConfig ApplyOverrides(const GeneratorConfig& config,
+                               const std::vector<ConfigOverride>& overrides,
+                               ConfigOrigin* origin) {
+  if (overrides.empty()) return config;
+  nlohmann::json j = nlohmann::json::parse(ToJson(config).dump());
+  GeneratorConfig out = config;
+  for (const ConfigOverride& o : overrides) {
+    j.merge_patch(o.patch);
+    origin->SetBy(o);
+    try {
+      out = ParseGeneratorConfig(j, origin->file());
+    } catch (const Error& e) {
+      if (e.kind() != Error::Kind::kBadInput) throw;
+      // The config was valid before the option: the option is at fault.
+      const ConfigOverride* by = origin->SetterOf(e.field());
+      throw OptionError(by ? *by : o, e.field(), e.message());
+    }
+  }
+  return out;
+}
 
 std::vector<std::string> PresetNames() {
   std::vector<std::string> names;

@@ -10,8 +10,10 @@
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "geometry/error.h"
 #include "renderer/renderer.h"
 #include "scenes/layout.h"
 #include "scenes/model_library.h"
@@ -125,6 +127,53 @@ GeneratorConfig ResolveGeneratorConfig(nlohmann::json j, const std::string& path
 
 // The resolved config as JSON (every field, defaults filled in).
 nlohmann::ordered_json ToJson(const GeneratorConfig& c);
+
+// A command-line option that changes a config (generate --seed, --visibility):
+// a JSON merge patch (RFC 7386) of the fields it sets.
+struct ConfigOverride {
+  std::string option;               // "--visibility"
+  std::string value;                // as given: "0.3:0.6"
+  std::vector<std::string> fields;  // what it sets: "visibility.range", ...
+  nlohmann::json patch;             // {"visibility": {"range": [0.3, 0.6]}}
+};
+
+// Where a config's fields came from, for errors: the config file (or
+// "preset:NAME") and the options that set fields after it.
+class ConfigOrigin {
+ public:
+  explicit ConfigOrigin(std::string file = "config") : file_(std::move(file)) {}
+  const std::string& file() const { return file_; }
+  // `o` set its fields (and whatever lies under them: "visibility.range"
+  // covers "visibility.range[0]").
+  void SetBy(const ConfigOverride& o);
+  // The option that set `field` (the last one), or null.
+  const ConfigOverride* SetterOf(const std::string& field) const;
+  // Bad input about `field`: naming the option that set it, its value and
+  // the field (file "", field "--visibility", "'0.95:1' (visibility.range):
+  // MESSAGE"), else the file and the field.
+  Error Bad(const std::string& field, const std::string& message) const;
+
+ private:
+  std::string file_;
+  std::vector<ConfigOverride> setters_;
+};
+
+// --seed S: {"seed": S}.
+ConfigOverride SeedOverride(uint64_t seed);
+// --visibility MIN:MAX: visibility.range (and, for a config whose mode is
+// none, visibility.mode "sequence"). Text that is not two numbers around a
+// colon is bad input naming --visibility; the range itself is checked by
+// ApplyOverrides, as the config's own field is.
+ConfigOverride VisibilityOverride(const std::string& text, const GeneratorConfig& config);
+
+// The config with each override's patch merged into its JSON (ToJson) and
+// parsed again: an option's value is validated as the field it sets, and
+// an error in it names the option (ConfigOrigin::Bad). Records each override
+// in *origin, so that later errors about its fields (a range that cannot be
+// met) name it too. No overrides: the config unchanged.
+GeneratorConfig ApplyOverrides(const GeneratorConfig& config,
+                               const std::vector<ConfigOverride>& overrides,
+                               ConfigOrigin* origin);
 
 // Presets: tiny, duck, cups, fruit, duck-train, cups-train, fruit-train.
 std::vector<std::string> PresetNames();

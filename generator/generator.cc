@@ -163,12 +163,12 @@ GenerateSummary Generate(const GeneratorConfig& config,
       reads_images |= !IsProceduralModel(m);
   if (reads_images) reader = std::async(std::launch::async, render::PreloadImageReader);
   ModelLibrary library;
-  const ModelSet models = ResolveModels(config, options.source, &library);
+  const ModelSet models = ResolveModels(config, options.origin, &library);
   // Only after the config and models are known good does a folder appear.
   DatasetWriter writer(options.out, options.force, config.split);
   Renderer renderer;
   RenderModels render_models(&renderer);
-  PlanContext ctx{&config, options.source, &models, &renderer, &render_models};
+  PlanContext ctx{&config, options.origin, &models, &renderer, &render_models};
 
   GenerateSummary summary;
   const std::vector<int> scene_ids =

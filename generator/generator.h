@@ -21,7 +21,8 @@ struct GenerateOptions {
   bool force = false;
   int threads = 0;  // 0: all cores
   bool progress = false;  // a progress line on stderr (terminals only)
-  std::string source = "config";  // names the config in errors
+  // Where the config came from (a file, a preset, options): errors name it.
+  ConfigOrigin origin;
   // Shard I/N (generator/shard.h): only the scenes s with s mod N = I, and a
   // shard record (shard.json) written last. Unset: the whole dataset.
   std::optional<ShardSpec> shard;

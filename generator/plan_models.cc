@@ -12,7 +12,7 @@ constexpr int kShapeVariants = 4;  // vary_shape: variants 1..4 per model
 
 }  // namespace
 
-ModelSet ResolveModels(const GeneratorConfig& config, const std::string& file,
+ModelSet ResolveModels(const GeneratorConfig& config, const ConfigOrigin& origin,
                        ModelLibrary* library) {
   ModelSet set;
   for (size_t g = 0; g < config.objects.size(); ++g) {
@@ -37,7 +37,7 @@ ModelSet ResolveModels(const GeneratorConfig& config, const std::string& file,
                                     (group.models.size() > 1
                                          ? "[" + std::to_string(m) + "]"
                                          : "");
-          throw BadInput(file, field, e.what());
+          throw origin.Bad(field, e.what());
         }
         // The same model named twice keeps one obj_id.
         auto it = std::find(set.models.begin(), set.models.end(), model);

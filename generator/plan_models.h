@@ -25,9 +25,9 @@ struct ModelSet {
 
 // Loads (through `library`) every model of the config's groups: a procedural
 // model with vary_shape in its shape variants 1 to 4, a model named twice
-// once. A model that cannot be loaded is bad input naming `file` and the
-// group's field (objects[g].model).
-ModelSet ResolveModels(const GeneratorConfig& config, const std::string& file,
+// once. A model that cannot be loaded is bad input naming the config and the
+// group's field (objects[g].model) as `origin` says.
+ModelSet ResolveModels(const GeneratorConfig& config, const ConfigOrigin& origin,
                        ModelLibrary* library);
 
 // Renderer models for library models and static meshes, added once.

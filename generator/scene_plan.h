@@ -12,8 +12,10 @@
 //  - per-view: training style; the distractors become occluders redrawn for
 //    each image (resting on the table between the camera and a target) until
 //    every target's visibility falls in the range (up to max_tries draws).
-// When the range cannot be met: occ::Error kBadInput naming the config file,
-// the field "visibility.range", the scene, the range and what was reached.
+// When the range cannot be met: occ::Error kBadInput naming the config file
+// and the field "visibility.range" (or the option that set the range,
+// generator/config.h ConfigOrigin), the scene, the range and what was
+// reached.
 //
 // The planner's files: plan_models (the models and their renderer
 // handles), plan_draws (what both planners draw and measure: objects,
@@ -61,13 +63,13 @@ struct PlannedScene {
 
 struct PlanContext {
   const GeneratorConfig* config = nullptr;
-  std::string file;  // config source, for errors
+  ConfigOrigin origin;  // where the config's fields came from, for errors
   const ModelSet* models = nullptr;
   Renderer* renderer = nullptr;
   RenderModels* render_models = nullptr;
-  // Bad input about the config's `field`, naming the config.
+  // Bad input about the config's `field`, naming where it came from.
   Error Bad(const std::string& field, const std::string& message) const {
-    return BadInput(file, field, message);
+    return origin.Bad(field, message);
   }
 };
 

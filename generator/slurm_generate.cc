@@ -20,6 +20,7 @@ namespace {
 
 constexpr char kShardsFormat[] = "occbench-shards/1";
 constexpr char kShardsRecordName[] = "shards.json";
+constexpr char kConfigName[] = "config.json";
 
 fs::path Abs(const fs::path& p) { return fs::absolute(p).lexically_normal(); }
 
@@ -33,6 +34,7 @@ int GenerateOnSlurm(const GeneratorConfig& config, const SlurmGenerateOptions& o
   if (target.filename().empty()) target = target.parent_path();  // "out/"
   const fs::path shards_dir = target.string() + ".shards";
   const fs::path record_path = shards_dir / kShardsRecordName;
+  const fs::path config_path = shards_dir / kConfigName;
   const int n = o.shards;
 
   ShardExpectation expect;
@@ -43,26 +45,26 @@ int GenerateOnSlurm(const GeneratorConfig& config, const SlurmGenerateOptions& o
   cluster::ArrayJob job;
   job.name = "occbench-" + config.name;
   job.work_dir = shards_dir / "slurm";
-  job.partition = o.partition;
-  job.time_limit = o.time_limit;
-  job.cpus_per_task = o.threads;
+  cluster::ApplySettings(o.slurm, &job);
   std::vector<fs::path> shard_dirs;
   for (int i = 0; i < n; ++i) {
     const ShardSpec spec{i, n};
     shard_dirs.push_back(shards_dir / ShardDirName(spec));
-    std::string cmd = cluster::ShellQuote(o.executable) + " generate";
-    for (const std::string& a : o.generate_args) cmd += " " + cluster::ShellQuote(a);
+    // Every task generates from the one resolved config (the launcher's
+    // --preset or --config with --seed and --visibility applied).
+    std::string cmd = cluster::ShellQuote(o.slurm.executable) + " generate --config " +
+                      cluster::ShellQuote(config_path.string());
     cmd += " --shard " + std::to_string(i) + "/" + std::to_string(n);
-    if (o.threads > 0) cmd += " --threads " + std::to_string(o.threads);
+    if (o.slurm.threads > 0) cmd += " --threads " + std::to_string(o.slurm.threads);
     cmd += " --force --out " + cluster::ShellQuote(shard_dirs.back().string());
     job.commands.push_back(cmd);
   }
 
   std::error_code ec;
-  if (fs::exists(target, ec) && !o.force && !o.dry_run)
+  if (fs::exists(target, ec) && !o.force && !o.slurm.dry_run)
     throw BadInput(target.string(), "--out", "exists; --force replaces it");
   const bool have_shards = fs::exists(shards_dir, ec);
-  if (have_shards && !o.resume && !o.force && !o.dry_run)
+  if (have_shards && !o.resume && !o.force && !o.slurm.dry_run)
     throw BadInput(shards_dir.string(), "--out",
                    "holds the shards of an earlier run: --resume finishes it, --force starts over");
   if (have_shards && o.resume) {
@@ -87,9 +89,7 @@ int GenerateOnSlurm(const GeneratorConfig& config, const SlurmGenerateOptions& o
   if (have_shards && (o.resume || o.force) && fs::exists(job_id_path, ec)) {
     std::string id = ReadFileBytes(job_id_path);
     while (!id.empty() && std::isspace(static_cast<unsigned char>(id.back()))) id.pop_back();
-    cluster::LaunchOptions lo;
-    lo.squeue = o.squeue;
-    if (!id.empty() && cluster::JobActive(id, lo))
+    if (!id.empty() && cluster::JobActive(id, o.slurm.launch))
       throw BadInput(job_id_path.string(), "",
                      "slurm job " + id + " of the earlier run is still running: wait for it, or "
                      "`scancel " + id + "`, then run this again");
@@ -109,7 +109,7 @@ int GenerateOnSlurm(const GeneratorConfig& config, const SlurmGenerateOptions& o
   }
   job.run = run;
 
-  if (o.dry_run) {
+  if (o.slurm.dry_run) {
     if (run.empty()) {
       out << "# every shard in " << shards_dir.string() << " is complete: nothing to submit\n";
       return 0;
@@ -136,6 +136,7 @@ int GenerateOnSlurm(const GeneratorConfig& config, const SlurmGenerateOptions& o
     rec["seed"] = config.seed;
     rec["config"] = *expect.config;
     WriteFileAtomic(record_path, rec.dump(2) + "\n");
+    WriteFileAtomic(config_path, ToJson(config).dump(2) + "\n");
   }
 
   double array_seconds = 0;
@@ -150,11 +151,7 @@ int GenerateOnSlurm(const GeneratorConfig& config, const SlurmGenerateOptions& o
         if (it->path().filename().string().compare(0, prefix.size(), prefix) == 0)
           fs::remove_all(it->path(), ec);
     }
-    cluster::LaunchOptions lo;
-    lo.progress = o.progress;
-    lo.poll_seconds = o.poll_seconds;
-    lo.sbatch = o.sbatch;
-    lo.squeue = o.squeue;
+    cluster::LaunchOptions lo = o.slurm.launch;
     lo.on_submit = [&](const std::string& id) {
       WriteFileAtomic(job_id_path, id + "\n");
       out << "submitted slurm job " << id << ": " << run.size() << " of " << n

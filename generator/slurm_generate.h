@@ -2,6 +2,8 @@
 // shards run as one Slurm array job (cluster/slurm.h), then merged.
 //
 //   OUT.shards/shards.json          what the shards are for (count, config, seed)
+//   OUT.shards/config.json          the resolved config (ToJson): every task
+//                                   runs `generate --config` on it
 //   OUT.shards/shard-I-of-N/        shard I (generator/shard.h), one array task
 //   OUT.shards/slurm/job.sbatch     the array script; logs/task-I.log, status/
 //   OUT                             the merged dataset (generator/merge.h)
@@ -18,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "cluster/slurm.h"
 #include "generator/config.h"
 #include "generator/merge.h"
 
@@ -28,17 +31,7 @@ struct SlurmGenerateOptions {
   int shards = 1;
   bool force = false;
   bool resume = false;
-  bool dry_run = false;  // print the sbatch script, submit nothing
-  std::string partition, time_limit;
-  int threads = 0;          // per task (and --cpus-per-task); 0: all cores
-  std::string executable;   // the occbench binary the tasks run
-  // Arguments every task's `occbench generate` gets besides --shard, --out,
-  // --threads and --force: --preset NAME or --config FILE (absolute),
-  // --seed, --visibility.
-  std::vector<std::string> generate_args;
-  bool progress = false;  // squeue progress on a terminal
-  double poll_seconds = 2;
-  std::string sbatch = "sbatch", squeue = "squeue";
+  cluster::SlurmSettings slurm;  // threads: each task's --threads
 };
 
 // Returns the exit status (0); throws occ::Error for bad input (2) and for

@@ -3,7 +3,9 @@
 #include <filesystem>
 #include <iostream>
 #include <string>
+#include <vector>
 
+#include "apps/occbench/launcher_options.h"
 #include "apps/occbench/verbs.h"
 #include "geometry/error.h"
 #include "generator/config.h"
@@ -23,46 +25,25 @@ struct GenerateArgs {
   int threads = 0;
   bool force = false;
   std::string shard;  // "I/N"
-  // Scale-out: --launcher slurm --shards N [--partition P] [--time T].
-  std::string launcher, partition, time_limit;
+  // Scale-out: --launcher slurm --shards N [--resume] and launcher_options.h.
+  LauncherArgs launch;
   int shards = 0;
-  bool dry_run = false, resume = false;
-  double poll = 2;
+  bool resume = false;
 };
-
-// "MIN:MAX" with 0 <= MIN <= MAX <= 1.
-std::pair<double, double> ParseVisibility(const std::string& text) {
-  const size_t colon = text.find(':');
-  double lo = 0, hi = 0;
-  try {
-    if (colon == std::string::npos) throw std::invalid_argument("no colon");
-    size_t used = 0;
-    lo = std::stod(text.substr(0, colon), &used);
-    if (used != colon) throw std::invalid_argument("trailing");
-    const std::string rest = text.substr(colon + 1);
-    hi = std::stod(rest, &used);
-    if (used != rest.size()) throw std::invalid_argument("trailing");
-  } catch (const std::exception&) {
-    throw BadInput("", "--visibility", "expected MIN:MAX, got '" + text + "'");
-  }
-  if (!(lo >= 0 && lo <= hi && hi <= 1))
-    throw BadInput("", "--visibility", "expected 0 <= MIN <= MAX <= 1, got '" + text + "'");
-  return {lo, hi};
-}
 
 int RunGenerate(const GenerateArgs& a) {
   if (a.preset.empty() == a.config.empty())
     throw BadInput("", "--preset/--config", "give exactly one of --preset NAME or --config FILE");
-  GeneratorConfig config = a.preset.empty() ? LoadGeneratorConfig(a.config) : LoadPreset(a.preset);
-  if (a.seed_set) config.seed = a.seed;
-  if (!a.visibility.empty()) {
-    const auto r = ParseVisibility(a.visibility);
-    config.visibility.min = r.first;
-    config.visibility.max = r.second;
-    if (config.visibility.mode == VisibilityMode::kNone)
-      config.visibility.mode = VisibilityMode::kSequence;
-  }
-  if (!a.launcher.empty()) {
+  ConfigOrigin origin(a.preset.empty() ? a.config : "preset:" + a.preset);
+  const GeneratorConfig loaded =
+      a.preset.empty() ? LoadGeneratorConfig(a.config) : LoadPreset(a.preset);
+  // The options that change the config are checked with it, and name
+  // themselves in errors (ApplyOverrides).
+  std::vector<ConfigOverride> overrides;
+  if (a.seed_set) overrides.push_back(SeedOverride(a.seed));
+  if (!a.visibility.empty()) overrides.push_back(VisibilityOverride(a.visibility, loaded));
+  const GeneratorConfig config = ApplyOverrides(loaded, overrides, &origin);
+  if (!a.launch.launcher.empty()) {
     if (!a.shard.empty())
       throw BadInput("", "--shard", "not with --launcher (the launcher picks the shards)");
     if (a.shards < 1) throw BadInput("", "--shards", "--launcher slurm needs --shards N (N >= 1)");
@@ -71,42 +52,17 @@ int RunGenerate(const GenerateArgs& a) {
     so.shards = a.shards;
     so.force = a.force;
     so.resume = a.resume;
-    so.dry_run = a.dry_run;
-    so.partition = a.partition;
-    so.time_limit = a.time_limit;
-    so.threads = a.threads;
-    so.poll_seconds = a.poll;
-    so.progress = ProgressWanted();
-    std::error_code ec;
-    const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
-    if (ec) throw Failure("cannot find the occbench executable (/proc/self/exe): " + ec.message());
-    so.executable = self.string();
-    if (!a.preset.empty()) {
-      so.generate_args = {"--preset", a.preset};
-    } else {
-      so.generate_args = {"--config", std::filesystem::absolute(a.config).lexically_normal().string()};
-    }
-    if (a.seed_set) {
-      so.generate_args.push_back("--seed");
-      so.generate_args.push_back(std::to_string(a.seed));
-    }
-    if (!a.visibility.empty()) {
-      so.generate_args.push_back("--visibility");
-      so.generate_args.push_back(a.visibility);
-    }
+    so.slurm = LaunchSettings(a.launch, a.threads);
     return GenerateOnSlurm(config, so, std::cout);
   }
-  for (const auto& [given, name] :
-       {std::pair<bool, const char*>{a.shards != 0, "--shards"}, {!a.partition.empty(), "--partition"},
-        {!a.time_limit.empty(), "--time"}, {a.dry_run, "--dry-run"}, {a.resume, "--resume"}})
-    if (given) throw BadInput("", name, "only with --launcher slurm");
+  cluster::CheckUnlaunched(a.launch.slurm, {{a.shards != 0, "--shards"}, {a.resume, "--resume"}});
   GenerateOptions o;
   if (!a.shard.empty()) o.shard = ParseShardSpec(a.shard);
   o.out = a.out;
   o.force = a.force;
   o.threads = a.threads;
   o.progress = ProgressWanted();
-  o.source = a.preset.empty() ? a.config : "preset:" + a.preset;
+  o.origin = origin;
   const GenerateSummary s = Generate(config, o);
   std::printf("wrote %s: %d scenes, %d images, %d annotations in %.2f s (%.1f img/s)\n",
               a.out.c_str(), s.scenes, s.images, s.annotations, s.seconds,
@@ -136,17 +92,11 @@ void AddGenerateVerbs(CLI::App& app, VerbTable& verbs) {
   gen->add_option("--shard", g.shard,
                   "I/N: write only shard I of N (scenes I, I+N, ...) with a shard record, for "
                   "`occbench merge`");
-  gen->add_option("--launcher", g.launcher,
-                  "Run as shards on a cluster: 'slurm' (an sbatch array job, then merge)")
-      ->check(CLI::IsMember({"slurm"}));
+  AddLauncherOptions(gen, &g.launch, "an sbatch array job of --shards N shards, then merge");
   gen->add_option("--shards", g.shards, "Shards (array tasks) for --launcher")
       ->check(CLI::Range(1, 100000));
-  gen->add_option("--partition", g.partition, "Slurm partition (default: the cluster's)");
-  gen->add_option("--time", g.time_limit, "Slurm time limit per task, e.g. 30 or 2:00:00");
-  gen->add_flag("--dry-run", g.dry_run, "Print the sbatch script instead of submitting it");
   gen->add_flag("--resume", g.resume,
                 "Keep the complete shards in OUT.shards, resubmit the missing ones, merge");
-  gen->add_option("--poll", g.poll, "Seconds between squeue polls")->check(CLI::Range(0.05, 600.0));
   verbs[gen] = [] { return RunGenerate(g); };
 }
 

@@ -1,13 +1,12 @@
 // sweep and leaderboard (SPEC section 4): argument parsing and dispatch to
 // bench/sweep.h and bench/leaderboard.h.
-#include <unistd.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
 
+#include "apps/occbench/launcher_options.h"
 #include "apps/occbench/verbs.h"
 #include "bench/leaderboard.h"
 #include "bench/sweep.h"
@@ -24,22 +23,12 @@ struct SweepArgs {
   std::vector<std::string> datasets;
   int threads = 0;
   bool force = false, list = false;
-  std::string launcher, partition, time_limit;
-  bool dry_run = false;
-  double poll = 2;
+  LauncherArgs launch;  // --launcher slurm and its options (launcher_options.h)
 };
 
 struct LeaderboardArgs {
   std::string results, out;
 };
-
-// This executable, so that the steps run the same occbench.
-std::string SelfExe() {
-  std::error_code ec;
-  const std::filesystem::path p = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (ec) throw Failure("cannot find the occbench executable (/proc/self/exe)");
-  return p.string();
-}
 
 int RunSweepVerb(const SweepArgs& a) {
   if (a.list) {
@@ -58,35 +47,24 @@ int RunSweepVerb(const SweepArgs& a) {
   CheckSweepDatasets(config, [](const Json& j, const std::string& file) {
     ResolveGeneratorConfig(j, file);
   });
-  if (!a.launcher.empty()) {
-    if (a.launcher != "slurm") {
-      throw BadInput("", "--launcher", "expected 'slurm', got '" + a.launcher + "'");
-    }
+  if (!a.launch.launcher.empty()) {
     if (!a.datasets.empty()) {
       throw BadInput("", "--dataset", "the Slurm launcher runs every dataset (one task each)");
     }
     SlurmSweepOptions so;
     so.out = a.out;
-    so.executable = SelfExe();
-    so.threads = a.threads;
     so.force = a.force;
-    so.dry_run = a.dry_run;
-    so.partition = a.partition;
-    so.time_limit = a.time_limit;
-    so.progress = isatty(2);
-    so.poll_seconds = a.poll;
+    so.slurm = LaunchSettings(a.launch, a.threads);
     return SweepOnSlurm(config, so, std::cout);
   }
-  if (a.dry_run || !a.partition.empty() || !a.time_limit.empty()) {
-    throw BadInput("", "--dry-run/--partition/--time", "these go with --launcher slurm");
-  }
+  cluster::CheckUnlaunched(a.launch.slurm);
   SweepOptions o;
   o.out = a.out;
   o.exe = SelfExe();
   o.version = OCCBENCH_VERSION;
   o.threads = a.threads;
   o.force = a.force;
-  o.progress = isatty(2);
+  o.progress = ProgressWanted();
   o.datasets = a.datasets;
   const SweepSummary s = RunSweep(config, o);
   std::printf(
@@ -150,13 +128,7 @@ void AddSweepVerbs(CLI::App& app, VerbTable& verbs) {
       ->check(CLI::Range(0, 1024));
   sweep->add_flag("--force", s.force, "Rerun every step, even unchanged ones");
   sweep->add_flag("--list", s.list, "List the bundled sweep configs");
-  sweep->add_option("--launcher", s.launcher,
-                    "slurm: run the cells as a Slurm array job, a task per dataset");
-  sweep->add_option("--partition", s.partition, "Slurm partition (--launcher slurm)");
-  sweep->add_option("--time", s.time_limit, "Slurm time limit per task, e.g. 1:00:00");
-  sweep->add_flag("--dry-run", s.dry_run, "Print the sbatch script instead of submitting");
-  sweep->add_option("--poll", s.poll, "Seconds between squeue polls (--launcher slurm)")
-      ->check(CLI::Range(0.05, 600.0));
+  AddLauncherOptions(sweep, &s.launch, "the cells as an sbatch array job, a task per dataset");
   verbs[sweep] = [] { return RunSweepVerb(s); };
 
   static LeaderboardArgs l;

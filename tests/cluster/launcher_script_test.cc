@@ -11,7 +11,10 @@
 #include <string>
 
 #include "cluster/slurm.h"
+#include <nlohmann/json.hpp>
+
 #include "tests/common/cli.h"
+#include "tests/common/temp_folder.h"
 #include "geometry/error.h"
 
 namespace {
@@ -112,14 +115,25 @@ TEST(LauncherScript, GenerateDryRunPrintsTheScriptAndWritesNothing) {
   EXPECT_TRUE(Has(r.out, "#SBATCH --partition=short\n")) << r.out;
   EXPECT_TRUE(Has(r.out, "#SBATCH --time=20\n")) << r.out;
   EXPECT_TRUE(Has(r.out, "#SBATCH --output=" + shards + "/slurm/logs/task-%a.log\n")) << r.out;
+  // Every task generates from the resolved config the launcher writes into
+  // OUT.shards (--seed and --visibility applied), not from the options.
   for (int i = 0; i < 4; ++i) {
     const std::string shard = std::to_string(i) + "/4";
-    EXPECT_TRUE(Has(r.out, " generate --preset tiny --seed 3 --shard " + shard + " --force --out " +
-                               shards + "/shard-" + std::to_string(i) + "-of-4\n"))
+    EXPECT_TRUE(Has(r.out, " generate --config " + shards + "/config.json --shard " + shard +
+                               " --force --out " + shards + "/shard-" + std::to_string(i) +
+                               "-of-4\n"))
         << r.out;
   }
+  EXPECT_FALSE(Has(r.out, "--preset")) << r.out;
+  EXPECT_FALSE(Has(r.out, "--seed")) << r.out;
   EXPECT_FALSE(fs::exists(out));
   EXPECT_FALSE(fs::exists(shards));
+  // --threads reaches each task and its --cpus-per-task.
+  const RunResult t = Occbench("generate --preset tiny --launcher slurm --shards 2 --threads 3 "
+                               "--dry-run --out " + out.string());
+  ASSERT_EQ(t.status, 0) << t.out;
+  EXPECT_TRUE(Has(t.out, "#SBATCH --cpus-per-task=3\n")) << t.out;
+  EXPECT_TRUE(Has(t.out, "--shard 1/2 --threads 3 --force")) << t.out;
   // --shard and --launcher together, or --launcher without --shards: usage.
   EXPECT_EQ(Occbench("generate --preset tiny --launcher slurm --shards 2 --shard 0/2 --dry-run --out " +
                      out.string()).status, 2);
@@ -127,6 +141,37 @@ TEST(LauncherScript, GenerateDryRunPrintsTheScriptAndWritesNothing) {
   EXPECT_EQ(Occbench("generate --preset tiny --launcher pbs --shards 2 --out " + out.string()).status, 2);
   EXPECT_EQ(Occbench("generate --preset tiny --launcher slurm --shards 2 --time 'one hour' --dry-run "
                      "--out " + out.string()).status, 2);
+}
+
+// A launch writes the resolved config into OUT.shards before it submits:
+// with no sbatch to submit to (sbatch and squeue replaced by `false`
+// through PATH), the launch fails, and OUT.shards/config.json is the config
+// of `generate --preset tiny --seed 5 --visibility 0.2:0.9` as resolved,
+// the one dataset.json of that command holds.
+TEST(LauncherScript, LaunchWritesTheResolvedConfigTheTasksRun) {
+  const occ::test::TempFolder tmp("occ_launch_config");
+  const fs::path bin = tmp.path() / "bin";
+  fs::create_directories(bin);
+  for (const char* prog : {"sbatch", "squeue"}) {
+    const fs::path p = bin / prog;
+    { std::FILE* f = std::fopen(p.c_str(), "w"); std::fputs("#!/bin/sh\nexit 1\n", f); std::fclose(f); }
+    fs::permissions(p, fs::perms::owner_all);
+  }
+  const fs::path out = tmp.path() / "ds";
+  const RunResult r = occ::test::Shell("PATH='" + bin.string() + ":'\"$PATH\" '" + OCC_BINARY +
+                                       "' generate --preset tiny --seed 5 --visibility 0.2:0.9 "
+                                       "--launcher slurm --shards 2 --out '" + out.string() + "' 2>&1");
+  EXPECT_EQ(r.status, 1) << r.out;  // sbatch failed
+  const std::string written = occ::test::ReadText(out.string() + ".shards/config.json");
+  ASSERT_FALSE(written.empty()) << r.out;
+  const fs::path one = tmp.path() / "one";
+  ASSERT_EQ(Occbench("generate --preset tiny --seed 5 --visibility 0.2:0.9 --out " + one.string())
+                .status, 0);
+  const nlohmann::json config = nlohmann::json::parse(written);
+  EXPECT_EQ(config, nlohmann::json::parse(occ::test::ReadText(one / "dataset.json")).at("config"));
+  EXPECT_EQ(config.at("seed"), 5);
+  EXPECT_EQ(config.at("visibility").at("range"), nlohmann::json::parse("[0.2, 0.9]"));
+  EXPECT_EQ(config.at("visibility").at("mode"), "sequence");
 }
 
 }  // namespace

@@ -13,3 +13,5 @@ occ_test(generator_annotate_bop_test SOURCES annotate_bop_test.cc LIBS occ_gener
 target_include_directories(generator_annotate_bop_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(generator_annotate_bop_test occbench)
 occ_test(generator_streams_test SOURCES streams_test.cc LIBS occ_generator)
+occ_test(generator_options_test SOURCES generate_options_test.cc)
+add_dependencies(generator_options_test occbench)
