@@ -184,8 +184,8 @@ void CheckPly(const std::string& path, const std::string& head, uint64_t size) {
 // whose body does not match their header (fuzz_mesh, fuzz/open/fuzz_mesh):
 // mangled ascii lines, lists longer than their line, face indices past the
 // vertices. Checked: the header's grammar (ply, format, comment/obj_info,
-// element NAME COUNT, property TYPE NAME, property list CTYPE ITYPE NAME,
-// end_header; other lines are skipped); in ascii, each element item on its own line with exactly the
+// element NAME COUNT, each NAME once, property TYPE NAME, property list
+// CTYPE ITYPE NAME, end_header; other lines are skipped); in ascii, each element item on its own line with exactly the
 // numbers its properties make, integers where the type is an integer; in
 // binary, every item within the file; list lengths at most kMaxListLength;
 // and the face element's vertex_indices (or vertex_index) within the vertex
@@ -294,6 +294,12 @@ void CheckPlyBody(const std::string& path) {
       words >> e.name >> n;
       if (e.name.empty() || !ParseCount(n, &e.count) || (words >> extra))
         BadPly(path, "header", where + ": expected 'element NAME COUNT'");
+      // assimp sizes its vertex array from the first "vertex" element and
+      // fills it from every one: a second wrote past the array (fuzz_mesh,
+      // valgrind: 'element vertex 4', then 'element vertex 8').
+      for (const PlyElement& other : elements)
+        if (other.name == e.name)
+          BadPly(path, "header", where + ": element '" + ShortValue(e.name) + "' declared twice");
       elements.push_back(e);
     } else if (w == "property") {
       PlyProperty p;

@@ -230,6 +230,31 @@ TEST(Loader, PlyBodyThatDoesNotMatchItsHeaderIsRefusedUnread) {
   }
 }
 
+// assimp 5.2 sizes its vertex array from a PLY file's first "vertex"
+// element and fills it from every one: a second, larger one wrote past the
+// array (fuzz_mesh; valgrind: invalid write 0 bytes after a block of 36).
+// An element declared twice is refused before assimp reads the file.
+TEST(Loader, PlyElementDeclaredTwiceIsRefusedUnread) {
+  const std::string path = ::testing::TempDir() + "/occ_ply_twice.ply";
+  {
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    f << "ply\nformat ascii 1.0\n"
+         "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+         "element vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+         "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+         "0 0 0\n1 0 0\n0 1 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n";
+  }
+  try {
+    LoadModel(path);
+    ADD_FAILURE() << "loaded";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
+    EXPECT_EQ(e.file(), path);
+    EXPECT_EQ(e.field(), "header") << e.what();
+    EXPECT_NE(e.message().find("element 'vertex' declared twice"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Procedural, FruitAndCupAreClosedAndSized) {
   const Model fruit = MakeFruit();
   const Model cup = MakeCup();
