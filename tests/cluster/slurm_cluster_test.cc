@@ -8,12 +8,9 @@
 // Skipped (not failed) where the cluster cannot exist: not root, or Debian's
 // slurm-wlm and munge not installed (`make deps`).
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
 #include <chrono>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -26,22 +23,12 @@
 
 #include "cluster/slurm.h"
 #include "tests/common/cli.h"
+#include "tests/common/temp_folder.h"
 
+namespace occ::test {
 namespace {
 
 namespace fs = std::filesystem;
-
-using occ::test::Occbench;
-using occ::test::ReadText;
-using occ::test::RunResult;
-using occ::test::Shell;
-
-fs::path Temp(const std::string& name) {
-  const fs::path p = fs::path(::testing::TempDir()) / name;
-  fs::remove_all(p);
-  fs::remove_all(p.string() + ".shards");
-  return p;
-}
 
 bool Has(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
@@ -64,14 +51,17 @@ const char* kCupsSmall = R"({
   "background": {"kind": "pattern"}
 })";
 
-fs::path CupsSmallConfig() {
-  const fs::path p = Temp("occ_slurm_cups_small.json");
-  std::ofstream(p) << kCupsSmall;
-  return p;
-}
-
 class SlurmCluster : public ::testing::Test {
  protected:
+  // `name` in the test's own temporary folder.
+  fs::path Temp(const std::string& name) const { return tmp_.path() / name; }
+
+  fs::path CupsSmallConfig() const {
+    const fs::path p = Temp("occ_slurm_cups_small.json");
+    std::ofstream(p) << kCupsSmall;
+    return p;
+  }
+
   void SetUp() override {
     if (geteuid() != 0) GTEST_SKIP() << "the test cluster runs as root";
     for (const char* prog : {"/usr/sbin/munged", "/usr/sbin/slurmctld", "/usr/sbin/slurmd"})
@@ -115,6 +105,7 @@ class SlurmCluster : public ::testing::Test {
     fs::remove_all(out.string() + ".shards");
   }
 
+  TempFolder tmp_{"occ_slurm_test"};
   fs::path state_;
   bool started_ = false;
 };
@@ -137,11 +128,12 @@ TEST_F(SlurmCluster, KilledTaskIsNamedMergeRefusesResumeCompletes) {
 
   // The launcher in the background; task 1 cancelled once it has begun
   // writing its shard (its staging folder exists).
-  const std::string cmd = std::string("timeout 400 '") + OCC_BINARY + "' generate --config " +
-                          cfg.string() + " --launcher slurm --shards 4 --poll 0.2 --out " +
-                          out.string() + " 2>&1";
-  FILE* launcher = popen(cmd.c_str(), "r");
-  ASSERT_NE(launcher, nullptr);
+  RunResult launched;
+  std::thread launcher([&] {
+    launched = Occbench("generate --config " + cfg.string() +
+                            " --launcher slurm --shards 4 --poll 0.2 --out " + out.string(),
+                        400);
+  });
   bool killed = false;
   const auto t0 = std::chrono::steady_clock::now();
   while (!killed && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120)) {
@@ -156,14 +148,11 @@ TEST_F(SlurmCluster, KilledTaskIsNamedMergeRefusesResumeCompletes) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  std::string text;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), launcher)) > 0) text.append(buf.data(), n);
-  const int st = pclose(launcher);
+  launcher.join();
+  const std::string& text = launched.out;
   ASSERT_TRUE(killed) << "task 1 was never seen running: " << text;
   // The launcher: exit 1, naming the task and its log.
-  EXPECT_EQ(WIFEXITED(st) ? WEXITSTATUS(st) : -1, 1) << text;
+  EXPECT_EQ(launched.status, 1) << text;
   EXPECT_TRUE(Has(text, "task 1: killed")) << text;
   EXPECT_TRUE(Has(text, shards.string() + "/slurm/logs/task-1.log")) << text;
   EXPECT_FALSE(fs::exists(out));
@@ -283,3 +272,4 @@ TEST_F(SlurmCluster, SweepAsArrayJobMatchesALocalSweep) {
 }
 
 }  // namespace
+}  // namespace occ::test
