@@ -9,9 +9,9 @@ occ_test(generator_train_presets_test SOURCES train_presets_test.cc LIBS occ_gen
 occ_test(generator_hostile_input_test SOURCES hostile_input_test.cc LIBS occ_generator)
 add_dependencies(generator_hostile_input_test occbench)
 find_package(JPEG REQUIRED)
-occ_test(generator_annotate_bop_test SOURCES annotate_bop_test.cc LIBS occ_generator JPEG::JPEG)
-target_include_directories(generator_annotate_bop_test PRIVATE ${PROJECT_SOURCE_DIR})
-add_dependencies(generator_annotate_bop_test occbench)
+# BOP datasets made from copies of the shared tiny dataset.
+occ_test(generator_annotate_bop_test SOURCES annotate_bop_test.cc
+         LIBS occ_generator JPEG::JPEG TINY)
 occ_test(generator_streams_test SOURCES streams_test.cc LIBS occ_generator)
 occ_test(generator_options_test SOURCES generate_options_test.cc)
 add_dependencies(generator_options_test occbench)

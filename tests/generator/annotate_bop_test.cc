@@ -31,6 +31,8 @@
 #include "dataset/scene_io.h"
 #include "geometry/error.h"
 #include "tests/common/cli.h"
+#include "tests/common/temp_folder.h"
+#include "tests/common/tiny_dataset.h"
 
 namespace occ {
 namespace {
@@ -50,19 +52,11 @@ Json ReadJson(const fs::path& p) { return Json::parse(test::ReadText(p)); }
 // Every file's path and hash: the source must be unchanged by annotate.
 std::string TreeHash(const fs::path& dir) { return FormatManifest(ComputeManifest(dir)); }
 
+// Generated(): the shared tiny dataset (tests/common/tiny_dataset.h), read
+// only; MakeBop copies it.
 class AnnotateBop : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    generated_ = new test::TempFolder("occ_annotate_gen");
-    const RunResult r = Occbench("generate --preset tiny --threads 2 --out " +
-                                 Quote((generated_->path() / "tiny").string()));
-    ASSERT_EQ(r.status, 0) << r.out;
-  }
-  static void TearDownTestSuite() {
-    delete generated_;
-    generated_ = nullptr;
-  }
-  static fs::path Generated() { return generated_->path() / "tiny"; }
+  static fs::path Generated() { return test::TinyDataset(); }
   fs::path Scene(const fs::path& root) const { return root / "test" / "000000"; }
 
   // The generated dataset as a BOP dataset (see the top of the file).
@@ -159,9 +153,7 @@ class AnnotateBop : public ::testing::Test {
   }
 
   test::TempFolder tmp_{"occ_annotate"};
-  static test::TempFolder* generated_;
 };
-test::TempFolder* AnnotateBop::generated_ = nullptr;
 
 TEST_F(AnnotateBop, RoundTripGivesTheGeneratorsGroundTruthAndMetrics) {
   const fs::path bop = MakeBop();
