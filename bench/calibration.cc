@@ -3,8 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numeric>
 
+#include "dataset/estimates_file.h"
+#include "dataset/models.h"
+#include "dataset/scene_io.h"
+#include "geometry/error.h"
 #include "geometry/offsets.h"
 
 namespace occ {
@@ -24,6 +29,19 @@ std::vector<double> AverageRanks(const std::vector<double>& x) {
     i = j + 1;
   }
   return r;
+}
+
+// |z_g - z_p| per offset, dtheta rectified by eq. 3.
+std::array<double, 6> OffsetErrors(const Ellipse& truth, const Detection& det) {
+  const Offsets gt = OffsetsFromEllipse(truth, *det.q);
+  std::array<double, 6> e;
+  for (int j = 0; j < 6; ++j) {
+    e[j] = j == kDtheta
+               ? RectifiedThetaOffsetDifference(gt[j], (*det.offsets)[j])
+               : gt[j] - (*det.offsets)[j];
+    e[j] = std::abs(e[j]);
+  }
+  return e;
 }
 
 }  // namespace
@@ -59,14 +77,8 @@ Calibration CalibrateDetections(const std::vector<GtItem>& gts,
     const Ellipse& truth = gts[g].ellipse;
     if (det.offsets && det.sigma) {
       ++c.with_sigma;
-      const Offsets gt = OffsetsFromEllipse(truth, *det.q);
-      for (int j = 0; j < 6; ++j) {
-        double e = gt[j] - (*det.offsets)[j];
-        if (j == kDtheta) {
-          e = RectifiedThetaOffsetDifference(gt[j], (*det.offsets)[j]);
-        }
-        if (std::abs(e) <= (*det.sigma)[j]) ++inside[j];
-      }
+      const std::array<double, 6> e = OffsetErrors(truth, det);
+      for (int j = 0; j < 6; ++j) inside[j] += e[j] <= (*det.sigma)[j];
     }
     if (det.sigma_obs) {
       ++c.with_sigma_obs;
@@ -81,6 +93,78 @@ Calibration CalibrateDetections(const std::vector<GtItem>& gts,
   c.spearman = SpearmanCorrelation(sig, div);
   c.mean_divergence = div.empty() ? 0 : div_sum / div.size();
   return c;
+}
+
+std::vector<std::array<double, 6>> NormalisedOffsetErrors(
+    const std::vector<GtItem>& gts, const std::vector<Detection>& dets,
+    double match_iou, std::vector<int>* det_index) {
+  std::vector<std::array<double, 6>> out;
+  if (det_index) det_index->clear();
+  for (const auto& [d, g] : MatchDetections(gts, dets, match_iou)) {
+    const Detection& det = dets[d];
+    if (!det.q || !det.offsets || !det.sigma) continue;
+    std::array<double, 6> e = OffsetErrors(gts[g].ellipse, det);
+    for (int j = 0; j < 6; ++j) e[j] /= (*det.sigma)[j];
+    out.push_back(e);
+    if (det_index) det_index->push_back(d);
+  }
+  return out;
+}
+
+std::array<double, 6> CoverageScales(
+    const std::vector<std::array<double, 6>>& errors, double coverage) {
+  if (!(coverage > 0 && coverage < 1)) {
+    throw BadInput("", "coverage", "expected a share in (0, 1)");
+  }
+  std::array<double, 6> s;
+  s.fill(1.0);
+  if (errors.empty()) return s;
+  // The k-th smallest, k = ceil(coverage n): then k of n are <= it.
+  const size_t n = errors.size();
+  const size_t k = std::max<size_t>(
+      1, std::min(n, static_cast<size_t>(std::ceil(coverage * n - 1e-9))));
+  std::vector<double> col(n);
+  for (int j = 0; j < 6; ++j) {
+    for (size_t i = 0; i < n; ++i) col[i] = errors[i][j];
+    std::nth_element(col.begin(), col.begin() + (k - 1), col.end());
+    s[j] = col[k - 1];
+    if (!(s[j] > 0) || !std::isfinite(s[j])) s[j] = 1.0;
+  }
+  return s;
+}
+
+Json FitSigmaScales(
+    const std::vector<std::pair<std::filesystem::path, std::vector<Detection>>>& sets,
+    double coverage) {
+  std::map<std::string, std::vector<std::array<double, 6>>> by_category;
+  for (const auto& [dir, dets_in] : sets) {
+    const std::map<int, SceneAnnotations> scenes = ReadAllScenes(dir);
+    const ModelCategories categories = ReadModelCategories(dir);
+    std::vector<GtItem> gts = CollectGt2d(scenes);
+    std::vector<Detection> dets = dets_in;
+    for (const Detection& d : dets) {
+      if (d.category.empty()) {
+        throw BadInput(dir.string(), "detections",
+                       "recalibration needs detections that carry a category");
+      }
+    }
+    ToCategoryClasses(categories, &gts, &dets);
+    std::vector<int> index;
+    const auto errors = NormalisedOffsetErrors(gts, dets, 0.5, &index);
+    for (size_t i = 0; i < errors.size(); ++i) {
+      by_category[dets_in[index[i]].category].push_back(errors[i]);
+    }
+  }
+  Json scale = Json::object(), matched = Json::object();
+  for (const auto& [category, errors] : by_category) {
+    const std::array<double, 6> s = CoverageScales(errors, coverage);
+    scale[category] = std::vector<double>(s.begin(), s.end());
+    matched[category] = errors.size();
+  }
+  return {{"coverage", coverage},
+          {"match_iou", 0.5},
+          {"sigma_scale", scale},
+          {"matched", matched}};
 }
 
 }  // namespace occ

@@ -31,6 +31,7 @@ target_link_libraries(occ_detector PUBLIC occ_dataset occ_geometry
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 set(OCC_CNN_MODEL ${CMAKE_CURRENT_SOURCE_DIR}/models/ellipse_cnn_default.pt)
 add_library(occ_detector_cnn
+  cnn/cnn_calibrate.cc
   cnn/cnn_data.cc
   cnn/cnn_default_model.cc
   cnn/cnn_detect.cc

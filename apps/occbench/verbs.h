@@ -35,7 +35,7 @@ using VerbTable = std::map<const CLI::App*, std::function<int()>>;
 void AddGeometryVerbs(CLI::App& app, VerbTable& verbs);  // mvee
 void AddPerfVerbs(CLI::App& app, VerbTable& verbs);      // perf
 void AddGenerateVerbs(CLI::App& app, VerbTable& verbs);  // generate
-void AddDetectVerbs(CLI::App& app, VerbTable& verbs);    // detect, train-detector
+void AddDetectVerbs(CLI::App& app, VerbTable& verbs);    // detect, train-detector, calibrate-detector
 void AddScoreVerbs(CLI::App& app, VerbTable& verbs);     // score
 void AddEstimateVerbs(CLI::App& app, VerbTable& verbs);  // estimate, estimate-sweep
 void AddSweepVerbs(CLI::App& app, VerbTable& verbs);     // sweep, leaderboard, demo

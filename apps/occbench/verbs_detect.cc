@@ -1,4 +1,4 @@
-// detect and train-detector (SPEC section 4): argument parsing and dispatch
+// detect, train-detector and calibrate-detector (SPEC section 4): argument parsing and dispatch
 // to detector/ (detect.h, train_detector.h; the learned detector through
 // detector/cnn/), ellipse-cnn's validation scores from bench/.
 #include <unistd.h>
@@ -10,8 +10,10 @@
 
 #include "apps/occbench/verbs.h"
 #include "bench/result_file.h"
+#include "bench/calibration.h"
 #include "bench/score2d_report.h"
 #include "dataset/detections_file.h"
+#include "detector/cnn/cnn_calibrate.h"
 #include "detector/cnn/cnn_detect.h"
 #include "detector/cnn/cnn_train.h"
 #include "detector/detect.h"
@@ -38,6 +40,39 @@ struct TrainArgs {
   double lr = 2e-3;
   unsigned long long seed = 1;
 };
+
+struct CalibrateArgs {
+  std::string method, model, out;
+  std::vector<std::string> data;
+  double coverage = 0.6827;
+  int threads = 0;
+};
+
+int RunCalibrate(const CalibrateArgs& a, const std::string& command) {
+  if (a.method != "ellipse-cnn") {
+    throw BadInput("", "--method",
+                   "expected ellipse-cnn (the only detector recalibrated "
+                   "post hoc), got '" + ShortValue(a.method) + "'");
+  }
+  cnn::CnnCalibrateOptions o;
+  o.model = a.model;
+  for (const std::string& d : a.data) o.data.push_back(d);
+  o.out = a.out;
+  o.coverage = a.coverage;
+  o.threads = a.threads;
+  o.command = command;
+  o.fit = FitSigmaScales;
+  const cnn::CnnCalibrateSummary s = cnn::CalibrateCnn(o);
+  std::printf("wrote %s: sigma factors from %d detections in %d images\n",
+              a.out.c_str(), s.detections, s.images);
+  for (const auto& [category, f] : s.calibration["sigma_scale"].items()) {
+    std::printf("  %-10s (%d matched):", category.c_str(),
+                s.calibration["matched"][category].get<int>());
+    for (const auto& x : f) std::printf(" %.3f", x.get<double>());
+    std::printf("\n");
+  }
+  return 0;
+}
 
 int RunDetectCnn(const DetectArgs& a) {
   cnn::CnnDetectOptions o;
@@ -197,6 +232,33 @@ void AddDetectVerbs(CLI::App& app, VerbTable& verbs) {
       argv.insert(argv.end(), {"--lr", lr, "--seed", std::to_string(t.seed)});
     }
     return RunTrain(t, ShellCommand(argv));
+  };
+
+  static CalibrateArgs c;
+  CLI::App* cal = app.add_subcommand(
+      "calibrate-detector",
+      "Recalibrate ellipse-cnn's offset sigmas on validation datasets (a "
+      "factor per category and offset; weights unchanged)");
+  cal->add_option("--method", c.method, "ellipse-cnn")->required();
+  cal->add_option("--model", c.model, "Model to recalibrate (default: bundled)");
+  cal->add_option("--data", c.data,
+                  "Validation dataset folder (repeatable; never a test set)")
+      ->required();
+  cal->add_option("--out", c.out, "Recalibrated model file")->required();
+  cal->add_option("--coverage", c.coverage,
+                  "Share of validation errors within one sigma (default "
+                  "0.6827, a Gaussian's)");
+  cal->add_option("--threads", c.threads, "Worker threads (0: all cores)")
+      ->check(CLI::Range(0, 1024));
+  verbs[cal] = [] {
+    std::vector<std::string> argv = {"occbench", "calibrate-detector",
+                                     "--method", c.method};
+    if (!c.model.empty()) argv.insert(argv.end(), {"--model", c.model});
+    for (const std::string& x : c.data) argv.insert(argv.end(), {"--data", x});
+    char cov[32];
+    std::snprintf(cov, sizeof cov, "%.6g", c.coverage);
+    argv.insert(argv.end(), {"--out", c.out, "--coverage", cov});
+    return RunCalibrate(c, ShellCommand(argv));
   };
 }
 

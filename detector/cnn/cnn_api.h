@@ -14,27 +14,30 @@
 #include <cstddef>
 #include <filesystem>
 
+#include "detector/cnn/cnn_calibrate.h"
 #include "detector/cnn/cnn_detect.h"
 #include "detector/cnn/cnn_train.h"
 
 namespace occ::cnn {
 
-inline constexpr int kCnnApiVersion = 1;
+inline constexpr int kCnnApiVersion = 2;
 
-inline constexpr std::array<size_t, 6> CnnApiSizes() {
-  return {sizeof(CnnDetectOptions), sizeof(CnnDetectSummary),
-          sizeof(CnnTrainOptions),  sizeof(CnnTrainSummary),
-          sizeof(DetectionsFile),   sizeof(Detection)};
+inline constexpr std::array<size_t, 8> CnnApiSizes() {
+  return {sizeof(CnnDetectOptions),    sizeof(CnnDetectSummary),
+          sizeof(CnnTrainOptions),     sizeof(CnnTrainSummary),
+          sizeof(CnnCalibrateOptions), sizeof(CnnCalibrateSummary),
+          sizeof(DetectionsFile),      sizeof(Detection)};
 }
 
 struct CnnApi {
   int version;
-  std::array<size_t, 6> sizes;
+  std::array<size_t, 8> sizes;
   bool (*has_default_model)();
   DetectionsFile (*run_detector)(const std::filesystem::path& dir,
                                  const CnnDetectOptions& options,
                                  CnnDetectSummary* summary);
   CnnTrainSummary (*train)(const CnnTrainOptions& options);
+  CnnCalibrateSummary (*calibrate)(const CnnCalibrateOptions& options);
 };
 
 }  // namespace occ::cnn

@@ -139,6 +139,12 @@ std::vector<Detection> DetectImage(EllipseNet& net, const ImageRgb8& rgb,
     d.ellipse = Unmap(*e, fx, fy);
     d.q = SquareFromBox(d.bbox);
     d.offsets = OffsetsFromEllipse(*d.ellipse, *d.q);
+    if (!o.uncalibrated) {
+      const auto f = net->config.sigma_scale.find(d.category);
+      if (f != net->config.sigma_scale.end()) {
+        for (int j = 0; j < 6; ++j) sigma[j] *= f->second[j];
+      }
+    }
     d.sigma = sigma;
     d.sigma_obs = std::exp(
         0.5 * std::clamp<double>(r[kRegAlphaD][gy][gx], -30, 30));
@@ -249,6 +255,7 @@ DetectionsFile RunCnnDetector(const std::filesystem::path& dir,
   f.params["min_score"] = o.min_score;
   f.params["max_dets"] = o.max_dets;
   f.params["nms_iou"] = o.nms_iou;
+  f.params["sigma_recalibrated"] = !o.uncalibrated && !net->config.sigma_scale.empty();
   const auto t0 = std::chrono::steady_clock::now();
   int images = 0;
   std::vector<std::string> unknown;

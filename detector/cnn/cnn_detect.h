@@ -3,7 +3,9 @@
 // network, then CenterNet's decoding: heatmap peaks (3x3 maxima) of score at
 // least min_score, at most max_dets per image, each with its category, its
 // visible box (hence Q), the ellipse of its offsets on Q (eq. 1 inverted),
-// sigma = exp(alpha / 2) for each offset and sigma_obs = exp(alpha_d / 2);
+// sigma = exp(alpha / 2) for each offset (times the model's recalibration
+// factor of the category, when it has one: calibrate-detector) and
+// sigma_obs = exp(alpha_d / 2);
 // then, per category, duplicates suppressed by ellipse IoU (a detection
 // whose ellipse overlaps a higher-scored one's by more than nms_iou goes).
 // nms_iou is high (0.7) because the whole-object ellipses of an occluder and
@@ -23,6 +25,9 @@ struct CnnDetectOptions {
   double min_score = 0.02;
   int max_dets = 100;
   double nms_iou = 0.7;
+  // The network's own sigmas, without the model's recalibration factors
+  // (cnn_net.h, CnnConfig::sigma_scale): what calibrate-detector fits on.
+  bool uncalibrated = false;
 };
 
 struct CnnDetectSummary {

@@ -1,5 +1,5 @@
 // The executable's side of ellipse-cnn (see cnn_api.h): the functions of
-// cnn_detect.h and cnn_train.h, forwarded to libocc_cnn.so, loaded on first
+// cnn_detect.h, cnn_train.h and cnn_calibrate.h, forwarded to libocc_cnn.so, loaded on first
 // use. Linked into the executable and the perf harness instead of
 // occ_detector_cnn; torch-free.
 #include <dlfcn.h>
@@ -47,6 +47,10 @@ DetectionsFile RunCnnDetector(const std::filesystem::path& dir,
 
 CnnTrainSummary TrainCnn(const CnnTrainOptions& options) {
   return Api().train(options);
+}
+
+CnnCalibrateSummary CalibrateCnn(const CnnCalibrateOptions& options) {
+  return Api().calibrate(options);
 }
 
 }  // namespace occ::cnn

@@ -7,6 +7,6 @@ occ_cnn_api() {
   static const occ::cnn::CnnApi api = {
       occ::cnn::kCnnApiVersion, occ::cnn::CnnApiSizes(),
       &occ::cnn::HasDefaultCnnModel, &occ::cnn::RunCnnDetector,
-      &occ::cnn::TrainCnn};
+      &occ::cnn::TrainCnn, &occ::cnn::CalibrateCnn};
   return &api;
 }

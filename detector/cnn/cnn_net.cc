@@ -1,5 +1,7 @@
 #include "detector/cnn/cnn_net.h"
 
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <sstream>
 
@@ -45,10 +47,44 @@ torch::Tensor Up(const torch::Tensor& x, const torch::Tensor& like) {
 }  // namespace
 
 Json CnnConfigToJson(const CnnConfig& c) {
-  return {{"arch", c.arch},       {"input_long", c.input_long},
-          {"width", c.width},     {"head", c.head},
-          {"stride", kStride},    {"categories", c.categories},
-          {"training", c.training}};
+  Json j = {{"arch", c.arch},       {"input_long", c.input_long},
+            {"width", c.width},     {"head", c.head},
+            {"stride", kStride},    {"categories", c.categories},
+            {"training", c.training}};
+  if (!c.calibration.is_null()) j["calibration"] = c.calibration;
+  return j;
+}
+
+std::map<std::string, std::array<double, 6>> ParseSigmaScale(
+    const Json& calibration, const std::vector<std::string>& categories,
+    const std::string& file) {
+  std::map<std::string, std::array<double, 6>> out;
+  if (calibration.is_null()) return out;
+  const char* field = "config.calibration.sigma_scale";
+  if (!calibration.is_object() || !calibration.contains("sigma_scale") ||
+      !calibration.at("sigma_scale").is_object()) {
+    throw BadInput(file, field, "expected an object of category: [6 factors]");
+  }
+  for (const auto& [category, v] : calibration.at("sigma_scale").items()) {
+    const std::string f = std::string(field) + "." + category.substr(0, 80);
+    if (std::find(categories.begin(), categories.end(), category) ==
+        categories.end()) {
+      throw BadInput(file, f, "not one of the model's categories");
+    }
+    if (!v.is_array() || v.size() != 6) {
+      throw BadInput(file, f, "expected 6 factors (dx, dy, da, db, dtheta, ds)");
+    }
+    std::array<double, 6> s;
+    for (int k = 0; k < 6; ++k) {
+      if (!v[k].is_number() || !(v[k].get<double>() > 0) ||
+          !std::isfinite(v[k].get<double>()) || v[k].get<double>() > 1e6) {
+        throw BadInput(file, f, "expected factors in (0, 1e6]");
+      }
+      s[k] = v[k].get<double>();
+    }
+    out[category] = s;
+  }
+  return out;
 }
 
 CnnConfig CnnConfigFromJson(const Json& j, const std::string& file) {
@@ -95,6 +131,10 @@ CnnConfig CnnConfigFromJson(const Json& j, const std::string& file) {
     c.categories.push_back(x.get<std::string>());
   }
   if (j.contains("training")) c.training = j.at("training");
+  if (j.contains("calibration")) {
+    c.calibration = j.at("calibration");
+    c.sigma_scale = ParseSigmaScale(c.calibration, c.categories, file);
+  }
   return c;
 }
 

@@ -22,7 +22,9 @@
 
 #include <torch/torch.h>
 
+#include <array>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -53,11 +55,21 @@ struct CnnConfig {
   int head = 64;         // channels of the decoder and heads
   std::vector<std::string> categories;  // heatmap channel c is categories[c]
   Json training = Json::object();       // how it was trained (free-form)
+  // Post-hoc recalibration (`calibrate-detector`): null, or {"sigma_scale":
+  // {category: [6 factors]}, ...how it was fitted}; a detection's sigma is
+  // exp(alpha / 2) times its category's factor (1 for a category without).
+  Json calibration = nullptr;
+  std::map<std::string, std::array<double, 6>> sigma_scale;  // parsed
 };
 
 Json CnnConfigToJson(const CnnConfig& c);
 // BadInput naming file and field for unknown arch or bad sizes.
 CnnConfig CnnConfigFromJson(const Json& j, const std::string& file);
+// calibration's sigma_scale (CnnConfig); BadInput naming file and field for
+// a category the model does not have or factors not in (0, 1e6].
+std::map<std::string, std::array<double, 6>> ParseSigmaScale(
+    const Json& calibration, const std::vector<std::string>& categories,
+    const std::string& file);
 
 struct ResBlockImpl : torch::nn::Module {
   explicit ResBlockImpl(int c);

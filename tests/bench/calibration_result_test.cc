@@ -57,6 +57,52 @@ TEST(Calibration, SharesWithinOneSigma) {
   EXPECT_NEAR(c.spearman, 1, 1e-12);
 }
 
+TEST(Calibration, NormalisedErrorsAndCoverageScales) {
+  // Ten GTs detected with a dx error of k / 1000 (k = 1..10) and sigma
+  // 0.002: the normalised dx errors are k / 2; the other offsets are exact.
+  std::vector<GtItem> gts;
+  std::vector<Detection> dets;
+  for (int k = 1; k <= 10; ++k) {
+    GtItem g;
+    g.im_id = k;
+    g.obj_id = 1;
+    g.ellipse = Ellipse{100, 100, 40, 20, 0.2};
+    gts.push_back(g);
+    Detection d;
+    d.im_id = k;
+    d.obj_id = 1;
+    d.bbox = {70, 80, 60, 40};
+    d.q = SquareFromBox(d.bbox);
+    Offsets o = OffsetsFromEllipse(g.ellipse, *d.q);
+    o[kDx] += k / 1000.0;
+    d.offsets = o;
+    d.ellipse = EllipseFromOffsets(o, *d.q);
+    d.sigma = {{0.002, 1, 1, 1, 1, 1}};
+    dets.push_back(d);
+  }
+  std::vector<int> index;
+  const auto e = NormalisedOffsetErrors(gts, dets, 0.5, &index);
+  ASSERT_EQ(e.size(), 10u);
+  std::vector<double> dx;
+  for (size_t i = 0; i < e.size(); ++i) {
+    EXPECT_NEAR(e[i][kDx], (index[i] + 1) / 2.0, 1e-6) << i;
+    for (int j = 1; j < 6; ++j) EXPECT_NEAR(e[i][j], 0, 1e-9);
+  }
+  // 0.68 of 10: the 7th smallest, 3.5; 0.5: the 5th, 2.5; 0.95: the 10th.
+  EXPECT_NEAR(CoverageScales(e, 0.68)[kDx], 3.5, 1e-6);
+  EXPECT_NEAR(CoverageScales(e, 0.5)[kDx], 2.5, 1e-6);
+  EXPECT_NEAR(CoverageScales(e, 0.95)[kDx], 5.0, 1e-6);
+  // Scaling every sigma by the factor puts that share within one sigma.
+  const double f = CoverageScales(e, 0.68)[kDx];
+  for (Detection& d : dets) (*d.sigma)[kDx] *= f;
+  EXPECT_DOUBLE_EQ(CalibrateDetections(gts, dets).within_one_sigma[kDx], 0.7);
+  // Exact offsets (errors 0) and no errors at all leave sigmas alone.
+  EXPECT_EQ(CoverageScales(e, 0.68)[kDa], 1.0);
+  EXPECT_EQ(CoverageScales({}, 0.68)[kDx], 1.0);
+  EXPECT_THROW(CoverageScales(e, 1.0), Error);
+  EXPECT_THROW(CoverageScales(e, 0.0), Error);
+}
+
 TEST(ResultFile, RoundTripAndRefusals) {
   ResultFile r;
   r.task = "detection2d";

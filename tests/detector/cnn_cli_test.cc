@@ -16,6 +16,7 @@
 #include <regex>
 #include <thread>
 
+#include "bench/calibration.h"
 #include "bench/score2d.h"
 #include "dataset/detections_file.h"
 #include "dataset/estimates_file.h"
@@ -209,6 +210,84 @@ TEST_F(CnnCli, BadModelsAndDatasetsExitTwoNamingTheFile) {
   EXPECT_EQ(norgb.status, 2) << norgb.out;
   EXPECT_NE(norgb.out.find("rgb/000000.png"), std::string::npos) << norgb.out;
   EXPECT_FALSE(fs::exists(Path("x.json")));
+}
+
+TEST_F(CnnCli, RecalibrationScalesSigmasPerCategoryToCoverItsValidationSet) {
+  // calibrate-detector on tiny (a validation set here) at coverage 0.68.
+  const std::string cal = Path("cal.pt");
+  const RunResult c = Occbench("calibrate-detector --method ellipse-cnn --data " +
+                               Quote(Data()) + " --coverage 0.68 --threads 2 --out " +
+                               Quote(cal));
+  ASSERT_EQ(c.status, 0) << c.out;
+  const RunResult raw = Occbench("detect --method ellipse-cnn --threads 2 --data " +
+                                 Quote(Data()) + " --out " + Quote(Path("raw.json")));
+  ASSERT_EQ(raw.status, 0) << raw.out;
+  const RunResult rec = Occbench("detect --method ellipse-cnn --threads 2 --data " +
+                                 Quote(Data()) + " --model " + Quote(cal) + " --out " +
+                                 Quote(Path("rec.json")));
+  ASSERT_EQ(rec.status, 0) << rec.out;
+  const DetectionsFile a = ReadDetections(Path("raw.json"));
+  const DetectionsFile b = ReadDetections(Path("rec.json"));
+  EXPECT_FALSE(a.params["sigma_recalibrated"].get<bool>());
+  EXPECT_TRUE(b.params["sigma_recalibrated"].get<bool>());
+  // The same detections; each sigma times one factor per category and offset.
+  ASSERT_EQ(a.detections.size(), b.detections.size());
+  std::map<std::string, std::array<double, 6>> factor;
+  for (size_t i = 0; i < a.detections.size(); ++i) {
+    const Detection &x = a.detections[i], &y = b.detections[i];
+    ASSERT_EQ(x.category, y.category);
+    EXPECT_EQ(x.score, y.score);
+    EXPECT_EQ(x.ellipse->cx, y.ellipse->cx);
+    EXPECT_EQ(*x.offsets, *y.offsets);
+    EXPECT_EQ(x.sigma_obs, y.sigma_obs);
+    auto [it, first] = factor.emplace(x.category, std::array<double, 6>{});
+    for (int j = 0; j < 6; ++j) {
+      const double r = (*y.sigma)[j] / (*x.sigma)[j];
+      if (first) it->second[j] = r;
+      EXPECT_NEAR(r, it->second[j], 1e-6 * r) << x.category << " offset " << j;
+    }
+  }
+  // Every category the fit matched is printed with its factors.
+  for (const auto& [category, f] : factor) {
+    const bool printed = c.out.find("  " + category) != std::string::npos;
+    if (!printed) {
+      for (double r : f) EXPECT_NEAR(r, 1, 1e-6) << category;
+    }
+  }
+  // On the set it was fitted on, at least 0.68 of the matched detections of
+  // each category lie within one sigma, per offset, so the pooled share as
+  // score computes it is at least 0.68 too (and not far above: 8 matches a
+  // category).
+  const ModelCategories cats = ReadModelCategories(Data());
+  std::vector<GtItem> gts = CollectGt2d(ReadAllScenes(Data()));
+  std::vector<Detection> dets = b.detections;
+  ToCategoryClasses(cats, &gts, &dets);
+  const Calibration k = CalibrateDetections(gts, dets);
+  ASSERT_GT(k.with_sigma, 0);
+  for (int j = 0; j < 6; ++j) {
+    EXPECT_GE(k.within_one_sigma[j], 0.68) << "offset " << j;
+    EXPECT_LE(k.within_one_sigma[j], 0.85) << "offset " << j;
+  }
+  // Recalibrating the recalibrated model fits on the network's own sigmas
+  // again: the same factors.
+  const RunResult again = Occbench("calibrate-detector --method ellipse-cnn --data " +
+                                   Quote(Data()) + " --model " + Quote(cal) +
+                                   " --coverage 0.68 --threads 1 --out " +
+                                   Quote(Path("cal2.pt")));
+  ASSERT_EQ(again.status, 0) << again.out;
+  EXPECT_EQ(again.out.substr(again.out.find('\n')), c.out.substr(c.out.find('\n')));
+
+  // Bad input: exit 2 naming the option, nothing written.
+  const RunResult method = Occbench("calibrate-detector --method ellipse-unc --data " +
+                                    Quote(Data()) + " --out " + Quote(Path("bad.pt")));
+  EXPECT_EQ(method.status, 2) << method.out;
+  EXPECT_NE(method.out.find("--method"), std::string::npos) << method.out;
+  const RunResult coverage = Occbench("calibrate-detector --method ellipse-cnn --data " +
+                                      Quote(Data()) + " --coverage 1.5 --out " +
+                                      Quote(Path("bad.pt")));
+  EXPECT_EQ(coverage.status, 2) << coverage.out;
+  EXPECT_NE(coverage.out.find("--coverage"), std::string::npos) << coverage.out;
+  EXPECT_FALSE(fs::exists(Path("bad.pt")));
 }
 
 // AP at ellipse IoU 0.5 (percent) of a detections file, by category.

@@ -319,5 +319,41 @@ TEST(CnnModel, OtherFormatsArchitecturesAndCorruptFilesAreRefused) {
   }
 }
 
+TEST(CnnModel, RecalibrationFactorsRoundTripAndBadOnesAreRefused) {
+  torch::manual_seed(3);
+  CnnConfig config = SmallConfig();
+  const std::string cat = config.categories[0];
+  config.calibration = {{"coverage", 0.68},
+                        {"sigma_scale", {{cat, {1.5, 2, 1, 1, 0.5, 3}}}}};
+  EllipseNet net(config);
+  EllipseNet back = LoadCnnModelBytes(SaveCnnModelBytes(net), "m.pt");
+  ASSERT_EQ(back->config.sigma_scale.count(cat), 1u);
+  EXPECT_EQ(back->config.sigma_scale.at(cat)[1], 2.0);
+  EXPECT_EQ(back->config.sigma_scale.at(cat)[5], 3.0);
+  EXPECT_EQ(back->config.calibration, config.calibration);
+  // A model without recalibration has none (sigmas as predicted).
+  EllipseNet plain(SmallConfig());
+  EXPECT_TRUE(
+      LoadCnnModelBytes(SaveCnnModelBytes(plain), "m.pt")->config.sigma_scale.empty());
+  const auto refused = [&](const Json& calibration, const std::string& field) {
+    try {
+      ParseSigmaScale(calibration, config.categories, "m.pt");
+      ADD_FAILURE() << "accepted " << calibration.dump();
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
+      EXPECT_EQ(e.file(), "m.pt");
+      EXPECT_EQ(e.field(), field) << e.what();
+    }
+  };
+  const std::string f = "config.calibration.sigma_scale";
+  refused({{"coverage", 0.68}}, f);
+  refused({{"sigma_scale", {{"teapot-nobody-has", {1, 1, 1, 1, 1, 1}}}}},
+          f + ".teapot-nobody-has");
+  refused({{"sigma_scale", {{cat, {1, 1, 1}}}}}, f + "." + cat);
+  refused({{"sigma_scale", {{cat, {1, 1, 1, 1, 1, 0}}}}}, f + "." + cat);
+  refused({{"sigma_scale", {{cat, {1, 1, 1, 1, 1, -2}}}}}, f + "." + cat);
+  refused({{"sigma_scale", {{cat, {1, 1, 1, 1, "x", 1}}}}}, f + "." + cat);
+}
+
 }  // namespace
 }  // namespace occ::cnn
