@@ -13,7 +13,7 @@
 #include <sstream>
 #include <vector>
 
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
@@ -61,7 +61,8 @@ bool TooMany(uint64_t need, uint64_t size, uint64_t header) {
 }
 
 // OFF: [ST][C][N][4][n]OFF, optional dimension (nOFF), then vertex, face and
-// edge counts; '#' starts a comment.
+// edge counts; '#' starts a comment. The magic may be left out (assimp then
+// reads the counts first, as the format allows).
 void CheckOff(const std::string& path, const std::string& head, uint64_t size) {
   std::istringstream in(head);
   std::vector<std::string> tokens;
@@ -76,10 +77,13 @@ void CheckOff(const std::string& path, const std::string& head, uint64_t size) {
   }
   if (tokens.empty()) return;
   const std::string magic = Lower(tokens[0]);
-  if (magic.size() < 3 || magic.compare(magic.size() - 3, 3, "off") != 0) return;
-  size_t k = 1;
-  const std::string prefix = tokens[0].substr(0, tokens[0].size() - 3);
-  if (prefix.find('n') != std::string::npos) ++k;  // nOFF: the dimension first
+  size_t k = 0;  // no magic: assimp reads the counts from the start
+  // (fuzz_mesh: "04\n0294096729555" made it allocate 32 GB for faces)
+  if (magic.size() >= 3 && magic.compare(magic.size() - 3, 3, "off") == 0) {
+    k = 1;
+    const std::string prefix = tokens[0].substr(0, tokens[0].size() - 3);
+    if (prefix.find('n') != std::string::npos) ++k;  // nOFF: the dimension first
+  }
   // The counts as assimp reads them: the leading digits ("65000627429496729.0"
   // is 65000627429496729 to it, and made it allocate 63 GB: fuzz_mesh).
   auto leading = [](const std::string& t, uint64_t* out) {

@@ -10,7 +10,7 @@
 #include <fstream>
 #include <string>
 
-#include "geometry/error.h"
+#include "util/error.h"
 #include "scenes/bundled_models.h"
 #include "scenes/mesh_loader.h"
 #include "scenes/mesh_precheck.h"
@@ -228,6 +228,40 @@ TEST(Loader, PlyBodyThatDoesNotMatchItsHeaderIsRefusedUnread) {
     EXPECT_EQ(e.field(), "face 0") << e.what();
     EXPECT_NE(e.message().find("vertex index 7"), std::string::npos) << e.what();
   }
+}
+
+// An OFF file may leave out its "OFF" magic; assimp then reads the counts
+// from the start. The header check skipped such files: fuzz_mesh's 16 bytes
+// "04\n0294096729555" (294,096,729,555 faces, 2,038,953,427 once assimp's
+// 32-bit count wraps) made it allocate 32 GB. Refused now, as with the magic;
+// a headerless OFF whose counts fit its size still loads.
+TEST(Loader, OffWithoutMagicDeclaringTooManyFacesIsRefusedUnread) {
+  const std::string path = ::testing::TempDir() + "/occ_no_magic.off";
+  for (const std::string text : {"04\n0294096729555", "4 294096729555 0\n", "OFF 4 294096729555 0\n"}) {
+    SCOPED_TRACE(text);
+    {
+      std::ofstream f(path, std::ios::binary | std::ios::trunc);
+      f << text;
+    }
+    for (int load = 0; load < 2; ++load) {
+      try {
+        if (load) LoadModel(path);
+        else CheckMeshHeader(path);
+        ADD_FAILURE() << "accepted";
+      } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
+        EXPECT_EQ(e.file(), path);
+        EXPECT_EQ(e.field(), "header");
+        EXPECT_NE(e.message().find("294096729555 faces"), std::string::npos) << e.what();
+      }
+    }
+  }
+  {
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    f << "4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 1 3\n3 0 2 3\n3 1 2 3\n";
+  }
+  EXPECT_NO_THROW(CheckMeshHeader(path));
+  EXPECT_EQ(LoadModel(path).TriangleCount(), 4u);
 }
 
 // assimp 5.2 sizes its vertex array from a PLY file's first "vertex"
