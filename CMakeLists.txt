@@ -37,6 +37,7 @@ include(GoogleTest)
 
 # Layering (SPEC section 1): geometry <- scenes <- renderer <- generator;
 # dataset <- detector/estimator/bench; apps and perf link everything.
+add_subdirectory(util)
 add_subdirectory(geometry)
 add_subdirectory(scenes)
 add_subdirectory(dataset)

@@ -9,7 +9,7 @@
 #include "dataset/estimates_file.h"
 #include "dataset/models.h"
 #include "dataset/scene_io.h"
-#include "geometry/error.h"
+#include "util/error.h"
 #include "geometry/offsets.h"
 
 namespace occ {

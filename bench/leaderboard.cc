@@ -11,7 +11,7 @@
 #include "bench/sweep.h"
 #include "dataset/atomic_io.h"
 #include "dataset/json_util.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 

@@ -10,7 +10,7 @@
 #include "dataset/layout.h"
 #include "dataset/manifest.h"
 #include "dataset/models.h"
-#include "geometry/error.h"
+#include "util/error.h"
 #include "geometry/projection.h"
 
 namespace occ {

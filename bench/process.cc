@@ -11,7 +11,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "geometry/error.h"
+#include "util/error.h"
 
 extern char** environ;
 

@@ -5,7 +5,7 @@
 #include "dataset/atomic_io.h"
 #include "dataset/method_file.h"
 #include "dataset/strict_json.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {

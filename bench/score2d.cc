@@ -6,7 +6,7 @@
 #include <numeric>
 #include <tuple>
 
-#include "geometry/error.h"
+#include "util/error.h"
 #include "geometry/iou.h"
 #include "geometry/offsets.h"
 

@@ -15,7 +15,7 @@
 #include "bench/result_file.h"
 #include "dataset/atomic_io.h"
 #include "dataset/sha256.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {

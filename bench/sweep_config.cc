@@ -5,7 +5,7 @@
 
 #include "bench/sweep.h"
 #include "dataset/strict_json.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {

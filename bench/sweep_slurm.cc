@@ -4,7 +4,7 @@
 
 #include "bench/result_file.h"
 #include "cluster/slurm.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 

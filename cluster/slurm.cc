@@ -19,7 +19,7 @@
 #include <thread>
 
 #include "dataset/atomic_io.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ::cluster {
 namespace fs = std::filesystem;

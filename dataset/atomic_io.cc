@@ -14,7 +14,7 @@
 #include <cstring>
 #include <vector>
 
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 

@@ -3,7 +3,7 @@
 #include "dataset/atomic_io.h"
 #include "dataset/json_util.h"
 #include "dataset/layout.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 

@@ -1,7 +1,7 @@
 #include "dataset/dataset_info.h"
 
 #include "dataset/atomic_io.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 

@@ -5,7 +5,7 @@
 #include "dataset/layout.h"
 #include "dataset/manifest.h"
 #include "dataset/sha256.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 

@@ -6,7 +6,7 @@
 #include "dataset/atomic_io.h"
 #include "dataset/method_file.h"
 #include "dataset/strict_json.h"
-#include "geometry/error.h"
+#include "util/error.h"
 #include "geometry/iou.h"
 
 namespace occ {

@@ -11,7 +11,7 @@
 #include "dataset/layout.h"
 #include "dataset/method_file.h"
 #include "dataset/strict_json.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {

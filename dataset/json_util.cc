@@ -6,7 +6,7 @@
 #include <set>
 
 #include "dataset/atomic_io.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 

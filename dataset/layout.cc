@@ -2,7 +2,7 @@
 
 #include <cstdio>
 
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 

@@ -8,7 +8,7 @@
 #include "dataset/atomic_io.h"
 #include "dataset/layout.h"
 #include "dataset/sha256.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 

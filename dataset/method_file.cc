@@ -1,6 +1,6 @@
 #include "dataset/method_file.h"
 
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 

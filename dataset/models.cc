@@ -8,7 +8,7 @@
 #include "dataset/ellipse_gt.h"
 #include "dataset/json_util.h"
 #include "dataset/layout.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 

@@ -12,7 +12,7 @@
 #include <type_traits>
 
 #include "dataset/atomic_io.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 

@@ -2,7 +2,7 @@
 
 #include "dataset/atomic_io.h"
 #include "dataset/layout.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 

@@ -8,7 +8,7 @@
 #include <cstring>
 #include <memory>
 
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 

@@ -20,11 +20,11 @@
 #include "dataset/layout.h"
 #include "dataset/manifest.h"
 #include "dataset/models.h"
-#include "dataset/verify_internal.h"
+#include "dataset/internal/verify_internal.h"
 #include "dataset/png_io.h"
 #include "dataset/scene_io.h"
 #include "dataset/sha256.h"
-#include "geometry/error.h"
+#include "util/error.h"
 #include "geometry/offsets.h"
 #include "geometry/projection.h"
 

@@ -15,8 +15,8 @@
 #include "dataset/json_util.h"
 #include "dataset/layout.h"
 #include "dataset/verify.h"
-#include "dataset/verify_internal.h"
-#include "geometry/error.h"
+#include "dataset/internal/verify_internal.h"
+#include "util/error.h"
 
 namespace occ {
 

@@ -11,7 +11,7 @@
 #include "dataset/manifest.h"
 #include "detector/image_input.h"
 #include "detector/oracle.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {

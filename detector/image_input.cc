@@ -5,7 +5,7 @@
 
 #include "dataset/layout.h"
 #include "dataset/png_io.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 

@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "detector/default_model.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 

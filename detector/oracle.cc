@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "geometry/random.h"
+#include "util/random.h"
 
 namespace occ {
 

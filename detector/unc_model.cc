@@ -6,7 +6,7 @@
 #include "dataset/atomic_io.h"
 #include "dataset/strict_json.h"
 #include "detector/lbfgs.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <tuple>
 
-#include "geometry/error.h"
+#include "util/error.h"
 #include "geometry/iou.h"
 
 namespace occ {

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "estimator/linear_solvers.h"
-#include "estimator/refine.h"
+#include "estimator/internal/refine.h"
 
 namespace occ {
 namespace {

@@ -1,4 +1,4 @@
-#include "estimator/refine.h"
+#include "estimator/internal/refine.h"
 
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>

@@ -10,7 +10,7 @@
 #include "dataset/manifest.h"
 #include "dataset/models.h"
 #include "estimator/tracks.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {

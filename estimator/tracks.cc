@@ -2,7 +2,7 @@
 
 #include <set>
 
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {

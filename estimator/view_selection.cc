@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "geometry/random.h"
+#include "util/random.h"
 
 namespace occ {
 

@@ -14,7 +14,7 @@
 #include <string>
 #include <unistd.h>
 
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ::fuzz {
 

@@ -19,7 +19,7 @@
 #include "generator/annotate.h"
 #include "generator/bop_source.h"
 #include "generator/progress.h"
-#include "geometry/error.h"
+#include "util/error.h"
 #include "geometry/mvee.h"
 #include "geometry/offsets.h"
 #include "occbench/version.h"

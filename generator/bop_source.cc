@@ -10,7 +10,7 @@
 #include "dataset/json_util.h"
 #include "dataset/layout.h"
 #include "dataset/ply_read.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace fs = std::filesystem;

@@ -7,7 +7,7 @@
 #include "dataset/json_util.h"
 #include "dataset/strict_json.h"
 #include "generator/presets.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {

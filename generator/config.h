@@ -13,7 +13,7 @@
 #include <utility>
 #include <vector>
 
-#include "geometry/error.h"
+#include "util/error.h"
 #include "renderer/renderer.h"
 #include "scenes/layout.h"
 #include "scenes/model_library.h"

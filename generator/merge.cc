@@ -9,7 +9,7 @@
 #include "dataset/dataset_writer.h"
 #include "dataset/layout.h"
 #include "dataset/manifest.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace fs = std::filesystem;

@@ -1,12 +1,12 @@
 // Occluders of per-view scenes (visibility mode per-view, generator/
 // scene_plan.h): unannotated objects standing on the table between the
 // camera and a target, drawn afresh for each view. Inside the planner, as
-// generator/plan_internal.h.
+// generator/internal/plan_internal.h.
 #pragma once
 
 #include <vector>
 
-#include "generator/plan_internal.h"
+#include "generator/internal/plan_internal.h"
 
 namespace occ::planner {
 

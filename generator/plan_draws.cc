@@ -1,12 +1,12 @@
-// The draws and measurements the planners share (generator/plan_internal.h).
+// The draws and measurements the planners share (generator/internal/plan_internal.h).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 
-#include "generator/plan_internal.h"
-#include "geometry/error.h"
+#include "generator/internal/plan_internal.h"
+#include "util/error.h"
 #include "scenes/collision.h"
 #include "scenes/trajectory.h"
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <sstream>
 
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {

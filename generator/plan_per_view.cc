@@ -5,8 +5,8 @@
 #include <cstdio>
 
 #include "generator/occluders.h"
-#include "generator/plan_internal.h"
-#include "geometry/error.h"
+#include "generator/internal/plan_internal.h"
+#include "util/error.h"
 #include "scenes/collision.h"
 
 namespace occ::planner {

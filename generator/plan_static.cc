@@ -4,8 +4,8 @@
 #include <cstdio>
 #include <map>
 
-#include "generator/plan_internal.h"
-#include "geometry/error.h"
+#include "generator/internal/plan_internal.h"
+#include "util/error.h"
 
 namespace occ::planner {
 namespace {

@@ -3,7 +3,7 @@
 // placed.
 #include "generator/scene_plan.h"
 
-#include "generator/plan_internal.h"
+#include "generator/internal/plan_internal.h"
 
 namespace occ {
 namespace {

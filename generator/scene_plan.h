@@ -31,7 +31,7 @@
 #include "generator/annotate.h"
 #include "generator/config.h"
 #include "generator/plan_models.h"
-#include "geometry/error.h"
+#include "util/error.h"
 #include "renderer/renderer.h"
 #include "scenes/layout.h"
 

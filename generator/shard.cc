@@ -6,7 +6,7 @@
 
 #include "dataset/atomic_io.h"
 #include "dataset/layout.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace fs = std::filesystem;

@@ -10,7 +10,7 @@
 #include "cluster/slurm.h"
 #include "dataset/atomic_io.h"
 #include "dataset/layout.h"
-#include "geometry/error.h"
+#include "util/error.h"
 #include "occbench/version.h"
 
 namespace occ {

@@ -3,7 +3,7 @@
 //
 //   Rng rng = StreamRng(seed, scene, view, Stream::kOccluderDraw, try_index);
 //
-// A stream is a geometry/random.h Purpose and a range of keys within it
+// A stream is a util/random.h Purpose and a range of keys within it
 // (DeriveSeed's `extra`); the stream's index (an attempt, a try, an
 // instance) picks one key of the range, so a stream's draws depend on
 // nothing but its own position, never on how much another stream drew. The
@@ -15,7 +15,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "geometry/random.h"
+#include "util/random.h"
 
 namespace occ {
 

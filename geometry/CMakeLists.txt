@@ -10,7 +10,6 @@ add_library(occ_geometry
   mvee2d.cc
   ellipse_iou.cc
   ellipsoid_iou.cc
-  module.cc
 )
 target_include_directories(occ_geometry PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(occ_geometry PUBLIC Eigen3::Eigen PRIVATE CGAL::CGAL ${CMAKE_DL_LIBS})
+target_link_libraries(occ_geometry PUBLIC occ_util Eigen3::Eigen PRIVATE CGAL::CGAL)

@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "geometry/error.h"
+#include "util/error.h"
 #include "geometry/mvee.h"
 
 namespace occ {

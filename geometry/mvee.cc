@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {

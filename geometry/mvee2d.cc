@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {

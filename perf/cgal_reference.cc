@@ -13,7 +13,7 @@
 #include <optional>
 #include <string>
 
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 

@@ -12,7 +12,7 @@
 #include <limits>
 #include <vector>
 
-#include "geometry/error.h"
+#include "util/error.h"
 #include "geometry/mvee.h"
 #include "perf/timing.h"
 #include "renderer/renderer.h"

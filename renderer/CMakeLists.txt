@@ -28,7 +28,7 @@ target_link_libraries(occ_renderer
 
 # OpenImageIO is loaded on demand (see image_oiio.h): a module of its own,
 # found relative to the executable (installed: PREFIX/lib/occbench/), else
-# at its build path (geometry/module.h).
+# at its build path (util/module.h).
 add_library(occ_image_oiio MODULE image_oiio.cc)
 target_include_directories(occ_image_oiio PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_image_oiio PRIVATE OpenImageIO::OpenImageIO)

@@ -13,7 +13,7 @@
 #include <unordered_map>
 
 #include "geometry/projection.h"
-#include "renderer/render_internal.h"
+#include "renderer/internal/render_internal.h"
 
 namespace occ {
 namespace render {

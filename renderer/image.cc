@@ -7,7 +7,7 @@
 #include <cmath>
 #include <mutex>
 
-#include "geometry/module.h"
+#include "util/module.h"
 #include "renderer/image_oiio.h"
 
 namespace occ {

@@ -4,7 +4,7 @@
 #include <Eigen/Dense>
 #include <limits>
 
-#include "renderer/render_internal.h"
+#include "renderer/internal/render_internal.h"
 
 namespace occ {
 namespace render {

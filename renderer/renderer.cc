@@ -9,8 +9,8 @@
 #include <mutex>
 #include <set>
 
-#include "geometry/error.h"
-#include "renderer/render_internal.h"
+#include "util/error.h"
+#include "renderer/internal/render_internal.h"
 
 namespace occ {
 

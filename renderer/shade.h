@@ -6,7 +6,7 @@
 #include <Eigen/Core>
 
 #include "renderer/background.h"
-#include "renderer/render_internal.h"
+#include "renderer/internal/render_internal.h"
 
 namespace occ {
 namespace render {

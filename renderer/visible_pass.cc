@@ -8,7 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "renderer/render_internal.h"
+#include "renderer/internal/render_internal.h"
 #include "renderer/shade.h"
 
 namespace occ {

@@ -1,6 +1,6 @@
 #include "scenes/bundled_models.h"
 
-#include "geometry/error.h"
+#include "util/error.h"
 #include "scenes/mesh_loader.h"
 #include "scenes/procedural.h"
 

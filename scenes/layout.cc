@@ -7,7 +7,7 @@
 #include <numeric>
 #include <string>
 
-#include "geometry/error.h"
+#include "util/error.h"
 #include "scenes/layout_kinds.h"
 
 namespace occ {

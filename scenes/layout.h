@@ -31,7 +31,7 @@
 #include <vector>
 
 #include "geometry/ellipsoid.h"
-#include "geometry/random.h"
+#include "util/random.h"
 #include "scenes/mesh.h"
 #include "scenes/model_library.h"
 

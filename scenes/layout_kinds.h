@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "geometry/ellipsoid.h"
-#include "geometry/random.h"
+#include "util/random.h"
 #include "scenes/layout.h"
 #include "scenes/model_library.h"
 

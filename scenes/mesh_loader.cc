@@ -16,7 +16,7 @@
 #include <mutex>
 #include <stdexcept>
 
-#include "geometry/error.h"
+#include "util/error.h"
 #include "scenes/mesh_precheck.h"
 
 namespace occ {

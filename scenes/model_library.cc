@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "geometry/error.h"
+#include "util/error.h"
 #include "geometry/mvee.h"
 #include "scenes/bundled_models.h"
 #include "scenes/footprint.h"

@@ -6,7 +6,7 @@
 #include <ostream>
 #include <vector>
 
-#include "geometry/error.h"
+#include "util/error.h"
 #include "scenes/bundled_models.h"
 #include "scenes/mesh_loader.h"
 

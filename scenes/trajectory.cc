@@ -6,7 +6,7 @@
 #include <numeric>
 #include <string>
 
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {

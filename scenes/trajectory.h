@@ -17,7 +17,7 @@
 
 #include "geometry/ellipsoid.h"
 #include "geometry/projection.h"
-#include "geometry/random.h"
+#include "util/random.h"
 
 namespace occ {
 

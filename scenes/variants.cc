@@ -1,6 +1,6 @@
 #include "scenes/variants.h"
 
-#include "geometry/random.h"
+#include "util/random.h"
 
 namespace occ {
 namespace {

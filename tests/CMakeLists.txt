@@ -35,6 +35,7 @@ function(occ_test name)
   endif()
 endfunction()
 
+add_subdirectory(util)
 add_subdirectory(geometry)
 add_subdirectory(scenes)
 add_subdirectory(dataset)

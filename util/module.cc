@@ -1,4 +1,4 @@
-#include "geometry/module.h"
+#include "util/module.h"
 
 #include <dlfcn.h>
 

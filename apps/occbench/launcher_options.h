@@ -10,7 +10,7 @@
 
 #include "cluster/slurm.h"
 #include "generator/progress.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ::app {
 

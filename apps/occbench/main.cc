@@ -13,7 +13,7 @@
 #include "apps/occbench/verbs.h"
 #include "dataset/json_util.h"
 #include "occbench/version.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace {
 

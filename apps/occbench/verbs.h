@@ -8,7 +8,7 @@
 #include <map>
 #include <string>
 
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ::app {
 

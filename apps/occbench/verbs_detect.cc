@@ -18,7 +18,7 @@
 #include "detector/cnn/cnn_train.h"
 #include "detector/detect.h"
 #include "detector/train_detector.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ::app {
 namespace {

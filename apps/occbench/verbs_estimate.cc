@@ -12,7 +12,7 @@
 #include "bench/score3d_report.h"
 #include "dataset/atomic_io.h"
 #include "estimator/run_estimator.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ::app {
 namespace {

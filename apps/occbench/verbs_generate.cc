@@ -7,7 +7,7 @@
 
 #include "apps/occbench/launcher_options.h"
 #include "apps/occbench/verbs.h"
-#include "geometry/error.h"
+#include "util/error.h"
 #include "generator/config.h"
 #include "generator/generator.h"
 #include "generator/progress.h"

@@ -4,7 +4,7 @@
 #include <string>
 
 #include "apps/occbench/verbs.h"
-#include "geometry/error.h"
+#include "util/error.h"
 #include "scenes/bundled_models.h"
 #include "scenes/mvee_report.h"
 

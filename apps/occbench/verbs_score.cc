@@ -10,7 +10,7 @@
 #include "bench/result_file.h"
 #include "bench/score2d_report.h"
 #include "bench/score3d_report.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ::app {
 namespace {

@@ -5,7 +5,7 @@
 
 #include "apps/occbench/verbs.h"
 #include "bench/overlay.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ::app {
 namespace {

@@ -12,7 +12,7 @@
 #include "bench/sweep.h"
 #include "bench/sweep_slurm.h"
 #include "generator/config.h"
-#include "geometry/error.h"
+#include "util/error.h"
 #include "occbench/version.h"
 
 namespace occ::app {

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "dataset/verify.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace verify_internal {

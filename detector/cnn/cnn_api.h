@@ -4,7 +4,7 @@
 // initialisation before main, so the torch code (occ_detector_cnn) is built
 // into a module, libocc_cnn.so, that the executable loads with dlopen only
 // when ellipse-cnn runs (detector/cnn/cnn_loader.cc; found as
-// geometry/module.h says). The module exports one C function returning this
+// util/module.h says). The module exports one C function returning this
 // table; both sides are built from one tree, and the version and the sizes
 // of the types that cross the boundary are checked so that a module of
 // another build is refused rather than called.

@@ -3,7 +3,7 @@
 #include "dataset/manifest.h"
 #include "detector/cnn/cnn_infer.h"
 #include "detector/cnn/cnn_net.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ::cnn {
 

@@ -16,7 +16,7 @@
 #include "dataset/models.h"
 #include "dataset/png_io.h"
 #include "dataset/scene_io.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ::cnn {
 namespace {

@@ -3,7 +3,7 @@
 // configure time (OCC_CNN_DEFAULT_MODEL holds its path), so that the
 // executable carries it wherever it is installed.
 #include "detector/cnn/cnn_net.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 #ifdef OCC_CNN_DEFAULT_MODEL
 extern "C" {

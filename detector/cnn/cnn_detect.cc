@@ -15,7 +15,7 @@
 #include "dataset/manifest.h"
 #include "dataset/models.h"
 #include "detector/cnn/cnn_data.h"
-#include "geometry/error.h"
+#include "util/error.h"
 #include "geometry/iou.h"
 
 namespace occ::cnn {

@@ -7,8 +7,8 @@
 #include <string>
 
 #include "detector/cnn/cnn_api.h"
-#include "geometry/error.h"
-#include "geometry/module.h"
+#include "util/error.h"
+#include "util/module.h"
 
 namespace occ::cnn {
 namespace {

@@ -17,8 +17,8 @@
 #include "detector/cnn/cnn_infer.h"
 #include "detector/cnn/cnn_loss.h"
 #include "detector/cnn/cnn_net.h"
-#include "geometry/error.h"
-#include "geometry/random.h"
+#include "util/error.h"
+#include "util/random.h"
 
 namespace occ::cnn {
 namespace {

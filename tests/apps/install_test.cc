@@ -1,7 +1,7 @@
 // `cmake --install` gives a PREFIX/bin/occbench that runs from anywhere:
 // the modules it loads at run time (the image reader, ellipse-cnn's
 // libtorch code) are found relative to the executable, in
-// PREFIX/lib/occbench, not at their build paths (geometry/module.h). Which
+// PREFIX/lib/occbench, not at their build paths (util/module.h). Which
 // file the dynamic loader opened is read from glibc's LD_DEBUG=files trace.
 #include <gtest/gtest.h>
 

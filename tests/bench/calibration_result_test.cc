@@ -6,7 +6,7 @@
 
 #include "bench/calibration.h"
 #include "bench/result_file.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {

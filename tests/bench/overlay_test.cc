@@ -15,7 +15,7 @@
 #include "dataset/layout.h"
 #include "dataset/manifest.h"
 #include "dataset/png_io.h"
-#include "geometry/error.h"
+#include "util/error.h"
 #include "tests/common/cli.h"
 #include "tests/common/temp_folder.h"
 #include "tests/common/tiny_dataset.h"

@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "bench/score2d.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {

@@ -7,7 +7,7 @@
 
 #include "bench/sweep.h"
 #include "dataset/json_util.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {

@@ -15,7 +15,7 @@
 
 #include "tests/common/cli.h"
 #include "tests/common/temp_folder.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace {
 

@@ -5,7 +5,7 @@
 
 #include <stdexcept>
 
-#include "geometry/error.h"
+#include "util/error.h"
 #include "tests/common/temp_folder.h"
 
 namespace occ {

@@ -7,7 +7,7 @@
 #include <array>
 #include <random>
 
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {

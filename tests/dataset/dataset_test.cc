@@ -13,7 +13,7 @@
 #include "dataset/models.h"
 #include "dataset/png_io.h"
 #include "dataset/scene_io.h"
-#include "geometry/error.h"
+#include "util/error.h"
 #include "tests/common/cli.h"
 #include "tests/common/temp_folder.h"
 

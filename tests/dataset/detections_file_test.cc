@@ -7,7 +7,7 @@
 #include <cmath>
 #include <string>
 
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {

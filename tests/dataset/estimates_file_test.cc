@@ -7,7 +7,7 @@
 #include <Eigen/Geometry>
 #include <functional>
 
-#include "geometry/error.h"
+#include "util/error.h"
 #include "tests/common/temp_folder.h"
 
 namespace occ {

@@ -14,7 +14,7 @@
 #include "dataset/atomic_io.h"
 #include "dataset/json_util.h"
 #include "dataset/strict_json.h"
-#include "geometry/error.h"
+#include "util/error.h"
 #include "tests/common/temp_folder.h"
 
 namespace occ {

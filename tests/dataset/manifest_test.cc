@@ -6,7 +6,7 @@
 #include "dataset/atomic_io.h"
 #include "dataset/layout.h"
 #include "dataset/sha256.h"
-#include "geometry/error.h"
+#include "util/error.h"
 #include "tests/common/cli.h"
 #include "tests/common/temp_folder.h"
 

@@ -9,7 +9,7 @@
 
 #include "dataset/dataset_info.h"
 #include "dataset/layout.h"
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {

@@ -10,7 +10,7 @@
 
 #include "dataset/atomic_io.h"
 #include "dataset/png_io.h"
-#include "geometry/error.h"
+#include "util/error.h"
 #include "tests/common/temp_folder.h"
 
 namespace occ {

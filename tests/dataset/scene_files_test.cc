@@ -11,7 +11,7 @@
 #include "dataset/ellipse_gt.h"
 #include "dataset/layout.h"
 #include "dataset/scene_io.h"
-#include "geometry/error.h"
+#include "util/error.h"
 #include "tests/common/temp_folder.h"
 
 namespace occ {

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "dataset/atomic_io.h"
-#include "geometry/error.h"
+#include "util/error.h"
 #include "tests/common/temp_folder.h"
 
 namespace occ {

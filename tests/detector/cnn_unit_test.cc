@@ -11,9 +11,9 @@
 #include "detector/cnn/cnn_loss.h"
 #include "detector/cnn/cnn_net.h"
 #include "geometry/ellipse.h"
-#include "geometry/error.h"
+#include "util/error.h"
 #include "geometry/offsets.h"
-#include "geometry/random.h"
+#include "util/random.h"
 
 namespace occ::cnn {
 namespace {

@@ -13,7 +13,7 @@
 #include "detector/oracle.h"
 #include "detector/silhouette.h"
 #include "detector/unc_model.h"
-#include "geometry/error.h"
+#include "util/error.h"
 #include "geometry/iou.h"
 
 namespace occ {

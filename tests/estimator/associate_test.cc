@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {

@@ -8,7 +8,7 @@
 #include <random>
 
 #include "estimator/estimator.h"
-#include "estimator/refine.h"
+#include "estimator/internal/refine.h"
 #include "estimator/sensor_model.h"
 #include "geometry/iou.h"
 #include "geometry/offsets.h"

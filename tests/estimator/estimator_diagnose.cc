@@ -11,7 +11,7 @@
 #include "dataset/detections_file.h"
 #include "dataset/estimates_file.h"
 #include "estimator/estimator.h"
-#include "estimator/refine.h"
+#include "estimator/internal/refine.h"
 #include "estimator/tracks.h"
 #include "geometry/iou.h"
 

@@ -8,7 +8,7 @@
 #include <cmath>
 
 #include "estimator/linear_solvers.h"
-#include "estimator/refine.h"
+#include "estimator/internal/refine.h"
 #include "geometry/iou.h"
 #include "tests/estimator/synthetic.h"
 

@@ -29,7 +29,7 @@
 #include "dataset/ply_read.h"
 #include "dataset/png_io.h"
 #include "dataset/scene_io.h"
-#include "geometry/error.h"
+#include "util/error.h"
 #include "tests/common/cli.h"
 #include "tests/common/temp_folder.h"
 #include "tests/common/tiny_dataset.h"

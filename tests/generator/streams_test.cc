@@ -15,7 +15,7 @@
 #include "generator/config.h"
 #include "generator/generator.h"
 #include "generator/streams.h"
-#include "geometry/error.h"
+#include "util/error.h"
 #include "tests/common/cli.h"
 #include "tests/common/temp_folder.h"
 

@@ -20,7 +20,7 @@
 #include "dataset/verify.h"
 #include "generator/config.h"
 #include "generator/generator.h"
-#include "geometry/error.h"
+#include "util/error.h"
 #include "tests/common/cli.h"
 
 namespace occ {

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <random>
 
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "geometry/error.h"
+#include "util/error.h"
 #include "scenes/bundled_models.h"
 
 namespace occ {

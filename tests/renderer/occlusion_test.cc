@@ -4,7 +4,7 @@
 
 #include <Eigen/Geometry>
 
-#include "geometry/error.h"
+#include "util/error.h"
 #include "renderer/renderer.h"
 #include "tests/renderer/render_test_util.h"
 

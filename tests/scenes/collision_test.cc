@@ -6,7 +6,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 
-#include "geometry/random.h"
+#include "util/random.h"
 #include "scenes/layout.h"
 #include "tests/scenes/separation.h"
 

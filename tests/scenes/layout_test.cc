@@ -10,7 +10,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 
-#include "geometry/error.h"
+#include "util/error.h"
 #include "scenes/collision.h"
 #include "scenes/model_library.h"
 #include "tests/scenes/separation.h"

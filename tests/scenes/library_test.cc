@@ -9,7 +9,7 @@
 #include <thread>
 #include <utility>
 
-#include "geometry/error.h"
+#include "util/error.h"
 #include "scenes/bundled_models.h"
 #include "scenes/leaf.h"
 #include "scenes/model_library.h"

@@ -6,7 +6,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 
-#include "geometry/error.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
