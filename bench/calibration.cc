@@ -9,8 +9,8 @@
 #include "dataset/estimates_file.h"
 #include "dataset/models.h"
 #include "dataset/scene_io.h"
-#include "util/error.h"
 #include "geometry/offsets.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
@@ -18,8 +18,7 @@ namespace {
 std::vector<double> AverageRanks(const std::vector<double>& x) {
   std::vector<int> idx(x.size());
   std::iota(idx.begin(), idx.end(), 0);
-  std::stable_sort(idx.begin(), idx.end(),
-                   [&](int a, int b) { return x[a] < x[b]; });
+  std::stable_sort(idx.begin(), idx.end(), [&](int a, int b) { return x[a] < x[b]; });
   std::vector<double> r(x.size());
   for (size_t i = 0; i < idx.size();) {
     size_t j = i;
@@ -36,9 +35,8 @@ std::array<double, 6> OffsetErrors(const Ellipse& truth, const Detection& det) {
   const Offsets gt = OffsetsFromEllipse(truth, *det.q);
   std::array<double, 6> e;
   for (int j = 0; j < 6; ++j) {
-    e[j] = j == kDtheta
-               ? RectifiedThetaOffsetDifference(gt[j], (*det.offsets)[j])
-               : gt[j] - (*det.offsets)[j];
+    e[j] = j == kDtheta ? RectifiedThetaOffsetDifference(gt[j], (*det.offsets)[j])
+                        : gt[j] - (*det.offsets)[j];
     e[j] = std::abs(e[j]);
   }
   return e;
@@ -46,8 +44,7 @@ std::array<double, 6> OffsetErrors(const Ellipse& truth, const Detection& det) {
 
 }  // namespace
 
-double SpearmanCorrelation(const std::vector<double>& x,
-                           const std::vector<double>& y) {
+double SpearmanCorrelation(const std::vector<double>& x, const std::vector<double>& y) {
   const size_t n = x.size();
   if (n < 2 || y.size() != n) return std::numeric_limits<double>::quiet_NaN();
   const std::vector<double> rx = AverageRanks(x), ry = AverageRanks(y);
@@ -62,8 +59,7 @@ double SpearmanCorrelation(const std::vector<double>& x,
   return sxy / std::sqrt(sxx * syy);
 }
 
-Calibration CalibrateDetections(const std::vector<GtItem>& gts,
-                                const std::vector<Detection>& dets,
+Calibration CalibrateDetections(const std::vector<GtItem>& gts, const std::vector<Detection>& dets,
                                 double match_iou) {
   Calibration c;
   c.match_iou = match_iou;
@@ -95,9 +91,10 @@ Calibration CalibrateDetections(const std::vector<GtItem>& gts,
   return c;
 }
 
-std::vector<std::array<double, 6>> NormalisedOffsetErrors(
-    const std::vector<GtItem>& gts, const std::vector<Detection>& dets,
-    double match_iou, std::vector<int>* det_index) {
+std::vector<std::array<double, 6>> NormalisedOffsetErrors(const std::vector<GtItem>& gts,
+                                                          const std::vector<Detection>& dets,
+                                                          double match_iou,
+                                                          std::vector<int>* det_index) {
   std::vector<std::array<double, 6>> out;
   if (det_index) det_index->clear();
   for (const auto& [d, g] : MatchDetections(gts, dets, match_iou)) {
@@ -111,8 +108,8 @@ std::vector<std::array<double, 6>> NormalisedOffsetErrors(
   return out;
 }
 
-std::array<double, 6> CoverageScales(
-    const std::vector<std::array<double, 6>>& errors, double coverage) {
+std::array<double, 6> CoverageScales(const std::vector<std::array<double, 6>>& errors,
+                                     double coverage) {
   if (!(coverage > 0 && coverage < 1)) {
     throw BadInput("", "coverage", "expected a share in (0, 1)");
   }
@@ -121,8 +118,8 @@ std::array<double, 6> CoverageScales(
   if (errors.empty()) return s;
   // The k-th smallest, k = ceil(coverage n): then k of n are <= it.
   const size_t n = errors.size();
-  const size_t k = std::max<size_t>(
-      1, std::min(n, static_cast<size_t>(std::ceil(coverage * n - 1e-9))));
+  const size_t k =
+      std::max<size_t>(1, std::min(n, static_cast<size_t>(std::ceil(coverage * n - 1e-9))));
   std::vector<double> col(n);
   for (int j = 0; j < 6; ++j) {
     for (size_t i = 0; i < n; ++i) col[i] = errors[i][j];
@@ -161,10 +158,7 @@ Json FitSigmaScales(
     scale[category] = std::vector<double>(s.begin(), s.end());
     matched[category] = errors.size();
   }
-  return {{"coverage", coverage},
-          {"match_iou", 0.5},
-          {"sigma_scale", scale},
-          {"matched", matched}};
+  return {{"coverage", coverage}, {"match_iou", 0.5}, {"sigma_scale", scale}, {"matched", matched}};
 }
 
 }  // namespace occ

@@ -20,31 +20,31 @@ namespace occ {
 
 struct Calibration {
   double match_iou = 0.5;
-  int matched = 0;     // matched detections
-  int with_sigma = 0;  // ... reporting offsets, Q and sigma
+  int matched = 0;                           // matched detections
+  int with_sigma = 0;                        // ... reporting offsets, Q and sigma
   std::array<double, 6> within_one_sigma{};  // share, per offset
   int with_sigma_obs = 0;
   double spearman = 0;  // NaN with fewer than 2 or constant values
   double mean_divergence = 0;
 };
 
-Calibration CalibrateDetections(const std::vector<GtItem>& gts,
-                                const std::vector<Detection>& dets,
+Calibration CalibrateDetections(const std::vector<GtItem>& gts, const std::vector<Detection>& dets,
                                 double match_iou = 0.5);
 
 // |z_g - z_p| / sigma per offset (the error CalibrateDetections compares
 // with sigma) of every matched detection that reports offsets, Q and sigma,
 // in MatchDetections' order; *det_index (optional) gets each one's index in
 // dets.
-std::vector<std::array<double, 6>> NormalisedOffsetErrors(
-    const std::vector<GtItem>& gts, const std::vector<Detection>& dets,
-    double match_iou = 0.5, std::vector<int>* det_index = nullptr);
+std::vector<std::array<double, 6>> NormalisedOffsetErrors(const std::vector<GtItem>& gts,
+                                                          const std::vector<Detection>& dets,
+                                                          double match_iou = 0.5,
+                                                          std::vector<int>* det_index = nullptr);
 
 // Per offset, the smallest factor s such that a share of at least coverage
 // (in (0, 1)) of the normalised errors is <= s: scaling every sigma by s
 // puts that share within one sigma. 1 for an offset with no errors.
-std::array<double, 6> CoverageScales(
-    const std::vector<std::array<double, 6>>& errors, double coverage);
+std::array<double, 6> CoverageScales(const std::vector<std::array<double, 6>>& errors,
+                                     double coverage);
 
 // Post-hoc recalibration of a detector's sigmas (ellipse-cnn's
 // `calibrate-detector`, detector/cnn/cnn_train.h): the detections of each
@@ -57,7 +57,6 @@ Json FitSigmaScales(
     const std::vector<std::pair<std::filesystem::path, std::vector<Detection>>>& sets,
     double coverage);
 
-double SpearmanCorrelation(const std::vector<double>& x,
-                           const std::vector<double>& y);
+double SpearmanCorrelation(const std::vector<double>& x, const std::vector<double>& y);
 
 }  // namespace occ

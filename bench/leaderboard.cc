@@ -33,14 +33,12 @@ std::vector<fs::path> JsonFilesUnder(const fs::path& dir) {
     const fs::file_status st = fs::status(p, sec);
     if (sec && sec != std::errc::no_such_file_or_directory) {
       // ELOOP: a symbolic link loop (a dangling link is simply not a file).
-      throw BadInput(p.string(), "--results",
-                     "cannot read this path: " + sec.message());
+      throw BadInput(p.string(), "--results", "cannot read this path: " + sec.message());
     }
     if (fs::is_regular_file(st) && p.extension() == ".json") files.push_back(p);
   }
   if (ec) {
-    throw BadInput(last.string(), "--results",
-                   "cannot list the folder here: " + ec.message());
+    throw BadInput(last.string(), "--results", "cannot list the folder here: " + ec.message());
   }
   std::sort(files.begin(), files.end());
   return files;
@@ -54,8 +52,7 @@ const Json* Member(const Json& obj, const char* key) {
 
 void CheckBin(const Json& v, const std::string& file, const std::string& field) {
   if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number()) {
-    throw BadInput(file, field,
-                   "expected [lo, hi], two numbers, got " + ShortValue(v.dump()));
+    throw BadInput(file, field, "expected [lo, hi], two numbers, got " + ShortValue(v.dump()));
   }
 }
 
@@ -75,8 +72,8 @@ void CheckLeaderboardFields(const ResultFile& r, const std::string& file) {
   }
   // The metrics the tables show (SPEC section 5): numbers, or null where a
   // cell has none; a string would be shown as missing, hiding the error.
-  for (const char* key : {"AP_star", "AP80", "MR_star", "MR80", "APtheta_star", "O3D",
-                          "angle_deg", "position_mm"}) {
+  for (const char* key :
+       {"AP_star", "AP80", "MR_star", "MR80", "APtheta_star", "O3D", "angle_deg", "position_mm"}) {
     const Json* v = Member(r.metrics, key);
     if (v && !v->is_number() && !v->is_null()) {
       throw BadInput(file, std::string("metrics.") + key,
@@ -163,8 +160,7 @@ void ViewSetting(const Json& params, Row& row) {
 
 }  // namespace
 
-Model BuildModel(const std::vector<LeaderboardEntry>& entries,
-                 const std::string& results_href) {
+Model BuildModel(const std::vector<LeaderboardEntry>& entries, const std::string& results_href) {
   Model m;
   m.results_href = results_href;
   // (task order, dataset hash) -> table; a failed cell whose dataset was
@@ -270,8 +266,8 @@ std::string Markdown(const lb::Model& m) {
   std::string md = "# occbench leaderboard\n";
   if (m.tables.empty()) md += "\nNo result files found.\n";
   for (const lb::Table& t : m.tables) {
-    md += "\n## " + std::string(t.task == "detection2d" ? "2D detection" : "3D estimation") +
-          ": " + EscapeMd(t.title) + "\n\n";
+    md += "\n## " + std::string(t.task == "detection2d" ? "2D detection" : "3D estimation") + ": " +
+          EscapeMd(t.title) + "\n\n";
     if (t.task == "detection2d") {
       md += "| method | AP* | AP80 | MR* | MR80 | APθ* |\n|---|---:|---:|---:|---:|---:|\n";
       for (const lb::Row& r : t.rows) {
@@ -309,9 +305,10 @@ std::string Markdown(const lb::Model& m) {
         s += "| " + EscapeMd(me) + " |";
         for (const std::string& v : settings) {
           auto it = cell.find({me, v});
-          s += " " + (it == cell.end()  ? std::string("")
-                      : it->second->failed ? std::string("failed")
-                                           : Fmt(Metric(*it->second, key))) +
+          s += " " +
+               (it == cell.end()     ? std::string("")
+                : it->second->failed ? std::string("failed")
+                                     : Fmt(Metric(*it->second, key))) +
                " |";
         }
         s += "\n";
@@ -437,9 +434,10 @@ LeaderboardTables WriteLeaderboard(const fs::path& results, const fs::path& out)
   fs::create_directories(out);
   try {
     // Links from index.html to the result files, relative when possible.
-    std::string href =
-        fs::absolute(results).lexically_normal().lexically_relative(
-            fs::absolute(out).lexically_normal()).generic_string();
+    std::string href = fs::absolute(results)
+                           .lexically_normal()
+                           .lexically_relative(fs::absolute(out).lexically_normal())
+                           .generic_string();
     if (href.empty()) href = fs::absolute(results).generic_string();
     if (!href.empty() && href.back() != '/') href += "/";
     LeaderboardTables t = BuildLeaderboard(entries, href);

@@ -16,11 +16,20 @@ std::string Esc(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -41,9 +50,8 @@ struct Series {
 };
 
 // A line chart over categorical x, y in [0, y_max].
-std::string LineChart(const std::string& id, const std::string& title,
-                      const std::string& x_title, const std::string& y_title,
-                      const std::vector<std::string>& xs,
+std::string LineChart(const std::string& id, const std::string& title, const std::string& x_title,
+                      const std::string& y_title, const std::vector<std::string>& xs,
                       const std::vector<Series>& series, double y_max = 100) {
   const double W = 520, H = 300, L = 50, R = 140, T = 30, B = 45;
   const double pw = W - L - R, ph = H - T - B;
@@ -51,9 +59,10 @@ std::string LineChart(const std::string& id, const std::string& title,
     return xs.size() == 1 ? L + pw / 2 : L + pw * double(i) / double(xs.size() - 1);
   };
   auto Y = [&](double v) { return T + ph * (1 - std::clamp(v / y_max, 0.0, 1.0)); };
-  std::string s = "<figure class=\"plot\" id=\"" + Esc(id) + "\"><svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" +
-                  Num(W, 0) + "\" height=\"" + Num(H, 0) + "\" viewBox=\"0 0 " + Num(W, 0) + " " +
-                  Num(H, 0) + "\" role=\"img\"><title>" + Esc(title) + "</title>";
+  std::string s = "<figure class=\"plot\" id=\"" + Esc(id) +
+                  "\"><svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + Num(W, 0) +
+                  "\" height=\"" + Num(H, 0) + "\" viewBox=\"0 0 " + Num(W, 0) + " " + Num(H, 0) +
+                  "\" role=\"img\"><title>" + Esc(title) + "</title>";
   s += "<text x=\"" + Num(L, 0) + "\" y=\"18\" class=\"pt\">" + Esc(title) + "</text>";
   for (int k = 0; k <= 4; ++k) {
     const double v = y_max * k / 4, y = Y(v);
@@ -67,8 +76,9 @@ std::string LineChart(const std::string& id, const std::string& title,
   }
   s += "<text x=\"" + Num(L + pw / 2) + "\" y=\"" + Num(H - 6) +
        "\" class=\"ax\" text-anchor=\"middle\">" + Esc(x_title) + "</text>";
-  s += "<text x=\"12\" y=\"" + Num(T + ph / 2) + "\" class=\"ax\" text-anchor=\"middle\" transform=\"rotate(-90 12 " +
-       Num(T + ph / 2) + ")\">" + Esc(y_title) + "</text>";
+  s += "<text x=\"12\" y=\"" + Num(T + ph / 2) +
+       "\" class=\"ax\" text-anchor=\"middle\" transform=\"rotate(-90 12 " + Num(T + ph / 2) +
+       ")\">" + Esc(y_title) + "</text>";
   for (size_t k = 0; k < series.size(); ++k) {
     const char* color = kColors[k % 8];
     std::string pts;
@@ -78,16 +88,16 @@ std::string LineChart(const std::string& id, const std::string& title,
       const std::string p = Num(X(i)) + "," + Num(Y(*series[k].y[i]));
       pts += (pts.empty() ? "" : " ") + p;
       dots += "<circle cx=\"" + Num(X(i)) + "\" cy=\"" + Num(Y(*series[k].y[i])) +
-              "\" r=\"3\" fill=\"" + color + "\"><title>" + Esc(series[k].name) + " " +
-              Esc(xs[i]) + ": " + Num(*series[k].y[i], 1) + "</title></circle>";
+              "\" r=\"3\" fill=\"" + color + "\"><title>" + Esc(series[k].name) + " " + Esc(xs[i]) +
+              ": " + Num(*series[k].y[i], 1) + "</title></circle>";
     }
     s += "<polyline class=\"series\" data-series=\"" + Esc(series[k].name) +
          "\" fill=\"none\" stroke=\"" + color + "\" stroke-width=\"2\" points=\"" + pts + "\"/>" +
          dots;
     const double ly = T + 14 * double(k);
-    s += "<rect x=\"" + Num(L + pw + 12) + "\" y=\"" + Num(ly) + "\" width=\"10\" height=\"10\" fill=\"" +
-         color + "\"/><text x=\"" + Num(L + pw + 26) + "\" y=\"" + Num(ly + 9) + "\" class=\"ax\">" +
-         Esc(series[k].name) + "</text>";
+    s += "<rect x=\"" + Num(L + pw + 12) + "\" y=\"" + Num(ly) +
+         "\" width=\"10\" height=\"10\" fill=\"" + color + "\"/><text x=\"" + Num(L + pw + 26) +
+         "\" y=\"" + Num(ly + 9) + "\" class=\"ax\">" + Esc(series[k].name) + "</text>";
   }
   return s + "</svg></figure>\n";
 }
@@ -99,9 +109,11 @@ std::string BarChart(const std::string& id, const std::string& title,
   const double W = 520, H = 300, L = 50, R = 140, T = 30, B = 45;
   const double pw = W - L - R, ph = H - T - B;
   auto Y = [&](double v) { return T + ph * (1 - std::clamp(v / y_max, 0.0, 1.0)); };
-  std::string s = "<figure class=\"plot\" id=\"" + Esc(id) + "\"><svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" +
-                  Num(W, 0) + "\" height=\"" + Num(H, 0) + "\" role=\"img\"><title>" + Esc(title) +
-                  "</title><text x=\"" + Num(L, 0) + "\" y=\"18\" class=\"pt\">" + Esc(title) + "</text>";
+  std::string s = "<figure class=\"plot\" id=\"" + Esc(id) +
+                  "\"><svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + Num(W, 0) +
+                  "\" height=\"" + Num(H, 0) + "\" role=\"img\"><title>" + Esc(title) +
+                  "</title><text x=\"" + Num(L, 0) + "\" y=\"18\" class=\"pt\">" + Esc(title) +
+                  "</text>";
   for (int k = 0; k <= 4; ++k) {
     const double v = y_max * k / 4, y = Y(v);
     s += "<line x1=\"" + Num(L) + "\" x2=\"" + Num(L + pw) + "\" y1=\"" + Num(y) + "\" y2=\"" +
@@ -127,9 +139,9 @@ std::string BarChart(const std::string& id, const std::string& title,
     }
     s += "</g>";
     const double ly = T + 14 * double(k);
-    s += "<rect x=\"" + Num(L + pw + 12) + "\" y=\"" + Num(ly) + "\" width=\"10\" height=\"10\" fill=\"" +
-         color + "\"/><text x=\"" + Num(L + pw + 26) + "\" y=\"" + Num(ly + 9) + "\" class=\"ax\">" +
-         Esc(series[k].name) + "</text>";
+    s += "<rect x=\"" + Num(L + pw + 12) + "\" y=\"" + Num(ly) +
+         "\" width=\"10\" height=\"10\" fill=\"" + color + "\"/><text x=\"" + Num(L + pw + 26) +
+         "\" y=\"" + Num(ly + 9) + "\" class=\"ax\">" + Esc(series[k].name) + "</text>";
   }
   s += "<line x1=\"" + Num(L) + "\" x2=\"" + Num(L + pw) + "\" y1=\"" + Num(Y(ideal)) + "\" y2=\"" +
        Num(Y(ideal)) + "\" class=\"ideal\"/><text x=\"" + Num(L + pw + 12) + "\" y=\"" +
@@ -178,9 +190,9 @@ double Spearman(const Row& r) {
 std::string Table2d(const Model& m, const Table& t, const std::string& id) {
   std::string s = "<table class=\"lb\" id=\"" + id + "\"><thead><tr>";
   const std::vector<std::pair<const char*, const char*>> head = {
-      {"method", "text"}, {"AP*", "num"},  {"AP80", "num"},  {"MR*", "num"},
-      {"MR80", "num"},    {"APθ*", "num"}, {"within 1σ", "num"}, {"ρ(σ_obs, div)", "num"},
-      {"GTs", "num"},     {"time (s)", "num"}, {"status", "text"}, {"", "none"}};
+      {"method", "text"}, {"AP*", "num"},      {"AP80", "num"},      {"MR*", "num"},
+      {"MR80", "num"},    {"APθ*", "num"},     {"within 1σ", "num"}, {"ρ(σ_obs, div)", "num"},
+      {"GTs", "num"},     {"time (s)", "num"}, {"status", "text"},   {"", "none"}};
   for (const auto& [h, type] : head) {
     s += std::string("<th data-type=\"") + type + "\">" + h + "</th>";
   }
@@ -202,9 +214,9 @@ std::string Table2d(const Model& m, const Table& t, const std::string& id) {
 std::string Table3d(const Model& m, const Table& t, const std::string& id) {
   std::string s = "<table class=\"lb\" id=\"" + id + "\"><thead><tr>";
   const std::vector<std::pair<const char*, const char*>> head = {
-      {"method", "text"},    {"views", "text"}, {"O3D", "num"},
-      {"angle (deg)", "num"}, {"position (mm)", "num"}, {"estimable", "num"},
-      {"failed", "num"},     {"time (s)", "num"}, {"status", "text"}, {"", "none"}};
+      {"method", "text"},       {"views", "text"},    {"O3D", "num"},    {"angle (deg)", "num"},
+      {"position (mm)", "num"}, {"estimable", "num"}, {"failed", "num"}, {"time (s)", "num"},
+      {"status", "text"},       {"", "none"}};
   for (const auto& [h, type] : head) {
     s += std::string("<th data-type=\"") + type + "\">" + h + "</th>";
   }
@@ -237,8 +249,10 @@ std::string Plots3d(const Table& t, const std::string& id) {
   std::set<int> counts;
   for (const Row& r : t.rows) {
     if (r.failed) continue;
-    if (r.view_count > 0) counts.insert(r.view_count);
-    else ratios.insert(r.view_ratio);
+    if (r.view_count > 0)
+      counts.insert(r.view_count);
+    else
+      ratios.insert(r.view_ratio);
   }
   if (ratios.size() >= 2) {
     std::vector<std::string> xs;
@@ -315,7 +329,8 @@ std::string Plots2d(const Table& t, const std::string& id) {
         const std::pair<double, double> bin = {e.at("range")[0].get<double>(),
                                                e.at("range")[1].get<double>()};
         const size_t i = std::find(bins.begin(), bins.end(), bin) - bins.begin();
-        if (e.contains("AP_star") && e.at("AP_star").is_number()) se.y[i] = e.at("AP_star").get<double>();
+        if (e.contains("AP_star") && e.at("AP_star").is_number())
+          se.y[i] = e.at("AP_star").get<double>();
       }
       series.push_back(se);
     }
@@ -333,8 +348,9 @@ std::string Plots2d(const Table& t, const std::string& id) {
     Series se{r.method, {}};
     for (const std::string& o : offsets) {
       const Json& w = e.at("calibration").at("within_one_sigma");
-      se.y.push_back(w.contains(o) && w.at(o).is_number() ? std::optional<double>(w.at(o).get<double>())
-                                                          : std::nullopt);
+      se.y.push_back(w.contains(o) && w.at(o).is_number()
+                         ? std::optional<double>(w.at(o).get<double>())
+                         : std::nullopt);
     }
     cal.push_back(se);
   }
@@ -384,9 +400,10 @@ std::string VisibilityGroupPlots(const Model& m) {
         }
         series.push_back(se);
       }
-      s += "<h3>" + Esc(group) + ": " + (is2d ? "AP*" : "O3D") + " against the dataset's visibility bin</h3>\n" +
-           LineChart("group-" + std::to_string(n++), std::string(is2d ? "AP*" : "O3D (all views)") +
-                                                         " against visibility bin",
+      s += "<h3>" + Esc(group) + ": " + (is2d ? "AP*" : "O3D") +
+           " against the dataset's visibility bin</h3>\n" +
+           LineChart("group-" + std::to_string(n++),
+                     std::string(is2d ? "AP*" : "O3D (all views)") + " against visibility bin",
                      "dataset visibility bin", is2d ? "AP* (%)" : "O3D (%)", xs, series);
     }
   }
@@ -456,7 +473,8 @@ std::string RenderHtml(const Model& m) {
     body += "</section>\n";
   }
   const std::string group_plots = VisibilityGroupPlots(m);
-  if (!group_plots.empty()) body += "<section><h2>Across visibility bins</h2>\n" + group_plots + "</section>\n";
+  if (!group_plots.empty())
+    body += "<section><h2>Across visibility bins</h2>\n" + group_plots + "</section>\n";
   body += "<section id=\"commands\"><h2>Reproduce</h2>\n";
   for (size_t i = 0; i < m.commands.size(); ++i) {
     body += "<pre id=\"cmd-" + std::to_string(i) + "\">" + Esc(m.commands[i]) + "</pre>\n";

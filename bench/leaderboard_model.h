@@ -37,13 +37,12 @@ struct Table {
 };
 
 struct Model {
-  std::vector<Table> tables;         // detection2d first, then estimation3d
+  std::vector<Table> tables;          // detection2d first, then estimation3d
   std::vector<std::string> commands;  // reproduce commands, each once
   std::string results_href;           // link prefix to the result files
 };
 
-Model BuildModel(const std::vector<LeaderboardEntry>& entries,
-                 const std::string& results_href);
+Model BuildModel(const std::vector<LeaderboardEntry>& entries, const std::string& results_href);
 
 // Metric value or NaN when absent or null.
 double Metric(const Row& r, const char* key);

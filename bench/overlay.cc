@@ -10,8 +10,8 @@
 #include "dataset/layout.h"
 #include "dataset/manifest.h"
 #include "dataset/models.h"
-#include "util/error.h"
 #include "geometry/projection.h"
+#include "util/error.h"
 
 namespace occ {
 
@@ -36,13 +36,12 @@ struct ViewMap {
   }
 };
 
-void DrawEllipse(cv::Mat& img, const Ellipse& e, const ViewMap& map,
-                 const cv::Scalar& colour, int thickness) {
+void DrawEllipse(cv::Mat& img, const Ellipse& e, const ViewMap& map, const cv::Scalar& colour,
+                 int thickness) {
   // Far larger than any view (an object at the camera): nothing to show.
   if (!(e.a < 1e5) || std::abs(e.cx) > 1e5 || std::abs(e.cy) > 1e5) return;
   const double r = e.a * std::max(map.sx, map.sy);
-  const int n =
-      std::clamp(static_cast<int>(std::ceil(2 * kPi * r / 2)), 24, 720);
+  const int n = std::clamp(static_cast<int>(std::ceil(2 * kPi * r / 2)), 24, 720);
   std::vector<cv::Point> pts(n);
   for (int i = 0; i < n; ++i) {
     const cv::Point2d p = map(PointAt(e, 2 * kPi * i / n));
@@ -72,12 +71,12 @@ class Labeller {
   // A block of lines; anchor: the point it hangs from, above: the block's
   // bottom sits just above anchor.y (else its top just below). A block moved
   // away from its anchor gets a thin leader line to it. Returns the box.
-  cv::Rect Put(const std::vector<std::string>& lines, cv::Point2d anchor,
-               bool above, const cv::Scalar& colour) {
+  cv::Rect Put(const std::vector<std::string>& lines, cv::Point2d anchor, bool above,
+               const cv::Scalar& colour) {
     int base = 0, w = 0, h = 0;
     for (const std::string& t : lines) {
-      const cv::Size sz = cv::getTextSize(t, cv::FONT_HERSHEY_SIMPLEX,
-                                          st_.font_scale, st_.thickness, &base);
+      const cv::Size sz =
+          cv::getTextSize(t, cv::FONT_HERSHEY_SIMPLEX, st_.font_scale, st_.thickness, &base);
       w = std::max(w, sz.width);
       h = std::max(h, sz.height);
     }
@@ -93,16 +92,14 @@ class Labeller {
     for (int dx : {0, -1, 1, -2, 2}) {
       for (int k = 0; k < 13; ++k) {
         const int n = (k + 1) / 2 * (k % 2 ? 1 : -1) * (above ? -1 : 1);
-        const double x = std::clamp(x0 + dx * w / 2.0, 1.0,
-                                    std::max(1.0, img_.cols - w - 1.0));
-        const double y =
-            std::clamp(y0 + n * step, 1.0, std::max(1.0, img_.rows - bh - 1.0));
+        const double x = std::clamp(x0 + dx * w / 2.0, 1.0, std::max(1.0, img_.cols - w - 1.0));
+        const double y = std::clamp(y0 + n * step, 1.0, std::max(1.0, img_.rows - bh - 1.0));
         const cv::Rect r(static_cast<int>(x), static_cast<int>(y), w, bh);
         const cv::Rect grown(r.x - 2, r.y - 2, r.width + 4, r.height + 4);
         double overlap = 0;
         for (const cv::Rect& o : placed_) overlap += (o & grown).area();
-        const double cost = (overlap > 0 ? 1e6 + overlap : 0) +
-                            std::abs(n) * step + std::abs(dx) * 0.6 * step;
+        const double cost =
+            (overlap > 0 ? 1e6 + overlap : 0) + std::abs(n) * step + std::abs(dx) * 0.6 * step;
         if (cost < best) {
           best = cost;
           chosen = r;
@@ -111,24 +108,21 @@ class Labeller {
     }
     placed_.push_back(chosen);
     // Leader: from the block's nearest edge point to the anchor.
-    const cv::Point2d near(
-        std::clamp(anchor.x, double(chosen.x), double(chosen.x + w)),
-        std::clamp(anchor.y, double(chosen.y), double(chosen.y + bh)));
+    const cv::Point2d near(std::clamp(anchor.x, double(chosen.x), double(chosen.x + w)),
+                           std::clamp(anchor.y, double(chosen.y), double(chosen.y + bh)));
     if (cv::norm(near - anchor) > step + 3) {
       cv::line(img_, near, anchor, colour, 1, cv::LINE_AA);
     }
     for (size_t i = 0; i < lines.size(); ++i) {
-      const cv::Point org(chosen.x,
-                          chosen.y + static_cast<int>(i) * line_h + h);
-      cv::putText(img_, lines[i], org, cv::FONT_HERSHEY_SIMPLEX, st_.font_scale,
-                  kOutline, st_.thickness + 2, cv::LINE_AA);
-      cv::putText(img_, lines[i], org, cv::FONT_HERSHEY_SIMPLEX, st_.font_scale,
-                  colour, st_.thickness, cv::LINE_AA);
+      const cv::Point org(chosen.x, chosen.y + static_cast<int>(i) * line_h + h);
+      cv::putText(img_, lines[i], org, cv::FONT_HERSHEY_SIMPLEX, st_.font_scale, kOutline,
+                  st_.thickness + 2, cv::LINE_AA);
+      cv::putText(img_, lines[i], org, cv::FONT_HERSHEY_SIMPLEX, st_.font_scale, colour,
+                  st_.thickness, cv::LINE_AA);
     }
     return chosen;
   }
-  cv::Rect Put(const std::string& text, cv::Point2d anchor, bool above,
-               const cv::Scalar& colour) {
+  cv::Rect Put(const std::string& text, cv::Point2d anchor, bool above, const cv::Scalar& colour) {
     return Put(std::vector<std::string>{text}, anchor, above, colour);
   }
 
@@ -158,17 +152,14 @@ std::string Fixed(double v, int digits) {
 }
 
 // Top and bottom centre of an ellipse's bounding box, in the scaled view.
-std::pair<cv::Point2d, cv::Point2d> TopBottom(const Ellipse& e,
-                                              const ViewMap& map) {
+std::pair<cv::Point2d, cv::Point2d> TopBottom(const Ellipse& e, const ViewMap& map) {
   const Eigen::Vector4d b = BoundingBox(e);
-  return {map(Eigen::Vector2d(e.cx, b[1])),
-          map(Eigen::Vector2d(e.cx, b[1] + b[3]))};
+  return {map(Eigen::Vector2d(e.cx, b[1])), map(Eigen::Vector2d(e.cx, b[1] + b[3]))};
 }
 
 std::string ListIds(const std::vector<int>& ids) {
   std::string out;
-  for (size_t i = 0; i < ids.size() && i < 8; ++i)
-    out += (i ? ", " : "") + std::to_string(ids[i]);
+  for (size_t i = 0; i < ids.size() && i < 8; ++i) out += (i ? ", " : "") + std::to_string(ids[i]);
   if (ids.size() > 8) out += ", ... " + std::to_string(ids.back());
   return out;
 }
@@ -182,17 +173,15 @@ int ParseId(const std::string& s, const std::string& item) {
     used = 0;
   }
   if (s.empty() || used != s.size() || v < 0 || v > (1 << 30)) {
-    throw BadInput(
-        "", "--images",
-        "expected ids and ranges such as \"0,4,8-11\", found \"" + item + "\"");
+    throw BadInput("", "--images",
+                   "expected ids and ranges such as \"0,4,8-11\", found \"" + item + "\"");
   }
   return static_cast<int>(v);
 }
 
 }  // namespace
 
-OverlayInputs LoadOverlayInputs(const fs::path& data, int scene_id,
-                                const fs::path& detections,
+OverlayInputs LoadOverlayInputs(const fs::path& data, int scene_id, const fs::path& detections,
                                 const fs::path& estimates) {
   OverlayInputs in;
   in.data = data;
@@ -203,8 +192,8 @@ OverlayInputs LoadOverlayInputs(const fs::path& data, int scene_id,
     std::vector<int> ids;
     for (const auto& entry : scenes) ids.push_back(entry.first);
     throw BadInput(data.string(), "--scene",
-                   "expected one of the dataset's scenes (" + ListIds(ids) +
-                       "), found " + std::to_string(scene_id));
+                   "expected one of the dataset's scenes (" + ListIds(ids) + "), found " +
+                       std::to_string(scene_id));
   }
   in.scene_dir = it->second;
   if (detections.empty() && estimates.empty()) {
@@ -218,10 +207,8 @@ OverlayInputs LoadOverlayInputs(const fs::path& data, int scene_id,
   if (!detections.empty()) {
     in.detections = ReadDetections(detections);
     ModelCategories categories;
-    if (CarriesCategories(*in.detections))
-      categories = ReadModelCategories(data);
-    CheckDetectionsMatch(*in.detections, detections.string(), hash, all,
-                         &categories);
+    if (CarriesCategories(*in.detections)) categories = ReadModelCategories(data);
+    CheckDetectionsMatch(*in.detections, detections.string(), hash, all, &categories);
   }
   if (!estimates.empty()) {
     in.estimates = ReadEstimates(estimates);
@@ -230,21 +217,19 @@ OverlayInputs LoadOverlayInputs(const fs::path& data, int scene_id,
   return in;
 }
 
-void CheckImageId(const OverlayInputs& in, int im_id,
-                  const std::string& option) {
+void CheckImageId(const OverlayInputs& in, int im_id, const std::string& option) {
   if (in.scene.camera.count(im_id)) return;
   std::vector<int> ids;
   for (const auto& entry : in.scene.camera) ids.push_back(entry.first);
   throw BadInput((in.scene_dir / kSceneCameraName).string(), option,
-                 "expected an image of scene " + std::to_string(in.scene_id) +
-                     " (" + ListIds(ids) + "), found " + std::to_string(im_id));
+                 "expected an image of scene " + std::to_string(in.scene_id) + " (" + ListIds(ids) +
+                     "), found " + std::to_string(im_id));
 }
 
 namespace {
 
 // The labels of DrawOverlay, on top of every shape.
-void DrawLabels(const OverlayInputs& in, int im_id, cv::Mat& img,
-                const ViewMap& map, bool detailed,
+void DrawLabels(const OverlayInputs& in, int im_id, cv::Mat& img, const ViewMap& map, bool detailed,
                 const std::vector<const Detection*>& dets,
                 const std::vector<std::pair<int, Ellipse>>& ests) {
   const TextStyle st = StyleFor(img);
@@ -255,30 +240,27 @@ void DrawLabels(const OverlayInputs& in, int im_id, cv::Mat& img,
     cv::Rect r = labels.Put("GT", cv::Point2d(12, 0), false, kGreen);
     auto next = [&](const std::string& t, const cv::Scalar& c) {
       int base = 0;
-      const cv::Size sz = cv::getTextSize(t, cv::FONT_HERSHEY_SIMPLEX,
-                                          st.font_scale, st.thickness, &base);
-      r = labels.Put(t, cv::Point2d(r.x + r.width + 10 + sz.width / 2.0, 0),
-                     false, c);
+      const cv::Size sz =
+          cv::getTextSize(t, cv::FONT_HERSHEY_SIMPLEX, st.font_scale, st.thickness, &base);
+      r = labels.Put(t, cv::Point2d(r.x + r.width + 10 + sz.width / 2.0, 0), false, c);
     };
     if (in.detections) next("detections: " + in.detections->method, kRed);
     if (in.estimates) next("estimates: " + in.estimates->method, kCyan);
   }
   for (size_t g = 0; g < gts.size(); ++g) {
-    const std::string text = "#" + std::to_string(gts[g].inst_id) + " v" +
-                             Fixed(gts[g].visib_fract, 2);
+    const std::string text =
+        "#" + std::to_string(gts[g].inst_id) + " v" + Fixed(gts[g].visib_fract, 2);
     if (gts[g].ellipse) {
       labels.Put(text, TopBottom(*gts[g].ellipse, map).first, true, kGreen);
     } else if (infos[g].bbox_visib != kNoBox) {
       const Box& b = infos[g].bbox_visib;
-      labels.Put(text, map(Eigen::Vector2d(b[0] + b[2] / 2.0, b[1])), true,
-                 kGreen);
+      labels.Put(text, map(Eigen::Vector2d(b[0] + b[2] / 2.0, b[1])), true, kGreen);
     }
   }
   for (const Detection* d : dets) {
     const cv::Point2d bottom = TopBottom(DetectionEllipse(*d), map).second;
-    std::string line =
-        (d->inst_id ? "#" + std::to_string(*d->inst_id) + " " : "") +
-        (d->category.empty() ? "" : d->category + " ") + Fixed(d->score, 2);
+    std::string line = (d->inst_id ? "#" + std::to_string(*d->inst_id) + " " : "") +
+                       (d->category.empty() ? "" : d->category + " ") + Fixed(d->score, 2);
     if (d->sigma_obs) line += " so" + Compact(*d->sigma_obs);
     std::vector<std::string> block = {line};
     if (d->sigma && detailed) {
@@ -291,16 +273,14 @@ void DrawLabels(const OverlayInputs& in, int im_id, cv::Mat& img,
   if (detailed) {
     for (const auto& [inst, e] : ests) {
       const Eigen::Vector4d b = BoundingBox(e);
-      labels.Put("e" + std::to_string(inst),
-                 map(Eigen::Vector2d(b[0] + b[2], e.cy)), false, kCyan);
+      labels.Put("e" + std::to_string(inst), map(Eigen::Vector2d(b[0] + b[2], e.cy)), false, kCyan);
     }
   }
 }
 
 }  // namespace
 
-ImageRgb8 DrawOverlay(const OverlayInputs& in, int im_id, double scale,
-                      bool with_labels) {
+ImageRgb8 DrawOverlay(const OverlayInputs& in, int im_id, double scale, bool with_labels) {
   CheckImageId(in, im_id);
   if (!(scale > 0 && scale <= 16)) {
     throw BadInput("", "scale", "expected a scale in (0, 16]");
@@ -313,8 +293,7 @@ ImageRgb8 DrawOverlay(const OverlayInputs& in, int im_id, double scale,
   if (W == rgb.width && H == rgb.height) {
     img = view.clone();
   } else {
-    cv::resize(view, img, cv::Size(W, H), 0, 0,
-               W < rgb.width ? cv::INTER_AREA : cv::INTER_LINEAR);
+    cv::resize(view, img, cv::Size(W, H), 0, 0, W < rgb.width ? cv::INTER_AREA : cv::INTER_LINEAR);
   }
   const ViewMap map{double(W) / rgb.width, double(H) / rgb.height};
   const bool full = scale >= 0.75;
@@ -334,14 +313,12 @@ ImageRgb8 DrawOverlay(const OverlayInputs& in, int im_id, double scale,
     for (const EstimateEntry& e : in.estimates->estimates) {
       if (e.scene_id != in.scene_id) continue;
       const Projection p = ProjectEllipsoid(e.ellipsoid, cam);
-      if (p.status == ProjectionStatus::kEllipse)
-        ests.emplace_back(e.inst_id, *p.ellipse);
+      if (p.status == ProjectionStatus::kEllipse) ests.emplace_back(e.inst_id, *p.ellipse);
     }
   }
   for (const GtEllipse& g : gts)
     if (g.ellipse) DrawEllipse(img, *g.ellipse, map, kGreen, full ? 2 : 1);
-  for (const Detection* d : dets)
-    DrawEllipse(img, DetectionEllipse(*d), map, kRed, 1);
+  for (const Detection* d : dets) DrawEllipse(img, DetectionEllipse(*d), map, kRed, 1);
   for (const auto& [inst, e] : ests) DrawEllipse(img, e, map, kCyan, 1);
 
   if (with_labels) DrawLabels(in, im_id, img, map, detailed, dets, ests);
@@ -353,8 +330,7 @@ ImageRgb8 DrawOverlay(const OverlayInputs& in, int im_id, double scale,
   return out;
 }
 
-ImageRgb8 DrawContactSheet(const OverlayInputs& in,
-                           const std::vector<int>& im_ids,
+ImageRgb8 DrawContactSheet(const OverlayInputs& in, const std::vector<int>& im_ids,
                            const GridOptions& options) {
   if (im_ids.empty()) throw BadInput("", "--images", "expected some images");
   if (options.tile_width < 16 || options.tile_width > 4096) {
@@ -365,10 +341,9 @@ ImageRgb8 DrawContactSheet(const OverlayInputs& in,
   }
   for (int im : im_ids) CheckImageId(in, im, "--images");
   const int n = static_cast<int>(im_ids.size());
-  const int cols =
-      options.columns > 0
-          ? std::min(options.columns, n)
-          : static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
+  const int cols = options.columns > 0
+                       ? std::min(options.columns, n)
+                       : static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
   const int rows = (n + cols - 1) / cols;
   // The tile's width fixes the scale; every view of a scene has one size.
   const int tw = options.tile_width;
@@ -393,8 +368,7 @@ ImageRgb8 DrawContactSheet(const OverlayInputs& in,
     ImageRgb8& t = tiles[i];
     cv::Mat tile(t.height, t.width, CV_8UC3, t.data.data());
     if (options.labels) {
-      Labeller(tile).Put(std::to_string(im_ids[i]), cv::Point2d(0, 0), false,
-                         kWhite);
+      Labeller(tile).Put(std::to_string(im_ids[i]), cv::Point2d(0, 0), false, kWhite);
     }
     const int x = (i % cols) * (tw + kGap), y = (i / cols) * (th + kGap);
     tile.copyTo(out(cv::Rect(x, y, t.width, t.height)));
@@ -402,8 +376,7 @@ ImageRgb8 DrawContactSheet(const OverlayInputs& in,
   return sheet;
 }
 
-std::vector<int> SelectImages(const OverlayInputs& in, const std::string& list,
-                              int every) {
+std::vector<int> SelectImages(const OverlayInputs& in, const std::string& list, int every) {
   if (every < 1) throw BadInput("", "--every", "expected a positive step");
   std::vector<int> ids;
   if (list.empty()) {
@@ -417,12 +390,10 @@ std::vector<int> SelectImages(const OverlayInputs& in, const std::string& list,
       pos = end + 1;
       const size_t dash = item.find('-', 1);
       const int lo = ParseId(item.substr(0, dash), item);
-      const int hi =
-          dash == std::string::npos ? lo : ParseId(item.substr(dash + 1), item);
+      const int hi = dash == std::string::npos ? lo : ParseId(item.substr(dash + 1), item);
       if (lo > hi || hi - lo > 100000) {
-        throw BadInput(
-            "", "--images",
-            "expected a range lo-hi with lo <= hi, found \"" + item + "\"");
+        throw BadInput("", "--images",
+                       "expected a range lo-hi with lo <= hi, found \"" + item + "\"");
       }
       for (int id = lo; id <= hi; ++id) {
         CheckImageId(in, id, "--images");

@@ -59,8 +59,7 @@ OverlayInputs LoadOverlayInputs(const std::filesystem::path& data, int scene_id,
                                 const std::filesystem::path& estimates = {});
 
 // BadInput (scene_camera.json, field `option`) unless the scene has im_id.
-void CheckImageId(const OverlayInputs& in, int im_id,
-                  const std::string& option = "--image");
+void CheckImageId(const OverlayInputs& in, int im_id, const std::string& option = "--image");
 
 // The view im_id with its overlays, scale > 0 times its size; with_labels
 // false: shapes only.
@@ -74,15 +73,13 @@ struct GridOptions {
 };
 
 // Tiles of DrawOverlay, in the order given; gaps of 2 px, dark background.
-ImageRgb8 DrawContactSheet(const OverlayInputs& in,
-                           const std::vector<int>& im_ids,
+ImageRgb8 DrawContactSheet(const OverlayInputs& in, const std::vector<int>& im_ids,
                            const GridOptions& options = {});
 
 // Image ids for a sheet: `list` ("0,4,8" or "0-7,12"; empty: all), then
 // every k-th of those (k >= 1). BadInput naming `option` for a malformed
 // list or an id the scene lacks.
-std::vector<int> SelectImages(const OverlayInputs& in, const std::string& list,
-                              int every);
+std::vector<int> SelectImages(const OverlayInputs& in, const std::string& list, int every);
 
 // Encodes (zlib 9, adaptive filters: pictures for documents) and writes
 // atomically.

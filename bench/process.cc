@@ -17,15 +17,13 @@ extern char** environ;
 
 namespace occ {
 
-ProcessResult RunProcess(const std::string& exe,
-                         const std::vector<std::string>& argv,
+ProcessResult RunProcess(const std::string& exe, const std::vector<std::string>& argv,
                          const std::filesystem::path& log) {
   std::filesystem::create_directories(log.parent_path());
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&actions, 1, 2);
   std::vector<std::string> args;
   args.push_back(exe);
@@ -35,23 +33,19 @@ ProcessResult RunProcess(const std::string& exe,
   c_args.push_back(nullptr);
   const auto t0 = std::chrono::steady_clock::now();
   pid_t pid = 0;
-  const int rc =
-      posix_spawn(&pid, exe.c_str(), &actions, nullptr, c_args.data(), environ);
+  const int rc = posix_spawn(&pid, exe.c_str(), &actions, nullptr, c_args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) {
-    throw Error(Error::Kind::kFailure, exe, "",
-                std::string("cannot start: ") + std::strerror(rc));
+    throw Error(Error::Kind::kFailure, exe, "", std::string("cannot start: ") + std::strerror(rc));
   }
   int status = 0;
   while (waitpid(pid, &status, 0) < 0) {
     if (errno != EINTR) {
-      throw Error(Error::Kind::kFailure, exe, "",
-                  std::string("waitpid: ") + std::strerror(errno));
+      throw Error(Error::Kind::kFailure, exe, "", std::string("waitpid: ") + std::strerror(errno));
     }
   }
   ProcessResult r;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
-                  .count();
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.exit_status = WIFEXITED(status)     ? WEXITSTATUS(status)
                   : WIFSIGNALED(status) ? 128 + WTERMSIG(status)
                                         : 1;

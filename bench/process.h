@@ -16,8 +16,7 @@ struct ProcessResult {
 // Runs exe with argv (argv[0] excluded) and the caller's environment, stdin
 // from /dev/null, stdout and stderr appended to log (created or truncated).
 // Failure (occ::Error kFailure) when the program cannot be started.
-ProcessResult RunProcess(const std::string& exe,
-                         const std::vector<std::string>& argv,
+ProcessResult RunProcess(const std::string& exe, const std::vector<std::string>& argv,
                          const std::filesystem::path& log);
 
 // The last `lines` lines of a text file ("" when it cannot be read).

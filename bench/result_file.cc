@@ -13,8 +13,7 @@ namespace {
 // kFailure for any non-finite number under j (nlohmann would write null).
 void CheckFinite(const Json& j, const std::string& path) {
   if (j.is_number_float() && !std::isfinite(j.get<double>())) {
-    throw Error(Error::Kind::kFailure, "result file", path,
-                "not a finite number");
+    throw Error(Error::Kind::kFailure, "result file", path, "not a finite number");
   }
   if (j.is_object()) {
     for (auto it = j.begin(); it != j.end(); ++it) {
@@ -96,8 +95,7 @@ std::string ShellCommand(const std::vector<std::string>& argv) {
       continue;
     }
     out += '\'';
-    for (char c : a)
-      out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    for (char c : a) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
     out += '\'';
   }
   return out;

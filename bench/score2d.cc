@@ -6,9 +6,9 @@
 #include <numeric>
 #include <tuple>
 
-#include "util/error.h"
 #include "geometry/iou.h"
 #include "geometry/offsets.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
@@ -27,20 +27,18 @@ struct Groups {
   std::map<Key, Group> by_key;
 };
 
-Groups MakeGroups(const std::vector<GtItem>& gts,
-                  const std::vector<Detection>& dets, int max_dets) {
+Groups MakeGroups(const std::vector<GtItem>& gts, const std::vector<Detection>& dets,
+                  int max_dets) {
   Groups out;
   for (int g = 0; g < static_cast<int>(gts.size()); ++g) {
     out.by_key[{gts[g].scene_id, gts[g].im_id, gts[g].obj_id}].gt.push_back(g);
   }
   for (int d = 0; d < static_cast<int>(dets.size()); ++d) {
-    out.by_key[{dets[d].scene_id, dets[d].im_id, dets[d].obj_id}].det.push_back(
-        d);
+    out.by_key[{dets[d].scene_id, dets[d].im_id, dets[d].obj_id}].det.push_back(d);
   }
   for (auto& [key, grp] : out.by_key) {
-    std::stable_sort(grp.det.begin(), grp.det.end(), [&](int a, int b) {
-      return dets[a].score > dets[b].score;
-    });
+    std::stable_sort(grp.det.begin(), grp.det.end(),
+                     [&](int a, int b) { return dets[a].score > dets[b].score; });
     if (static_cast<int>(grp.det.size()) > max_dets) grp.det.resize(max_dets);
     const size_t G = grp.gt.size();
     grp.iou.assign(grp.det.size() * G, 0);
@@ -50,8 +48,7 @@ Groups MakeGroups(const std::vector<GtItem>& gts,
       for (size_t j = 0; j < G; ++j) {
         const Ellipse& t = gts[grp.gt[j]].ellipse;
         grp.iou[i * G + j] = EllipseIoU(e, t);
-        grp.angle_deg[i * G + j] =
-            std::abs(RectifiedAngleDifference(t.theta, e.theta)) * 180 / kPi;
+        grp.angle_deg[i * G + j] = std::abs(RectifiedAngleDifference(t.theta, e.theta)) * 180 / kPi;
       }
     }
   }
@@ -69,14 +66,12 @@ struct Outcome {
 // says whether det i may match GT j; among those the highest IoU wins, ties
 // to the later GT in order (as COCO's "if iou < best: continue").
 template <typename Pass>
-std::vector<Outcome> MatchGroup(const Group& grp, const std::vector<bool>& ig,
-                                Pass pass) {
+std::vector<Outcome> MatchGroup(const Group& grp, const std::vector<bool>& ig, Pass pass) {
   const size_t G = grp.gt.size();
   // GT order: counted first, then ignored (stable).
   std::vector<int> order(G);
   std::iota(order.begin(), order.end(), 0);
-  std::stable_partition(order.begin(), order.end(),
-                        [&](int j) { return !ig[j]; });
+  std::stable_partition(order.begin(), order.end(), [&](int j) { return !ig[j]; });
   std::vector<bool> taken(G, false);
   std::vector<Outcome> out(grp.det.size());
   for (size_t i = 0; i < grp.det.size(); ++i) {
@@ -157,8 +152,7 @@ double Mean(const std::vector<double>& v) {
 
 }  // namespace
 
-double LogAverageMissRate(const std::vector<double>& fppi,
-                          const std::vector<double>& mr) {
+double LogAverageMissRate(const std::vector<double>& fppi, const std::vector<double>& mr) {
   double sum = 0;
   for (int k = 0; k < 9; ++k) {
     const double ref = std::pow(10.0, -2 + 0.25 * k);
@@ -179,8 +173,8 @@ std::vector<GtItem> CollectGt2d(const std::map<int, SceneAnnotations>& scenes) {
       const auto& gts = s.gt.at(im_id);
       for (size_t g = 0; g < ells.size(); ++g) {
         if (!ells[g].ellipse || infos[g].px_count_visib <= 0) continue;
-        out.push_back({scene_id, im_id, gts[g].obj_id, ells[g].inst_id,
-                       *ells[g].ellipse, ells[g].visib_fract});
+        out.push_back({scene_id, im_id, gts[g].obj_id, ells[g].inst_id, *ells[g].ellipse,
+                       ells[g].visib_fract});
       }
     }
   }
@@ -193,9 +187,8 @@ int CountImages(const std::map<int, SceneAnnotations>& scenes) {
   return n;
 }
 
-Metrics2d Evaluate2d(const std::vector<GtItem>& gts,
-                     const std::vector<Detection>& dets, int num_images,
-                     double vis_lo, double vis_hi, const Score2dOptions& o) {
+Metrics2d Evaluate2d(const std::vector<GtItem>& gts, const std::vector<Detection>& dets,
+                     int num_images, double vis_lo, double vis_hi, const Score2dOptions& o) {
   const Groups groups = MakeGroups(gts, dets, o.max_dets);
   auto ignored = [&](const GtItem& g) {
     const double v = g.visib_fract;
@@ -217,10 +210,9 @@ Metrics2d Evaluate2d(const std::vector<GtItem>& gts,
     for (const auto& [key, grp] : groups.by_key) {
       if (!npig.count(std::get<2>(key))) continue;
       std::vector<bool> ig(grp.gt.size());
-      for (size_t j = 0; j < grp.gt.size(); ++j)
-        ig[j] = ignored(gts[grp.gt[j]]);
-      const std::vector<Outcome> st = MatchGroup(
-          grp, ig, [&](size_t i, size_t j) { return pass(grp, i, j); });
+      for (size_t j = 0; j < grp.gt.size(); ++j) ig[j] = ignored(gts[grp.gt[j]]);
+      const std::vector<Outcome> st =
+          MatchGroup(grp, ig, [&](size_t i, size_t j) { return pass(grp, i, j); });
       auto& list = ranked[std::get<2>(key)];
       for (size_t i = 0; i < st.size(); ++i) {
         list.push_back({dets[grp.det[i]].score, st[i].state});
@@ -229,9 +221,8 @@ Metrics2d Evaluate2d(const std::vector<GtItem>& gts,
     std::vector<double> aps, mrs;
     for (const auto& [cls, n] : npig) {
       std::vector<Ranked>& r = ranked[cls];
-      std::stable_sort(
-          r.begin(), r.end(),
-          [](const Ranked& a, const Ranked& b) { return a.score > b.score; });
+      std::stable_sort(r.begin(), r.end(),
+                       [](const Ranked& a, const Ranked& b) { return a.score > b.score; });
       aps.push_back(AveragePrecision(r, n));
       if (want_mr) mrs.push_back(MissRate(r, n, num_images));
     }
@@ -240,8 +231,7 @@ Metrics2d Evaluate2d(const std::vector<GtItem>& gts,
   };
   for (double t : o.iou_thresholds) {
     double ap = kNaN, mr = kNaN;
-    evaluate([t](const Group& g, size_t i,
-                 size_t j) { return g.iou[i * g.gt.size() + j] >= t; },
+    evaluate([t](const Group& g, size_t i, size_t j) { return g.iou[i * g.gt.size() + j] >= t; },
              true, &ap, &mr);
     m.ap.push_back(ap);
     m.mr.push_back(mr);
@@ -264,13 +254,12 @@ Metrics2d Evaluate2d(const std::vector<GtItem>& gts,
   m.AP_star = Mean(m.ap);
   m.MR_star = Mean(m.mr);
   m.APtheta_star = Mean(m.ap_theta);
-  if (m.classes == 0)
-    m.AP_star = m.MR_star = m.APtheta_star = m.AP80 = m.MR80 = kNaN;
+  if (m.classes == 0) m.AP_star = m.MR_star = m.APtheta_star = m.AP80 = m.MR80 = kNaN;
   return m;
 }
 
-void ToCategoryClasses(const ModelCategories& categories,
-                       std::vector<GtItem>* gts, std::vector<Detection>* dets) {
+void ToCategoryClasses(const ModelCategories& categories, std::vector<GtItem>* gts,
+                       std::vector<Detection>* dets) {
   std::map<std::string, int> cls;
   for (const auto& [obj_id, c] : categories) cls.emplace(c, 0);
   int next = 1;
@@ -278,16 +267,14 @@ void ToCategoryClasses(const ModelCategories& categories,
   for (GtItem& g : *gts) {
     auto c = categories.find(g.obj_id);
     if (c == categories.end()) {
-      throw Failure("ToCategoryClasses: object " + std::to_string(g.obj_id) +
-                    " has no category");
+      throw Failure("ToCategoryClasses: object " + std::to_string(g.obj_id) + " has no category");
     }
     g.obj_id = cls.at(c->second);
   }
   for (Detection& d : *dets) {
     auto c = cls.find(d.category);
     if (c == cls.end()) {
-      throw Failure("ToCategoryClasses: category '" + d.category +
-                    "' is not one of the models'");
+      throw Failure("ToCategoryClasses: category '" + d.category + "' is not one of the models'");
     }
     d.obj_id = c->second;
     d.category.clear();
@@ -295,8 +282,7 @@ void ToCategoryClasses(const ModelCategories& categories,
 }
 
 Score2d ScoreDetections(const std::vector<Detection>& dets_in,
-                        const std::map<int, SceneAnnotations>& scenes,
-                        const Score2dOptions& o,
+                        const std::map<int, SceneAnnotations>& scenes, const Score2dOptions& o,
                         const ModelCategories* categories) {
   Score2d out;
   std::vector<GtItem> gts = CollectGt2d(scenes);
@@ -325,17 +311,16 @@ Score2d ScoreDetections(const std::vector<Detection>& dets_in,
   return out;
 }
 
-std::vector<std::pair<int, int>> MatchDetections(
-    const std::vector<GtItem>& gts, const std::vector<Detection>& dets,
-    double iou_threshold, int max_dets) {
+std::vector<std::pair<int, int>> MatchDetections(const std::vector<GtItem>& gts,
+                                                 const std::vector<Detection>& dets,
+                                                 double iou_threshold, int max_dets) {
   const Groups groups = MakeGroups(gts, dets, max_dets);
   std::vector<std::pair<int, int>> out;
   for (const auto& [key, grp] : groups.by_key) {
     const std::vector<bool> ig(grp.gt.size(), false);
-    const std::vector<Outcome> st =
-        MatchGroup(grp, ig, [&](size_t i, size_t j) {
-          return grp.iou[i * grp.gt.size() + j] >= iou_threshold;
-        });
+    const std::vector<Outcome> st = MatchGroup(grp, ig, [&](size_t i, size_t j) {
+      return grp.iou[i * grp.gt.size() + j] >= iou_threshold;
+    });
     for (size_t i = 0; i < st.size(); ++i) {
       if (st[i].state == State::kTp) {
         out.emplace_back(grp.det[i], grp.gt[st[i].gt]);

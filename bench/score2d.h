@@ -89,9 +89,8 @@ int CountImages(const std::map<int, SceneAnnotations>& scenes);
 
 // The metrics with GTs outside [vis_lo, vis_hi) ignored (vis_hi >= 1 takes
 // visibility 1 in); num_images for FPPI.
-Metrics2d Evaluate2d(const std::vector<GtItem>& gts,
-                     const std::vector<Detection>& dets, int num_images,
-                     double vis_lo, double vis_hi,
+Metrics2d Evaluate2d(const std::vector<GtItem>& gts, const std::vector<Detection>& dets,
+                     int num_images, double vis_lo, double vis_hi,
                      const Score2dOptions& options = {});
 
 // Scoring by category: every GT's obj_id replaced by its class, the index
@@ -99,8 +98,8 @@ Metrics2d Evaluate2d(const std::vector<GtItem>& gts,
 // `categories`, and every detection's obj_id by the class of its category.
 // kFailure for a GT whose obj_id has no category or a detection without a
 // category or with an unknown one (CheckDetectionsMatch refuses those).
-void ToCategoryClasses(const ModelCategories& categories,
-                       std::vector<GtItem>* gts, std::vector<Detection>* dets);
+void ToCategoryClasses(const ModelCategories& categories, std::vector<GtItem>* gts,
+                       std::vector<Detection>* dets);
 
 // Classes by obj_id; when the detections carry categories (the first one
 // says, see detections_file.h), by category, and `categories` must be given.
@@ -111,13 +110,12 @@ Score2d ScoreDetections(const std::vector<Detection>& dets,
 
 // COCO's greedy matching at one IoU threshold with nothing ignored:
 // (detection index, GT index) pairs.
-std::vector<std::pair<int, int>> MatchDetections(
-    const std::vector<GtItem>& gts, const std::vector<Detection>& dets,
-    double iou_threshold, int max_dets = 100);
+std::vector<std::pair<int, int>> MatchDetections(const std::vector<GtItem>& gts,
+                                                 const std::vector<Detection>& dets,
+                                                 double iou_threshold, int max_dets = 100);
 
 // The log-average miss rate of one miss-rate curve (exposed for tests):
 // points (fppi, mr) in detection order, starting implicitly at (0, 1).
-double LogAverageMissRate(const std::vector<double>& fppi,
-                          const std::vector<double>& mr);
+double LogAverageMissRate(const std::vector<double>& fppi, const std::vector<double>& mr);
 
 }  // namespace occ

@@ -41,8 +41,8 @@ std::string Cell(double v) {
 std::string Row(const std::string& label, const Metrics2d& m) {
   char head[48];
   std::snprintf(head, sizeof head, "%-12s %6d ", label.c_str(), m.gts);
-  return head + Cell(m.AP_star) + " " + Cell(m.AP80) + " " + Cell(m.MR_star) +
-         " " + Cell(m.MR80) + " " + Cell(m.APtheta_star) + "\n";
+  return head + Cell(m.AP_star) + " " + Cell(m.AP80) + " " + Cell(m.MR_star) + " " + Cell(m.MR80) +
+         " " + Cell(m.APtheta_star) + "\n";
 }
 
 }  // namespace
@@ -58,8 +58,7 @@ DetectionScoreRun ScoreDetectionsFile(const std::filesystem::path& data,
   run.by_category = CarriesCategories(f);
   ModelCategories categories;
   if (run.by_category) categories = ReadModelCategories(data);
-  CheckDetectionsMatch(f, detections.string(), run.dataset, scenes,
-                       &categories);
+  CheckDetectionsMatch(f, detections.string(), run.dataset, scenes, &categories);
   run.method = f.method;
   run.score = ScoreDetections(f.detections, scenes, options, &categories);
   bool has_sigma = false;
@@ -73,8 +72,7 @@ DetectionScoreRun ScoreDetectionsFile(const std::filesystem::path& data,
   return run;
 }
 
-ResultFile DetectionResult(const DetectionScoreRun& run,
-                           const std::string& detections_path,
+ResultFile DetectionResult(const DetectionScoreRun& run, const std::string& detections_path,
                            const std::string& command) {
   ResultFile r;
   r.task = "detection2d";
@@ -104,28 +102,26 @@ ResultFile DetectionResult(const DetectionScoreRun& run,
   }
   if (run.calibration) {
     const Calibration& c = *run.calibration;
-    r.extra["calibration"] = {
-        {"match_iou", c.match_iou},
-        {"matched", c.matched},
-        {"with_sigma", c.with_sigma},
-        {"within_one_sigma",
-         {{"dx", c.within_one_sigma[0]},
-          {"dy", c.within_one_sigma[1]},
-          {"da", c.within_one_sigma[2]},
-          {"db", c.within_one_sigma[3]},
-          {"dtheta", c.within_one_sigma[4]},
-          {"ds", c.within_one_sigma[5]}}},
-        {"with_sigma_obs", c.with_sigma_obs},
-        {"spearman_sigma_obs_divergence", Num(c.spearman)},
-        {"mean_divergence", Num(c.mean_divergence)}};
+    r.extra["calibration"] = {{"match_iou", c.match_iou},
+                              {"matched", c.matched},
+                              {"with_sigma", c.with_sigma},
+                              {"within_one_sigma",
+                               {{"dx", c.within_one_sigma[0]},
+                                {"dy", c.within_one_sigma[1]},
+                                {"da", c.within_one_sigma[2]},
+                                {"db", c.within_one_sigma[3]},
+                                {"dtheta", c.within_one_sigma[4]},
+                                {"ds", c.within_one_sigma[5]}}},
+                              {"with_sigma_obs", c.with_sigma_obs},
+                              {"spearman_sigma_obs_divergence", Num(c.spearman)},
+                              {"mean_divergence", Num(c.mean_divergence)}};
   }
   return r;
 }
 
 std::string FormatDetectionTable(const DetectionScoreRun& run) {
-  std::string out = "method " + run.method + ": " +
-                    std::to_string(run.score.detections) + " detections, " +
-                    std::to_string(run.score.images) + " images" +
+  std::string out = "method " + run.method + ": " + std::to_string(run.score.detections) +
+                    " detections, " + std::to_string(run.score.images) + " images" +
                     (run.by_category ? ", classes by category" : "") + "\n";
   out += "subset          GTs    AP*   AP80    MR*   MR80   APt*\n";
   out += Row("all", run.score.overall);
@@ -142,9 +138,8 @@ std::string FormatDetectionTable(const DetectionScoreRun& run) {
                   "within 1 sigma dx %.3f dy %.3f da %.3f db %.3f dtheta %.3f "
                   "ds %.3f; spearman(sigma_obs, divergence) %.3f\n",
                   c.matched, c.match_iou, c.with_sigma, c.within_one_sigma[0],
-                  c.within_one_sigma[1], c.within_one_sigma[2],
-                  c.within_one_sigma[3], c.within_one_sigma[4],
-                  c.within_one_sigma[5], c.spearman);
+                  c.within_one_sigma[1], c.within_one_sigma[2], c.within_one_sigma[3],
+                  c.within_one_sigma[4], c.within_one_sigma[5], c.spearman);
     out += buf;
   }
   return out;

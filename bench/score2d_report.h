@@ -32,8 +32,7 @@ DetectionScoreRun ScoreDetectionsFile(const std::filesystem::path& data,
                                       const Score2dOptions& options);
 
 // NaN metrics become null.
-ResultFile DetectionResult(const DetectionScoreRun& run,
-                           const std::string& detections_path,
+ResultFile DetectionResult(const DetectionScoreRun& run, const std::string& detections_path,
                            const std::string& command);
 
 // Overall metrics, then one line per visibility bin, then calibration.

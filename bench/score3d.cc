@@ -32,8 +32,8 @@ Score3d ScoreEstimates(const EstimatesFile& estimates,
     for (const auto& [im_id, list] : scene.gt_ellipse) {
       if (!allowed.count(im_id)) continue;
       for (const GtEllipse& g : list) {
-        if (g.ellipse && g.visib_fract >= kMinEstimableVisibility &&
-            g.inst_id >= 0 && g.inst_id < static_cast<int>(usable.size())) {
+        if (g.ellipse && g.visib_fract >= kMinEstimableVisibility && g.inst_id >= 0 &&
+            g.inst_id < static_cast<int>(usable.size())) {
           ++usable[g.inst_id];
         }
       }

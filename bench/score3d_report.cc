@@ -20,8 +20,7 @@ std::string Fmt(double v) {  // one decimal, as the paper's tables
 
 // printf into a string of any length (a wild estimate's position error in mm
 // can have many digits).
-__attribute__((format(printf, 1, 2))) std::string Printf(const char* format,
-                                                         ...) {
+__attribute__((format(printf, 1, 2))) std::string Printf(const char* format, ...) {
   va_list args, again;
   va_start(args, format);
   va_copy(again, args);
@@ -56,8 +55,7 @@ EstimationScoreRun ScoreEstimatesFile(const std::filesystem::path& data,
   return run;
 }
 
-ResultFile EstimationResult(const EstimationScoreRun& run,
-                            const std::string& estimates_path,
+ResultFile EstimationResult(const EstimationScoreRun& run, const std::string& estimates_path,
                             const std::string& command) {
   ResultFile r;
   r.task = "estimation3d";
@@ -76,23 +74,21 @@ ResultFile EstimationResult(const EstimationScoreRun& run,
 
 std::string FormatEstimationLine(const EstimationScoreRun& run) {
   const Score3d& s = run.score;
-  return run.method +
-         Printf(
-             ": O3D %.2f, angle %.2f deg, position %.2f mm over %d "
-             "estimable instances (%d failed)\n",
-             s.O3D, s.angle_deg, s.position_mm, s.estimable, s.failed);
+  return run.method + Printf(
+                          ": O3D %.2f, angle %.2f deg, position %.2f mm over %d "
+                          "estimable instances (%d failed)\n",
+                          s.O3D, s.angle_deg, s.position_mm, s.estimable, s.failed);
 }
 
-std::string Tables3d::Add(size_t index, const std::string& dataset,
-                          const std::string& setting, const std::string& method,
-                          const Score3d& s, double seconds) {
+std::string Tables3d::Add(size_t index, const std::string& dataset, const std::string& setting,
+                          const std::string& method, const Score3d& s, double seconds) {
   if (datasets_.size() <= index) datasets_.resize(index + 1);
   datasets_[index] = dataset;
   cells_[{index, IndexOf(&settings_, setting), IndexOf(&methods_, method)}] = {
       s.O3D, s.angle_deg, s.position_mm, s.estimable, s.estimated, s.failed};
   return dataset + " " + method + " views " + setting +
-         Printf(": O3D %.2f (%d estimable, %d failed) in %.3f s\n", s.O3D,
-                s.estimable, s.failed, seconds);
+         Printf(": O3D %.2f (%d estimable, %d failed) in %.3f s\n", s.O3D, s.estimable, s.failed,
+                seconds);
 }
 
 const Tables3d::Cell& Tables3d::At(size_t d, size_t s, size_t m) const {

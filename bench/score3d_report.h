@@ -29,8 +29,7 @@ struct EstimationScoreRun {
 EstimationScoreRun ScoreEstimatesFile(const std::filesystem::path& data,
                                       const std::filesystem::path& estimates);
 
-ResultFile EstimationResult(const EstimationScoreRun& run,
-                            const std::string& estimates_path,
+ResultFile EstimationResult(const EstimationScoreRun& run, const std::string& estimates_path,
                             const std::string& command);
 
 // "METHOD: O3D ..., angle ... deg, position ... mm over N estimable
@@ -47,9 +46,8 @@ class Tables3d {
   // Scores one cell of dataset `index`, named `dataset`; returns the line
   // that reports it as the sweep runs,
   // "DATASET METHOD views SETTING: O3D ... in S s\n".
-  std::string Add(size_t index, const std::string& dataset,
-                  const std::string& setting, const std::string& method,
-                  const Score3d& score, double seconds);
+  std::string Add(size_t index, const std::string& dataset, const std::string& setting,
+                  const std::string& method, const Score3d& score, double seconds);
   // Both tables, then the estimable and failed counts per setting.
   std::string Format() const;
 

@@ -6,8 +6,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <filesystem>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <set>
 
@@ -101,8 +101,7 @@ Json DatasetParams(const SweepConfig& c, const SweepDataset& d) {
             {"override", d.override.is_null() ? Json() : d.override},
             {"seed", d.seed ? Json(*d.seed) : Json()},
             {"visibility_bin",
-             d.visibility ? Json::array({d.visibility->first, d.visibility->second})
-                          : Json()}};
+             d.visibility ? Json::array({d.visibility->first, d.visibility->second}) : Json()}};
   return p;
 }
 
@@ -123,8 +122,7 @@ SweepPlan PlanSweep(const SweepConfig& c, const fs::path& out) {
     return id;
   };
   std::set<std::string> detectors(c.detectors.begin(), c.detectors.end());
-  if (!c.estimators.empty())
-    detectors.insert(c.estimate_from.begin(), c.estimate_from.end());
+  if (!c.estimators.empty()) detectors.insert(c.estimate_from.begin(), c.estimate_from.end());
   for (const SweepDataset& d : c.datasets) {
     const fs::path data = out / "data" / d.name;
     SweepStep g;
@@ -163,8 +161,7 @@ SweepPlan PlanSweep(const SweepConfig& c, const fs::path& out) {
       s.id = "detect/" + d.name + "/" + det;
       s.kind = "detect";
       s.output = out / "detections" / d.name / (det + ".json");
-      s.argv = {"detect", "--data", data.string(), "--method", det,
-                "--out", s.output.string()};
+      s.argv = {"detect", "--data", data.string(), "--method", det, "--out", s.output.string()};
       s.after = {gen};
       s.inputs = {manifest};
       detect_step[det] = add(s);
@@ -200,8 +197,9 @@ SweepPlan PlanSweep(const SweepConfig& c, const fs::path& out) {
       const std::string tag = k == 0 ? "" : from + "-";
       const std::string idtag = k == 0 ? "" : from + "/";
       // ellipse-cnn's detections carry no inst_id: oracle association.
-      const std::string associate =
-          !c.associate.empty() ? c.associate : from == "ellipse-cnn" ? "gt" : "";
+      const std::string associate = !c.associate.empty()    ? c.associate
+                                    : from == "ellipse-cnn" ? "gt"
+                                                            : "";
       for (const std::string& est : c.estimators) {
         for (const ViewSetting& v : c.views) {
           const fs::path dets = plan.steps.at(detect_step[from]).output;
@@ -213,8 +211,7 @@ SweepPlan PlanSweep(const SweepConfig& c, const fs::path& out) {
                     "--method", est};
           if (v.views > 0) e.argv.insert(e.argv.end(), {"--views", std::to_string(v.views)});
           if (v.ratio > 0) e.argv.insert(e.argv.end(), {"--view-ratio", ShortDecimal(v.ratio)});
-          if (!associate.empty())
-            e.argv.insert(e.argv.end(), {"--associate", associate});
+          if (!associate.empty()) e.argv.insert(e.argv.end(), {"--associate", associate});
           e.argv.insert(e.argv.end(), {"--out", e.output.string()});
           e.after = {detect_step[from]};
           e.inputs = {manifest, dets.string()};
@@ -223,8 +220,8 @@ SweepPlan PlanSweep(const SweepConfig& c, const fs::path& out) {
           s.id = "score/" + d.name + "/estimate/" + idtag + est + "/" + v.id;
           s.kind = "score";
           s.output = out / "scores" / d.name / ("estimate-" + tag + est + "-" + v.id + ".json");
-          s.argv = {"score", "--data", data.string(), "--estimates", e.output.string(),
-                    "--out", s.output.string()};
+          s.argv = {"score",           "--data", data.string(),    "--estimates",
+                    e.output.string(), "--out",  s.output.string()};
           s.after = {estimate};
           s.inputs = {manifest, e.output.string()};
           const std::string score = add(s);
@@ -317,9 +314,7 @@ SweepSummary RunSweep(const SweepConfig& config, const SweepOptions& o) {
     for (const SweepDataset& d : config.datasets) found |= d.name == name;
     if (!found) throw BadInput(config.file, "--dataset", "no dataset named '" + name + "'");
   }
-  auto wanted = [&](const std::string& dataset) {
-    return only.empty() || only.count(dataset) > 0;
-  };
+  auto wanted = [&](const std::string& dataset) { return only.empty() || only.count(dataset) > 0; };
   for (const auto& [path, text] : plan.configs) {
     const bool same = fs::exists(path) && ReadFileBytes(path) == text;
     if (!same) {
@@ -439,8 +434,7 @@ SweepSummary RunSweep(const SweepConfig& config, const SweepOptions& o) {
       if (!rerun) {
         try {
           const ResultFile old = ReadResult(cell.result);
-          rerun = old.extra.value("sweep_key", "") != Sha256Hex(cell_key) ||
-                  old.status != "ok";
+          rerun = old.extra.value("sweep_key", "") != Sha256Hex(cell_key) || old.status != "ok";
         } catch (const std::exception&) {
           rerun = true;
         }
@@ -462,8 +456,7 @@ SweepSummary RunSweep(const SweepConfig& config, const SweepOptions& o) {
     fs::create_directories(cell.result.parent_path());
     WriteResult(cell.result, res);
   }
-  sum.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return sum;
 }
 

@@ -67,7 +67,7 @@ struct SweepDataset {
   // Or a BOP dataset's folder (resolved likewise) and split: annotated by
   // `occbench annotate`, keyed by the bytes of its models and scene files.
   std::string bop, bop_split = "test";
-  Json override;       // merge patch, or null
+  Json override;  // merge patch, or null
   std::optional<uint64_t> seed;
   std::optional<std::pair<double, double>> visibility;
 };
@@ -117,18 +117,18 @@ const std::vector<BundledSweep>& BundledSweeps();
 
 // One command of the plan.
 struct SweepStep {
-  std::string id;    // "generate/duck", "detect/duck/bbox", ...
-  std::string kind;  // generate, detect, estimate, score
-  std::vector<std::string> argv;  // without the program: {"generate", ...}
-  std::vector<std::string> after;  // ids of the steps whose outputs it reads
+  std::string id;                   // "generate/duck", "detect/duck/bbox", ...
+  std::string kind;                 // generate, detect, estimate, score
+  std::vector<std::string> argv;    // without the program: {"generate", ...}
+  std::vector<std::string> after;   // ids of the steps whose outputs it reads
   std::vector<std::string> inputs;  // files whose bytes enter its key
   std::filesystem::path output;     // file, or dataset folder
 };
 
 struct SweepCell {
-  std::string id;    // "duck/detect/bbox", "duck/estimate/evar-kl/ratio-0.5"
-  std::string task;  // detection2d, estimation3d
-  std::string dataset;  // SweepDataset::name
+  std::string id;                  // "duck/detect/bbox", "duck/estimate/evar-kl/ratio-0.5"
+  std::string task;                // detection2d, estimation3d
+  std::string dataset;             // SweepDataset::name
   std::vector<std::string> steps;  // chain, in order
   Json params;                     // what the cell varies
   std::filesystem::path result;    // results/...
@@ -146,11 +146,11 @@ SweepPlan PlanSweep(const SweepConfig& config, const std::filesystem::path& out)
 
 struct SweepOptions {
   std::filesystem::path out;
-  std::string exe;  // the occbench executable that runs the steps
-  std::string version;  // occbench version (enters every key)
-  int threads = 0;      // passed to the steps (never changes their bytes)
-  bool force = false;   // rerun every step
-  bool progress = false;  // a progress line on stderr
+  std::string exe;                    // the occbench executable that runs the steps
+  std::string version;                // occbench version (enters every key)
+  int threads = 0;                    // passed to the steps (never changes their bytes)
+  bool force = false;                 // rerun every step
+  bool progress = false;              // a progress line on stderr
   std::vector<std::string> datasets;  // run only these (empty: all)
 };
 

@@ -10,10 +10,9 @@
 namespace occ {
 namespace {
 
-const std::set<std::string> kDetectors = {"bbox", "maskfit", "ellipse-unc",
-                                          "oracle-noise", "ellipse-cnn"};
-const std::set<std::string> kEstimators = {"bbox-plus", "ellipse-plus", "e-var",
-                                           "evar-kl"};
+const std::set<std::string> kDetectors = {"bbox", "maskfit", "ellipse-unc", "oracle-noise",
+                                          "ellipse-cnn"};
+const std::set<std::string> kEstimators = {"bbox-plus", "ellipse-plus", "e-var", "evar-kl"};
 
 std::string Join(const std::set<std::string>& s) {
   std::string out;
@@ -21,12 +20,10 @@ std::string Join(const std::set<std::string>& s) {
   return out;
 }
 
-
 bool FileSafe(const std::string& s) {
   if (s.empty()) return false;
   for (char c : s) {
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' ||
-          c == '.')) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.')) {
       return false;
     }
   }
@@ -53,8 +50,7 @@ std::vector<std::string> Names(JsonReader& r, const std::string& key,
   return out;
 }
 
-std::pair<double, double> Bin(const Json& v, JsonReader& r,
-                              const std::string& field) {
+std::pair<double, double> Bin(const Json& v, JsonReader& r, const std::string& field) {
   if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number()) {
     throw r.Bad(field, "expected [lo, hi]");
   }
@@ -65,8 +61,7 @@ std::pair<double, double> Bin(const Json& v, JsonReader& r,
   return {lo, hi};
 }
 
-void ParseDatasets(JsonReader& r, const std::filesystem::path& base,
-                   SweepConfig& c) {
+void ParseDatasets(JsonReader& r, const std::filesystem::path& base, SweepConfig& c) {
   std::set<std::string> names;
   for (JsonReader& d : r.Array("datasets")) {
     SweepDataset proto;
@@ -74,8 +69,7 @@ void ParseDatasets(JsonReader& r, const std::filesystem::path& base,
     if (!FileSafe(proto.group)) {
       throw d.Bad("name", "expected letters, digits, '-', '_' or '.'");
     }
-    const bool has_preset = d.Has("preset"), has_config = d.Has("config"),
-               has_bop = d.Has("bop");
+    const bool has_preset = d.Has("preset"), has_config = d.Has("config"), has_bop = d.Has("bop");
     if (int(has_preset) + int(has_config) + int(has_bop) != 1) {
       throw d.Bad("preset", "expected exactly one of \"preset\", \"config\" and \"bop\"");
     }
@@ -85,8 +79,8 @@ void ParseDatasets(JsonReader& r, const std::filesystem::path& base,
       proto.bop = (p.is_absolute() ? p : base / p).lexically_normal().string();
       std::error_code ec;
       if (!std::filesystem::is_directory(proto.bop, ec))
-        throw d.Bad("bop", "expected a BOP dataset folder, found none at '" +
-                               ShortValue(proto.bop) + "'");
+        throw d.Bad("bop",
+                    "expected a BOP dataset folder, found none at '" + ShortValue(proto.bop) + "'");
       if (d.Has("split")) proto.bop_split = d.String("split");
       for (const char* key : {"override", "seed", "seeds", "visibility", "visibility_bins"})
         if (d.Has(key))
@@ -103,11 +97,11 @@ void ParseDatasets(JsonReader& r, const std::filesystem::path& base,
       // or not a file is the sweep config's bad field.
       std::error_code ec;
       if (!std::filesystem::is_regular_file(proto.config, ec)) {
-        throw d.Bad("config", "expected a generator config file, found " +
-                                  std::string(std::filesystem::exists(proto.config, ec)
-                                                  ? "no regular file"
-                                                  : "nothing") +
-                                  " at '" + ShortValue(proto.config) + "'");
+        throw d.Bad("config",
+                    "expected a generator config file, found " +
+                        std::string(std::filesystem::exists(proto.config, ec) ? "no regular file"
+                                                                              : "nothing") +
+                        " at '" + ShortValue(proto.config) + "'");
       }
     }
     if (d.Has("override")) {
@@ -124,8 +118,7 @@ void ParseDatasets(JsonReader& r, const std::filesystem::path& base,
       throw d.Bad("seeds", "expected one of \"seed\" and \"seeds\"");
     }
     auto seed_of = [&](const Json& v, const std::string& field) {
-      if (!v.is_number_unsigned() &&
-          !(v.is_number_integer() && v.get<int64_t>() >= 0)) {
+      if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<int64_t>() >= 0)) {
         throw d.Bad(field, "expected an integer >= 0");
       }
       return v.get<uint64_t>();
@@ -141,8 +134,7 @@ void ParseDatasets(JsonReader& r, const std::filesystem::path& base,
     if (seeds.empty()) seeds.push_back(std::nullopt);
     std::vector<std::optional<std::pair<double, double>>> bins;
     if (d.Has("visibility") && d.Has("visibility_bins")) {
-      throw d.Bad("visibility_bins",
-                  "expected one of \"visibility\" and \"visibility_bins\"");
+      throw d.Bad("visibility_bins", "expected one of \"visibility\" and \"visibility_bins\"");
     }
     if (d.Has("visibility")) {
       bins.push_back(Bin(d.json().at("visibility"), d, "visibility"));
@@ -169,8 +161,8 @@ void ParseDatasets(JsonReader& r, const std::filesystem::path& base,
           e.name += "-v" + ShortDecimal(b->first) + "-" + ShortDecimal(b->second);
         }
         if (!names.insert(e.name).second) {
-          throw d.Bad("name", "expected a name no other dataset of the sweep has ('" +
-                                  e.name + "')");
+          throw d.Bad("name",
+                      "expected a name no other dataset of the sweep has ('" + e.name + "')");
         }
         c.datasets.push_back(e);
       }
@@ -267,8 +259,8 @@ SweepConfig ParseSweepConfig(const Json& j, const std::string& file,
       throw r.Bad("estimate_from", "expected at least one detector");
     }
   } else {
-    c.estimate_from = {r.Choice("estimate_from", c.estimate_from.front(),
-                                {kDetectors.begin(), kDetectors.end()})};
+    c.estimate_from = {
+        r.Choice("estimate_from", c.estimate_from.front(), {kDetectors.begin(), kDetectors.end()})};
   }
   if (r.Has("associate")) c.associate = r.Choice("associate", "", {"gt"});
   ParseViews(r, c);
@@ -302,8 +294,8 @@ SweepConfig LoadSweepConfig(const std::string& name_or_path) {
     throw BadInput(name_or_path, "--config",
                    "expected a sweep config file or a bundled sweep (" + names + ")");
   }
-  SweepConfig c = ParseSweepConfig(LoadJsonFile(p), p.string(),
-                                   std::filesystem::absolute(p).parent_path());
+  SweepConfig c =
+      ParseSweepConfig(LoadJsonFile(p), p.string(), std::filesystem::absolute(p).parent_path());
   c.source = p.string();
   return c;
 }

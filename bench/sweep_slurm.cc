@@ -10,8 +10,7 @@ namespace occ {
 
 namespace fs = std::filesystem;
 
-int SweepOnSlurm(const SweepConfig& config, const SlurmSweepOptions& o,
-                 std::ostream& out) {
+int SweepOnSlurm(const SweepConfig& config, const SlurmSweepOptions& o, std::ostream& out) {
   const fs::path work = fs::absolute(o.out).lexically_normal();
   // A bundled config by name, a file by its absolute path: the tasks may
   // start in another folder.
@@ -25,9 +24,8 @@ int SweepOnSlurm(const SweepConfig& config, const SlurmSweepOptions& o,
   cluster::ApplySettings(o.slurm, &job);
   for (const SweepDataset& d : config.datasets) {
     std::string cmd = cluster::ShellQuote(o.slurm.executable) + " sweep --config " +
-                      cluster::ShellQuote(source) + " --out " +
-                      cluster::ShellQuote(work.string()) + " --dataset " +
-                      cluster::ShellQuote(d.name);
+                      cluster::ShellQuote(source) + " --out " + cluster::ShellQuote(work.string()) +
+                      " --dataset " + cluster::ShellQuote(d.name);
     if (o.slurm.threads > 0) cmd += " --threads " + std::to_string(o.slurm.threads);
     if (o.force) cmd += " --force";
     job.commands.push_back(cmd);
@@ -38,16 +36,14 @@ int SweepOnSlurm(const SweepConfig& config, const SlurmSweepOptions& o,
   }
   cluster::LaunchOptions lo = o.slurm.launch;
   lo.on_submit = [&](const std::string& id) {
-    out << "submitted " << job.name << " as job " << id << ": "
-        << job.commands.size() << " tasks (one per dataset), script "
-        << cluster::ScriptPath(job).string() << "\n";
+    out << "submitted " << job.name << " as job " << id << ": " << job.commands.size()
+        << " tasks (one per dataset), script " << cluster::ScriptPath(job).string() << "\n";
     out.flush();
   };
   const cluster::ArrayResult r = cluster::Run(job, lo);
   int status = 0;
   for (const cluster::TaskResult* t : r.failed()) {
-    out << "FAILED " << t->Describe() << " (dataset "
-        << config.datasets.at(t->index).name << ")\n";
+    out << "FAILED " << t->Describe() << " (dataset " << config.datasets.at(t->index).name << ")\n";
     status = 1;
   }
   // The cells, as their result files say.
@@ -66,10 +62,9 @@ int SweepOnSlurm(const SweepConfig& config, const SlurmSweepOptions& o,
       out << "FAILED " << c.id << ": " << res.error << "\n";
     }
   }
-  out << "sweep " << config.name << " on Slurm (job " << r.job_id << ", "
-      << r.seconds << " s): " << plan.cells.size() << " cells, " << ok << " ok, "
-      << failed << " failed, " << missing << " missing\nresults: "
-      << (work / "results").string() << "\n";
+  out << "sweep " << config.name << " on Slurm (job " << r.job_id << ", " << r.seconds
+      << " s): " << plan.cells.size() << " cells, " << ok << " ok, " << failed << " failed, "
+      << missing << " missing\nresults: " << (work / "results").string() << "\n";
   if (failed > 0 || missing > 0) status = 1;
   return status;
 }

@@ -24,7 +24,6 @@ struct SlurmSweepOptions {
 // 0 when every task and cell ended well, 1 otherwise (failed tasks are named
 // with their logs, failed cells with their messages); Failure when sbatch
 // cannot submit.
-int SweepOnSlurm(const SweepConfig& config, const SlurmSweepOptions& options,
-                 std::ostream& out);
+int SweepOnSlurm(const SweepConfig& config, const SlurmSweepOptions& options, std::ostream& out);
 
 }  // namespace occ

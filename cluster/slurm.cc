@@ -54,7 +54,8 @@ void CheckToken(const std::string& value, const std::string& field, const std::s
 std::string JobName(const std::string& name) {
   std::string out;
   for (char c : name)
-    out += std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.' ? c : '_';
+    out +=
+        std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.' ? c : '_';
   return out.empty() ? "occbench" : out;
 }
 
@@ -74,8 +75,9 @@ void Validate(const ArrayJob& job) {
       throw BadInput("", "commands[" + std::to_string(i) + "]", "expected a command, got ''");
   for (int i : job.run)
     if (i < 0 || i >= static_cast<int>(job.commands.size()))
-      throw BadInput("", "run", "task index " + std::to_string(i) + " has no command (0.." +
-                                    std::to_string(job.commands.size() - 1) + ")");
+      throw BadInput("", "run",
+                     "task index " + std::to_string(i) + " has no command (0.." +
+                         std::to_string(job.commands.size() - 1) + ")");
   if (job.work_dir.empty()) throw BadInput("", "work_dir", "expected a work folder");
   CheckSbatchPath(Abs(job.work_dir), "work folder");
   if (!job.chdir.empty()) CheckSbatchPath(Abs(job.chdir), "working folder");
@@ -88,8 +90,8 @@ void Validate(const ArrayJob& job) {
 
 bool IsActive(const std::string& state) {
   static const std::set<std::string> kActive = {
-      "PENDING",  "RUNNING",   "CONFIGURING", "COMPLETING",   "SUSPENDED",
-      "REQUEUED", "RESIZING",  "SIGNALING",   "STAGE_OUT",    "STOPPED",
+      "PENDING",      "RUNNING",     "CONFIGURING",   "COMPLETING",   "SUSPENDED",
+      "REQUEUED",     "RESIZING",    "SIGNALING",     "STAGE_OUT",    "STOPPED",
       "REQUEUE_HOLD", "REQUEUE_FED", "RESV_DEL_HOLD", "SPECIAL_EXIT", "POWER_UP_NODE"};
   return kActive.count(state) > 0;
 }
@@ -155,9 +157,10 @@ std::string SbatchScript(const ArrayJob& job) {
   CheckSbatchPath(chdir, "working folder");
   std::ostringstream s;
   s << "#!/bin/bash\n"
-    << "# Slurm array job '" << JobName(job.name) << "' written by occbench: "
-    << job.commands.size() << " task" << (job.commands.size() == 1 ? "" : "s")
-    << ", one per array index; this submission runs " << run.size() << ".\n"
+    << "# Slurm array job '" << JobName(job.name)
+    << "' written by occbench: " << job.commands.size() << " task"
+    << (job.commands.size() == 1 ? "" : "s") << ", one per array index; this submission runs "
+    << run.size() << ".\n"
     << "# Log of task I: " << (work / "logs").string() << "/task-I.log; when its command\n"
     << "# ends, " << (work / "status").string() << "/task-I.exit holds its exit status.\n"
     << "#SBATCH --job-name=" << JobName(job.name) << "\n"
@@ -249,12 +252,14 @@ std::string TaskResult::Describe() const {
     case State::kDone:
       return head + "done (" + log_text + ")";
     case State::kFailed:
-      return head + "failed with exit status " + std::to_string(exit_status) + " (" + log_text + ")";
+      return head + "failed with exit status " + std::to_string(exit_status) + " (" + log_text +
+             ")";
     case State::kUnfinished:
       break;
   }
   if (started)
-    return head + "killed before its command ended (cancelled, out of time or memory, node failure; " +
+    return head +
+           "killed before its command ended (cancelled, out of time or memory, node failure; " +
            seen + log_text + ")";
   return head + "never ran (" + seen + "cancelled before it started?" +
          (fs::exists(log) ? "; " + log_text : "") + ")";
@@ -282,13 +287,12 @@ std::string Submit(const ArrayJob& job, const LaunchOptions& options) {
     fs::remove(ExitMarkerPath(job, i), ec);
   }
   WriteFileAtomic(ScriptPath(job), script);
-  const CommandOutput out =
-      RunCommand({options.sbatch, "--parsable", ScriptPath(job).string()});
+  const CommandOutput out = RunCommand({options.sbatch, "--parsable", ScriptPath(job).string()});
   std::string text = out.output;
   while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
   if (out.exit_status == 127)
-    throw Failure(options.sbatch + " not found: submit from a host with the Slurm client commands (" +
-                  text + ")");
+    throw Failure(options.sbatch +
+                  " not found: submit from a host with the Slurm client commands (" + text + ")");
   if (out.exit_status != 0)
     throw Failure(options.sbatch + " failed (exit status " + std::to_string(out.exit_status) +
                   ") for " + ScriptPath(job).string() + ": " + text);
@@ -311,11 +315,11 @@ ArrayResult Wait(const ArrayJob& job, const std::string& job_id, const LaunchOpt
   int errors = 0;
   std::string last_error;
   bool shown = false;
-  const auto poll = std::chrono::milliseconds(
-      static_cast<int64_t>(std::max(0.05, options.poll_seconds) * 1000));
+  const auto poll =
+      std::chrono::milliseconds(static_cast<int64_t>(std::max(0.05, options.poll_seconds) * 1000));
   for (;;) {
-    const CommandOutput q = RunCommand(
-        {options.squeue, "-h", "-r", "-j", job_id, "-t", "all", "-o", "%i|%T"});
+    const CommandOutput q =
+        RunCommand({options.squeue, "-h", "-r", "-j", job_id, "-t", "all", "-o", "%i|%T"});
     if (q.exit_status != 0) {
       // A job purged from the controller's memory has ended.
       if (q.output.find("Invalid job id") != std::string::npos) break;
@@ -381,8 +385,7 @@ ArrayResult Wait(const ArrayJob& job, const std::string& job_id, const LaunchOpt
     }
     result.tasks.push_back(t);
   }
-  result.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }
 

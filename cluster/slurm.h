@@ -70,9 +70,9 @@ struct TaskResult {
   enum class State { kDone, kFailed, kUnfinished };
   int index = 0;
   State state = State::kUnfinished;
-  int exit_status = -1;        // kDone: 0, kFailed: the status; kUnfinished: -1
-  std::string last_state;      // last state squeue showed (CANCELLED, TIMEOUT, ...), or ""
-  bool started = false;        // its start marker exists
+  int exit_status = -1;    // kDone: 0, kFailed: the status; kUnfinished: -1
+  std::string last_state;  // last state squeue showed (CANCELLED, TIMEOUT, ...), or ""
+  bool started = false;    // its start marker exists
   std::filesystem::path log;
   // One line: "task 1: exit status 3 (log: WORK/logs/task-1.log)".
   std::string Describe() const;
@@ -123,8 +123,7 @@ std::string Submit(const ArrayJob& job, const LaunchOptions& options = {});
 
 // Polls squeue until none of the job's tasks is pending or running, then
 // reads the markers.
-ArrayResult Wait(const ArrayJob& job, const std::string& job_id,
-                 const LaunchOptions& options = {});
+ArrayResult Wait(const ArrayJob& job, const std::string& job_id, const LaunchOptions& options = {});
 
 // True while squeue shows a task of the job pending or running (false once
 // it has ended or is unknown to the controller).

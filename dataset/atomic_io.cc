@@ -2,11 +2,11 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/statvfs.h>
-#include <stdio.h>
-#include <stdlib.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -23,8 +23,7 @@ namespace fs = std::filesystem;
 namespace {
 
 Error IoFailure(const fs::path& path, const std::string& what, int err) {
-  return Error(Error::Kind::kFailure, path.string(), "",
-               what + ": " + std::strerror(err));
+  return Error(Error::Kind::kFailure, path.string(), "", what + ": " + std::strerror(err));
 }
 
 // mkdtemp on "base<suffix>XXXXXX".
@@ -47,8 +46,7 @@ bool Exists(const fs::path& path) {
 // supports it.
 int RenameNoReplace(const fs::path& from, const fs::path& to) {
 #ifdef RENAME_NOREPLACE
-  if (::renameat2(AT_FDCWD, from.c_str(), AT_FDCWD, to.c_str(),
-                  RENAME_NOREPLACE) == 0) {
+  if (::renameat2(AT_FDCWD, from.c_str(), AT_FDCWD, to.c_str(), RENAME_NOREPLACE) == 0) {
     return 0;
   }
   if (errno != EINVAL && errno != ENOSYS) return -1;
@@ -67,9 +65,8 @@ std::string SizeText(uint64_t bytes) {
 
 Error TooLarge(const fs::path& path, const ReadLimit& limit) {
   return BadInput(path.string(), "",
-                  std::string("larger than the limit of ") +
-                      SizeText(limit.max_bytes) + " for " + limit.kind +
-                      " (README, Input limits)");
+                  std::string("larger than the limit of ") + SizeText(limit.max_bytes) + " for " +
+                      limit.kind + " (README, Input limits)");
 }
 
 const char* NotAFileKind(mode_t mode) {
@@ -107,22 +104,19 @@ std::string ReadFileBytes(const fs::path& path, const ReadLimit& limit) {
   std::FILE* f = fd >= 0 ? ::fdopen(fd, "rb") : nullptr;
   if (f == nullptr && fd >= 0) ::close(fd);
   if (f == nullptr) {
-    throw BadInput(
-        path.string(), "",
-        std::string("cannot open for reading: ") + std::strerror(errno));
+    throw BadInput(path.string(), "",
+                   std::string("cannot open for reading: ") + std::strerror(errno));
   }
   struct stat st;
   if (::fstat(::fileno(f), &st) != 0) {
     const int err = errno;
     std::fclose(f);
-    throw BadInput(path.string(), "",
-                   std::string("cannot read: ") + std::strerror(err));
+    throw BadInput(path.string(), "", std::string("cannot read: ") + std::strerror(err));
   }
   if (!S_ISREG(st.st_mode) && !S_ISFIFO(st.st_mode)) {
     std::fclose(f);
     throw BadInput(path.string(), "",
-                   std::string("expected a file, found ") +
-                       NotAFileKind(st.st_mode));
+                   std::string("expected a file, found ") + NotAFileKind(st.st_mode));
   }
   if (S_ISREG(st.st_mode) && static_cast<uint64_t>(st.st_size) > limit.max_bytes) {
     std::fclose(f);
@@ -143,8 +137,7 @@ std::string ReadFileBytes(const fs::path& path, const ReadLimit& limit) {
   const int err = errno;
   std::fclose(f);
   if (failed) {
-    throw BadInput(path.string(), "",
-                   std::string("read error: ") + std::strerror(err));
+    throw BadInput(path.string(), "", std::string("read error: ") + std::strerror(err));
   }
   return out;
 }
@@ -162,8 +155,8 @@ void WriteFile(const fs::path& path, std::string_view bytes) {
 
 void WriteFileAtomic(const fs::path& path, std::string_view bytes) {
   static std::atomic<unsigned long> counter{0};
-  const fs::path tmp = path.string() + ".tmp." + std::to_string(::getpid()) +
-                       "." + std::to_string(counter++);
+  const fs::path tmp =
+      path.string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
   try {
     WriteFile(tmp, bytes);
   } catch (...) {
@@ -227,8 +220,8 @@ int CreateStagingLock(const fs::path& base, fs::path* staging) {
     }
     // Still the file at that name (not unlinked by a cleaner meanwhile)?
     struct stat held, named;
-    if (::fstat(fd, &held) != 0 || ::stat(buf.data(), &named) != 0 ||
-        held.st_ino != named.st_ino || held.st_dev != named.st_dev) {
+    if (::fstat(fd, &held) != 0 || ::stat(buf.data(), &named) != 0 || held.st_ino != named.st_ino ||
+        held.st_dev != named.st_dev) {
       ::close(fd);
       continue;
     }
@@ -275,18 +268,14 @@ void RemoveStaleStaging(const fs::path& target) {
 
 }  // namespace
 
-StagedDirectory::StagedDirectory(fs::path target, bool force,
-                                 std::string replace_marker)
-    : target_(std::move(target)),
-      force_(force),
-      replace_marker_(std::move(replace_marker)) {
+StagedDirectory::StagedDirectory(fs::path target, bool force, std::string replace_marker)
+    : target_(std::move(target)), force_(force), replace_marker_(std::move(replace_marker)) {
   if (!target_.has_filename() && target_ != target_.root_path()) {
     target_ = target_.parent_path();  // "out/" -> "out"
   }
   if (target_.empty() || !target_.has_filename() || target_.filename() == "." ||
       target_.filename() == "..") {
-    throw BadInput(target_.string(), "",
-                   "expected an output folder path that names a folder");
+    throw BadInput(target_.string(), "", "expected an output folder path that names a folder");
   }
   if (Exists(target_)) {
     if (!force_) {
@@ -296,8 +285,7 @@ StagedDirectory::StagedDirectory(fs::path target, bool force,
     }
     CheckReplaceable();
   }
-  const fs::path parent =
-      target_.has_parent_path() ? target_.parent_path() : fs::path(".");
+  const fs::path parent = target_.has_parent_path() ? target_.parent_path() : fs::path(".");
   std::error_code ec;
   fs::create_directories(parent, ec);
   if (ec) {
@@ -322,8 +310,7 @@ StagedDirectory::~StagedDirectory() {
 void StagedDirectory::CheckReplaceable() const {
   std::error_code ec;
   if (!fs::is_directory(fs::symlink_status(target_, ec))) {
-    throw BadInput(target_.string(), "",
-                   "exists and is not a folder; refusing to replace it");
+    throw BadInput(target_.string(), "", "exists and is not a folder; refusing to replace it");
   }
   const fs::path canonical = fs::weakly_canonical(target_, ec);
   const fs::path cwd = fs::current_path(ec);
@@ -342,8 +329,8 @@ void StagedDirectory::CheckReplaceable() const {
   if (!replace_marker_.empty() && !fs::is_empty(target_, ec) &&
       !Exists(target_ / replace_marker_)) {
     throw BadInput(target_.string(), "",
-                   "exists and does not look like an earlier output (no " +
-                       replace_marker_ + "); refusing to replace it");
+                   "exists and does not look like an earlier output (no " + replace_marker_ +
+                       "); refusing to replace it");
   }
 }
 
@@ -377,8 +364,7 @@ void StagedDirectory::Commit() {
   if (RenameNoReplace(staging_, target_) != 0) {
     const int err = errno;
     if (err == EEXIST || err == ENOTEMPTY) {
-      throw BadInput(target_.string(), "",
-                     "output folder appeared while writing");
+      throw BadInput(target_.string(), "", "output folder appeared while writing");
     }
     throw IoFailure(target_, "cannot rename the new output into place", err);
   }

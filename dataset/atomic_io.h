@@ -34,8 +34,7 @@ struct ReadLimit {
 inline constexpr uint64_t kMiB = uint64_t{1} << 20;
 inline constexpr ReadLimit kAnyFileLimit{1024 * kMiB, "an input file"};
 inline constexpr ReadLimit kConfigFileLimit{16 * kMiB, "a config file"};
-inline constexpr ReadLimit kMethodFileLimit{256 * kMiB,
-                                            "a detections or estimates file"};
+inline constexpr ReadLimit kMethodFileLimit{256 * kMiB, "a detections or estimates file"};
 inline constexpr ReadLimit kResultFileLimit{64 * kMiB, "a result file"};
 
 // The whole file. BadInput naming the file when it cannot be read, when it is
@@ -56,8 +55,7 @@ void WriteFileAtomic(const std::filesystem::path& path, std::string_view bytes);
 // symbolic link, which zip archives and copies to other systems do not keep).
 // Either way `to` is a regular file with from's bytes. Like WriteFile, for a
 // path inside a staging folder. Failure naming both paths on error.
-void LinkOrCopyFile(const std::filesystem::path& from,
-                    const std::filesystem::path& to);
+void LinkOrCopyFile(const std::filesystem::path& from, const std::filesystem::path& to);
 
 class StagedDirectory {
  public:
@@ -67,8 +65,7 @@ class StagedDirectory {
   // is not empty, must contain a file of that name (so that --force cannot
   // wipe a folder that is not an earlier output). Creates the target's
   // parent folders and the staging folder.
-  StagedDirectory(std::filesystem::path target, bool force,
-                  std::string replace_marker = "");
+  StagedDirectory(std::filesystem::path target, bool force, std::string replace_marker = "");
   ~StagedDirectory();
 
   StagedDirectory(const StagedDirectory&) = delete;

@@ -15,8 +15,7 @@ namespace occ {
 
 namespace fs = std::filesystem;
 
-CameraInfo CameraInfoFromK(const Eigen::Matrix3d& K, int width, int height,
-                           double depth_scale) {
+CameraInfo CameraInfoFromK(const Eigen::Matrix3d& K, int width, int height, double depth_scale) {
   CameraInfo c;
   c.fx = K(0, 0);
   c.fy = K(1, 1);
@@ -40,14 +39,13 @@ std::string EncodeCameraInfo(const CameraInfo& c) {
   if (!(c.depth_scale > 0)) out.Fail("depth_scale", "not positive");
   if (c.width < 1 || c.height < 1) out.Fail("width", "image size must be >= 1");
   // Keys sorted, as save_json writes them.
-  return DumpMemberLines(
-      {{"cx", out.Number(c.cx, "cx")},
-       {"cy", out.Number(c.cy, "cy")},
-       {"depth_scale", out.Number(c.depth_scale, "depth_scale")},
-       {"fx", out.Number(c.fx, "fx")},
-       {"fy", out.Number(c.fy, "fy")},
-       {"height", c.height},
-       {"width", c.width}});
+  return DumpMemberLines({{"cx", out.Number(c.cx, "cx")},
+                          {"cy", out.Number(c.cy, "cy")},
+                          {"depth_scale", out.Number(c.depth_scale, "depth_scale")},
+                          {"fx", out.Number(c.fx, "fx")},
+                          {"fy", out.Number(c.fy, "fy")},
+                          {"height", c.height},
+                          {"width", c.width}});
 }
 
 CameraInfo DecodeCameraInfo(const std::string& text, const std::string& file) {
@@ -70,16 +68,14 @@ CameraInfo DecodeCameraInfo(const std::string& text, const std::string& file) {
   return c;
 }
 
-std::vector<TestTarget> SceneTestTargets(int scene_id, const SceneGt& gt,
-                                         const SceneGtInfo& info) {
+std::vector<TestTarget> SceneTestTargets(int scene_id, const SceneGt& gt, const SceneGtInfo& info) {
   std::vector<TestTarget> out;
   for (const auto& [im_id, poses] : gt) {
     const auto it = info.find(im_id);
     if (it == info.end() || it->second.size() != poses.size()) {
-      throw Failure(
-          "test targets: scene " + std::to_string(scene_id) + " image " +
-          std::to_string(im_id) +
-          ": scene_gt.json and scene_gt_info.json disagree on its GTs");
+      throw Failure("test targets: scene " + std::to_string(scene_id) + " image " +
+                    std::to_string(im_id) +
+                    ": scene_gt.json and scene_gt_info.json disagree on its GTs");
     }
     // obj_ids in the order their first GT visible enough comes in
     // scene_gt.json, as bop_toolkit's enumerate_test_targets.py (a dict in
@@ -103,18 +99,15 @@ std::string EncodeTestTargets(std::vector<TestTarget> targets) {
   const JsonOut out(kTestTargetsName);
   // bop_toolkit's order: scenes and images ascending, an image's objects as
   // given (SceneTestTargets: first appearance in scene_gt.json).
-  std::stable_sort(targets.begin(), targets.end(),
-                   [](const TestTarget& a, const TestTarget& b) {
-                     return std::make_pair(a.scene_id, a.im_id) <
-                            std::make_pair(b.scene_id, b.im_id);
-                   });
+  std::stable_sort(targets.begin(), targets.end(), [](const TestTarget& a, const TestTarget& b) {
+    return std::make_pair(a.scene_id, a.im_id) < std::make_pair(b.scene_id, b.im_id);
+  });
   std::set<std::tuple<int, int, int>> seen;
   std::vector<Json> elements;
   for (size_t i = 0; i < targets.size(); ++i) {
     const TestTarget& t = targets[i];
     const std::string field = "[" + std::to_string(i) + "]";
-    if (!seen.insert(t.Key()).second)
-      out.Fail(field, "(scene_id, im_id, obj_id) twice");
+    if (!seen.insert(t.Key()).second) out.Fail(field, "(scene_id, im_id, obj_id) twice");
     if (t.inst_count < 1) out.Fail(field + ".inst_count", "must be >= 1");
     Json j;  // std::map order: im_id, inst_count, obj_id, scene_id
     j["im_id"] = t.im_id;
@@ -126,8 +119,7 @@ std::string EncodeTestTargets(std::vector<TestTarget> targets) {
   return DumpElementLines(elements);
 }
 
-std::vector<TestTarget> DecodeTestTargets(const std::string& text,
-                                          const std::string& file) {
+std::vector<TestTarget> DecodeTestTargets(const std::string& text, const std::string& file) {
   const Json root = ParseJson(text, file);
   const JsonField list(root, file);
   std::vector<TestTarget> out;
@@ -148,16 +140,13 @@ void WriteModelsEval(const fs::path& root) {
   std::error_code ec;
   fs::create_directories(to, ec);
   if (ec) {
-    throw Error(Error::Kind::kFailure, to.string(), "",
-                "cannot create folder: " + ec.message());
+    throw Error(Error::Kind::kFailure, to.string(), "", "cannot create folder: " + ec.message());
   }
   std::vector<fs::path> files;
-  for (fs::directory_iterator it(from, ec), end; !ec && it != end;
-       it.increment(ec))
+  for (fs::directory_iterator it(from, ec), end; !ec && it != end; it.increment(ec))
     if (it->is_regular_file()) files.push_back(it->path().filename());
   if (ec) {
-    throw Error(Error::Kind::kFailure, from.string(), "",
-                "cannot list folder: " + ec.message());
+    throw Error(Error::Kind::kFailure, from.string(), "", "cannot list folder: " + ec.message());
   }
   std::sort(files.begin(), files.end());
   for (const fs::path& name : files) LinkOrCopyFile(from / name, to / name);

@@ -42,8 +42,7 @@ struct CameraInfo {
 
 // fx, fy, cx, cy from a pinhole K (its skew is not kept: callers use K with
 // zero skew, as camera.json cannot hold one).
-CameraInfo CameraInfoFromK(const Eigen::Matrix3d& K, int width, int height,
-                           double depth_scale);
+CameraInfo CameraInfoFromK(const Eigen::Matrix3d& K, int width, int height, double depth_scale);
 Eigen::Matrix3d CameraInfoK(const CameraInfo& c);
 
 std::string EncodeCameraInfo(const CameraInfo& c);
@@ -70,15 +69,13 @@ struct TestTarget {
 // with visib_fract >= 0.1 in scene_gt.json. scene_gt.json gives each GT's
 // obj_id, scene_gt_info.json (the same image ids, the same entry counts;
 // kFailure naming the image otherwise) its visib_fract.
-std::vector<TestTarget> SceneTestTargets(int scene_id, const SceneGt& gt,
-                                         const SceneGtInfo& info);
+std::vector<TestTarget> SceneTestTargets(int scene_id, const SceneGt& gt, const SceneGtInfo& info);
 
 // Sorts by (scene_id, im_id), stable (an image's targets keep their order);
 // kFailure for one (scene_id, im_id, obj_id) twice or an inst_count < 1.
 std::string EncodeTestTargets(std::vector<TestTarget> targets);
 // In file order (the order is verify's to check).
-std::vector<TestTarget> DecodeTestTargets(const std::string& text,
-                                          const std::string& file);
+std::vector<TestTarget> DecodeTestTargets(const std::string& text, const std::string& file);
 
 // root/models_eval/NAME for every file root/models/NAME (LinkOrCopyFile);
 // creates the folder. kFailure naming the file on error.

@@ -41,17 +41,15 @@ std::string EncodeSceneCamera(const SceneCamera& cameras) {
   return DumpMemberLines(members);
 }
 
-SceneCamera DecodeSceneCamera(const std::string& text,
-                              const std::string& file) {
+SceneCamera DecodeSceneCamera(const std::string& text, const std::string& file) {
   const Json root = ParseJson(text, file);
   SceneCamera out;
   for (const auto& [im_id, f] : JsonField(root, file).IdMembers()) {
     ImageCamera c;
     const JsonField K = f["cam_K"];
     c.camera.K = K.Matrix3();
-    if (!(c.camera.K(0, 0) > 0 && c.camera.K(1, 1) > 0 &&
-          c.camera.K(1, 0) == 0 && c.camera.K(2, 0) == 0 &&
-          c.camera.K(2, 1) == 0 && c.camera.K(2, 2) == 1)) {
+    if (!(c.camera.K(0, 0) > 0 && c.camera.K(1, 1) > 0 && c.camera.K(1, 0) == 0 &&
+          c.camera.K(2, 0) == 0 && c.camera.K(2, 1) == 0 && c.camera.K(2, 2) == 1)) {
       throw BadInput(file, K.path(),
                      "expected a pinhole K [fx, s, cx, 0, fy, cy, 0, 0, 1] "
                      "with fx, fy > 0");
@@ -125,8 +123,7 @@ std::string EncodeSceneGtInfo(const SceneGtInfo& info) {
   return DumpMemberLines(members);
 }
 
-SceneGtInfo DecodeSceneGtInfo(const std::string& text,
-                              const std::string& file) {
+SceneGtInfo DecodeSceneGtInfo(const std::string& text, const std::string& file) {
   const Json root = ParseJson(text, file);
   SceneGtInfo out;
   for (const auto& [im_id, f] : JsonField(root, file).IdMembers()) {
@@ -140,8 +137,7 @@ SceneGtInfo DecodeSceneGtInfo(const std::string& text,
       info.px_count_valid = g["px_count_valid"].Integer(0);
       info.px_count_visib = g["px_count_visib"].Integer(0);
       info.visib_fract = g["visib_fract"].NumberIn(0, 1);
-      if (info.px_count_visib > info.px_count_all ||
-          info.px_count_valid > info.px_count_all) {
+      if (info.px_count_visib > info.px_count_all || info.px_count_valid > info.px_count_all) {
         throw BadInput(file, g.path() + ".px_count_all",
                        "expected px_count_all >= px_count_visib and "
                        ">= px_count_valid");

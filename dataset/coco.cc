@@ -61,8 +61,7 @@ std::string RleCountsToString(const std::vector<uint32_t>& counts) {
   return s;
 }
 
-std::vector<uint32_t> RleCountsFromString(const std::string& s,
-                                          const std::string& file,
+std::vector<uint32_t> RleCountsFromString(const std::string& s, const std::string& file,
                                           const std::string& field) {
   std::vector<uint32_t> counts;
   size_t p = 0;
@@ -117,14 +116,11 @@ int64_t RleArea(const Rle& rle) {
   return area;
 }
 
-int64_t CocoImageId(int scene_id, int im_id) {
-  return int64_t{scene_id} * 1000000 + im_id;
-}
+int64_t CocoImageId(int scene_id, int im_id) { return int64_t{scene_id} * 1000000 + im_id; }
 
 Json BuildCocoInstances(const std::vector<CocoImage>& images,
                         const std::vector<CocoAnnotation>& annotations,
-                        const std::vector<CocoCategory>& categories,
-                        const Json& info) {
+                        const std::vector<CocoCategory>& categories, const Json& info) {
   const JsonOut out("instances.json");
   Json root;
   root["info"] = info;
@@ -147,9 +143,8 @@ Json BuildCocoInstances(const std::vector<CocoImage>& images,
     j["id"] = a.id;
     j["image_id"] = a.image_id;
     j["category_id"] = a.category_id;
-    j["segmentation"] = {
-        {"size", {a.segmentation.height, a.segmentation.width}},
-        {"counts", RleCountsToString(a.segmentation.counts)}};
+    j["segmentation"] = {{"size", {a.segmentation.height, a.segmentation.width}},
+                         {"counts", RleCountsToString(a.segmentation.counts)}};
     j["area"] = RleArea(a.segmentation);
     j["bbox"] = a.bbox;
     j["bbox_obj"] = a.bbox_obj;
@@ -168,8 +163,7 @@ Json BuildCocoInstances(const std::vector<CocoImage>& images,
   }
   Json& jcategories = root["categories"] = Json::array();
   for (const CocoCategory& c : categories) {
-    jcategories.push_back(
-        {{"id", c.id}, {"name", c.name}, {"supercategory", c.supercategory}});
+    jcategories.push_back({{"id", c.id}, {"name", c.name}, {"supercategory", c.supercategory}});
   }
   return root;
 }

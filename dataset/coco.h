@@ -57,8 +57,7 @@ std::vector<uint8_t> DecodeRle(const Rle& rle);
 
 std::string RleCountsToString(const std::vector<uint32_t>& counts);
 // BadInput naming file and field for a malformed string.
-std::vector<uint32_t> RleCountsFromString(const std::string& s,
-                                          const std::string& file = "",
+std::vector<uint32_t> RleCountsFromString(const std::string& s, const std::string& file = "",
                                           const std::string& field = "");
 
 // The COCO box of a row-major height x width mask's set pixels (nonzero):

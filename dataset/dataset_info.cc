@@ -24,15 +24,14 @@ std::string EncodeDatasetInfo(const DatasetInfo& info) {
   }
 }
 
-DatasetInfo DecodeDatasetInfo(const std::string& text,
-                              const std::string& file) {
+DatasetInfo DecodeDatasetInfo(const std::string& text, const std::string& file) {
   const Json root = ParseJson(text, file);
   const JsonField f(root, file);
   const JsonField format = f["format"];
   if (format.String() != kDatasetFormat) {
-    throw BadInput(file, format.path(),
-                   std::string("expected \"") + kDatasetFormat + "\", found " +
-                       format.json().dump());
+    throw BadInput(
+        file, format.path(),
+        std::string("expected \"") + kDatasetFormat + "\", found " + format.json().dump());
   }
   DatasetInfo info;
   const JsonField config = f["config"];
@@ -68,7 +67,7 @@ std::map<int, std::string> NonStaticScenes(const DatasetInfo& info) {
       continue;
     }
     out[id] = s.contains("note") && s["note"].is_string() ? s["note"].get<std::string>()
-                                                         : std::string("not static");
+                                                          : std::string("not static");
   }
   return out;
 }

@@ -67,8 +67,8 @@ void DatasetWriter::AddScene(int scene_id, const SceneAnnotations& scene,
   const fs::path dir = SceneDir(scene_id);
   fs::create_directories(dir);
   WriteSceneAnnotations(dir, scene);
-  for (const char* name : {kSceneCameraName, kSceneGtName, kSceneGtInfoName,
-                           kSceneGtEllipseName, kSceneGtEllipsoidName})
+  for (const char* name : {kSceneCameraName, kSceneGtName, kSceneGtInfoName, kSceneGtEllipseName,
+                           kSceneGtEllipsoidName})
     Record(Rel(root(), dir / name), "");
   if (split_ == kTestSplitName)
     targets_[scene_id] = SceneTestTargets(scene_id, scene.gt, scene.gt_info);
@@ -122,8 +122,7 @@ void DatasetWriter::SetDatasetInfo(const DatasetInfo& info) { dataset_info_ = in
 std::string DatasetWriter::Finish() {
   if (finished_) throw Failure("DatasetWriter::Finish called twice");
   finished_ = true;
-  const std::string models_info_rel =
-      std::string(kModelsDirName) + "/" + kModelsInfoName;
+  const std::string models_info_rel = std::string(kModelsDirName) + "/" + kModelsInfoName;
   if (models_info_) WriteBytes(models_info_rel, EncodeModelsInfo(*models_info_));
   // models_eval/: the files of models/ again, unless placed by the caller.
   const std::string models_prefix = std::string(kModelsDirName) + "/";
@@ -165,8 +164,8 @@ std::string DatasetWriter::Finish() {
     WriteBytes(CocoInstancesPath("", split_).generic_string(), coco.dump() + "\n");
   }
   if (dataset_info_) WriteBytes(kDatasetJsonName, EncodeDatasetInfo(*dataset_info_));
-  for (const std::string rel : {std::string(kDatasetJsonName), std::string(kCameraJsonName),
-                                models_info_rel})
+  for (const std::string rel :
+       {std::string(kDatasetJsonName), std::string(kCameraJsonName), models_info_rel})
     if (!known_.count(rel))
       throw Error(Error::Kind::kFailure, (root() / rel).string(), "",
                   "the dataset writer was given no " + rel);

@@ -53,8 +53,7 @@ class DatasetWriter {
   // root()/SPLIT/SSSSSS (not created).
   std::filesystem::path SceneDir(int scene_id) const;
   // Creates SceneDir(scene_id) and the given subfolders of it.
-  std::filesystem::path CreateSceneDir(int scene_id,
-                                       const std::vector<std::string>& subfolders);
+  std::filesystem::path CreateSceneDir(int scene_id, const std::vector<std::string>& subfolders);
 
   // A file at `rel` (relative to the root, '/'-separated): bytes written, or
   // `from` hard-linked or copied (LinkOrCopyFile). sha256: the file's hash
@@ -69,8 +68,7 @@ class DatasetWriter {
   // are written, the scene's test targets (split "test") and COCO entries
   // kept. The writer sets the COCO ids (image ids from CocoImageId, the
   // annotations' image_id from the key of `annotations`, their im_id).
-  void AddScene(int scene_id, const SceneAnnotations& scene,
-                std::vector<CocoImage> images,
+  void AddScene(int scene_id, const SceneAnnotations& scene, std::vector<CocoImage> images,
                 std::map<int, std::vector<CocoAnnotation>> annotations);
   // A scene whose files were placed (PlaceFile) already: its test targets
   // from the placed scene_gt.json and scene_gt_info.json; its COCO entries
@@ -110,7 +108,7 @@ class DatasetWriter {
 
   StagedDirectory staged_;
   std::string split_;
-  std::map<std::string, std::string> known_;  // rel -> sha256 ("" unknown)
+  std::map<std::string, std::string> known_;        // rel -> sha256 ("" unknown)
   std::map<int, std::vector<TestTarget>> targets_;  // by scene
   std::map<int, std::pair<std::vector<Json>, std::vector<Json>>> coco_;  // by scene
   int coco_image_count_ = 0, coco_annotation_count_ = 0;

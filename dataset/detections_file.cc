@@ -6,18 +6,15 @@
 #include "dataset/atomic_io.h"
 #include "dataset/method_file.h"
 #include "dataset/strict_json.h"
-#include "util/error.h"
 #include "geometry/iou.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
 
-std::string EntryName(size_t i) {
-  return "detections[" + std::to_string(i) + "]";
-}
+std::string EntryName(size_t i) { return "detections[" + std::to_string(i) + "]"; }
 
-Json EntryJson(const Detection& d, const JsonOut& out,
-               const std::string& name) {
+Json EntryJson(const Detection& d, const JsonOut& out, const std::string& name) {
   Json j;
   j["scene_id"] = d.scene_id;
   j["im_id"] = d.im_id;
@@ -34,21 +31,17 @@ Json EntryJson(const Detection& d, const JsonOut& out,
   if (d.ellipse) {
     const Ellipse& e = *d.ellipse;
     j["ellipse"] =
-        out.Matrix(Eigen::Matrix<double, 1, 5>(e.cx, e.cy, e.a, e.b, e.theta),
-                   name + ".ellipse");
+        out.Matrix(Eigen::Matrix<double, 1, 5>(e.cx, e.cy, e.a, e.b, e.theta), name + ".ellipse");
   }
   if (d.q) {
-    j["Q"] =
-        out.Matrix(Eigen::RowVector3d(d.q->x, d.q->y, d.q->l), name + ".Q");
+    j["Q"] = out.Matrix(Eigen::RowVector3d(d.q->x, d.q->y, d.q->l), name + ".Q");
   }
   auto six = [&](const std::array<double, 6>& v, const std::string& field) {
-    return out.Matrix(Eigen::Map<const Eigen::Matrix<double, 1, 6>>(v.data()),
-                      name + "." + field);
+    return out.Matrix(Eigen::Map<const Eigen::Matrix<double, 1, 6>>(v.data()), name + "." + field);
   };
   if (d.offsets) j["offsets"] = six(*d.offsets, "offsets");
   if (d.sigma) j["sigma"] = six(*d.sigma, "sigma");
-  if (d.sigma_obs)
-    j["sigma_obs"] = out.Number(*d.sigma_obs, name + ".sigma_obs");
+  if (d.sigma_obs) j["sigma_obs"] = out.Number(*d.sigma_obs, name + ".sigma_obs");
   if (d.inst_id) j["inst_id"] = *d.inst_id;
   return j;
 }
@@ -56,8 +49,8 @@ Json EntryJson(const Detection& d, const JsonOut& out,
 int IntIn(JsonReader& r, const char* key, int64_t lo) {
   const int64_t v = r.Integer(key);
   if (v < lo || v > INT32_MAX) {
-    throw r.Bad(key, "expected an integer in [" + std::to_string(lo) +
-                         ", 2^31), got " + std::to_string(v));
+    throw r.Bad(
+        key, "expected an integer in [" + std::to_string(lo) + ", 2^31), got " + std::to_string(v));
   }
   return static_cast<int>(v);
 }
@@ -68,8 +61,7 @@ Detection EntryFromJson(JsonReader& e) {
   d.im_id = IntIn(e, "im_id", 0);
   const bool has_obj = e.Has("obj_id"), has_category = e.Has("category");
   if (has_obj && has_category) {
-    throw e.Bad("category",
-                "expected exactly one of obj_id and category, found both");
+    throw e.Bad("category", "expected exactly one of obj_id and category, found both");
   }
   if (!has_obj && !has_category) {
     throw e.Bad("obj_id", "missing: expected obj_id or category");
@@ -147,8 +139,7 @@ std::string EncodeDetections(const DetectionsFile& f) {
   return text + "}\n";
 }
 
-DetectionsFile DecodeDetections(const std::string& text,
-                                const std::string& file) {
+DetectionsFile DecodeDetections(const std::string& text, const std::string& file) {
   const Json root = ParseJson(text, file);
   JsonReader r(root, file);
   CheckFormatTag(r, kDetectionsFormat);
@@ -174,8 +165,7 @@ DetectionsFile DecodeDetections(const std::string& text,
   return f;
 }
 
-void WriteDetections(const std::filesystem::path& path,
-                     const DetectionsFile& f) {
+void WriteDetections(const std::filesystem::path& path, const DetectionsFile& f) {
   WriteFileAtomic(path, EncodeDetections(f));
 }
 
@@ -210,30 +200,26 @@ void CheckDetectionsMatch(const DetectionsFile& f, const std::string& file,
     const std::string name = EntryName(i);
     auto scene = scenes.find(d.scene_id);
     if (scene == scenes.end()) {
-      throw BadInput(
-          file, name + ".scene_id",
-          "scene " + std::to_string(d.scene_id) + " is not in the dataset");
+      throw BadInput(file, name + ".scene_id",
+                     "scene " + std::to_string(d.scene_id) + " is not in the dataset");
     }
     auto gts = scene->second.gt.find(d.im_id);
     if (gts == scene->second.gt.end()) {
-      throw BadInput(file, name + ".im_id",
-                     "image " + std::to_string(d.im_id) + " is not in scene " +
-                         std::to_string(d.scene_id));
+      throw BadInput(
+          file, name + ".im_id",
+          "image " + std::to_string(d.im_id) + " is not in scene " + std::to_string(d.scene_id));
     }
     if (!d.category.empty()) {
       if (!names.count(d.category)) {
         std::string known;
-        for (const std::string& c : names)
-          known += (known.empty() ? "" : ", ") + c;
+        for (const std::string& c : names) known += (known.empty() ? "" : ", ") + c;
         throw BadInput(file, name + ".category",
                        "category '" + d.category +
-                           "' is not in the dataset (its models' categories: " +
-                           known + ")");
+                           "' is not in the dataset (its models' categories: " + known + ")");
       }
     } else if (!objects.count(d.obj_id)) {
-      throw BadInput(
-          file, name + ".obj_id",
-          "object " + std::to_string(d.obj_id) + " is not in the dataset");
+      throw BadInput(file, name + ".obj_id",
+                     "object " + std::to_string(d.obj_id) + " is not in the dataset");
     }
     if (!d.inst_id) continue;
     const auto& ell = scene->second.gt_ellipse.at(d.im_id);
@@ -245,30 +231,26 @@ void CheckDetectionsMatch(const DetectionsFile& f, const std::string& file,
         const std::string c = category_of(gts->second[g].obj_id);
         if (c != d.category) {
           throw BadInput(file, name + ".category",
-                         "instance " + std::to_string(*d.inst_id) +
-                             " is of category '" + c + "', not '" + d.category +
-                             "'");
+                         "instance " + std::to_string(*d.inst_id) + " is of category '" + c +
+                             "', not '" + d.category + "'");
         }
       } else if (gts->second[g].obj_id != d.obj_id) {
         throw BadInput(file, name + ".obj_id",
-                       "instance " + std::to_string(*d.inst_id) +
-                           " is object " +
+                       "instance " + std::to_string(*d.inst_id) + " is object " +
                            std::to_string(gts->second[g].obj_id) + ", not " +
                            std::to_string(d.obj_id));
       }
     }
     if (!shown) {
       throw BadInput(file, name + ".inst_id",
-                     "instance " + std::to_string(*d.inst_id) +
-                         " is not in image " + std::to_string(d.im_id) +
-                         " of scene " + std::to_string(d.scene_id));
+                     "instance " + std::to_string(*d.inst_id) + " is not in image " +
+                         std::to_string(d.im_id) + " of scene " + std::to_string(d.scene_id));
     }
   }
 }
 
 Ellipse InscribedEllipse(const Eigen::Vector4d& b) {
-  return Canonical(
-      {b[0] + b[2] / 2, b[1] + b[3] / 2, (b[2] + 1) / 2, (b[3] + 1) / 2, 0});
+  return Canonical({b[0] + b[2] / 2, b[1] + b[3] / 2, (b[2] + 1) / 2, (b[3] + 1) / 2, 0});
 }
 
 Ellipse DetectionEllipse(const Detection& d) {

@@ -70,12 +70,10 @@ struct DetectionsFile {
 // One entry per line, in the caller's order, keys sorted; kFailure naming
 // the entry for a non-finite number.
 std::string EncodeDetections(const DetectionsFile& f);
-DetectionsFile DecodeDetections(const std::string& text,
-                                const std::string& file);
+DetectionsFile DecodeDetections(const std::string& text, const std::string& file);
 
 // WriteFileAtomic of EncodeDetections.
-void WriteDetections(const std::filesystem::path& path,
-                     const DetectionsFile& f);
+void WriteDetections(const std::filesystem::path& path, const DetectionsFile& f);
 DetectionsFile ReadDetections(const std::filesystem::path& path);
 
 // True when the file's detections carry categories (decoded files never mix).
@@ -88,11 +86,10 @@ bool CarriesCategories(const DetectionsFile& f);
 // inst_id is an instance shown in that image (a GT entry of scene_gt.json
 // for the image) with the same obj_id (or of that category). BadInput naming
 // `file` and the entry ("detections[3].im_id", "detections[3].category").
-void CheckDetectionsMatch(
-    const DetectionsFile& f, const std::string& file,
-    const std::string& dataset_hash,
-    const std::map<int, SceneAnnotations>& scenes,
-    const std::map<int, std::string>* categories = nullptr);
+void CheckDetectionsMatch(const DetectionsFile& f, const std::string& file,
+                          const std::string& dataset_hash,
+                          const std::map<int, SceneAnnotations>& scenes,
+                          const std::map<int, std::string>* categories = nullptr);
 
 // The ellipse a scorer uses for a detection: its ellipse, else the ellipse
 // of its offsets on Q, else InscribedEllipse of its box.

@@ -6,8 +6,7 @@
 
 namespace occ {
 
-Json EllipsoidToJson(const Ellipsoid& e, const JsonOut& out,
-                     const std::string& field) {
+Json EllipsoidToJson(const Ellipsoid& e, const JsonOut& out, const std::string& field) {
   if (!IsCanonical(e, 1e-6)) {
     out.Fail(field,
              "ellipsoid is not canonical (axes descending and "
@@ -25,8 +24,7 @@ Ellipsoid EllipsoidFromJson(const JsonField& f) {
   e.R = f["R"].Rotation();
   const JsonField axes = f["axes"];
   e.axes = axes.Vector<3>();
-  if (!(e.axes.z() > 0 && e.axes.x() >= e.axes.y() &&
-        e.axes.y() >= e.axes.z())) {
+  if (!(e.axes.z() > 0 && e.axes.x() >= e.axes.y() && e.axes.y() >= e.axes.z())) {
     axes.Fail("3 positive semi-axis lengths in descending order");
   }
   e.center = f["center"].Vector<3>();
@@ -45,8 +43,7 @@ std::string EncodeSceneGtEllipse(const SceneGtEllipse& ellipses) {
       Json j;
       if (g.q) {
         if (!(g.q->l > 0)) out.Fail(field + ".Q", "Ql must be positive");
-        j["Q"] = Json::array({out.Number(g.q->x, field + ".Q"),
-                              out.Number(g.q->y, field + ".Q"),
+        j["Q"] = Json::array({out.Number(g.q->x, field + ".Q"), out.Number(g.q->y, field + ".Q"),
                               out.Number(g.q->l, field + ".Q")});
       } else {
         j["Q"] = nullptr;
@@ -70,8 +67,7 @@ std::string EncodeSceneGtEllipse(const SceneGtEllipse& ellipses) {
   return DumpMemberLines(members);
 }
 
-SceneGtEllipse DecodeSceneGtEllipse(const std::string& text,
-                                    const std::string& file) {
+SceneGtEllipse DecodeSceneGtEllipse(const std::string& text, const std::string& file) {
   const Json root = ParseJson(text, file);
   SceneGtEllipse out;
   for (const auto& [im_id, f] : JsonField(root, file).IdMembers()) {
@@ -95,8 +91,7 @@ SceneGtEllipse DecodeSceneGtEllipse(const std::string& text,
       if (!q.IsNull()) {
         const Eigen::Vector3d v = q.Vector<3>();
         if (!(v[2] > 0)) {
-          throw BadInput(file, q.path(),
-                         "expected [Qx, Qy, Ql] with Ql > 0, or null");
+          throw BadInput(file, q.path(), "expected [Qx, Qy, Ql] with Ql > 0, or null");
         }
         e.q = Square{v[0], v[1], v[2]};
       }
@@ -129,8 +124,7 @@ std::string EncodeSceneGtEllipsoid(const SceneGtEllipsoid& ellipsoids) {
   return DumpElementLines(items);
 }
 
-SceneGtEllipsoid DecodeSceneGtEllipsoid(const std::string& text,
-                                        const std::string& file) {
+SceneGtEllipsoid DecodeSceneGtEllipsoid(const std::string& text, const std::string& file) {
   const Json root = ParseJson(text, file);
   const JsonField list(root, file);
   SceneGtEllipsoid out;
@@ -141,8 +135,7 @@ SceneGtEllipsoid DecodeSceneGtEllipsoid(const std::string& text,
     inst.inst_id = inst_id.Int(0);
     if (inst.inst_id != static_cast<int>(i)) {
       throw BadInput(file, inst_id.path(),
-                     "expected inst_id " + std::to_string(i) +
-                         " (its index in the list), found " +
+                     "expected inst_id " + std::to_string(i) + " (its index in the list), found " +
                          std::to_string(inst.inst_id));
     }
     inst.obj_id = f["obj_id"].Int(1);

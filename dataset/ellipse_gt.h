@@ -44,19 +44,16 @@ struct InstanceEllipsoid {
 using SceneGtEllipsoid = std::vector<InstanceEllipsoid>;  // by inst_id
 
 std::string EncodeSceneGtEllipse(const SceneGtEllipse& ellipses);
-SceneGtEllipse DecodeSceneGtEllipse(const std::string& text,
-                                    const std::string& file);
+SceneGtEllipse DecodeSceneGtEllipse(const std::string& text, const std::string& file);
 
 std::string EncodeSceneGtEllipsoid(const SceneGtEllipsoid& ellipsoids);
-SceneGtEllipsoid DecodeSceneGtEllipsoid(const std::string& text,
-                                        const std::string& file);
+SceneGtEllipsoid DecodeSceneGtEllipsoid(const std::string& text, const std::string& file);
 
 SceneGtEllipse ReadSceneGtEllipse(const std::filesystem::path& path);
 SceneGtEllipsoid ReadSceneGtEllipsoid(const std::filesystem::path& path);
 
 // Shared with models_info.json: {"R": [9], "axes": [3], "center": [3]}.
-Json EllipsoidToJson(const Ellipsoid& e, const JsonOut& out,
-                     const std::string& field);
+Json EllipsoidToJson(const Ellipsoid& e, const JsonOut& out, const std::string& field);
 Ellipsoid EllipsoidFromJson(const JsonField& f);
 
 }  // namespace occ

@@ -29,10 +29,8 @@ std::vector<int> ReadIds(JsonReader& r, const std::string& key) {
   if (!v.is_array()) throw r.Bad(key, "expected a list of image ids");
   std::vector<int> out;
   for (const Json& x : v) {
-    if (!x.is_number_integer() || x.get<int64_t>() < 0 ||
-        x.get<int64_t>() > INT32_MAX) {
-      throw r.Bad(key,
-                  "expected non-negative integer image ids, got " + x.dump());
+    if (!x.is_number_integer() || x.get<int64_t>() < 0 || x.get<int64_t>() > INT32_MAX) {
+      throw r.Bad(key, "expected non-negative integer image ids, got " + x.dump());
     }
     const int id = x.get<int>();
     if (!out.empty() && id <= out.back()) {
@@ -65,8 +63,7 @@ EstimateEntry ReadEntry(JsonReader& r) {
   }
   for (int i = 0; i < 9; ++i) e.ellipsoid.R(i / 3, i % 3) = R[i];
   const Eigen::Matrix3d& M = e.ellipsoid.R;
-  if ((M.transpose() * M - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() >
-          1e-5 ||
+  if ((M.transpose() * M - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-5 ||
       !(M.determinant() > 0)) {
     throw r.Bad("R", "expected a rotation matrix (row-major, det +1)");
   }
@@ -88,8 +85,7 @@ FailedEstimate ReadFailed(JsonReader& r) {
   f.inst_id = ReadId(r, "inst_id");
   f.obj_id = ReadId(r, "obj_id");
   f.reason = r.String("reason");
-  f.views_used =
-      r.Has("views_used") ? ReadIds(r, "views_used") : std::vector<int>{};
+  f.views_used = r.Has("views_used") ? ReadIds(r, "views_used") : std::vector<int>{};
   r.CheckNoUnknownKeys();
   return f;
 }
@@ -146,8 +142,7 @@ std::string EncodeEstimates(const EstimatesFile& f) {
   return s + "}\n";
 }
 
-EstimatesFile DecodeEstimates(const std::string& text,
-                              const std::string& file) {
+EstimatesFile DecodeEstimates(const std::string& text, const std::string& file) {
   const Json root = ParseJson(text, file);
   JsonReader r(root, file);
   EstimatesFile f;
@@ -173,9 +168,8 @@ EstimatesFile DecodeEstimates(const std::string& text,
   std::set<std::pair<int, int>> seen;
   auto once = [&](JsonReader& e, int scene_id, int inst_id) {
     if (!seen.insert({scene_id, inst_id}).second) {
-      throw e.Bad("inst_id", "instance " + std::to_string(inst_id) +
-                                 " of scene " + std::to_string(scene_id) +
-                                 " appears more than once");
+      throw e.Bad("inst_id", "instance " + std::to_string(inst_id) + " of scene " +
+                                 std::to_string(scene_id) + " appears more than once");
     }
   };
   for (JsonReader& e : r.Array("estimates")) {
@@ -220,17 +214,14 @@ std::vector<std::filesystem::path> Entries(const std::filesystem::path& dir) {
   std::error_code ec;
   std::filesystem::directory_iterator it(dir, ec), end;
   for (; !ec && it != end; it.increment(ec)) out.push_back(it->path());
-  if (ec)
-    throw BadInput(dir.string(), "",
-                   "cannot list this folder: " + ec.message());
+  if (ec) throw BadInput(dir.string(), "", "cannot list this folder: " + ec.message());
   std::sort(out.begin(), out.end());
   return out;
 }
 
 }  // namespace
 
-std::map<int, std::filesystem::path> ListScenes(
-    const std::filesystem::path& dataset) {
+std::map<int, std::filesystem::path> ListScenes(const std::filesystem::path& dataset) {
   namespace fs = std::filesystem;
   if (!IsFolder(dataset)) {
     throw BadInput(dataset.string(), "", "not a dataset folder");
@@ -242,9 +233,8 @@ std::map<int, std::filesystem::path> ListScenes(
     if (di.config.contains("split") && di.config["split"].is_string()) {
       const std::string split = di.config["split"].get<std::string>();
       if (split.empty() || split.size() > 100 ||
-          split.find_first_not_of(
-              "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-              "0123456789_-") != std::string::npos) {
+          split.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                  "0123456789_-") != std::string::npos) {
         throw BadInput(info.string(), "config.split",
                        "expected a folder name of 1 to 100 letters, digits, "
                        "'_' or '-', got \"" +
@@ -256,8 +246,7 @@ std::map<int, std::filesystem::path> ListScenes(
   const std::regex scene_name("[0-9]{6,}");
   auto holds_scenes = [&](const fs::path& dir) {
     for (const fs::path& e : Entries(dir)) {
-      if (std::regex_match(e.filename().string(), scene_name) && IsFolder(e))
-        return true;
+      if (std::regex_match(e.filename().string(), scene_name) && IsFolder(e)) return true;
     }
     return false;
   };
@@ -267,16 +256,14 @@ std::map<int, std::filesystem::path> ListScenes(
     }
   }
   if (splits.size() != 1 || !IsFolder(splits[0])) {
-    throw BadInput(dataset.string(), "",
-                   "expected exactly one split folder of scene folders");
+    throw BadInput(dataset.string(), "", "expected exactly one split folder of scene folders");
   }
   std::map<int, fs::path> out;
   for (const fs::path& e : Entries(splits[0])) {
     const std::string name = e.filename().string();
     if (std::regex_match(name, scene_name) && IsFolder(e)) {
       if (name.size() > 9) {
-        throw BadInput(e.string(), "",
-                       "expected a scene folder of at most 9 digits");
+        throw BadInput(e.string(), "", "expected a scene folder of at most 9 digits");
       }
       out[std::stoi(name)] = e;
     }
@@ -287,8 +274,7 @@ std::map<int, std::filesystem::path> ListScenes(
   return out;
 }
 
-std::map<int, SceneAnnotations> ReadAllScenes(
-    const std::filesystem::path& dataset) {
+std::map<int, SceneAnnotations> ReadAllScenes(const std::filesystem::path& dataset) {
   std::map<int, SceneAnnotations> out;
   for (const auto& [scene_id, dir] : ListScenes(dataset)) {
     out[scene_id] = ReadSceneAnnotations(dir);
@@ -301,8 +287,8 @@ std::pair<int, int> DatasetImageSize(const std::filesystem::path& dataset) {
   if (!std::filesystem::exists(info)) return {0, 0};
   const DatasetInfo di = ReadDatasetInfo(info);
   const Json& c = di.config;
-  if (c.contains("width") && c.contains("height") &&
-      c["width"].is_number_integer() && c["height"].is_number_integer()) {
+  if (c.contains("width") && c.contains("height") && c["width"].is_number_integer() &&
+      c["height"].is_number_integer()) {
     return {c["width"].get<int>(), c["height"].get<int>()};
   }
   return {0, 0};
@@ -312,57 +298,49 @@ void CheckEstimatesMatch(const EstimatesFile& f, const std::string& file,
                          const std::string& dataset_hash,
                          const std::map<int, SceneAnnotations>& scenes) {
   CheckSameDataset(f.dataset, file, dataset_hash);
-  auto check_views = [&](const std::string& field, int scene_id,
-                         const std::vector<int>& ids) {
+  auto check_views = [&](const std::string& field, int scene_id, const std::vector<int>& ids) {
     const SceneAnnotations& s = scenes.at(scene_id);
     for (int id : ids) {
       if (!s.camera.count(id)) {
-        throw BadInput(file, field,
-                       "image " + std::to_string(id) + " is not in scene " +
-                           std::to_string(scene_id));
+        throw BadInput(
+            file, field,
+            "image " + std::to_string(id) + " is not in scene " + std::to_string(scene_id));
       }
     }
   };
-  auto check = [&](const std::string& field, int scene_id, int inst_id,
-                   int obj_id, const std::vector<int>& views) {
+  auto check = [&](const std::string& field, int scene_id, int inst_id, int obj_id,
+                   const std::vector<int>& views) {
     auto it = scenes.find(scene_id);
     if (it == scenes.end()) {
-      throw BadInput(
-          file, field + ".scene_id",
-          "scene " + std::to_string(scene_id) + " is not in the dataset");
+      throw BadInput(file, field + ".scene_id",
+                     "scene " + std::to_string(scene_id) + " is not in the dataset");
     }
     const SceneGtEllipsoid& gt = it->second.ellipsoids;
     if (inst_id >= static_cast<int>(gt.size())) {
       throw BadInput(file, field + ".inst_id",
-                     "scene " + std::to_string(scene_id) + " has " +
-                         std::to_string(gt.size()) + " instances, no " +
-                         std::to_string(inst_id));
+                     "scene " + std::to_string(scene_id) + " has " + std::to_string(gt.size()) +
+                         " instances, no " + std::to_string(inst_id));
     }
     if (gt[inst_id].obj_id != obj_id) {
       throw BadInput(file, field + ".obj_id",
                      "instance " + std::to_string(inst_id) + " is object " +
-                         std::to_string(gt[inst_id].obj_id) + ", not " +
-                         std::to_string(obj_id));
+                         std::to_string(gt[inst_id].obj_id) + ", not " + std::to_string(obj_id));
     }
     check_views(field + ".views_used", scene_id, views);
   };
   for (const auto& [scene_id, ids] : f.views) {
     if (!scenes.count(scene_id)) {
-      throw BadInput(
-          file, "views",
-          "scene " + std::to_string(scene_id) + " is not in the dataset");
+      throw BadInput(file, "views", "scene " + std::to_string(scene_id) + " is not in the dataset");
     }
     check_views("views", scene_id, ids);
   }
   for (size_t i = 0; i < f.estimates.size(); ++i) {
     const EstimateEntry& e = f.estimates[i];
-    check("estimates[" + std::to_string(i) + "]", e.scene_id, e.inst_id,
-          e.obj_id, e.views_used);
+    check("estimates[" + std::to_string(i) + "]", e.scene_id, e.inst_id, e.obj_id, e.views_used);
   }
   for (size_t i = 0; i < f.failed.size(); ++i) {
     const FailedEstimate& e = f.failed[i];
-    check("failed[" + std::to_string(i) + "]", e.scene_id, e.inst_id, e.obj_id,
-          e.views_used);
+    check("failed[" + std::to_string(i) + "]", e.scene_id, e.inst_id, e.obj_id, e.views_used);
   }
 }
 

@@ -70,12 +70,10 @@ EstimatesFile ReadEstimates(const std::filesystem::path& path);
 // The scenes of a dataset: DATASET/SPLIT/SSSSSS folders, SPLIT from
 // dataset.json's config.split when present, else the one folder holding
 // scene folders (BadInput naming the dataset when there is none or several).
-std::map<int, std::filesystem::path> ListScenes(
-    const std::filesystem::path& dataset);
+std::map<int, std::filesystem::path> ListScenes(const std::filesystem::path& dataset);
 
 // Every scene's annotations (ReadSceneAnnotations), by scene id.
-std::map<int, SceneAnnotations> ReadAllScenes(
-    const std::filesystem::path& dataset);
+std::map<int, SceneAnnotations> ReadAllScenes(const std::filesystem::path& dataset);
 
 // The image size from dataset.json's config (width, height); {0, 0} when
 // the dataset does not say.

@@ -39,8 +39,7 @@ class JsonChecker {
     Frame& f = frames_.back();
     f.key = k;
     if (!f.keys.insert(k).second) {
-      throw BadInput(file_, Path(),
-                     "duplicate key (a key may appear once in an object)");
+      throw BadInput(file_, Path(), "duplicate key (a key may appear once in an object)");
     }
     return true;
   }
@@ -151,8 +150,7 @@ bool IsUtf8(std::string_view s) {
   return true;
 }
 
-std::string DumpMemberLines(
-    const std::vector<std::pair<std::string, Json>>& members) {
+std::string DumpMemberLines(const std::vector<std::pair<std::string, Json>>& members) {
   std::string out = "{\n";
   for (size_t i = 0; i < members.size(); ++i) {
     out += "  " + Quote(members[i].first) + ": " + members[i].second.dump();
@@ -175,9 +173,8 @@ std::string JsonField::Child(const std::string& key) const {
 }
 
 void JsonField::Fail(const std::string& expected) const {
-  throw BadInput(
-      file_, path_,
-      "expected " + expected + ", found " + std::string(value_->type_name()));
+  throw BadInput(file_, path_,
+                 "expected " + expected + ", found " + std::string(value_->type_name()));
 }
 
 JsonField JsonField::operator[](const std::string& key) const {
@@ -211,18 +208,15 @@ std::vector<std::pair<int, JsonField>> JsonField::IdMembers() const {
   std::vector<std::pair<int, JsonField>> out;
   for (auto it = value_->begin(); it != value_->end(); ++it) {
     const std::string& key = it.key();
-    const bool digits =
-        !key.empty() && key.size() <= 9 &&
-        key.find_first_not_of("0123456789") == std::string::npos &&
-        (key.size() == 1 || key[0] != '0');
+    const bool digits = !key.empty() && key.size() <= 9 &&
+                        key.find_first_not_of("0123456789") == std::string::npos &&
+                        (key.size() == 1 || key[0] != '0');
     if (!digits) {
-      throw BadInput(file_, Child(key),
-                     "expected a decimal id as key (\"0\", \"1\", ...)");
+      throw BadInput(file_, Child(key), "expected a decimal id as key (\"0\", \"1\", ...)");
     }
     out.emplace_back(std::stoi(key), JsonField(*it, file_, Child(key)));
   }
-  std::sort(out.begin(), out.end(),
-            [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   return out;
 }
 
@@ -237,8 +231,8 @@ double JsonField::NumberIn(double lo, double hi) const {
   const double v = Number();
   if (!(v >= lo && v <= hi)) {
     throw BadInput(file_, path_,
-                   "expected a number in [" + Json(lo).dump() + ", " +
-                       Json(hi).dump() + "], found " + ShortValue(value_->dump()));
+                   "expected a number in [" + Json(lo).dump() + ", " + Json(hi).dump() +
+                       "], found " + ShortValue(value_->dump()));
   }
   return v;
 }
@@ -257,15 +251,13 @@ int64_t JsonField::Integer(int64_t lo, int64_t hi) const {
   }
   if (!in_range || v < lo || v > hi) {
     throw BadInput(file_, path_,
-                   "expected an integer in [" + std::to_string(lo) + ", " +
-                       std::to_string(hi) + "], found " + ShortValue(value_->dump()));
+                   "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                       "], found " + ShortValue(value_->dump()));
   }
   return v;
 }
 
-int JsonField::Int(int lo, int hi) const {
-  return static_cast<int>(Integer(lo, hi));
-}
+int JsonField::Int(int lo, int hi) const { return static_cast<int>(Integer(lo, hi)); }
 
 uint64_t JsonField::Uint64() const {
   if (!value_->is_number_integer() ||
@@ -281,13 +273,11 @@ std::string JsonField::String() const {
 }
 
 void JsonField::ReadNumbers(int n, double* out) const {
-  const std::string expected =
-      "a list of " + std::to_string(n) + " finite numbers";
+  const std::string expected = "a list of " + std::to_string(n) + " finite numbers";
   if (!value_->is_array() || value_->size() != static_cast<size_t>(n)) {
     if (value_->is_array()) {
-      throw BadInput(
-          file_, path_,
-          expected + ", found a list of " + std::to_string(value_->size()));
+      throw BadInput(file_, path_,
+                     expected + ", found a list of " + std::to_string(value_->size()));
     }
     Fail(expected);
   }
@@ -314,8 +304,7 @@ Eigen::Matrix3d JsonField::Matrix3() const {
 
 Eigen::Matrix3d JsonField::Rotation(double tol) const {
   const Eigen::Matrix3d R = Matrix3();
-  const double err =
-      (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  const double err = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (!(err <= tol) || R.determinant() <= 0) {
     throw BadInput(file_, path_,
                    "expected a rotation matrix (row-major, R^T R = I, det R "

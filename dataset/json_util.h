@@ -29,8 +29,8 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
-#include <utility>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "dataset/atomic_io.h"
@@ -42,16 +42,14 @@ using Json = nlohmann::json;
 inline constexpr int kMaxJsonDepth = 256;
 
 Json ParseJson(const std::string& text, const std::string& file);
-Json LoadJsonFile(const std::filesystem::path& path,
-                  const ReadLimit& limit = kAnyFileLimit);
+Json LoadJsonFile(const std::filesystem::path& path, const ReadLimit& limit = kAnyFileLimit);
 
 // Whether s is well-formed UTF-8 (what a JSON string must hold; nlohmann
 // throws type_error.316 when asked to write anything else).
 bool IsUtf8(std::string_view s);
 
 // "{\n  \"k\": v,\n  ...\n}\n" and "[\n  v,\n  ...\n]\n".
-std::string DumpMemberLines(
-    const std::vector<std::pair<std::string, Json>>& members);
+std::string DumpMemberLines(const std::vector<std::pair<std::string, Json>>& members);
 std::string DumpElementLines(const std::vector<Json>& elements);
 
 class JsonField {
@@ -79,8 +77,7 @@ class JsonField {
   double NumberIn(double lo, double hi) const;
   int64_t Integer(int64_t lo = std::numeric_limits<int64_t>::min(),
                   int64_t hi = std::numeric_limits<int64_t>::max()) const;
-  int Int(int lo = std::numeric_limits<int>::min(),
-          int hi = std::numeric_limits<int>::max()) const;
+  int Int(int lo = std::numeric_limits<int>::min(), int hi = std::numeric_limits<int>::max()) const;
   uint64_t Uint64() const;
   std::string String() const;
 
@@ -115,8 +112,7 @@ class JsonOut {
   Json Number(double v, const std::string& field) const;
   // Row-major list of the matrix's entries.
   template <typename Derived>
-  Json Matrix(const Eigen::MatrixBase<Derived>& m,
-              const std::string& field) const {
+  Json Matrix(const Eigen::MatrixBase<Derived>& m, const std::string& field) const {
     Json out = Json::array();
     for (Eigen::Index r = 0; r < m.rows(); ++r) {
       for (Eigen::Index c = 0; c < m.cols(); ++c) {
@@ -125,8 +121,7 @@ class JsonOut {
     }
     return out;
   }
-  [[noreturn]] void Fail(const std::string& field,
-                         const std::string& message) const;
+  [[noreturn]] void Fail(const std::string& field, const std::string& message) const;
 
  private:
   std::string file_;

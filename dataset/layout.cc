@@ -14,8 +14,7 @@ std::string Pad6(int64_t id) {
   return buf;
 }
 
-fs::path SceneDir(const fs::path& root, const std::string& split,
-                  int scene_id) {
+fs::path SceneDir(const fs::path& root, const std::string& split, int scene_id) {
   return root / split / Pad6(scene_id);
 }
 
@@ -32,8 +31,7 @@ fs::path MaskPath(const fs::path& scene_dir, int im_id, int gt_index) {
 }
 
 fs::path MaskVisibPath(const fs::path& scene_dir, int im_id, int gt_index) {
-  return scene_dir / "mask_visib" /
-         (Pad6(im_id) + "_" + Pad6(gt_index) + ".png");
+  return scene_dir / "mask_visib" / (Pad6(im_id) + "_" + Pad6(gt_index) + ".png");
 }
 
 void CreateSceneFolders(const fs::path& scene_dir) {
@@ -47,9 +45,7 @@ void CreateSceneFolders(const fs::path& scene_dir) {
   }
 }
 
-fs::path ModelsInfoPath(const fs::path& root) {
-  return root / kModelsDirName / kModelsInfoName;
-}
+fs::path ModelsInfoPath(const fs::path& root) { return root / kModelsDirName / kModelsInfoName; }
 
 fs::path ModelPlyPath(const fs::path& root, int obj_id) {
   return root / kModelsDirName / ("obj_" + Pad6(obj_id) + ".ply");

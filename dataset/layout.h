@@ -40,18 +40,15 @@ inline constexpr char kSceneGtEllipsoidName[] = "scene_gt_ellipsoid.json";
 std::string Pad6(int64_t id);
 
 // DATASET/SPLIT/SSSSSS
-std::filesystem::path SceneDir(const std::filesystem::path& root,
-                               const std::string& split, int scene_id);
+std::filesystem::path SceneDir(const std::filesystem::path& root, const std::string& split,
+                               int scene_id);
 
 // Files inside a scene folder.
-std::filesystem::path RgbPath(const std::filesystem::path& scene_dir,
-                              int im_id);
-std::filesystem::path DepthPath(const std::filesystem::path& scene_dir,
-                                int im_id);
-std::filesystem::path MaskPath(const std::filesystem::path& scene_dir,
-                               int im_id, int gt_index);
-std::filesystem::path MaskVisibPath(const std::filesystem::path& scene_dir,
-                                    int im_id, int gt_index);
+std::filesystem::path RgbPath(const std::filesystem::path& scene_dir, int im_id);
+std::filesystem::path DepthPath(const std::filesystem::path& scene_dir, int im_id);
+std::filesystem::path MaskPath(const std::filesystem::path& scene_dir, int im_id, int gt_index);
+std::filesystem::path MaskVisibPath(const std::filesystem::path& scene_dir, int im_id,
+                                    int gt_index);
 
 // Creates scene_dir and its rgb, depth, mask and mask_visib folders
 // (kFailure naming the folder on error).
@@ -59,8 +56,7 @@ void CreateSceneFolders(const std::filesystem::path& scene_dir);
 
 // Top-level files.
 std::filesystem::path ModelsInfoPath(const std::filesystem::path& root);
-std::filesystem::path ModelPlyPath(const std::filesystem::path& root,
-                                   int obj_id);
+std::filesystem::path ModelPlyPath(const std::filesystem::path& root, int obj_id);
 std::filesystem::path CocoInstancesPath(const std::filesystem::path& root,
                                         const std::string& split);
 

@@ -19,20 +19,17 @@ namespace {
 bool IsHex64(const std::string& s) {
   if (s.size() != 64) return false;
   for (char c : s) {
-    if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f') ||
-          (c >= 'A' && c <= 'F'))) {
+    if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f') || (c >= 'A' && c <= 'F'))) {
       return false;
     }
   }
   return true;
 }
 
-std::vector<std::string> HashAll(const fs::path& dir,
-                                 const std::vector<std::string>& paths) {
+std::vector<std::string> HashAll(const fs::path& dir, const std::vector<std::string>& paths) {
   std::vector<std::string> hashes(paths.size());
-  tbb::parallel_for(size_t{0}, paths.size(), [&](size_t i) {
-    hashes[i] = Sha256FileHex(dir / paths[i]);
-  });
+  tbb::parallel_for(size_t{0}, paths.size(),
+                    [&](size_t i) { hashes[i] = Sha256FileHex(dir / paths[i]); });
   return hashes;
 }
 
@@ -85,8 +82,7 @@ std::string FormatManifest(const std::vector<ManifestEntry>& entries) {
   return out;
 }
 
-std::vector<ManifestEntry> ParseManifest(const std::string& text,
-                                         const std::string& file) {
+std::vector<ManifestEntry> ParseManifest(const std::string& text, const std::string& file) {
   std::vector<ManifestEntry> out;
   size_t pos = 0;
   int line_no = 0;
@@ -99,19 +95,17 @@ std::vector<ManifestEntry> ParseManifest(const std::string& text,
     const std::string field = "line " + std::to_string(line_no);
     if (line.size() < 67 || !IsHex64(line.substr(0, 64)) || line[64] != ' ' ||
         (line[65] != ' ' && line[65] != '*')) {
-      throw BadInput(file, field,
-                     "expected \"<64 hex digits>  <relative path>\"");
+      throw BadInput(file, field, "expected \"<64 hex digits>  <relative path>\"");
     }
     ManifestEntry e{line.substr(0, 64), line.substr(66)};
     std::transform(e.sha256.begin(), e.sha256.end(), e.sha256.begin(),
                    [](char c) { return c >= 'A' && c <= 'F' ? c + 32 : c; });
     const fs::path p(e.path);
-    const bool escapes = std::any_of(
-        p.begin(), p.end(), [](const fs::path& part) { return part == ".."; });
+    const bool escapes =
+        std::any_of(p.begin(), p.end(), [](const fs::path& part) { return part == ".."; });
     if (p.is_absolute() || escapes || e.path.back() == '\r') {
       throw BadInput(file, field,
-                     "expected a relative path inside the dataset, got \"" +
-                         e.path + "\"");
+                     "expected a relative path inside the dataset, got \"" + e.path + "\"");
     }
     out.push_back(std::move(e));
   }
@@ -158,8 +152,7 @@ ManifestCheck VerifyManifest(const fs::path& dir) {
   }
   const std::vector<std::string> hashes = HashAll(dir, to_hash);
   for (size_t i = 0; i < to_hash.size(); ++i) {
-    if (hashes[i] != expected[to_hash[i]])
-      check.mismatched.push_back(to_hash[i]);
+    if (hashes[i] != expected[to_hash[i]]) check.mismatched.push_back(to_hash[i]);
   }
   for (const auto& [p, h] : expected) {
     if (!std::binary_search(on_disk.begin(), on_disk.end(), p)) {

@@ -30,8 +30,7 @@ std::string FormatManifest(const std::vector<ManifestEntry>& entries);
 
 // BadInput naming `file` and the line for a malformed manifest. Accepts the
 // binary-mode marker "<hash> *<path>" too.
-std::vector<ManifestEntry> ParseManifest(const std::string& text,
-                                         const std::string& file);
+std::vector<ManifestEntry> ParseManifest(const std::string& text, const std::string& file);
 
 // Computes and writes dir/MANIFEST.sha256; returns the dataset hash.
 std::string WriteManifest(const std::filesystem::path& dir);
@@ -43,9 +42,7 @@ struct ManifestCheck {
   std::vector<std::string> missing;     // listed, not on disk
   std::vector<std::string> mismatched;  // on disk, different bytes
   std::vector<std::string> extra;       // on disk, not listed
-  bool ok() const {
-    return missing.empty() && mismatched.empty() && extra.empty();
-  }
+  bool ok() const { return missing.empty() && mismatched.empty() && extra.empty(); }
   // One line per problem, e.g. "mismatched: train/000000/rgb/000000.png".
   std::string Summary() const;
 };

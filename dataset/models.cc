@@ -17,9 +17,8 @@ namespace {
 constexpr const char* kAxisNames[3] = {"x", "y", "z"};
 
 void AppendLE32(std::string* out, uint32_t v) {
-  const char b[4] = {
-      static_cast<char>(v & 0xff), static_cast<char>((v >> 8) & 0xff),
-      static_cast<char>((v >> 16) & 0xff), static_cast<char>((v >> 24) & 0xff)};
+  const char b[4] = {static_cast<char>(v & 0xff), static_cast<char>((v >> 8) & 0xff),
+                     static_cast<char>((v >> 16) & 0xff), static_cast<char>((v >> 24) & 0xff)};
   out->append(b, 4);
 }
 
@@ -29,13 +28,9 @@ void AppendFloat(std::string* out, float f) {
   AppendLE32(out, bits);
 }
 
-void AppendByte(std::string* out, uint8_t b) {
-  out->push_back(static_cast<char>(b));
-}
+void AppendByte(std::string* out, uint8_t b) { out->push_back(static_cast<char>(b)); }
 
-[[noreturn]] void PlyFail(const std::string& message) {
-  throw Failure("PLY: " + message);
-}
+[[noreturn]] void PlyFail(const std::string& message) { throw Failure("PLY: " + message); }
 
 }  // namespace
 
@@ -113,8 +108,7 @@ std::string EncodePly(const PlyMesh& mesh) {
   const bool has_normals = !mesh.normals.empty();
   const bool has_colors = !mesh.colors.empty();
   const bool has_uvs = !mesh.uvs.empty();
-  if ((has_normals && mesh.normals.size() != n) ||
-      (has_colors && mesh.colors.size() != n) ||
+  if ((has_normals && mesh.normals.size() != n) || (has_colors && mesh.colors.size() != n) ||
       (has_uvs && mesh.uvs.size() != n)) {
     PlyFail("normals, colours and UVs must be empty or one per vertex");
   }
@@ -137,8 +131,7 @@ std::string EncodePly(const PlyMesh& mesh) {
   header += "element face " + std::to_string(mesh.triangles.size()) + "\n";
   header += "property list uchar int vertex_indices\nend_header\n";
 
-  size_t vertex_bytes =
-      12 + (has_normals ? 12 : 0) + (has_colors ? 3 : 0) + (has_uvs ? 8 : 0);
+  size_t vertex_bytes = 12 + (has_normals ? 12 : 0) + (has_colors ? 3 : 0) + (has_uvs ? 8 : 0);
   std::string out = header;
   out.reserve(header.size() + n * vertex_bytes + mesh.triangles.size() * 13);
   for (size_t i = 0; i < n; ++i) {
@@ -153,8 +146,7 @@ std::string EncodePly(const PlyMesh& mesh) {
       for (int k = 0; k < 3; ++k) {
         const float c = mesh.colors[i][k];
         if (!std::isfinite(c)) PlyFail("colour not finite");
-        AppendByte(&out, static_cast<uint8_t>(
-                             std::lround(std::clamp(c, 0.0f, 1.0f) * 255)));
+        AppendByte(&out, static_cast<uint8_t>(std::lround(std::clamp(c, 0.0f, 1.0f) * 255)));
       }
     }
     if (has_uvs) {
@@ -168,8 +160,8 @@ std::string EncodePly(const PlyMesh& mesh) {
     for (int k = 0; k < 3; ++k) {
       const int v = mesh.triangles[f][k];
       if (v < 0 || static_cast<size_t>(v) >= n) {
-        PlyFail("triangle " + std::to_string(f) + " has index " +
-                std::to_string(v) + " outside [0, " + std::to_string(n) + ")");
+        PlyFail("triangle " + std::to_string(f) + " has index " + std::to_string(v) +
+                " outside [0, " + std::to_string(n) + ")");
       }
       AppendLE32(&out, static_cast<uint32_t>(v));
     }

@@ -15,7 +15,7 @@ enum class Format { kAscii, kLittle, kBig };
 
 struct Property {
   std::string name;
-  int size = 0;  // bytes of the scalar (or of the list's items)
+  int size = 0;     // bytes of the scalar (or of the list's items)
   char kind = 'f';  // 'i' signed, 'u' unsigned, 'f' floating
   bool list = false;
   int count_size = 0;
@@ -33,10 +33,10 @@ bool ScalarType(const std::string& t, int* size, char* kind) {
     const char* name;
     int size;
     char kind;
-  } kTypes[] = {{"char", 1, 'i'},    {"int8", 1, 'i'},    {"uchar", 1, 'u'},  {"uint8", 1, 'u'},
-                {"short", 2, 'i'},   {"int16", 2, 'i'},   {"ushort", 2, 'u'}, {"uint16", 2, 'u'},
-                {"int", 4, 'i'},     {"int32", 4, 'i'},   {"uint", 4, 'u'},   {"uint32", 4, 'u'},
-                {"float", 4, 'f'},   {"float32", 4, 'f'}, {"double", 8, 'f'}, {"float64", 8, 'f'}};
+  } kTypes[] = {{"char", 1, 'i'},  {"int8", 1, 'i'},    {"uchar", 1, 'u'},  {"uint8", 1, 'u'},
+                {"short", 2, 'i'}, {"int16", 2, 'i'},   {"ushort", 2, 'u'}, {"uint16", 2, 'u'},
+                {"int", 4, 'i'},   {"int32", 4, 'i'},   {"uint", 4, 'u'},   {"uint32", 4, 'u'},
+                {"float", 4, 'f'}, {"float32", 4, 'f'}, {"double", 8, 'f'}, {"float64", 8, 'f'}};
   for (const auto& k : kTypes)
     if (t == k.name) {
       *size = k.size;
@@ -117,10 +117,14 @@ std::vector<Eigen::Vector3d> ReadPlyVertices(const std::filesystem::path& path) 
     if (word == "format") {
       std::string f;
       in >> f;
-      if (f == "ascii") format = Format::kAscii;
-      else if (f == "binary_little_endian") format = Format::kLittle;
-      else if (f == "binary_big_endian") format = Format::kBig;
-      else throw BadInput(file, "header", "unknown PLY format \"" + ShortValue(f) + "\"");
+      if (f == "ascii")
+        format = Format::kAscii;
+      else if (f == "binary_little_endian")
+        format = Format::kLittle;
+      else if (f == "binary_big_endian")
+        format = Format::kBig;
+      else
+        throw BadInput(file, "header", "unknown PLY format \"" + ShortValue(f) + "\"");
       have_format = true;
     } else if (word == "element") {
       Element e;
@@ -200,7 +204,8 @@ std::vector<Eigen::Vector3d> ReadPlyVertices(const std::filesystem::path& path) 
           if (need > bytes.size() - pos) throw BadInput(file, field, "truncated");
           if (is_vertex)
             for (int a = 0; a < 3; ++a)
-              if (xyz[a] == static_cast<int>(k)) values[a] = ReadBinary(&bytes[pos], p.size, p.kind, swap);
+              if (xyz[a] == static_cast<int>(k))
+                values[a] = ReadBinary(&bytes[pos], p.size, p.kind, swap);
           pos += need;
         }
       }

@@ -64,8 +64,7 @@ struct EncodeJob {
 };
 
 bool EncodeRaw(const EncodeJob& job, ErrorState* err) {
-  png_structp png =
-      png_create_write_struct(PNG_LIBPNG_VER_STRING, err, OnError, OnWarning);
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, err, OnError, OnWarning);
   if (png == nullptr) return false;
   png_infop info = png_create_info_struct(png);
   if (info == nullptr) {
@@ -77,9 +76,8 @@ bool EncodeRaw(const EncodeJob& job, ErrorState* err) {
     return false;
   }
   png_set_write_fn(png, job.out, OnWrite, OnFlush);
-  png_set_IHDR(png, info, job.width, job.height, job.bit_depth, job.color_type,
-               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
-               PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, job.width, job.height, job.bit_depth, job.color_type, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   if (job.options.zlib_level >= 0) {
     png_set_compression_level(png, job.options.zlib_level);
   }
@@ -95,15 +93,12 @@ bool EncodeRaw(const EncodeJob& job, ErrorState* err) {
   return true;
 }
 
-std::string Encode(int width, int height, int bit_depth, int color_type,
-                   int channels, const void* pixels, size_t size_bytes,
-                   const PngOptions& options) {
-  const size_t row_bytes =
-      static_cast<size_t>(width) * channels * (bit_depth / 8);
+std::string Encode(int width, int height, int bit_depth, int color_type, int channels,
+                   const void* pixels, size_t size_bytes, const PngOptions& options) {
+  const size_t row_bytes = static_cast<size_t>(width) * channels * (bit_depth / 8);
   if (width <= 0 || height <= 0 || size_bytes != row_bytes * height) {
-    throw Failure("EncodePng: image of " + std::to_string(width) + "x" +
-                  std::to_string(height) + " with " +
-                  std::to_string(size_bytes) + " bytes of data");
+    throw Failure("EncodePng: image of " + std::to_string(width) + "x" + std::to_string(height) +
+                  " with " + std::to_string(size_bytes) + " bytes of data");
   }
   if (options.zlib_level < -1 || options.zlib_level > 9) {
     throw Failure("EncodePng: zlib level must be -1..9");
@@ -111,14 +106,9 @@ std::string Encode(int width, int height, int bit_depth, int color_type,
   std::string out;
   out.reserve(size_bytes / 2 + 1024);
   ErrorState err;
-  const EncodeJob job{width,
-                      height,
-                      bit_depth,
-                      color_type,
-                      static_cast<const uint8_t*>(pixels),
-                      row_bytes,
-                      options,
-                      &out};
+  const EncodeJob job{
+      width,     height,  bit_depth, color_type, static_cast<const uint8_t*>(pixels),
+      row_bytes, options, &out};
   if (!EncodeRaw(job, &err)) {
     throw Failure(std::string("PNG encoding failed: ") + err.message);
   }
@@ -168,8 +158,7 @@ const char* ColorTypeName(int color_type) {
 }
 
 bool DecodeRaw(Source* src, Want want, Decoded* out, ErrorState* err) {
-  png_structp png =
-      png_create_read_struct(PNG_LIBPNG_VER_STRING, err, OnError, OnWarning);
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, err, OnError, OnWarning);
   if (png == nullptr) return false;
   png_infop info = png_create_info_struct(png);
   if (info == nullptr) {
@@ -188,10 +177,10 @@ bool DecodeRaw(Source* src, Want want, Decoded* out, ErrorState* err) {
   // limit did not stop it). None of them bears on the pixels we read: they
   // are skipped unread (the skip reads through OnRead, which stops at the
   // end of the bytes), and any other chunk is bounded to 8 MB.
-  static const png_byte kSkipped[] = {
-      'i', 'C', 'C', 'P', '\0', 'i', 'T', 'X', 't', '\0', 't', 'E', 'X', 't', '\0',
-      'z', 'T', 'X', 't', '\0', 's', 'P', 'L', 'T', '\0', 'e', 'X', 'I', 'f', '\0',
-      'p', 'C', 'A', 'L', '\0', 's', 'C', 'A', 'L', '\0'};
+  static const png_byte kSkipped[] = {'i', 'C', 'C', 'P', '\0', 'i', 'T', 'X', 't', '\0',
+                                      't', 'E', 'X', 't', '\0', 'z', 'T', 'X', 't', '\0',
+                                      's', 'P', 'L', 'T', '\0', 'e', 'X', 'I', 'f', '\0',
+                                      'p', 'C', 'A', 'L', '\0', 's', 'C', 'A', 'L', '\0'};
   png_set_keep_unknown_chunks(png, PNG_HANDLE_CHUNK_NEVER, kSkipped,
                               static_cast<int>(sizeof(kSkipped) / 5));
   png_set_chunk_malloc_max(png, kMaxPngChunkBytes);
@@ -210,8 +199,7 @@ bool DecodeRaw(Source* src, Want want, Decoded* out, ErrorState* err) {
   if (want == Want::kRgb8) {
     channels = 3;
     if (color_type == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
-    if (color_type == PNG_COLOR_TYPE_GRAY ||
-        color_type == PNG_COLOR_TYPE_GRAY_ALPHA) {
+    if (color_type == PNG_COLOR_TYPE_GRAY || color_type == PNG_COLOR_TYPE_GRAY_ALPHA) {
       if (bit_depth < 8) png_set_expand_gray_1_2_4_to_8(png);
       png_set_gray_to_rgb(png);
     }
@@ -220,8 +208,8 @@ bool DecodeRaw(Source* src, Want want, Decoded* out, ErrorState* err) {
   } else if (want == Want::kGray8) {
     if (!grey || bit_depth > 8) {
       std::snprintf(err->message, sizeof(err->message),
-                    "expected an 8-bit greyscale PNG (a mask), found %d-bit %s",
-                    bit_depth, ColorTypeName(color_type));
+                    "expected an 8-bit greyscale PNG (a mask), found %d-bit %s", bit_depth,
+                    ColorTypeName(color_type));
       png_destroy_read_struct(&png, &info, nullptr);
       return false;
     }
@@ -230,8 +218,8 @@ bool DecodeRaw(Source* src, Want want, Decoded* out, ErrorState* err) {
     bytes = 2;
     if (!grey || bit_depth != 16) {
       std::snprintf(err->message, sizeof(err->message),
-                    "expected a 16-bit greyscale PNG (depth), found %d-bit %s",
-                    bit_depth, ColorTypeName(color_type));
+                    "expected a 16-bit greyscale PNG (depth), found %d-bit %s", bit_depth,
+                    ColorTypeName(color_type));
       png_destroy_read_struct(&png, &info, nullptr);
       return false;
     }
@@ -283,12 +271,11 @@ bool DecodeRaw(Source* src, Want want, Decoded* out, ErrorState* err) {
 // Decodes into *image, reusing its buffer. On failure *image is left empty
 // (width and height 0), never half-filled.
 template <typename Image>
-void DecodeInto(const std::string& bytes, Want want, const std::string& file,
-                Image* image, int rows_needed = -1) {
+void DecodeInto(const std::string& bytes, Want want, const std::string& file, Image* image,
+                int rows_needed = -1) {
   image->width = image->height = 0;
   Source src{reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), 0};
-  if (bytes.size() < 8 ||
-      png_sig_cmp(reinterpret_cast<png_const_bytep>(bytes.data()), 0, 8) != 0) {
+  if (bytes.size() < 8 || png_sig_cmp(reinterpret_cast<png_const_bytep>(bytes.data()), 0, 8) != 0) {
     image->data.clear();
     throw BadInput(file, "", "not a PNG file");
   }
@@ -311,18 +298,18 @@ void DecodeInto(const std::string& bytes, Want want, const std::string& file,
 }  // namespace
 
 std::string EncodePng(const ImageRgb8& image, const PngOptions& options) {
-  return Encode(image.width, image.height, 8, PNG_COLOR_TYPE_RGB, 3,
-                image.data.data(), image.data.size(), options);
+  return Encode(image.width, image.height, 8, PNG_COLOR_TYPE_RGB, 3, image.data.data(),
+                image.data.size(), options);
 }
 
 std::string EncodePng(const ImageGray8& image, const PngOptions& options) {
-  return Encode(image.width, image.height, 8, PNG_COLOR_TYPE_GRAY, 1,
-                image.data.data(), image.data.size(), options);
+  return Encode(image.width, image.height, 8, PNG_COLOR_TYPE_GRAY, 1, image.data.data(),
+                image.data.size(), options);
 }
 
 std::string EncodePng(const ImageGray16& image, const PngOptions& options) {
-  return Encode(image.width, image.height, 16, PNG_COLOR_TYPE_GRAY, 1,
-                image.data.data(), image.data.size() * 2, options);
+  return Encode(image.width, image.height, 16, PNG_COLOR_TYPE_GRAY, 1, image.data.data(),
+                image.data.size() * 2, options);
 }
 
 void WritePng(const std::filesystem::path& path, const ImageRgb8& image,
@@ -384,8 +371,7 @@ void ReadPngGray16(const std::filesystem::path& path, ImageGray16* image) {
   DecodeInto(ReadFileBytes(path), Want::kGray16, path.string(), image);
 }
 
-ImageGray16 QuantiseDepth(int width, int height, const float* depth_mm,
-                          double depth_scale) {
+ImageGray16 QuantiseDepth(int width, int height, const float* depth_mm, double depth_scale) {
   if (!(depth_scale > 0) || !std::isfinite(depth_scale)) {
     throw Failure("QuantiseDepth: depth_scale must be positive");
   }

@@ -11,8 +11,8 @@ namespace fs = std::filesystem;
 namespace {
 
 template <typename Map>
-void CheckSameImages(const SceneCamera& camera, const Map& other,
-                     const fs::path& scene_dir, const char* other_name) {
+void CheckSameImages(const SceneCamera& camera, const Map& other, const fs::path& scene_dir,
+                     const char* other_name) {
   const std::string file = (scene_dir / other_name).string();
   for (const auto& entry : other) {
     if (!camera.count(entry.first)) {
@@ -22,21 +22,18 @@ void CheckSameImages(const SceneCamera& camera, const Map& other,
   }
   for (const auto& entry : camera) {
     if (!other.count(entry.first)) {
-      throw BadInput(
-          file, std::to_string(entry.first),
-          std::string("missing image (listed in ") + kSceneCameraName + ")");
+      throw BadInput(file, std::to_string(entry.first),
+                     std::string("missing image (listed in ") + kSceneCameraName + ")");
     }
   }
 }
 
 }  // namespace
 
-void CheckSceneConsistency(const SceneAnnotations& scene,
-                           const fs::path& scene_dir) {
+void CheckSceneConsistency(const SceneAnnotations& scene, const fs::path& scene_dir) {
   CheckSameImages(scene.camera, scene.gt, scene_dir, kSceneGtName);
   CheckSameImages(scene.camera, scene.gt_info, scene_dir, kSceneGtInfoName);
-  CheckSameImages(scene.camera, scene.gt_ellipse, scene_dir,
-                  kSceneGtEllipseName);
+  CheckSameImages(scene.camera, scene.gt_ellipse, scene_dir, kSceneGtEllipseName);
   const std::string info_file = (scene_dir / kSceneGtInfoName).string();
   const std::string ellipse_file = (scene_dir / kSceneGtEllipseName).string();
   for (const auto& [im_id, poses] : scene.gt) {
@@ -46,39 +43,34 @@ void CheckSceneConsistency(const SceneAnnotations& scene,
     const auto& ellipses = scene.gt_ellipse.at(im_id);
     if (infos.size() != n) {
       throw BadInput(info_file, key,
-                     "expected " + std::to_string(n) + " entries (as " +
-                         kSceneGtName + "), found " +
-                         std::to_string(infos.size()));
+                     "expected " + std::to_string(n) + " entries (as " + kSceneGtName +
+                         "), found " + std::to_string(infos.size()));
     }
     if (ellipses.size() != n) {
       throw BadInput(ellipse_file, key,
-                     "expected " + std::to_string(n) + " entries (as " +
-                         kSceneGtName + "), found " +
-                         std::to_string(ellipses.size()));
+                     "expected " + std::to_string(n) + " entries (as " + kSceneGtName +
+                         "), found " + std::to_string(ellipses.size()));
     }
     for (size_t g = 0; g < n; ++g) {
       const std::string field = key + "[" + std::to_string(g) + "].inst_id";
       const int inst = ellipses[g].inst_id;
       if (inst < 0 || static_cast<size_t>(inst) >= scene.ellipsoids.size()) {
         throw BadInput(ellipse_file, field,
-                       "expected an index into " +
-                           std::string(kSceneGtEllipsoidName) + " (0.." +
-                           std::to_string(scene.ellipsoids.size()) +
-                           "), found " + std::to_string(inst));
+                       "expected an index into " + std::string(kSceneGtEllipsoidName) + " (0.." +
+                           std::to_string(scene.ellipsoids.size()) + "), found " +
+                           std::to_string(inst));
       }
       if (scene.ellipsoids[inst].obj_id != poses[g].obj_id) {
         throw BadInput(ellipse_file, field,
                        "instance " + std::to_string(inst) + " has obj_id " +
-                           std::to_string(scene.ellipsoids[inst].obj_id) +
-                           " but " + kSceneGtName + " says " +
-                           std::to_string(poses[g].obj_id));
+                           std::to_string(scene.ellipsoids[inst].obj_id) + " but " + kSceneGtName +
+                           " says " + std::to_string(poses[g].obj_id));
       }
     }
   }
 }
 
-void WriteSceneAnnotations(const fs::path& scene_dir,
-                           const SceneAnnotations& scene) {
+void WriteSceneAnnotations(const fs::path& scene_dir, const SceneAnnotations& scene) {
   try {
     CheckSceneConsistency(scene, scene_dir);
   } catch (const Error& e) {

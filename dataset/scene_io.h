@@ -26,13 +26,11 @@ struct SceneAnnotations {
 
 // BadInput naming the file and field of the first disagreement; scene_dir
 // only names the files.
-void CheckSceneConsistency(const SceneAnnotations& scene,
-                           const std::filesystem::path& scene_dir);
+void CheckSceneConsistency(const SceneAnnotations& scene, const std::filesystem::path& scene_dir);
 
 // Checks consistency (as a kFailure: the writer's inputs are ours), then
 // writes the five JSON files into scene_dir (WriteFile: no rename).
-void WriteSceneAnnotations(const std::filesystem::path& scene_dir,
-                           const SceneAnnotations& scene);
+void WriteSceneAnnotations(const std::filesystem::path& scene_dir, const SceneAnnotations& scene);
 
 // Reads, validates and cross-checks the five files.
 SceneAnnotations ReadSceneAnnotations(const std::filesystem::path& scene_dir);

@@ -17,8 +17,7 @@ EVP_MD_CTX* Ctx(void* p) { return static_cast<EVP_MD_CTX*>(p); }
 }  // namespace
 
 Sha256::Sha256() : ctx_(EVP_MD_CTX_new()) {
-  if (ctx_ == nullptr ||
-      EVP_DigestInit_ex(Ctx(ctx_), EVP_sha256(), nullptr) != 1) {
+  if (ctx_ == nullptr || EVP_DigestInit_ex(Ctx(ctx_), EVP_sha256(), nullptr) != 1) {
     EVP_MD_CTX_free(Ctx(ctx_));
     throw Failure("SHA-256: cannot initialise OpenSSL digest");
   }
@@ -63,18 +62,16 @@ std::string Sha256FileHex(const std::filesystem::path& path) {
   // one, and opening a pipe that no process writes to would block for ever.
   struct stat st;
   if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
-    throw BadInput(path.string(), "",
-                   std::string("expected a file, found ") +
-                       (S_ISFIFO(st.st_mode)  ? "a named pipe"
-                        : S_ISDIR(st.st_mode) ? "a folder"
-                                              : "no regular file"));
-  }
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(
-      std::fopen(path.c_str(), "rb"), &std::fclose);
-  if (f == nullptr) {
     throw BadInput(
         path.string(), "",
-        std::string("cannot open for reading: ") + std::strerror(errno));
+        std::string("expected a file, found ") + (S_ISFIFO(st.st_mode)  ? "a named pipe"
+                                                  : S_ISDIR(st.st_mode) ? "a folder"
+                                                                        : "no regular file"));
+  }
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
+  if (f == nullptr) {
+    throw BadInput(path.string(), "",
+                   std::string("cannot open for reading: ") + std::strerror(errno));
   }
   Sha256 h;
   constexpr size_t kChunk = 1 << 18;
@@ -83,8 +80,7 @@ std::string Sha256FileHex(const std::filesystem::path& path) {
   while ((n = std::fread(buf.get(), 1, kChunk, f.get())) > 0) {
     h.Update(buf.get(), n);
   }
-  if (std::ferror(f.get()) != 0)
-    throw BadInput(path.string(), "", "read error");
+  if (std::ferror(f.get()) != 0) throw BadInput(path.string(), "", "read error");
   const auto d = h.Finish();
   return ToHex(d.data(), d.size());
 }

@@ -32,8 +32,7 @@ class JsonReader {
   double Number(const std::string& key, double fallback);
   double Positive(const std::string& key, double fallback);
   int64_t Integer(const std::string& key);
-  int64_t Integer(const std::string& key, int64_t fallback, int64_t min,
-                  int64_t max);
+  int64_t Integer(const std::string& key, int64_t fallback, int64_t min, int64_t max);
   std::string String(const std::string& key);
   std::string String(const std::string& key, const std::string& fallback);
   // One of the allowed strings.
@@ -42,11 +41,9 @@ class JsonReader {
   bool Bool(const std::string& key, bool fallback);
   // A fixed-size array of finite numbers.
   std::vector<double> Numbers(const std::string& key, size_t size);
-  std::optional<std::vector<double>> OptionalNumbers(const std::string& key,
-                                                     size_t size);
+  std::optional<std::vector<double>> OptionalNumbers(const std::string& key, size_t size);
   // A range: a number x (meaning [x, x]) or [lo, hi] with lo <= hi.
-  std::pair<double, double> Range(const std::string& key,
-                                  std::pair<double, double> fallback);
+  std::pair<double, double> Range(const std::string& key, std::pair<double, double> fallback);
 
   // Sub-readers for objects and arrays of objects.
   JsonReader Object(const std::string& key);

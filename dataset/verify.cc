@@ -17,16 +17,16 @@
 #include "dataset/dataset_info.h"
 #include "dataset/ellipse_gt.h"
 #include "dataset/estimates_file.h"
+#include "dataset/internal/verify_internal.h"
 #include "dataset/layout.h"
 #include "dataset/manifest.h"
 #include "dataset/models.h"
-#include "dataset/internal/verify_internal.h"
 #include "dataset/png_io.h"
 #include "dataset/scene_io.h"
 #include "dataset/sha256.h"
-#include "util/error.h"
 #include "geometry/offsets.h"
 #include "geometry/projection.h"
+#include "util/error.h"
 
 namespace occ {
 
@@ -45,8 +45,8 @@ std::string Num(double v) {
 }
 
 std::string BoxText(const Box& b) {
-  return "[" + std::to_string(b[0]) + ", " + std::to_string(b[1]) + ", " +
-         std::to_string(b[2]) + ", " + std::to_string(b[3]) + "]";
+  return "[" + std::to_string(b[0]) + ", " + std::to_string(b[1]) + ", " + std::to_string(b[2]) +
+         ", " + std::to_string(b[3]) + "]";
 }
 
 std::string Join(const std::set<std::string>& keys) {
@@ -57,8 +57,8 @@ std::string Join(const std::set<std::string>& keys) {
 
 // Members of `obj` that the format does not define (missing ones are the
 // readers' to report).
-void CheckMembers(const Json& obj, const std::set<std::string>& allowed,
-                  const fs::path& file, const std::string& path, Problems& p) {
+void CheckMembers(const Json& obj, const std::set<std::string>& allowed, const fs::path& file,
+                  const std::string& path, Problems& p) {
   if (!obj.is_object()) return;
   for (auto it = obj.begin(); it != obj.end(); ++it) {
     if (!allowed.count(it.key())) {
@@ -69,9 +69,8 @@ void CheckMembers(const Json& obj, const std::set<std::string>& allowed,
 }
 
 // {"IM": {...}} (scene_camera, models_info) or {"IM": [{...}, ...]}.
-void CheckIdMembers(const Json& root, bool lists,
-                    const std::set<std::string>& allowed, const fs::path& file,
-                    Problems& p) {
+void CheckIdMembers(const Json& root, bool lists, const std::set<std::string>& allowed,
+                    const fs::path& file, Problems& p) {
   if (!root.is_object()) return;
   for (auto it = root.begin(); it != root.end(); ++it) {
     if (!lists) {
@@ -80,8 +79,7 @@ void CheckIdMembers(const Json& root, bool lists,
     }
     if (!it->is_array()) continue;
     for (size_t i = 0; i < it->size(); ++i) {
-      CheckMembers((*it)[i], allowed, file,
-                   it.key() + "[" + std::to_string(i) + "]", p);
+      CheckMembers((*it)[i], allowed, file, it.key() + "[" + std::to_string(i) + "]", p);
     }
   }
 }
@@ -99,8 +97,7 @@ std::optional<Json> ParseForMembers(const std::string& text) {
 // sends a recursive reader round forever. Each is named, with its target.
 void CheckNoSymlinks(const fs::path& dir, Problems& p) {
   std::error_code ec;
-  fs::recursive_directory_iterator it(dir, fs::directory_options::none, ec),
-      end;
+  fs::recursive_directory_iterator it(dir, fs::directory_options::none, ec), end;
   for (; !ec && it != end; it.increment(ec)) {
     std::error_code lec;
     if (!it->is_symlink(lec)) continue;
@@ -108,8 +105,7 @@ void CheckNoSymlinks(const fs::path& dir, Problems& p) {
     const std::string target = fs::read_symlink(it->path(), tec).string();
     (void)fs::exists(it->path(), sec);  // sets sec for a link that loops
     std::string what = "a symbolic link (to \"" + ShortValue(target) + "\"";
-    if (sec && sec != std::errc::no_such_file_or_directory)
-      what += ", " + sec.message();
+    if (sec && sec != std::errc::no_such_file_or_directory) what += ", " + sec.message();
     Add(p, it->path(), "", what + "): a dataset holds files and folders only");
   }
   if (ec) Add(p, dir, "", "cannot list the dataset: " + ec.message());
@@ -145,16 +141,15 @@ void CheckManifestFile(const fs::path& dir, VerifyReport& r) {
     const std::string field = "line " + std::to_string(i + 1);
     if (line[65] != ' ') {
       Add(p, path, field,
-          "expected \"<sha256>  <path>\" (two spaces), found \"" +
-              line.substr(64, 2) + "\"");
+          "expected \"<sha256>  <path>\" (two spaces), found \"" + line.substr(64, 2) + "\"");
     }
     if (line.substr(0, 64) != entries[i].sha256) {
       Add(p, path, field, "expected a lower-case hex digest");
     }
     if (i > 0 && !(entries[i - 1].path < entries[i].path)) {
       Add(p, path, field,
-          "expected paths sorted bytewise, without repeats; found \"" +
-              entries[i].path + "\" after \"" + entries[i - 1].path + "\"");
+          "expected paths sorted bytewise, without repeats; found \"" + entries[i].path +
+              "\" after \"" + entries[i - 1].path + "\"");
     }
   }
   std::map<std::string, std::string> listed;
@@ -162,15 +157,12 @@ void CheckManifestFile(const fs::path& dir, VerifyReport& r) {
   Try(p, path, [&] {
     const ManifestCheck c = VerifyManifest(dir);
     for (const std::string& f : c.missing) {
-      Add(p, dir / f, "",
-          "listed in MANIFEST.sha256, expected on disk, found no such file");
+      Add(p, dir / f, "", "listed in MANIFEST.sha256, expected on disk, found no such file");
     }
     for (const std::string& f : c.mismatched) {
       std::string found = "?";
       Try(p, dir / f, [&] { found = Sha256FileHex(dir / f); });
-      Add(p, dir / f, "",
-          "sha256 expected " + listed[f] + " (MANIFEST.sha256), found " +
-              found);
+      Add(p, dir / f, "", "sha256 expected " + listed[f] + " (MANIFEST.sha256), found " + found);
     }
     for (const std::string& f : c.extra) {
       Add(p, dir / f, "", "not listed in MANIFEST.sha256 (a stray file)");
@@ -191,8 +183,7 @@ std::pair<int, int> CheckDatasetJson(const fs::path& dir, Problems& p) {
     const std::string text = ReadFileBytes(path);
     const DatasetInfo info = DecodeDatasetInfo(text, path.string());
     if (auto j = ParseForMembers(text)) {
-      CheckMembers(*j, {"config", "format", "occbench_version", "seed", "source"}, path,
-                   "", p);
+      CheckMembers(*j, {"config", "format", "occbench_version", "seed", "source"}, path, "", p);
     }
     const Json& c = info.config;
     const Json* img = &c;
@@ -200,8 +191,7 @@ std::pair<int, int> CheckDatasetJson(const fs::path& dir, Problems& p) {
     if (img->contains("width") && img->contains("height")) {
       const Json& w = (*img)["width"];
       const Json& h = (*img)["height"];
-      if (w.is_number_integer() && h.is_number_integer() && w.get<int>() > 0 &&
-          h.get<int>() > 0) {
+      if (w.is_number_integer() && h.is_number_integer() && w.get<int>() > 0 && h.get<int>() > 0) {
         size = {w.get<int>(), h.get<int>()};
       } else {
         Add(p, path, img == &c ? "config.width" : "config.image.width",
@@ -224,14 +214,13 @@ std::optional<ModelsInfo> CheckModels(const fs::path& dir, Problems& p) {
     const std::string text = ReadFileBytes(path);
     models = DecodeModelsInfo(text, path.string());
     if (auto j = ParseForMembers(text)) {
-      CheckIdMembers(*j, false,
-                     {"category", "diameter", "min_x", "min_y", "min_z",
-                      "size_x", "size_y", "size_z", "mvee"},
-                     path, p);
+      CheckIdMembers(
+          *j, false,
+          {"category", "diameter", "min_x", "min_y", "min_z", "size_x", "size_y", "size_z", "mvee"},
+          path, p);
       for (auto it = j->begin(); it != j->end(); ++it) {
         if (it->is_object() && it->contains("mvee")) {
-          CheckMembers((*it)["mvee"], {"R", "axes", "center"}, path,
-                       it.key() + ".mvee", p);
+          CheckMembers((*it)["mvee"], {"R", "axes", "center"}, path, it.key() + ".mvee", p);
         }
       }
     }
@@ -246,13 +235,11 @@ std::optional<ModelsInfo> CheckModels(const fs::path& dir, Problems& p) {
   }
   for (const auto& e : fs::directory_iterator(dir / kModelsDirName, ec)) {
     const std::string name = e.path().filename().string();
-    if (name.size() == 14 && name.rfind("obj_", 0) == 0 &&
-        name.substr(10) == ".ply") {
+    if (name.size() == 14 && name.rfind("obj_", 0) == 0 && name.substr(10) == ".ply") {
       const int id = std::atoi(name.substr(4, 6).c_str());
       if (!models->count(id)) {
         Add(p, e.path(), "",
-            "a model that models_info.json does not describe (obj_id " +
-                std::to_string(id) + ")");
+            "a model that models_info.json does not describe (obj_id " + std::to_string(id) + ")");
       }
     }
   }
@@ -270,8 +257,7 @@ SceneRead ReadScene(const fs::path& scene_dir, Problems& p) {
   SceneRead out;
   SceneAnnotations& s = out.s;
   bool ok = true;
-  auto read = [&](const char* name, bool lists,
-                  const std::set<std::string>& allowed, auto decode) {
+  auto read = [&](const char* name, bool lists, const std::set<std::string>& allowed, auto decode) {
     const fs::path path = scene_dir / name;
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) {
@@ -286,41 +272,30 @@ SceneRead ReadScene(const fs::path& scene_dir, Problems& p) {
       if (auto j = ParseForMembers(text)) {
         if (j->is_array()) {
           for (size_t i = 0; i < j->size(); ++i)
-            CheckMembers((*j)[i], allowed, path, "[" + std::to_string(i) + "]",
-                         p);
+            CheckMembers((*j)[i], allowed, path, "[" + std::to_string(i) + "]", p);
         } else {
           CheckIdMembers(*j, lists, allowed, path, p);
         }
       }
     });
   };
-  read(kSceneCameraName, false,
-       {"cam_K", "cam_R_w2c", "cam_t_w2c", "depth_scale"},
-       [&](const std::string& t, const std::string& f) {
-         s.camera = DecodeSceneCamera(t, f);
-       });
+  read(kSceneCameraName, false, {"cam_K", "cam_R_w2c", "cam_t_w2c", "depth_scale"},
+       [&](const std::string& t, const std::string& f) { s.camera = DecodeSceneCamera(t, f); });
   read(kSceneGtName, true, {"cam_R_m2c", "cam_t_m2c", "obj_id"},
-       [&](const std::string& t, const std::string& f) {
-         s.gt = DecodeSceneGt(t, f);
-       });
-  read(kSceneGtInfoName, true,
-       {"bbox_obj", "bbox_visib", "px_count_all", "px_count_valid",
-        "px_count_visib", "visib_fract"},
-       [&](const std::string& t, const std::string& f) {
-         s.gt_info = DecodeSceneGtInfo(t, f);
-       });
-  read(kSceneGtEllipseName, true,
-       {"Q", "ellipse", "inst_id", "s", "visib_fract"},
+       [&](const std::string& t, const std::string& f) { s.gt = DecodeSceneGt(t, f); });
+  read(
+      kSceneGtInfoName, true,
+      {"bbox_obj", "bbox_visib", "px_count_all", "px_count_valid", "px_count_visib", "visib_fract"},
+      [&](const std::string& t, const std::string& f) { s.gt_info = DecodeSceneGtInfo(t, f); });
+  read(kSceneGtEllipseName, true, {"Q", "ellipse", "inst_id", "s", "visib_fract"},
        [&](const std::string& t, const std::string& f) {
          s.gt_ellipse = DecodeSceneGtEllipse(t, f);
        });
-  read(kSceneGtEllipsoidName, false,
-       {"R", "axes", "center", "inst_id", "obj_id"},
+  read(kSceneGtEllipsoidName, false, {"R", "axes", "center", "inst_id", "obj_id"},
        [&](const std::string& t, const std::string& f) {
          s.ellipsoids = DecodeSceneGtEllipsoid(t, f);
        });
-  out.all_ok =
-      ok && Try(p, scene_dir, [&] { CheckSceneConsistency(s, scene_dir); });
+  out.all_ok = ok && Try(p, scene_dir, [&] { CheckSceneConsistency(s, scene_dir); });
   return out;
 }
 
@@ -330,8 +305,8 @@ bool Close(double a, double b, double tol) {
 
 // The JSON figures of one scene against each other and against the models.
 void CheckSceneFigures(const SceneAnnotations& s, const fs::path& scene_dir,
-                       const std::optional<ModelsInfo>& models,
-                       const fs::path& models_info, Problems& p) {
+                       const std::optional<ModelsInfo>& models, const fs::path& models_info,
+                       Problems& p) {
   const fs::path gt_file = scene_dir / kSceneGtName;
   const fs::path ell_file = scene_dir / kSceneGtEllipseName;
   std::set<int> axes_checked;  // instances (reported once, not per image)
@@ -341,45 +316,37 @@ void CheckSceneFigures(const SceneAnnotations& s, const fs::path& scene_dir,
     const auto& ells = s.gt_ellipse.at(im);
     std::set<int> seen;
     for (size_t g = 0; g < poses.size(); ++g) {
-      const std::string key =
-          std::to_string(im) + "[" + std::to_string(g) + "]";
+      const std::string key = std::to_string(im) + "[" + std::to_string(g) + "]";
       const GtEllipse& e = ells[g];
       const InstanceEllipsoid& inst = s.ellipsoids[e.inst_id];
       if (!seen.insert(e.inst_id).second) {
         Add(p, ell_file, key + ".inst_id",
-            "expected each instance once per image, found inst_id " +
-                std::to_string(e.inst_id) + " again");
+            "expected each instance once per image, found inst_id " + std::to_string(e.inst_id) +
+                " again");
       }
       if (models) {
         auto m = models->find(poses[g].obj_id);
         if (m == models->end()) {
           Add(p, gt_file, key + ".obj_id",
-              "expected an obj_id of models_info.json, found " +
-                  std::to_string(poses[g].obj_id));
+              "expected an obj_id of models_info.json, found " + std::to_string(poses[g].obj_id));
         } else {
-          const Eigen::Vector3d from_pose =
-              poses[g].R_m2c * m->second.mvee.center + poses[g].t_m2c;
-          const Eigen::Vector3d from_world =
-              cam.ToCamera(inst.ellipsoid.center);
+          const Eigen::Vector3d from_pose = poses[g].R_m2c * m->second.mvee.center + poses[g].t_m2c;
+          const Eigen::Vector3d from_world = cam.ToCamera(inst.ellipsoid.center);
           const double d = (from_pose - from_world).norm();
           if (d > 1e-3 + 1e-7 * from_world.norm()) {
             Add(p, gt_file, key + ".cam_t_m2c",
                 "expected the pose to carry the model's MVEE centre onto "
                 "instance " +
                     std::to_string(e.inst_id) +
-                    "'s ellipsoid (scene_gt_ellipsoid.json), found it " +
-                    Num(d) + " mm away");
+                    "'s ellipsoid (scene_gt_ellipsoid.json), found it " + Num(d) + " mm away");
           }
           const bool first_time = axes_checked.insert(e.inst_id).second;
           for (int k = 0; k < 3 && first_time; ++k) {
             if (!Close(m->second.mvee.axes[k], inst.ellipsoid.axes[k], 1e-6)) {
-              Add(p, scene_dir / kSceneGtEllipsoidName,
-                  "[" + std::to_string(e.inst_id) + "].axes",
-                  "expected the axes of obj_id " +
-                      std::to_string(poses[g].obj_id) + "'s MVEE (" +
-                      models_info.string() + "), found axis " +
-                      std::to_string(k) + " " + Num(inst.ellipsoid.axes[k]) +
-                      " vs " + Num(m->second.mvee.axes[k]));
+              Add(p, scene_dir / kSceneGtEllipsoidName, "[" + std::to_string(e.inst_id) + "].axes",
+                  "expected the axes of obj_id " + std::to_string(poses[g].obj_id) + "'s MVEE (" +
+                      models_info.string() + "), found axis " + std::to_string(k) + " " +
+                      Num(inst.ellipsoid.axes[k]) + " vs " + Num(m->second.mvee.axes[k]));
               break;
             }
           }
@@ -393,52 +360,43 @@ void CheckSceneFigures(const SceneAnnotations& s, const fs::path& scene_dir,
             "camera), found null");
       } else if (proj.status != ProjectionStatus::kEllipse && e.ellipse) {
         Add(p, ell_file, key + ".ellipse",
-            std::string("expected null (the ellipsoid is ") +
-                ToString(proj.status) + "), found an ellipse");
+            std::string("expected null (the ellipsoid is ") + ToString(proj.status) +
+                "), found an ellipse");
       } else if (e.ellipse) {
         const Ellipse& a = *e.ellipse;
         const Ellipse& b = *proj.ellipse;
         const double scale = 1e-6 * (1 + a.a);
-        bool same =
-            std::abs(a.cx - b.cx) <= scale && std::abs(a.cy - b.cy) <= scale &&
-            std::abs(a.a - b.a) <= scale && std::abs(a.b - b.b) <= scale;
+        bool same = std::abs(a.cx - b.cx) <= scale && std::abs(a.cy - b.cy) <= scale &&
+                    std::abs(a.a - b.a) <= scale && std::abs(a.b - b.b) <= scale;
         // The angle only matters when the ellipse is not nearly a circle.
         if (same && (a.a - a.b) > 1e-4 * a.a) {
-          same = std::abs(RectifiedAngleDifference(a.theta, b.theta)) *
-                     (a.a - a.b) <=
-                 scale;
+          same = std::abs(RectifiedAngleDifference(a.theta, b.theta)) * (a.a - a.b) <= scale;
         }
         if (!same) {
           Add(p, ell_file, key + ".ellipse",
-              "expected the projection of instance " +
-                  std::to_string(e.inst_id) + "'s ellipsoid [" + Num(b.cx) +
-                  ", " + Num(b.cy) + ", " + Num(b.a) + ", " + Num(b.b) + ", " +
-                  Num(b.theta) + "], found [" + Num(a.cx) + ", " + Num(a.cy) +
-                  ", " + Num(a.a) + ", " + Num(a.b) + ", " + Num(a.theta) +
-                  "]");
+              "expected the projection of instance " + std::to_string(e.inst_id) +
+                  "'s ellipsoid [" + Num(b.cx) + ", " + Num(b.cy) + ", " + Num(b.a) + ", " +
+                  Num(b.b) + ", " + Num(b.theta) + "], found [" + Num(a.cx) + ", " + Num(a.cy) +
+                  ", " + Num(a.a) + ", " + Num(a.b) + ", " + Num(a.theta) + "]");
         }
       }
       // Q and s from bbox_visib (SPEC section 2).
       const Box& bv = infos[g].bbox_visib;
       std::optional<Square> q;
       if (bv != kNoBox) {
-        const Square sq =
-            SquareFromBox(Eigen::Vector4d(bv[0], bv[1], bv[2], bv[3]));
+        const Square sq = SquareFromBox(Eigen::Vector4d(bv[0], bv[1], bv[2], bv[3]));
         if (sq.l > 0) q = sq;
       }
       if (q.has_value() != e.q.has_value()) {
         Add(p, ell_file, key + ".Q",
-            q ? "expected the square of bbox_visib " + BoxText(bv) +
-                    ", found null"
-              : "expected null (bbox_visib " + BoxText(bv) +
-                    " has no extent), found a square");
-      } else if (q &&
-                 !(Close(q->x, e.q->x, 1e-9) && Close(q->y, e.q->y, 1e-9) &&
-                   Close(q->l, e.q->l, 1e-9))) {
+            q ? "expected the square of bbox_visib " + BoxText(bv) + ", found null"
+              : "expected null (bbox_visib " + BoxText(bv) + " has no extent), found a square");
+      } else if (q && !(Close(q->x, e.q->x, 1e-9) && Close(q->y, e.q->y, 1e-9) &&
+                        Close(q->l, e.q->l, 1e-9))) {
         Add(p, ell_file, key + ".Q",
-            "expected [" + Num(q->x) + ", " + Num(q->y) + ", " + Num(q->l) +
-                "] (from bbox_visib " + BoxText(bv) + "), found [" +
-                Num(e.q->x) + ", " + Num(e.q->y) + ", " + Num(e.q->l) + "]");
+            "expected [" + Num(q->x) + ", " + Num(q->y) + ", " + Num(q->l) + "] (from bbox_visib " +
+                BoxText(bv) + "), found [" + Num(e.q->x) + ", " + Num(e.q->y) + ", " + Num(e.q->l) +
+                "]");
       }
       if (e.q && e.ellipse) {
         const double s_exp = VisibilityScale(*e.ellipse, *e.q);
@@ -448,13 +406,12 @@ void CheckSceneFigures(const SceneAnnotations& s, const fs::path& scene_dir,
                   (e.s ? Num(*e.s) : std::string("null")));
         }
       } else if (e.s) {
-        Add(p, ell_file, key + ".s",
-            "expected null (no Q or no ellipse), found " + Num(*e.s));
+        Add(p, ell_file, key + ".s", "expected null (no Q or no ellipse), found " + Num(*e.s));
       }
       if (!Close(e.visib_fract, infos[g].visib_fract, 1e-12)) {
         Add(p, ell_file, key + ".visib_fract",
-            "expected " + Num(infos[g].visib_fract) +
-                " (scene_gt_info.json), found " + Num(e.visib_fract));
+            "expected " + Num(infos[g].visib_fract) + " (scene_gt_info.json), found " +
+                Num(e.visib_fract));
       }
     }
   }
@@ -471,18 +428,14 @@ struct MaskStats {
     x1 = std::max(x1, u);
     y1 = std::max(y1, v);
   }
-  Box box() const {
-    return count == 0 ? kNoBox : Box{x0, y0, x1 - x0, y1 - y0};
-  }
+  Box box() const { return count == 0 ? kNoBox : Box{x0, y0, x1 - x0, y1 - y0}; }
 };
 
-bool SizeOk(int w, int h, std::pair<int, int> size, const fs::path& file,
-            Problems& p) {
+bool SizeOk(int w, int h, std::pair<int, int> size, const fs::path& file, Problems& p) {
   if (w == size.first && h == size.second) return true;
   Add(p, file, "",
-      "expected " + std::to_string(size.first) + "x" +
-          std::to_string(size.second) + " pixels (dataset.json), found " +
-          std::to_string(w) + "x" + std::to_string(h));
+      "expected " + std::to_string(size.first) + "x" + std::to_string(size.second) +
+          " pixels (dataset.json), found " + std::to_string(w) + "x" + std::to_string(h));
   return false;
 }
 
@@ -546,12 +499,12 @@ void CheckImage(const SceneAnnotations& s, const fs::path& scene_dir, int im,
     }
     if (sv.box() != info.bbox_visib) {
       Add(p, vpath, "",
-          "bounding box: expected " + BoxText(info.bbox_visib) + " (" +
-              field("bbox_visib") + "), found " + BoxText(sv.box()));
+          "bounding box: expected " + BoxText(info.bbox_visib) + " (" + field("bbox_visib") +
+              "), found " + BoxText(sv.box()));
     }
     const Box& bo = info.bbox_obj;
-    const bool obj_inside = bo != kNoBox && bo[0] >= 0 && bo[1] >= 0 &&
-                            bo[0] + bo[2] < W && bo[1] + bo[3] < H;
+    const bool obj_inside =
+        bo != kNoBox && bo[0] >= 0 && bo[1] >= 0 && bo[0] + bo[2] < W && bo[1] + bo[3] < H;
     if (obj_inside || bo == kNoBox) {
       if (sm.box() != bo) {
         Add(p, mpath, "",
@@ -559,45 +512,36 @@ void CheckImage(const SceneAnnotations& s, const fs::path& scene_dir, int im,
                 ", inside the image), found " + BoxText(sm.box()));
       }
     } else if (sm.count > 0 &&
-               (sm.x0 < bo[0] || sm.y0 < bo[1] || sm.x1 > bo[0] + bo[2] ||
-                sm.y1 > bo[1] + bo[3])) {
+               (sm.x0 < bo[0] || sm.y0 < bo[1] || sm.x1 > bo[0] + bo[2] || sm.y1 > bo[1] + bo[3])) {
       Add(p, mpath, "",
-          "bounding box: expected inside " + BoxText(bo) + " (" +
-              field("bbox_obj") + "), found " + BoxText(sm.box()));
+          "bounding box: expected inside " + BoxText(bo) + " (" + field("bbox_obj") + "), found " +
+              BoxText(sm.box()));
     }
     if (obj_inside && info.px_count_all != info.px_count_valid) {
       Add(p, info_file, key + ".px_count_all",
-          "expected " + std::to_string(info.px_count_valid) +
-              " (px_count_valid: bbox_obj " + BoxText(bo) +
-              " lies inside the image), found " +
-              std::to_string(info.px_count_all));
+          "expected " + std::to_string(info.px_count_valid) + " (px_count_valid: bbox_obj " +
+              BoxText(bo) + " lies inside the image), found " + std::to_string(info.px_count_all));
     }
     if (visible_outside > 0) {
       Add(p, vpath, "",
-          "expected visible pixels inside the amodal mask " +
-              mpath.filename().string() + ", found " +
-              std::to_string(visible_outside) + " outside it");
+          "expected visible pixels inside the amodal mask " + mpath.filename().string() +
+              ", found " + std::to_string(visible_outside) + " outside it");
     }
-    const double fract = info.px_count_all > 0
-                             ? double(info.px_count_visib) / info.px_count_all
-                             : 0.0;
+    const double fract =
+        info.px_count_all > 0 ? double(info.px_count_visib) / info.px_count_all : 0.0;
     if (!Close(info.visib_fract, fract, 1e-12)) {
       Add(p, info_file, key + ".visib_fract",
-          "expected px_count_visib / px_count_all = " + Num(fract) +
-              ", found " + Num(info.visib_fract));
+          "expected px_count_visib / px_count_all = " + Num(fract) + ", found " +
+              Num(info.visib_fract));
     }
   }
 }
 
 // Files in a scene folder that no annotation accounts for.
-void CheckSceneFiles(const SceneAnnotations& s, const fs::path& scene_dir,
-                     Problems& p) {
-  std::set<std::string> expected = {kSceneCameraName, kSceneGtName,
-                                    kSceneGtInfoName, kSceneGtEllipseName,
-                                    kSceneGtEllipsoidName};
-  auto rel = [&](const fs::path& f) {
-    return f.lexically_relative(scene_dir).generic_string();
-  };
+void CheckSceneFiles(const SceneAnnotations& s, const fs::path& scene_dir, Problems& p) {
+  std::set<std::string> expected = {kSceneCameraName, kSceneGtName, kSceneGtInfoName,
+                                    kSceneGtEllipseName, kSceneGtEllipsoidName};
+  auto rel = [&](const fs::path& f) { return f.lexically_relative(scene_dir).generic_string(); };
   for (const auto& [im, infos] : s.gt_info) {
     expected.insert(rel(RgbPath(scene_dir, im)));
     expected.insert(rel(DepthPath(scene_dir, im)));
@@ -626,23 +570,21 @@ void CheckSceneFiles(const SceneAnnotations& s, const fs::path& scene_dir,
 
 std::string VerifyReport::Summary(size_t max_lines) const {
   if (ok()) {
-    return "ok: " + std::to_string(images) + " images in " +
-           std::to_string(scenes) + " scenes, " + std::to_string(masks) +
-           " masks checked; " + std::to_string(files) +
+    return "ok: " + std::to_string(images) + " images in " + std::to_string(scenes) + " scenes, " +
+           std::to_string(masks) + " masks checked; " + std::to_string(files) +
            " files match the manifest\n";
   }
   std::string out;
   for (size_t i = 0; i < problems.size() && i < max_lines; ++i) {
-    out += Error(Error::Kind::kBadInput, problems[i].file, problems[i].field,
-                 problems[i].message)
+    out += Error(Error::Kind::kBadInput, problems[i].file, problems[i].field, problems[i].message)
                .what();
     out += "\n";
   }
   if (problems.size() > max_lines) {
     out += "... and " + std::to_string(problems.size() - max_lines) + " more\n";
   }
-  out += std::to_string(problems.size()) + " problem" +
-         (problems.size() == 1 ? "" : "s") + " found\n";
+  out +=
+      std::to_string(problems.size()) + " problem" + (problems.size() == 1 ? "" : "s") + " found\n";
   return out;
 }
 
@@ -700,8 +642,7 @@ VerifyReport VerifyDataset(const fs::path& dir, int threads) {
     r.images += static_cast<int64_t>(ims.size());
   }
   const std::string split =
-      scenes.empty() ? std::string()
-                     : scenes.begin()->second.parent_path().filename().string();
+      scenes.empty() ? std::string() : scenes.begin()->second.parent_path().filename().string();
   // Against every scene only: a broken scene was reported already.
   if (all_clean && !scenes.empty())
     VerifyCocoExport(dir, split, clean, size, p, models ? &*models : nullptr);

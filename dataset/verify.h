@@ -91,20 +91,16 @@ VerifyReport VerifyDataset(const std::filesystem::path& dir, int threads = 0);
 // against the scenes that read cleanly; nothing when the file is absent.
 // With `models` (models_info.json when it read), its categories too: one per
 // obj_id, supercategory the model's category.
-void VerifyCocoExport(const std::filesystem::path& dir,
-                      const std::string& split,
-                      const std::map<int, SceneAnnotations>& scenes,
-                      std::pair<int, int> size,
-                      std::vector<VerifyProblem>& problems,
-                      const ModelsInfo* models = nullptr);
+void VerifyCocoExport(const std::filesystem::path& dir, const std::string& split,
+                      const std::map<int, SceneAnnotations>& scenes, std::pair<int, int> size,
+                      std::vector<VerifyProblem>& problems, const ModelsInfo* models = nullptr);
 
 // VerifyDataset's check of camera.json, models_eval/ and
 // test_targets_bop19.json (dataset/verify_bop.cc). The images' cameras and
 // the test targets are compared with `scenes` (those that read cleanly); the
 // targets only when all_scenes (every scene read cleanly).
 void VerifyBopFiles(const std::filesystem::path& dir, const std::string& split,
-                    const std::map<int, SceneAnnotations>& scenes,
-                    bool all_scenes, std::pair<int, int> size,
-                    std::vector<VerifyProblem>& problems);
+                    const std::map<int, SceneAnnotations>& scenes, bool all_scenes,
+                    std::pair<int, int> size, std::vector<VerifyProblem>& problems);
 
 }  // namespace occ

@@ -12,10 +12,10 @@
 
 #include "dataset/atomic_io.h"
 #include "dataset/bop_dataset.h"
+#include "dataset/internal/verify_internal.h"
 #include "dataset/json_util.h"
 #include "dataset/layout.h"
 #include "dataset/verify.h"
-#include "dataset/internal/verify_internal.h"
 #include "util/error.h"
 
 namespace occ {
@@ -35,8 +35,8 @@ std::string Num(double v) {
 }
 
 // Members of obj outside `allowed` (missing ones are the reader's).
-void CheckMembers(const Json& obj, const std::set<std::string>& allowed,
-                  const fs::path& file, const std::string& path, Problems& p) {
+void CheckMembers(const Json& obj, const std::set<std::string>& allowed, const fs::path& file,
+                  const std::string& path, Problems& p) {
   if (!obj.is_object()) return;
   for (auto it = obj.begin(); it != obj.end(); ++it) {
     if (allowed.count(it.key())) continue;
@@ -47,18 +47,14 @@ void CheckMembers(const Json& obj, const std::set<std::string>& allowed,
   }
 }
 
-bool Same(double a, double b) {
-  return std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(b));
-}
+bool Same(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(b)); }
 
 std::string Rel(const fs::path& dir, const fs::path& file) {
   return file.lexically_relative(dir).generic_string();
 }
 
-void CheckCameraJson(const fs::path& dir,
-                     const std::map<int, SceneAnnotations>& scenes,
-                     const std::string& split, std::pair<int, int> size,
-                     Problems& p) {
+void CheckCameraJson(const fs::path& dir, const std::map<int, SceneAnnotations>& scenes,
+                     const std::string& split, std::pair<int, int> size, Problems& p) {
   const fs::path path = dir / kCameraJsonName;
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) {
@@ -72,8 +68,7 @@ void CheckCameraJson(const fs::path& dir,
         const std::string text = ReadFileBytes(path);
         c = DecodeCameraInfo(text, path.string());
         CheckMembers(ParseJson(text, path.string()),
-                     {"cx", "cy", "depth_scale", "fx", "fy", "height", "width"},
-                     path, "", p);
+                     {"cx", "cy", "depth_scale", "fx", "fy", "height", "width"}, path, "", p);
       })) {
     return;
   }
@@ -99,8 +94,7 @@ void CheckCameraJson(const fs::path& dir,
       {"fy", c.fy, [](const ImageCamera& i) { return i.camera.K(1, 1); }},
       {"cx", c.cx, [](const ImageCamera& i) { return i.camera.K(0, 2); }},
       {"cy", c.cy, [](const ImageCamera& i) { return i.camera.K(1, 2); }},
-      {"depth_scale", c.depth_scale,
-       [](const ImageCamera& i) { return i.depth_scale; }},
+      {"depth_scale", c.depth_scale, [](const ImageCamera& i) { return i.depth_scale; }},
   };
   for (const Entry& e : entries) {
     bool reported = false;
@@ -109,9 +103,8 @@ void CheckCameraJson(const fs::path& dir,
         if (Same(e.value, e.of(cam))) continue;
         const fs::path sc = SceneDir(dir, split, scene_id) / kSceneCameraName;
         Add(p, path, e.name,
-            "expected every image's value, found " + Num(e.value) + " where " +
-                Rel(dir, sc) + " image " + std::to_string(im) + " has " +
-                Num(e.of(cam)));
+            "expected every image's value, found " + Num(e.value) + " where " + Rel(dir, sc) +
+                " image " + std::to_string(im) + " has " + Num(e.of(cam)));
         reported = true;
         break;
       }
@@ -121,10 +114,8 @@ void CheckCameraJson(const fs::path& dir,
   for (const auto& [scene_id, s] : scenes) {
     for (const auto& [im, cam] : s.camera) {
       if (cam.camera.K(0, 1) != 0) {
-        Add(p, SceneDir(dir, split, scene_id) / kSceneCameraName,
-            std::to_string(im) + ".cam_K",
-            "expected zero skew (camera.json has none), found " +
-                Num(cam.camera.K(0, 1)));
+        Add(p, SceneDir(dir, split, scene_id) / kSceneCameraName, std::to_string(im) + ".cam_K",
+            "expected zero skew (camera.json has none), found " + Num(cam.camera.K(0, 1)));
       }
     }
   }
@@ -134,8 +125,7 @@ void CheckCameraJson(const fs::path& dir,
 std::map<std::string, fs::path> Entries(const fs::path& folder) {
   std::map<std::string, fs::path> out;
   std::error_code ec;
-  for (fs::directory_iterator it(folder, ec), end; !ec && it != end;
-       it.increment(ec))
+  for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec))
     out[it->path().filename().string()] = it->path();
   return out;
 }
@@ -160,9 +150,7 @@ void CheckModelsEval(const fs::path& dir, Problems& p) {
     const fs::path to = eval / name;
     const auto it = have.find(name);
     if (it == have.end()) {
-      Add(p, to, "",
-          "expected the same bytes as " + Rel(dir, from) +
-              ", found no such file");
+      Add(p, to, "", "expected the same bytes as " + Rel(dir, from) + ", found no such file");
       continue;
     }
     if (fs::is_symlink(to, ec)) {
@@ -183,9 +171,8 @@ void CheckModelsEval(const fs::path& dir, Problems& p) {
       while (at < a.size() && at < b.size() && a[at] == b[at]) ++at;
       Add(p, to, "",
           "expected the same bytes as " + Rel(dir, from) +
-              ", found different bytes (the first at offset " +
-              std::to_string(at) + "; " + std::to_string(b.size()) +
-              " bytes, " + std::to_string(a.size()) + " expected)");
+              ", found different bytes (the first at offset " + std::to_string(at) + "; " +
+              std::to_string(b.size()) + " bytes, " + std::to_string(a.size()) + " expected)");
     }
   }
   for (const auto& [name, path] : have) {
@@ -198,8 +185,7 @@ void CheckModelsEval(const fs::path& dir, Problems& p) {
 }
 
 void CheckTestTargets(const fs::path& dir, const std::string& split,
-                      const std::map<int, SceneAnnotations>& scenes,
-                      bool all_scenes, Problems& p) {
+                      const std::map<int, SceneAnnotations>& scenes, bool all_scenes, Problems& p) {
   const fs::path path = dir / kTestTargetsName;
   std::error_code ec;
   const bool present = fs::exists(fs::symlink_status(path, ec));
@@ -224,30 +210,26 @@ void CheckTestTargets(const fs::path& dir, const std::string& split,
         found = DecodeTestTargets(text, path.string());
         const Json j = ParseJson(text, path.string());
         for (size_t i = 0; i < j.size(); ++i)
-          CheckMembers(j[i], {"im_id", "inst_count", "obj_id", "scene_id"},
-                       path, "[" + std::to_string(i) + "]", p);
+          CheckMembers(j[i], {"im_id", "inst_count", "obj_id", "scene_id"}, path,
+                       "[" + std::to_string(i) + "]", p);
       })) {
     return;
   }
   std::set<std::tuple<int, int, int>> once;
   for (size_t i = 0; i < found.size(); ++i) {
-    const auto image = [&](size_t k) {
-      return std::make_pair(found[k].scene_id, found[k].im_id);
-    };
-    if ((i > 0 && image(i) < image(i - 1)) ||
-        !once.insert(found[i].Key()).second) {
+    const auto image = [&](size_t k) { return std::make_pair(found[k].scene_id, found[k].im_id); };
+    if ((i > 0 && image(i) < image(i - 1)) || !once.insert(found[i].Key()).second) {
       Add(p, path, "[" + std::to_string(i) + "]",
           "expected entries sorted by scene_id, im_id, each (scene_id, "
           "im_id, obj_id) once");
     }
   }
-  if (!all_scenes) return;  // a broken scene was reported already
+  if (!all_scenes) return;                            // a broken scene was reported already
   std::map<std::tuple<int, int, int>, int> expected;  // -> inst_count
   std::vector<std::tuple<int, int, int>> order;       // bop_toolkit's
   for (const auto& [scene_id, s] : scenes) {
     if (!Try(p, SceneDir(dir, split, scene_id), [&] {
-          for (const TestTarget& t :
-               SceneTestTargets(scene_id, s.gt, s.gt_info)) {
+          for (const TestTarget& t : SceneTestTargets(scene_id, s.gt, s.gt_info)) {
             expected[t.Key()] = t.inst_count;
             order.push_back(t.Key());
           }
@@ -263,13 +245,11 @@ void CheckTestTargets(const fs::path& dir, const std::string& split,
   std::vector<std::tuple<int, int, int>> expected_order;
   for (const auto& key : order)
     if (once.count(key)) expected_order.push_back(key);
-  for (size_t i = 0; i < listed_order.size() && i < expected_order.size();
-       ++i) {
+  for (size_t i = 0; i < listed_order.size() && i < expected_order.size(); ++i) {
     if (listed_order[i] == expected_order[i]) continue;
     const auto& [s, im, obj] = expected_order[i];
     Add(p, path, "",
-        "expected the objects of scene_id " + std::to_string(s) + ", im_id " +
-            std::to_string(im) +
+        "expected the objects of scene_id " + std::to_string(s) + ", im_id " + std::to_string(im) +
             " in the order of their first GT with visib_fract >= 0.1 in "
             "scene_gt.json (bop_toolkit's), obj_id " +
             std::to_string(obj) + " at this place, found obj_id " +
@@ -277,8 +257,8 @@ void CheckTestTargets(const fs::path& dir, const std::string& split,
     break;
   }
   auto where = [&](const TestTarget& t) {
-    return "scene_id " + std::to_string(t.scene_id) + ", im_id " +
-           std::to_string(t.im_id) + ", obj_id " + std::to_string(t.obj_id);
+    return "scene_id " + std::to_string(t.scene_id) + ", im_id " + std::to_string(t.im_id) +
+           ", obj_id " + std::to_string(t.obj_id);
   };
   auto info_file = [&](int scene_id) {
     return Rel(dir, SceneDir(dir, split, scene_id) / kSceneGtInfoName);
@@ -297,9 +277,8 @@ void CheckTestTargets(const fs::path& dir, const std::string& split,
               info_file(t.scene_id) + ")");
     } else if (it->second != t.inst_count) {
       Add(p, path, field + ".inst_count",
-          "expected " + std::to_string(it->second) + " (the GTs of " +
-              where(t) + " with visib_fract >= 0.1 in " +
-              info_file(t.scene_id) + "), found " +
+          "expected " + std::to_string(it->second) + " (the GTs of " + where(t) +
+              " with visib_fract >= 0.1 in " + info_file(t.scene_id) + "), found " +
               std::to_string(t.inst_count));
     }
   }
@@ -307,18 +286,16 @@ void CheckTestTargets(const fs::path& dir, const std::string& split,
     if (listed.count(key)) continue;
     const TestTarget t{std::get<0>(key), std::get<1>(key), std::get<2>(key), n};
     Add(p, path, "",
-        "expected an entry for " + where(t) + " (inst_count " +
-            std::to_string(n) + ": GTs with visib_fract >= 0.1 in " +
-            info_file(t.scene_id) + "), found none");
+        "expected an entry for " + where(t) + " (inst_count " + std::to_string(n) +
+            ": GTs with visib_fract >= 0.1 in " + info_file(t.scene_id) + "), found none");
   }
 }
 
 }  // namespace
 
 void VerifyBopFiles(const fs::path& dir, const std::string& split,
-                    const std::map<int, SceneAnnotations>& scenes,
-                    bool all_scenes, std::pair<int, int> size,
-                    std::vector<VerifyProblem>& problems) {
+                    const std::map<int, SceneAnnotations>& scenes, bool all_scenes,
+                    std::pair<int, int> size, std::vector<VerifyProblem>& problems) {
   CheckCameraJson(dir, scenes, split, size, problems);
   CheckModelsEval(dir, problems);
   CheckTestTargets(dir, split, scenes, all_scenes, problems);

@@ -31,8 +31,7 @@ struct Dataset {
 Dataset LoadAnnotations(const std::filesystem::path& dir) {
   Dataset d;
   d.dirs = ListScenes(dir);
-  for (const auto& [id, path] : d.dirs)
-    d.scenes[id] = ReadSceneAnnotations(path);
+  for (const auto& [id, path] : d.dirs) d.scenes[id] = ReadSceneAnnotations(path);
   for (const auto& [id, s] : d.scenes) {
     for (const auto& [im, cam] : s.camera) {
       d.images.push_back({id, im, &d.dirs.at(id), &s});
@@ -43,14 +42,14 @@ Dataset LoadAnnotations(const std::filesystem::path& dir) {
 
 std::unique_ptr<tbb::global_control> Threads(int threads) {
   if (threads <= 0) return nullptr;
-  return std::make_unique<tbb::global_control>(
-      tbb::global_control::max_allowed_parallelism, threads);
+  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                               threads);
 }
 
 }  // namespace
 
-DetectionsFile RunDetector(const std::filesystem::path& dir,
-                           const DetectOptions& o, DetectSummary* summary) {
+DetectionsFile RunDetector(const std::filesystem::path& dir, const DetectOptions& o,
+                           DetectSummary* summary) {
   if (!(o.noise >= 0) || !std::isfinite(o.noise)) {
     throw BadInput("", "--noise", "expected a finite scale >= 0");
   }
@@ -94,8 +93,7 @@ DetectionsFile RunDetector(const std::filesystem::path& dir,
   tbb::parallel_for(size_t(0), data.images.size(), [&](size_t i) {
     const ImageRef& ref = data.images[i];
     if (o.method == Method::kOracleNoise) {
-      per_image[i] = OracleDetections(*ref.scene, ref.scene_id, ref.im_id,
-                                      o.noise, o.seed);
+      per_image[i] = OracleDetections(*ref.scene, ref.scene_id, ref.im_id, o.noise, o.seed);
       seen[i] = static_cast<int>(ref.scene->gt.at(ref.im_id).size());
       return;
     }
@@ -109,8 +107,7 @@ DetectionsFile RunDetector(const std::filesystem::path& dir,
     }
   });
   const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
-          .count();
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (auto& v : per_image) {
     f.detections.insert(f.detections.end(), v.begin(), v.end());
   }
@@ -124,15 +121,13 @@ DetectionsFile RunDetector(const std::filesystem::path& dir,
   return f;
 }
 
-std::vector<TrainingSample> CollectTrainingSamples(
-    const std::filesystem::path& dir, int threads) {
+std::vector<TrainingSample> CollectTrainingSamples(const std::filesystem::path& dir, int threads) {
   const Dataset data = LoadAnnotations(dir);
   const auto control = Threads(threads);
   std::vector<std::vector<TrainingSample>> per_image(data.images.size());
   tbb::parallel_for(size_t(0), data.images.size(), [&](size_t i) {
     const ImageRef& ref = data.images[i];
-    const ImageInput in =
-        LoadImageInput(*ref.dir, "", *ref.scene, ref.scene_id, ref.im_id);
+    const ImageInput in = LoadImageInput(*ref.dir, "", *ref.scene, ref.scene_id, ref.im_id);
     const auto& ells = ref.scene->gt_ellipse.at(ref.im_id);
     for (int k = 0; k < static_cast<int>(in.masks.size()); ++k) {
       const GtEllipse& ge = ells[in.masks[k].gt_index];

@@ -33,13 +33,12 @@ struct DetectSummary {
 
 // The detections file for dataset `dir` (its hash and the method's params
 // filled in). BadInput for bad options, an unreadable dataset or masks.
-DetectionsFile RunDetector(const std::filesystem::path& dir,
-                           const DetectOptions& options,
+DetectionsFile RunDetector(const std::filesystem::path& dir, const DetectOptions& options,
                            DetectSummary* summary = nullptr);
 
 // Every visible mask of the dataset with a GT ellipse: the fit, its
 // features and offsets, and the GT offsets on the same Q.
-std::vector<TrainingSample> CollectTrainingSamples(
-    const std::filesystem::path& dir, int threads = 0);
+std::vector<TrainingSample> CollectTrainingSamples(const std::filesystem::path& dir,
+                                                   int threads = 0);
 
 }  // namespace occ

@@ -11,9 +11,7 @@ namespace {
 
 using Params = Eigen::Matrix<double, 5, 1>;
 
-Ellipse FromParams(const Params& p) {
-  return {p[0], p[1], std::exp(p[2]), std::exp(p[3]), p[4]};
-}
+Ellipse FromParams(const Params& p) { return {p[0], p[1], std::exp(p[2]), std::exp(p[3]), p[4]}; }
 
 // RadialDistance with the ellipse's trigonometry done once.
 struct Radial {
@@ -46,10 +44,8 @@ struct Problem {
   void Residuals(const Params& p, Eigen::VectorXd* r) const {
     const Radial dist(FromParams(p));
     int k = 0;
-    for (size_t i = 0; i < free.size(); ++i)
-      (*r)[k++] = weight[i] * dist(free[i]);
-    for (const Eigen::Vector2d& h : hull)
-      (*r)[k++] = outside * std::max(0.0, dist(h));
+    for (size_t i = 0; i < free.size(); ++i) (*r)[k++] = weight[i] * dist(free[i]);
+    for (const Eigen::Vector2d& h : hull) (*r)[k++] = outside * std::max(0.0, dist(h));
     (*r)[k++] = prior * (p[2] - la0);
     (*r)[k++] = prior * (p[3] - lb0);
   }
@@ -59,27 +55,21 @@ double Sum2(const Eigen::VectorXd& r) { return r.squaredNorm(); }
 
 }  // namespace
 
-double RadialDistance(const Ellipse& e, const Eigen::Vector2d& p) {
-  return Radial(e)(p);
-}
+double RadialDistance(const Ellipse& e, const Eigen::Vector2d& p) { return Radial(e)(p); }
 
 EllipseFit FitVisibleEllipse(const Silhouette& s, const FitOptions& o) {
   EllipseFit out;
   Problem pr;
-  for (int i : ConvexHull2d(s.region_points))
-    pr.hull.push_back(s.region_points[i]);
+  for (int i : ConvexHull2d(s.region_points)) pr.hull.push_back(s.region_points[i]);
   out.hull_points = static_cast<int>(pr.hull.size());
   out.mvee = ComputeMvee2d(pr.hull).ellipse;
   out.ellipse = out.mvee;
   const int nfree = static_cast<int>(s.free.size());
   const double share = s.edges() > 0 ? double(nfree) / s.edges() : 0;
-  const size_t stride =
-      std::max<size_t>(1, (s.free.size() + o.max_points - 1) / o.max_points);
-  for (size_t i = 0; i < s.free.size(); i += stride)
-    pr.free.push_back(s.free[i]);
+  const size_t stride = std::max<size_t>(1, (s.free.size() + o.max_points - 1) / o.max_points);
+  for (size_t i = 0; i < s.free.size(); i += stride) pr.free.push_back(s.free[i]);
   if (nfree >= o.min_free && share >= o.min_free_share) {
-    Params p(out.mvee.cx, out.mvee.cy, std::log(out.mvee.a),
-             std::log(out.mvee.b), out.mvee.theta);
+    Params p(out.mvee.cx, out.mvee.cy, std::log(out.mvee.a), std::log(out.mvee.b), out.mvee.theta);
     pr.la0 = p[2];
     pr.lb0 = p[3];
     pr.prior = o.prior_weight * out.mvee.a;
@@ -142,8 +132,7 @@ EllipseFit FitVisibleEllipse(const Silhouette& s, const FitOptions& o) {
   // Cover the visible region: grow about the centre.
   for (int pass = 0; pass < 4; ++pass) {
     double worst = -1;
-    for (const Eigen::Vector2d& h : pr.hull)
-      worst = std::max(worst, ImplicitValue(out.ellipse, h));
+    for (const Eigen::Vector2d& h : pr.hull) worst = std::max(worst, ImplicitValue(out.ellipse, h));
     if (worst <= 0) break;
     const double f = std::sqrt(1 + worst) * (1 + 1e-12 * (1 << pass));
     out.ellipse.a *= f;
@@ -152,15 +141,14 @@ EllipseFit FitVisibleEllipse(const Silhouette& s, const FitOptions& o) {
   // Fit quality.
   double sum2 = 0;
   bool sector[16] = {};
-  const double c = std::cos(out.ellipse.theta),
-               sn = std::sin(out.ellipse.theta);
+  const double c = std::cos(out.ellipse.theta), sn = std::sin(out.ellipse.theta);
   const Radial dist(out.ellipse);
   for (const Eigen::Vector2d& f : s.free) {
     const double d = dist(f);
     sum2 += d * d;
     const double dx = f.x() - out.ellipse.cx, dy = f.y() - out.ellipse.cy;
-    const double t = std::atan2((-sn * dx + c * dy) / out.ellipse.b,
-                                (c * dx + sn * dy) / out.ellipse.a);
+    const double t =
+        std::atan2((-sn * dx + c * dy) / out.ellipse.b, (c * dx + sn * dy) / out.ellipse.a);
     sector[std::clamp(int((t + kPi) / (2 * kPi) * 16), 0, 15)] = true;
   }
   out.rms_px = nfree > 0 ? std::sqrt(sum2 / nfree) : 0;

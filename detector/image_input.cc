@@ -10,18 +10,15 @@
 namespace occ {
 
 ImageInput LoadImageInput(const std::filesystem::path& scene_dir,
-                          const std::filesystem::path& masks_root,
-                          const SceneAnnotations& scene, int scene_id,
-                          int im_id) {
+                          const std::filesystem::path& masks_root, const SceneAnnotations& scene,
+                          int scene_id, int im_id) {
   ImageInput in;
   LoadImageInput(scene_dir, masks_root, scene, scene_id, im_id, &in);
   return in;
 }
 
-void LoadImageInput(const std::filesystem::path& scene_dir,
-                    const std::filesystem::path& masks_root,
-                    const SceneAnnotations& scene, int scene_id, int im_id,
-                    ImageInput* out) {
+void LoadImageInput(const std::filesystem::path& scene_dir, const std::filesystem::path& masks_root,
+                    const SceneAnnotations& scene, int scene_id, int im_id, ImageInput* out) {
   namespace fs = std::filesystem;
   ImageInput& in = *out;
   // The image-sized buffers (depth, mask, labels) are reused from the
@@ -47,8 +44,7 @@ void LoadImageInput(const std::filesystem::path& scene_dir,
   // Outside masks mirror the dataset's relative scene path.
   fs::path mask_scene = scene_dir;
   if (!masks_root.empty()) {
-    mask_scene =
-        masks_root / scene_dir.parent_path().filename() / scene_dir.filename();
+    mask_scene = masks_root / scene_dir.parent_path().filename() / scene_dir.filename();
   }
   const std::vector<GtPose>& gts = scene.gt.at(im_id);
   const std::vector<GtEllipse>& ids = scene.gt_ellipse.at(im_id);
@@ -58,9 +54,8 @@ void LoadImageInput(const std::filesystem::path& scene_dir,
     ReadPngGray8(path, &m);
     if (m.width != in.width || m.height != in.height) {
       throw BadInput(path.string(), "",
-                     "mask is " + std::to_string(m.width) + "x" +
-                         std::to_string(m.height) + ", depth is " +
-                         std::to_string(in.width) + "x" +
+                     "mask is " + std::to_string(m.width) + "x" + std::to_string(m.height) +
+                         ", depth is " + std::to_string(in.width) + "x" +
                          std::to_string(in.height));
     }
     InstanceMask im;

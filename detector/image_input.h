@@ -25,9 +25,7 @@ struct InstanceMask {
   std::vector<int> pixels;               // v * width + u, ascending
   int x0 = 0, y0 = 0, x1 = -1, y1 = -1;  // bounding pixels (inclusive)
   // BOP's bbox_visib of the mask: [x0, y0, x1 - x0, y1 - y0].
-  Eigen::Vector4d Box() const {
-    return {double(x0), double(y0), double(x1 - x0), double(y1 - y0)};
-  }
+  Eigen::Vector4d Box() const { return {double(x0), double(y0), double(x1 - x0), double(y1 - y0)}; }
 };
 
 struct ImageInput {
@@ -45,13 +43,10 @@ struct ImageInput {
 // two masks stays with the lower gt_index. BadInput
 // naming the file for unreadable or wrongly sized images.
 ImageInput LoadImageInput(const std::filesystem::path& scene_dir,
-                          const std::filesystem::path& masks_root,
-                          const SceneAnnotations& scene, int scene_id,
-                          int im_id);
+                          const std::filesystem::path& masks_root, const SceneAnnotations& scene,
+                          int scene_id, int im_id);
 // The same into *in, reusing its buffers (for a loop over many images).
-void LoadImageInput(const std::filesystem::path& scene_dir,
-                    const std::filesystem::path& masks_root,
-                    const SceneAnnotations& scene, int scene_id, int im_id,
-                    ImageInput* in);
+void LoadImageInput(const std::filesystem::path& scene_dir, const std::filesystem::path& masks_root,
+                    const SceneAnnotations& scene, int scene_id, int im_id, ImageInput* in);
 
 }  // namespace occ

@@ -6,16 +6,14 @@
 
 namespace occ {
 
-LbfgsResult MinimiseLbfgs(const Objective& f, Eigen::VectorXd* x,
-                          const LbfgsOptions& o) {
+LbfgsResult MinimiseLbfgs(const Objective& f, Eigen::VectorXd* x, const LbfgsOptions& o) {
   LbfgsResult out;
   const Eigen::Index n = x->size();
   Eigen::VectorXd g(n), g_new(n), x_new(n);
   double fx = f(*x, &g);
   std::deque<Eigen::VectorXd> S, Y;
   std::deque<double> rho;
-  for (out.iterations = 0; out.iterations < o.max_iterations;
-       ++out.iterations) {
+  for (out.iterations = 0; out.iterations < o.max_iterations; ++out.iterations) {
     if (g.lpNorm<Eigen::Infinity>() <= o.gradient_tol * (1 + std::abs(fx))) {
       out.converged = true;
       break;

@@ -21,10 +21,8 @@ struct LbfgsResult {
 };
 
 // f returns the value and writes the gradient.
-using Objective =
-    std::function<double(const Eigen::VectorXd& x, Eigen::VectorXd* grad)>;
+using Objective = std::function<double(const Eigen::VectorXd& x, Eigen::VectorXd* grad)>;
 
-LbfgsResult MinimiseLbfgs(const Objective& f, Eigen::VectorXd* x,
-                          const LbfgsOptions& options = {});
+LbfgsResult MinimiseLbfgs(const Objective& f, Eigen::VectorXd* x, const LbfgsOptions& options = {});
 
 }  // namespace occ

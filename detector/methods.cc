@@ -13,8 +13,7 @@ Method ParseMethod(const std::string& name) {
   if (name == "ellipse-unc") return Method::kEllipseUnc;
   if (name == "oracle-noise") return Method::kOracleNoise;
   throw BadInput("", "--method",
-                 "expected bbox, maskfit, ellipse-unc or oracle-noise, got '" +
-                     name + "'");
+                 "expected bbox, maskfit, ellipse-unc or oracle-noise, got '" + name + "'");
 }
 
 const char* MethodName(Method m) {
@@ -43,8 +42,8 @@ std::optional<FitResult> FitInstance(const ImageInput& image, int mask_index) {
   return r;
 }
 
-std::optional<Detection> DetectInstance(const ImageInput& image, int mask_index,
-                                        Method method, const UncModel* model) {
+std::optional<Detection> DetectInstance(const ImageInput& image, int mask_index, Method method,
+                                        const UncModel* model) {
   const InstanceMask& m = image.masks.at(mask_index);
   Detection d;
   d.scene_id = image.scene_id;
@@ -91,8 +90,8 @@ std::optional<Detection> DetectInstance(const ImageInput& image, int mask_index,
 }
 
 const UncModel& DefaultUncModel() {
-  static const UncModel model = DecodeModel(
-      kDefaultUncModelJson, "detector/models/ellipse_unc_default.json");
+  static const UncModel model =
+      DecodeModel(kDefaultUncModelJson, "detector/models/ellipse_unc_default.json");
   return model;
 }
 

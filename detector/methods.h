@@ -28,8 +28,8 @@ const char* MethodName(Method m);
 
 // Mask-based methods (not the oracle); nullopt for a mask too small for Q.
 // model is needed for kEllipseUnc only.
-std::optional<Detection> DetectInstance(const ImageInput& image, int mask_index,
-                                        Method method, const UncModel* model);
+std::optional<Detection> DetectInstance(const ImageInput& image, int mask_index, Method method,
+                                        const UncModel* model);
 
 // What ellipse-unc computes before its model: the fit, its offsets on Q and
 // its features (shared with training).

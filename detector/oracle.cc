@@ -16,8 +16,8 @@ std::array<double, 6> OracleSigma(double scale, double visib_fract) {
 namespace {
 
 // The GT offsets plus one draw; nullopt if the draw leaves no ellipse.
-std::optional<Ellipse> Draw(const Offsets& gt, const std::array<double, 6>& sd,
-                            const Square& q, Rng& rng, Offsets* out) {
+std::optional<Ellipse> Draw(const Offsets& gt, const std::array<double, 6>& sd, const Square& q,
+                            Rng& rng, Offsets* out) {
   Offsets d = gt;
   for (int j = 0; j < 6; ++j) d[j] += sd[j] * rng.Normal();
   if (out) *out = d;
@@ -26,9 +26,8 @@ std::optional<Ellipse> Draw(const Offsets& gt, const std::array<double, 6>& sd,
 
 }  // namespace
 
-std::vector<Detection> OracleDetections(const SceneAnnotations& scene,
-                                        int scene_id, int im_id, double scale,
-                                        uint64_t seed) {
+std::vector<Detection> OracleDetections(const SceneAnnotations& scene, int scene_id, int im_id,
+                                        double scale, uint64_t seed) {
   std::vector<Detection> out;
   const auto& gts = scene.gt.at(im_id);
   const auto& infos = scene.gt_info.at(im_id);
@@ -59,8 +58,7 @@ std::vector<Detection> OracleDetections(const SceneAnnotations& scene,
     Rng rng(DeriveSeed(seed, scene_id, im_id, Purpose::kDetectorNoise, g));
     Offsets drawn;
     std::optional<Ellipse> e;
-    for (int tries = 0; tries < 16 && !e; ++tries)
-      e = Draw(gt, sd, q, rng, &drawn);
+    for (int tries = 0; tries < 16 && !e; ++tries) e = Draw(gt, sd, q, rng, &drawn);
     if (!e) continue;
     d.ellipse = *e;
     d.offsets = drawn;

@@ -23,14 +23,12 @@
 
 namespace occ {
 
-inline constexpr std::array<double, 6> kOracleBaseSigma = {0.01, 0.01, 0.03,
-                                                           0.03, 0.01, 0.02};
+inline constexpr std::array<double, 6> kOracleBaseSigma = {0.01, 0.01, 0.03, 0.03, 0.01, 0.02};
 
 std::array<double, 6> OracleSigma(double scale, double visib_fract);
 
 // The oracle's detections of one image, in GT order.
-std::vector<Detection> OracleDetections(const SceneAnnotations& scene,
-                                        int scene_id, int im_id, double scale,
-                                        uint64_t seed);
+std::vector<Detection> OracleDetections(const SceneAnnotations& scene, int scene_id, int im_id,
+                                        double scale, uint64_t seed);
 
 }  // namespace occ

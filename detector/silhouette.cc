@@ -4,8 +4,7 @@
 
 namespace occ {
 
-Silhouette AnalyseSilhouette(const ImageInput& image, int mask_index,
-                             const SilhouetteOptions& o) {
+Silhouette AnalyseSilhouette(const ImageInput& image, int mask_index, const SilhouetteOptions& o) {
   const InstanceMask& m = image.masks.at(mask_index);
   const int W = image.width, H = image.height;
   Silhouette s;
@@ -26,8 +25,7 @@ Silhouette AnalyseSilhouette(const ImageInput& image, int mask_index,
     // Interior pixels (most of them): all four neighbours in the image and
     // on this instance.
     if (u > 0 && u + 1 < W && v > 0 && v + 1 < H && label[p - 1] == mask_index &&
-        label[p + 1] == mask_index && label[p - W] == mask_index &&
-        label[p + W] == mask_index)
+        label[p + 1] == mask_index && label[p - W] == mask_index && label[p + W] == mask_index)
       continue;
     for (int k = 0; k < 4; ++k) {
       const int nu = u + kDu[k], nv = v + kDv[k];
@@ -57,8 +55,7 @@ Silhouette AnalyseSilhouette(const ImageInput& image, int mask_index,
     }
   }
   if (!depths.empty()) {
-    std::nth_element(depths.begin(), depths.begin() + depths.size() / 2,
-                     depths.end());
+    std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
     s.median_depth_mm = depths[depths.size() / 2];
   }
   return s;

@@ -33,10 +33,8 @@ struct Silhouette {
   std::vector<Eigen::Vector2d> free, occluded, border;  // edge midpoints
   std::vector<Eigen::Vector2d> region_points;           // all edge midpoints
   int area = 0;                                         // mask pixels
-  double median_depth_mm = 0;  // of the mask pixels with depth; 0 if none
-  int edges() const {
-    return static_cast<int>(free.size() + occluded.size() + border.size());
-  }
+  double median_depth_mm = 0;                           // of the mask pixels with depth; 0 if none
+  int edges() const { return static_cast<int>(free.size() + occluded.size() + border.size()); }
 };
 
 Silhouette AnalyseSilhouette(const ImageInput& image, int mask_index,

@@ -17,9 +17,8 @@ TrainDetectorSummary TrainUncDetector(const TrainDetectorOptions& o) {
     sets.push_back(CollectTrainingSamples(d, o.threads));
     const std::vector<TrainingSample>& s = sets.back();
     total += s.size();
-    datasets.push_back({{"path", d.string()},
-                        {"dataset", DatasetHash(d)},
-                        {"instances", s.size()}});
+    datasets.push_back(
+        {{"path", d.string()}, {"dataset", DatasetHash(d)}, {"instances", s.size()}});
   }
   // Each dataset weighs the same in the loss, however many instances it has.
   std::vector<TrainingSample> samples;

@@ -16,7 +16,7 @@ struct TrainDetectorOptions {
   std::vector<std::filesystem::path> data;  // training datasets
   std::filesystem::path out;                // the model file
   int threads = 0;                          // 0: all cores
-  std::string command;  // recorded in the model's "training"
+  std::string command;                      // recorded in the model's "training"
 };
 
 struct TrainDetectorSummary {

@@ -11,10 +11,9 @@
 namespace occ {
 
 const char* const kFeatureNames[kNumFeatures] = {
-    "bias",         "free_share", "occluded_share", "border_share",
-    "rms_over_Ql",  "coverage",   "log_area_fit",   "log_area_mvee",
-    "log_fit_mvee", "fit_s",      "log_aspect",     "log_size_mm",
-    "log_Ql",       "fitted"};
+    "bias",       "free_share",   "occluded_share", "border_share", "rms_over_Ql",
+    "coverage",   "log_area_fit", "log_area_mvee",  "log_fit_mvee", "fit_s",
+    "log_aspect", "log_size_mm",  "log_Ql",         "fitted"};
 
 namespace {
 
@@ -41,8 +40,7 @@ double ClampAlpha(double a) { return std::clamp(a, -40.0, 20.0); }
 
 }  // namespace
 
-Features ComputeFeatures(const Silhouette& s, const EllipseFit& fit,
-                         const Square& q, double fx) {
+Features ComputeFeatures(const Silhouette& s, const EllipseFit& fit, const Square& q, double fx) {
   Features f{};
   const double edges = std::max(1, s.edges());
   const double el = 2 * std::hypot(fit.ellipse.a, fit.ellipse.b);
@@ -57,8 +55,7 @@ Features ComputeFeatures(const Silhouette& s, const EllipseFit& fit,
   f[8] = std::log(fit.ellipse.area() / fit.mvee.area());
   f[9] = q.l / el;
   f[10] = std::log(fit.ellipse.b / fit.ellipse.a);
-  f[11] =
-      s.median_depth_mm > 0 ? std::log(el * s.median_depth_mm / fx / 100) : 0;
+  f[11] = s.median_depth_mm > 0 ? std::log(el * s.median_depth_mm / fx / 100) : 0;
   f[12] = std::log(q.l / 100);
   f[13] = fit.fitted ? 1 : 0;
   return f;
@@ -86,8 +83,7 @@ std::array<double, 6> OffsetErrors(const Offsets& gt, const Offsets& pred) {
   return e;
 }
 
-UncPrediction PredictUnc(const UncModel& m, const Features& f,
-                         const Offsets& fit) {
+UncPrediction PredictUnc(const UncModel& m, const Features& f, const Offsets& fit) {
   const Features z = Standardise(m, f);
   UncPrediction p;
   for (int j = 0; j < 6; ++j) {
@@ -101,8 +97,7 @@ UncPrediction PredictUnc(const UncModel& m, const Features& f,
   return p;
 }
 
-UncModel TrainUncModel(const std::vector<TrainingSample>& samples,
-                       const TrainOptions& o) {
+UncModel TrainUncModel(const std::vector<TrainingSample>& samples, const TrainOptions& o) {
   const int n = static_cast<int>(samples.size());
   if (n < 2 * kNumFeatures) {
     throw BadInput("", "samples",
@@ -120,8 +115,7 @@ UncModel TrainUncModel(const std::vector<TrainingSample>& samples,
     double s = 0, s2 = 0;
     for (const auto& t : samples) s += t.weight * t.features[k];
     const double mu = s / wsum;
-    for (const auto& t : samples)
-      s2 += t.weight * (t.features[k] - mu) * (t.features[k] - mu);
+    for (const auto& t : samples) s2 += t.weight * (t.features[k] - mu) * (t.features[k] - mu);
     const double sd = std::sqrt(s2 / wsum);
     m.mean[k] = mu;
     m.scale[k] = sd > 1e-9 ? sd : 1;
@@ -178,8 +172,7 @@ UncModel TrainUncModel(const std::vector<TrainingSample>& samples,
   for (int i = 0; i < n; ++i) {
     const UncPrediction p = PredictUnc(m, samples[i].features, samples[i].fit);
     const auto e = EllipseFromOffsets(p.offsets, samples[i].q);
-    d[i] =
-        e ? NormalisedDivergence(samples[i].gt_ellipse, *e, samples[i].q) : 1;
+    d[i] = e ? NormalisedDivergence(samples[i].gt_ellipse, *e, samples[i].q) : 1;
     dsum += samples[i].weight * ObservationKlLoss(d[i], 0).value;
   }
   Eigen::VectorXd u = Eigen::VectorXd::Zero(F);
@@ -192,8 +185,7 @@ UncModel TrainUncModel(const std::vector<TrainingSample>& samples,
       for (int k = 0; k < F; ++k) alpha += u[k] * z[i][k];
       const KlTerm t = ObservationKlLoss(d[i], ClampAlpha(alpha));
       total += samples[i].weight * t.value;
-      for (int k = 0; k < F; ++k)
-        (*g)[k] += samples[i].weight * t.d_alpha * z[i][k];
+      for (int k = 0; k < F; ++k) (*g)[k] += samples[i].weight * t.d_alpha * z[i][k];
     }
     total /= wsum;
     *g /= wsum;
@@ -213,9 +205,7 @@ UncModel TrainUncModel(const std::vector<TrainingSample>& samples,
 std::string EncodeModel(const UncModel& m) {
   const JsonOut out("detector model");
   auto row = [&](const Features& f, const std::string& field) {
-    return out.Matrix(
-        Eigen::Map<const Eigen::Matrix<double, 1, kNumFeatures>>(f.data()),
-        field);
+    return out.Matrix(Eigen::Map<const Eigen::Matrix<double, 1, kNumFeatures>>(f.data()), field);
   };
   Json j;
   j["format"] = kModelFormat;
@@ -252,9 +242,8 @@ UncModel DecodeModel(const std::string& text, const std::string& file) {
   }
   for (int k = 0; k < kNumFeatures; ++k) {
     if (names[k] != kFeatureNames[k]) {
-      throw r.Bad("features", "feature " + std::to_string(k) + " is " +
-                                  names[k].dump() + ", expected \"" +
-                                  kFeatureNames[k] + "\"");
+      throw r.Bad("features", "feature " + std::to_string(k) + " is " + names[k].dump() +
+                                  ", expected \"" + kFeatureNames[k] + "\"");
     }
   }
   auto read = [](JsonReader& rd, const std::string& key) {
@@ -278,10 +267,8 @@ UncModel DecodeModel(const std::string& text, const std::string& file) {
     }
     for (int j = 0; j < 6; ++j) {
       const Json wrap = {{"row", rows[j]}};
-      JsonReader rr(wrap, file,
-                    std::string(key) + "[" + std::to_string(j) + "]");
-      (std::string(key) == "correction" ? m.correction : m.log_var)[j] =
-          read(rr, "row");
+      JsonReader rr(wrap, file, std::string(key) + "[" + std::to_string(j) + "]");
+      (std::string(key) == "correction" ? m.correction : m.log_var)[j] = read(rr, "row");
     }
   }
   if (r.Has("training")) m.training = root.at("training");

@@ -34,8 +34,7 @@ extern const char* const kFeatureNames[kNumFeatures];
 // RMS / Ql, angular coverage, log area ratios (mask : fit, mask : MVEE,
 // fit : MVEE), the fit's s and log(b/a), its size in mm from the median depth
 // (log(El z / fx / 100 mm), 0 without depth), log(Ql / 100 px), fitted.
-Features ComputeFeatures(const Silhouette& s, const EllipseFit& fit,
-                         const Square& q, double fx);
+Features ComputeFeatures(const Silhouette& s, const EllipseFit& fit, const Square& q, double fx);
 
 // Eq. 6 (smooth L1 form): value and derivatives in e = z_g - z_p and alpha.
 struct KlTerm {
@@ -58,8 +57,7 @@ struct UncPrediction {
   double sigma_obs = 0;
 };
 
-UncPrediction PredictUnc(const UncModel& m, const Features& f,
-                         const Offsets& fit);
+UncPrediction PredictUnc(const UncModel& m, const Features& f, const Offsets& fit);
 
 struct TrainingSample {
   double weight = 1;  // in the mean loss (train-detector balances datasets)

@@ -3,15 +3,13 @@
 #include <algorithm>
 #include <tuple>
 
-#include "util/error.h"
 #include "geometry/iou.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
 
-std::string EntryName(size_t i) {
-  return "detections[" + std::to_string(i) + "]";
-}
+std::string EntryName(size_t i) { return "detections[" + std::to_string(i) + "]"; }
 
 const std::string& CategoryOf(const ModelCategories& categories, int obj_id) {
   static const std::string kNone;
@@ -33,16 +31,14 @@ std::vector<GtCandidate> Candidates(const SceneAnnotations& s, int im_id) {
   const auto& gts = s.gt.at(im_id);
   for (size_t g = 0; g < ells.size(); ++g) {
     if (!ells[g].ellipse || infos[g].px_count_visib <= 0) continue;
-    out.push_back({static_cast<int>(g), ells[g].inst_id, gts[g].obj_id,
-                   *ells[g].ellipse});
+    out.push_back({static_cast<int>(g), ells[g].inst_id, gts[g].obj_id, *ells[g].ellipse});
   }
   return out;
 }
 
 Association ByInstId(const std::vector<Detection>& dets,
                      const std::map<int, SceneAnnotations>& scenes,
-                     const ModelCategories& categories,
-                     const std::string& file) {
+                     const ModelCategories& categories, const std::string& file) {
   Association out;
   int without = 0;
   for (const Detection& d : dets) without += !d.inst_id;
@@ -50,29 +46,26 @@ Association ByInstId(const std::vector<Detection>& dets,
     Detection d = dets[i];
     const std::string name = EntryName(i);
     if (!d.inst_id) {
-      throw BadInput(
-          file, name + ".inst_id",
-          "missing: " + std::to_string(without) + " of " +
-              std::to_string(dets.size()) +
-              " detections carry no inst_id, so estimate cannot tell which "
-              "instance each shows; --associate gt gives oracle association "
-              "(each detection matched to a GT instance of its image and "
-              "class by ellipse IoU >= 0.5, as in the paper's evaluation)");
+      throw BadInput(file, name + ".inst_id",
+                     "missing: " + std::to_string(without) + " of " + std::to_string(dets.size()) +
+                         " detections carry no inst_id, so estimate cannot tell which "
+                         "instance each shows; --associate gt gives oracle association "
+                         "(each detection matched to a GT instance of its image and "
+                         "class by ellipse IoU >= 0.5, as in the paper's evaluation)");
     }
     const SceneGtEllipsoid& inst = scenes.at(d.scene_id).ellipsoids;
     if (*d.inst_id < 0 || *d.inst_id >= static_cast<int>(inst.size())) {
-      throw BadInput(file, name + ".inst_id",
-                     "scene " + std::to_string(d.scene_id) +
-                         " has no instance " + std::to_string(*d.inst_id));
+      throw BadInput(
+          file, name + ".inst_id",
+          "scene " + std::to_string(d.scene_id) + " has no instance " + std::to_string(*d.inst_id));
     }
     if (!d.category.empty()) {
       const int obj_id = inst[*d.inst_id].obj_id;
       const std::string& c = CategoryOf(categories, obj_id);
       if (c != d.category) {
         throw BadInput(file, name + ".category",
-                       "instance " + std::to_string(*d.inst_id) +
-                           " is object " + std::to_string(obj_id) +
-                           " of category '" + c + "', not '" + d.category +
+                       "instance " + std::to_string(*d.inst_id) + " is object " +
+                           std::to_string(obj_id) + " of category '" + c + "', not '" + d.category +
                            "'");
       }
       d.obj_id = obj_id;
@@ -84,8 +77,7 @@ Association ByInstId(const std::vector<Detection>& dets,
   return out;
 }
 
-Association ByGt(const std::vector<Detection>& dets,
-                 const std::map<int, SceneAnnotations>& scenes,
+Association ByGt(const std::vector<Detection>& dets, const std::map<int, SceneAnnotations>& scenes,
                  const ModelCategories& categories, double min_iou) {
   // Detections per image, in file order.
   std::map<std::pair<int, int>, std::vector<size_t>> by_image;
@@ -105,20 +97,16 @@ Association ByGt(const std::vector<Detection>& dets,
       const Detection& d = dets[i];
       const Ellipse e = DetectionEllipse(d);
       for (int c = 0; c < static_cast<int>(gts.size()); ++c) {
-        const bool same =
-            d.category.empty()
-                ? gts[c].obj_id == d.obj_id
-                : CategoryOf(categories, gts[c].obj_id) == d.category;
+        const bool same = d.category.empty() ? gts[c].obj_id == d.obj_id
+                                             : CategoryOf(categories, gts[c].obj_id) == d.category;
         if (!same) continue;
         const double iou = EllipseIoU(e, gts[c].ellipse);
         if (iou >= min_iou) pairs.emplace_back(iou, i, c);
       }
     }
     std::sort(pairs.begin(), pairs.end(), [](const auto& a, const auto& b) {
-      if (std::get<0>(a) != std::get<0>(b))
-        return std::get<0>(a) > std::get<0>(b);
-      if (std::get<1>(a) != std::get<1>(b))
-        return std::get<1>(a) < std::get<1>(b);
+      if (std::get<0>(a) != std::get<0>(b)) return std::get<0>(a) > std::get<0>(b);
+      if (std::get<1>(a) != std::get<1>(b)) return std::get<1>(a) < std::get<1>(b);
       return std::get<2>(a) < std::get<2>(b);
     });
     std::vector<bool> taken(gts.size(), false);
@@ -158,9 +146,8 @@ AssociationMode ParseAssociation(const std::string& name) {
 
 Association AssociateDetections(const std::vector<Detection>& detections,
                                 const std::map<int, SceneAnnotations>& scenes,
-                                const ModelCategories& categories,
-                                AssociationMode mode, const std::string& file,
-                                double min_iou) {
+                                const ModelCategories& categories, AssociationMode mode,
+                                const std::string& file, double min_iou) {
   for (size_t i = 0; i < detections.size(); ++i) {
     const Detection& d = detections[i];
     auto s = scenes.find(d.scene_id);
@@ -170,9 +157,8 @@ Association AssociateDetections(const std::vector<Detection>& detections,
                          std::to_string(d.scene_id) + " is not in the dataset");
     }
   }
-  return mode == AssociationMode::kGt
-             ? ByGt(detections, scenes, categories, min_iou)
-             : ByInstId(detections, scenes, categories, file);
+  return mode == AssociationMode::kGt ? ByGt(detections, scenes, categories, min_iou)
+                                      : ByInstId(detections, scenes, categories, file);
 }
 
 }  // namespace occ

@@ -47,8 +47,8 @@ inline constexpr double kAssociationMinIoU = 0.5;
 struct Association {
   std::vector<Detection> detections;  // associated, in file order
   int matched = 0;                    // detections handed on
-  int unmatched = 0;  // kGt: dropped, no GT of their class at IoU >= min_iou
-  int ignored_inst_ids = 0;  // kGt: detections whose own inst_id was ignored
+  int unmatched = 0;                  // kGt: dropped, no GT of their class at IoU >= min_iou
+  int ignored_inst_ids = 0;           // kGt: detections whose own inst_id was ignored
 };
 
 // `categories` (obj_id -> category, models_info.json) is read only for
@@ -57,8 +57,7 @@ struct Association {
 // "detections[i].FIELD" otherwise.
 Association AssociateDetections(const std::vector<Detection>& detections,
                                 const std::map<int, SceneAnnotations>& scenes,
-                                const ModelCategories& categories,
-                                AssociationMode mode, const std::string& file,
-                                double min_iou = kAssociationMinIoU);
+                                const ModelCategories& categories, AssociationMode mode,
+                                const std::string& file, double min_iou = kAssociationMinIoU);
 
 }  // namespace occ

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "estimator/linear_solvers.h"
 #include "estimator/internal/refine.h"
+#include "estimator/linear_solvers.h"
 
 namespace occ {
 namespace {
@@ -34,10 +34,10 @@ std::optional<Ellipse> DetectedEllipse(const Observation& o) {
 
 // The first conditioning frame: the rays through the detections' centres
 // intersected, the scale the object's size seen in the images.
-std::optional<ConditioningFrame> FirstFrame(
-    const std::vector<ProjectionMatrix>& P,
-    const std::vector<Eigen::Vector2d>& centres,
-    const std::vector<double>& sizes_px, const Track& track) {
+std::optional<ConditioningFrame> FirstFrame(const std::vector<ProjectionMatrix>& P,
+                                            const std::vector<Eigen::Vector2d>& centres,
+                                            const std::vector<double>& sizes_px,
+                                            const Track& track) {
   const std::optional<Eigen::Vector3d> x = TriangulateRays(P, centres);
   if (!x) return std::nullopt;
   ConditioningFrame f;
@@ -60,15 +60,14 @@ std::optional<ConditioningFrame> FirstFrame(
 
 // Every view must see the estimate wholly in front of it.
 std::string CheckInFront(const Ellipsoid& e, const Track& track) {
-  if (!e.center.allFinite() || !e.axes.allFinite() ||
-      !(e.axes.minCoeff() > 0)) {
+  if (!e.center.allFinite() || !e.axes.allFinite() || !(e.axes.minCoeff() > 0)) {
     return "degenerate solution (non-finite or zero axes)";
   }
   for (const Observation& o : track.views) {
     const Projection p = ProjectEllipsoid(e, o.camera);
     if (p.status != ProjectionStatus::kEllipse) {
-      return std::string("the solution is not in front of view ") +
-             std::to_string(o.im_id) + " (" + ToString(p.status) + ")";
+      return std::string("the solution is not in front of view ") + std::to_string(o.im_id) + " (" +
+             ToString(p.status) + ")";
     }
   }
   return "";
@@ -102,8 +101,7 @@ std::optional<Ellipsoid> ClosedForm(const Track& track, std::string* reason,
 // bbox-plus's linear initialisation: planes P^T l through every box edge
 // that is not on the image border; a sphere at the rays' meeting point when
 // the linear solution is no ellipsoid.
-std::optional<Ellipsoid> BoxInit(const Track& track,
-                                 const EstimatorOptions& options,
+std::optional<Ellipsoid> BoxInit(const Track& track, const EstimatorOptions& options,
                                  std::string* note, std::string* reason) {
   std::vector<ProjectionMatrix> P;
   std::vector<Eigen::Vector2d> centres;
@@ -114,23 +112,21 @@ std::optional<Ellipsoid> BoxInit(const Track& track,
     const Eigen::Vector4d edges = BoxEdges(o.bbox);
     P.push_back(o.camera.P());
     centres.emplace_back((edges(0) + edges(2)) / 2, (edges(1) + edges(3)) / 2);
-    sizes.push_back(std::sqrt((edges(2) - edges(0)) * (edges(3) - edges(1))) /
-                    2);
+    sizes.push_back(std::sqrt((edges(2) - edges(0)) * (edges(3) - edges(1))) / 2);
     const double lo = -0.5, hi[2] = {track.width - 0.5, track.height - 0.5};
     for (int k = 0; k < 4; ++k) {
       const int axis = k % 2;
-      if (known && (edges(k) <= lo + options.border_px ||
-                    edges(k) >= hi[axis] - options.border_px)) {
+      if (known &&
+          (edges(k) <= lo + options.border_px || edges(k) >= hi[axis] - options.border_px)) {
         continue;  // truncated by the image border: not tangent
       }
       // The line u = edge (axis 0) or v = edge (axis 1).
-      const Eigen::Vector3d l = axis == 0 ? Eigen::Vector3d(1, 0, -edges(k))
-                                          : Eigen::Vector3d(0, 1, -edges(k));
+      const Eigen::Vector3d l =
+          axis == 0 ? Eigen::Vector3d(1, 0, -edges(k)) : Eigen::Vector3d(0, 1, -edges(k));
       planes.push_back(P.back().transpose() * l);
     }
   }
-  const std::optional<ConditioningFrame> f0 =
-      FirstFrame(P, centres, sizes, track);
+  const std::optional<ConditioningFrame> f0 = FirstFrame(P, centres, sizes, track);
   if (!f0) {
     *reason = "the views' rays do not meet (degenerate viewpoints)";
     return std::nullopt;
@@ -143,8 +139,7 @@ std::optional<Ellipsoid> BoxInit(const Track& track,
     *reason = why;
     return std::nullopt;
   }
-  *note = "linear box solution unusable (" +
-          (why.empty() ? std::string("behind a camera") : why) +
+  *note = "linear box solution unusable (" + (why.empty() ? std::string("behind a camera") : why) +
           "); initialised as a sphere";
   Ellipsoid sphere;
   sphere.center = f0->centre;
@@ -204,15 +199,13 @@ EstimateOutcome Estimate(EstimationMethod method, const Track& track,
   for (const Observation& o : track.views) out.views_used.push_back(o.im_id);
   const int n = static_cast<int>(track.views.size());
   if (n < kMinViews) {
-    return Fail(out, "seen in " + std::to_string(n) + " view" +
-                         (n == 1 ? "" : "s") + ", needs " +
+    return Fail(out, "seen in " + std::to_string(n) + " view" + (n == 1 ? "" : "s") + ", needs " +
                          std::to_string(kMinViews));
   }
   for (const Observation& o : track.views) {
     const std::string missing = MissingInput(method, o);
     if (!missing.empty()) {
-      return Fail(out,
-                  "view " + std::to_string(o.im_id) + " has no " + missing);
+      return Fail(out, "view " + std::to_string(o.im_id) + " has no " + missing);
     }
   }
   std::string reason;
@@ -223,21 +216,18 @@ EstimateOutcome Estimate(EstimationMethod method, const Track& track,
   } else {
     std::optional<ConditioningFrame> frame;
     e = ClosedForm(track, &reason, &frame);
-    if (method != EstimationMethod::kEllipsePlus && frame &&
-        reason != kRankDeficient) {
+    if (method != EstimationMethod::kEllipsePlus && frame && reason != kRankDeficient) {
       // The closed form starts the refinement; where it is unusable, a
       // sphere at the rays' meeting point of the object's seen size does.
       std::string why = reason;
       if (e) why = CheckInFront(*e, track);
       if (!e || !why.empty()) {
-        out.note =
-            "closed form unusable (" + why + "); initialised as a sphere";
+        out.note = "closed form unusable (" + why + "); initialised as a sphere";
         e = Ellipsoid();
         e->center = frame->centre;
         e->axes = Eigen::Vector3d::Constant(frame->scale);
       }
-      e = internal::RefineOffsets(
-          track, *e, method == EstimationMethod::kEVarKl, options, &reason);
+      e = internal::RefineOffsets(track, *e, method == EstimationMethod::kEVarKl, options, &reason);
     }
   }
   if (!e) return Fail(out, reason);
@@ -248,13 +238,11 @@ EstimateOutcome Estimate(EstimationMethod method, const Track& track,
   return out;
 }
 
-std::vector<EstimateOutcome> EstimateAll(EstimationMethod method,
-                                         const std::vector<Track>& tracks,
+std::vector<EstimateOutcome> EstimateAll(EstimationMethod method, const std::vector<Track>& tracks,
                                          const EstimatorOptions& options) {
   std::vector<EstimateOutcome> out(tracks.size());
-  tbb::parallel_for(size_t{0}, tracks.size(), [&](size_t i) {
-    out[i] = Estimate(method, tracks[i], options);
-  });
+  tbb::parallel_for(size_t{0}, tracks.size(),
+                    [&](size_t i) { out[i] = Estimate(method, tracks[i], options); });
   return out;
 }
 

@@ -84,7 +84,7 @@ struct EstimateOutcome {
   Ellipsoid ellipsoid;          // canonical, set when ok
   std::string reason;           // why it failed, set when !ok
   std::vector<int> views_used;  // im_ids of the observations used
-  std::string note;  // e.g. the initialisation used when not closed form
+  std::string note;             // e.g. the initialisation used when not closed form
 };
 
 // The continuous extent [u0, v0, u1, v1] of a BOP box's pixels:
@@ -100,8 +100,7 @@ EstimateOutcome Estimate(EstimationMethod method, const Track& track,
 
 // Estimates every track (TBB over tracks). outcomes[i] belongs to tracks[i]
 // and does not depend on the thread count.
-std::vector<EstimateOutcome> EstimateAll(EstimationMethod method,
-                                         const std::vector<Track>& tracks,
+std::vector<EstimateOutcome> EstimateAll(EstimationMethod method, const std::vector<Track>& tracks,
                                          const EstimatorOptions& options = {});
 
 }  // namespace occ

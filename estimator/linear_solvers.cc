@@ -39,8 +39,7 @@ Eigen::Matrix<double, 6, 10> ConicMap(const ProjectionMatrix& P) {
     const double w = r < 3 ? 1.0 : r2;
     for (int k = 0; k < 10; ++k) {
       const int i = kPairs[k][0], j = kPairs[k][1];
-      const double v =
-          i == j ? P(a, i) * P(b, i) : P(a, i) * P(b, j) + P(a, j) * P(b, i);
+      const double v = i == j ? P(a, i) * P(b, i) : P(a, i) * P(b, j) + P(a, j) * P(b, i);
       G(r, k) = w * v;
     }
   }
@@ -48,8 +47,7 @@ Eigen::Matrix<double, 6, 10> ConicMap(const ProjectionMatrix& P) {
 }
 
 // Right singular vector of the smallest singular value of A (rows x 10).
-LinearQuadric NullVector(const Eigen::MatrixXd& A,
-                         const ConditioningFrame& frame) {
+LinearQuadric NullVector(const Eigen::MatrixXd& A, const ConditioningFrame& frame) {
   LinearQuadric out;
   if (A.rows() < 9) {
     out.reason = "too few constraints for a quadric";
@@ -57,8 +55,7 @@ LinearQuadric NullVector(const Eigen::MatrixXd& A,
   }
   // QR first: the SVD then works on a 10x10 triangle.
   Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
-  const Eigen::Matrix<double, 10, 10> R =
-      qr.matrixQR().topRows(10).triangularView<Eigen::Upper>();
+  const Eigen::Matrix<double, 10, 10> R = qr.matrixQR().topRows(10).triangularView<Eigen::Upper>();
   Eigen::JacobiSVD<Eigen::Matrix<double, 10, 10>> svd(R, Eigen::ComputeFullV);
   const auto& sv = svd.singularValues();
   if (!sv.allFinite() || !(sv(0) > 0)) {
@@ -78,8 +75,7 @@ LinearQuadric NullVector(const Eigen::MatrixXd& A,
   return out;
 }
 
-std::optional<Ellipsoid> Checked(const LinearQuadric& lq, std::string* reason,
-                                 const char* what) {
+std::optional<Ellipsoid> Checked(const LinearQuadric& lq, std::string* reason, const char* what) {
   if (!lq.ok) {
     *reason = lq.reason;
     return std::nullopt;
@@ -103,8 +99,7 @@ Eigen::Matrix4d ConditioningFrame::T() const {
 
 LinearQuadric DualQuadricFromConics(const std::vector<ProjectionMatrix>& P,
                                     const std::vector<Ellipse>& ellipses,
-                                    const ConditioningFrame& frame,
-                                    bool precondition_2d) {
+                                    const ConditioningFrame& frame, bool precondition_2d) {
   const Eigen::Matrix4d T = frame.T();
   Eigen::MatrixXd A(6 * P.size(), 10);
   for (size_t i = 0; i < P.size(); ++i) {
@@ -138,9 +133,8 @@ LinearQuadric DualQuadricFromPlanes(const std::vector<Eigen::Vector4d>& planes,
   return NullVector(A, frame);
 }
 
-std::optional<Eigen::Vector3d> TriangulateRays(
-    const std::vector<ProjectionMatrix>& P,
-    const std::vector<Eigen::Vector2d>& pixels) {
+std::optional<Eigen::Vector3d> TriangulateRays(const std::vector<ProjectionMatrix>& P,
+                                               const std::vector<Eigen::Vector2d>& pixels) {
   Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
   for (size_t i = 0; i < P.size(); ++i) {
@@ -148,11 +142,8 @@ std::optional<Eigen::Vector3d> TriangulateRays(
     // Camera centre o = -A^-1 p4, ray direction A^-1 (u, v, 1).
     const Eigen::Vector3d o = -A.lu().solve(P[i].col(3));
     const Eigen::Vector3d d =
-        A.lu()
-            .solve(Eigen::Vector3d(pixels[i].x(), pixels[i].y(), 1))
-            .normalized();
-    const Eigen::Matrix3d proj =
-        Eigen::Matrix3d::Identity() - d * d.transpose();
+        A.lu().solve(Eigen::Vector3d(pixels[i].x(), pixels[i].y(), 1)).normalized();
+    const Eigen::Matrix3d proj = Eigen::Matrix3d::Identity() - d * d.transpose();
     M += proj;
     b += proj * o;
   }
@@ -195,23 +186,19 @@ std::optional<ConditioningFrame> SecondFrame(const LinearQuadric& first,
 
 std::optional<Ellipsoid> TwoPassConics(const std::vector<ProjectionMatrix>& P,
                                        const std::vector<Ellipse>& ellipses,
-                                       const ConditioningFrame& first,
-                                       std::string* reason) {
+                                       const ConditioningFrame& first, std::string* reason) {
   const LinearQuadric pass1 = DualQuadricFromConics(P, ellipses, first);
   const std::optional<ConditioningFrame> f2 = SecondFrame(pass1, first);
   if (!f2) return Checked(pass1, reason, "the closed-form solution");
-  return Checked(DualQuadricFromConics(P, ellipses, *f2), reason,
-                 "the closed-form solution");
+  return Checked(DualQuadricFromConics(P, ellipses, *f2), reason, "the closed-form solution");
 }
 
-std::optional<Ellipsoid> TwoPassPlanes(
-    const std::vector<Eigen::Vector4d>& planes, const ConditioningFrame& first,
-    std::string* reason) {
+std::optional<Ellipsoid> TwoPassPlanes(const std::vector<Eigen::Vector4d>& planes,
+                                       const ConditioningFrame& first, std::string* reason) {
   const LinearQuadric pass1 = DualQuadricFromPlanes(planes, first);
   const std::optional<ConditioningFrame> f2 = SecondFrame(pass1, first);
   if (!f2) return Checked(pass1, reason, "the linear box solution");
-  return Checked(DualQuadricFromPlanes(planes, *f2), reason,
-                 "the linear box solution");
+  return Checked(DualQuadricFromPlanes(planes, *f2), reason, "the linear box solution");
 }
 
 }  // namespace occ

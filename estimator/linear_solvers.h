@@ -40,8 +40,7 @@ using ProjectionMatrix = Eigen::Matrix<double, 3, 4>;
 
 // The reason given when the views leave the quadric undetermined (a
 // null space of dimension 2 or more: e.g. every camera at one centre).
-inline constexpr char kRankDeficient[] =
-    "views do not determine the quadric (rank deficient)";
+inline constexpr char kRankDeficient[] = "views do not determine the quadric (rank deficient)";
 
 struct ConditioningFrame {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
@@ -60,8 +59,7 @@ struct LinearQuadric {
 // One pass of the conic solver in a given frame.
 LinearQuadric DualQuadricFromConics(const std::vector<ProjectionMatrix>& P,
                                     const std::vector<Ellipse>& ellipses,
-                                    const ConditioningFrame& frame,
-                                    bool precondition_2d = true);
+                                    const ConditioningFrame& frame, bool precondition_2d = true);
 
 // One pass of the plane solver in a given frame (planes in world frame).
 LinearQuadric DualQuadricFromPlanes(const std::vector<Eigen::Vector4d>& planes,
@@ -70,9 +68,8 @@ LinearQuadric DualQuadricFromPlanes(const std::vector<Eigen::Vector4d>& planes,
 // Least-squares intersection of the rays through the given pixels (nullopt
 // when the rays are parallel); with it, a first frame whose scale is the
 // object's size seen in the images (mean sqrt(a b) depth / f).
-std::optional<Eigen::Vector3d> TriangulateRays(
-    const std::vector<ProjectionMatrix>& P,
-    const std::vector<Eigen::Vector2d>& pixels);
+std::optional<Eigen::Vector3d> TriangulateRays(const std::vector<ProjectionMatrix>& P,
+                                               const std::vector<Eigen::Vector2d>& pixels);
 
 // The centre of a dual quadric, Q*(0:3, 3) / Q*(3, 3) (nullopt when
 // Q*(3, 3) is 0): defined for any solution, ellipsoid or not.
@@ -83,10 +80,8 @@ std::optional<Eigen::Vector3d> DualQuadricCentre(const Eigen::Matrix4d& Q_star);
 // nullopt with the reason.
 std::optional<Ellipsoid> TwoPassConics(const std::vector<ProjectionMatrix>& P,
                                        const std::vector<Ellipse>& ellipses,
-                                       const ConditioningFrame& first,
-                                       std::string* reason);
-std::optional<Ellipsoid> TwoPassPlanes(
-    const std::vector<Eigen::Vector4d>& planes, const ConditioningFrame& first,
-    std::string* reason);
+                                       const ConditioningFrame& first, std::string* reason);
+std::optional<Ellipsoid> TwoPassPlanes(const std::vector<Eigen::Vector4d>& planes,
+                                       const ConditioningFrame& first, std::string* reason);
 
 }  // namespace occ

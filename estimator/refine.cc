@@ -39,8 +39,7 @@ struct OffsetCost {
     T off[6];
     if (!ShapeToOffsets(s, q, off)) return false;
     for (int k = 0; k < 6; ++k) {
-      const T diff = k == kDtheta ? RectifiedThetaDiff(T(det[k]), off[k])
-                                  : T(det[k]) - off[k];
+      const T diff = k == kDtheta ? RectifiedThetaDiff(T(det[k]), off[k]) : T(det[k]) - off[k];
       r[k] = diff * T(inv_sigma[k]);
     }
     if constexpr (kWithKl) r[6] = KlToDetection(s, gauss) * T(inv_sigma_obs);
@@ -156,8 +155,7 @@ std::optional<Ellipsoid> FromParams(const Params& x) {
   return Canonical(e);
 }
 
-std::optional<Ellipsoid> Solve(ceres::Problem& problem, Params& x,
-                               const EstimatorOptions& options,
+std::optional<Ellipsoid> Solve(ceres::Problem& problem, Params& x, const EstimatorOptions& options,
                                std::string* reason) {
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
@@ -197,9 +195,9 @@ namespace {
 
 // Each view's eq. 12 residuals as RefineOffsets minimises them; nullopt (and
 // the reason) when a view's offsets give no ellipse.
-std::optional<std::vector<OffsetCost<true>>> OffsetViews(
-    const Track& track, bool with_kl, const EstimatorOptions& options,
-    std::string* reason) {
+std::optional<std::vector<OffsetCost<true>>> OffsetViews(const Track& track, bool with_kl,
+                                                         const EstimatorOptions& options,
+                                                         std::string* reason) {
   std::vector<OffsetCost<true>> views;
   for (const Observation& o : track.views) {
     OffsetCost<true> v;
@@ -224,8 +222,7 @@ std::optional<std::vector<OffsetCost<true>>> OffsetViews(
   return views;
 }
 
-std::vector<OffsetCost<false>> WithoutKl(
-    const std::vector<OffsetCost<true>>& views) {
+std::vector<OffsetCost<false>> WithoutKl(const std::vector<OffsetCost<true>>& views) {
   std::vector<OffsetCost<false>> plain;
   for (const OffsetCost<true>& v : views) {
     plain.push_back({v.P, v.q, v.det, v.inv_sigma, {}, 0});
@@ -235,31 +232,26 @@ std::vector<OffsetCost<false>> WithoutKl(
 
 }  // namespace
 
-std::optional<Ellipsoid> RefineOffsets(const Track& track,
-                                       const Ellipsoid& init, bool with_kl,
-                                       const EstimatorOptions& options,
-                                       std::string* reason) {
+std::optional<Ellipsoid> RefineOffsets(const Track& track, const Ellipsoid& init, bool with_kl,
+                                       const EstimatorOptions& options, std::string* reason) {
   Params x = ToParams(init);
-  std::optional<std::vector<OffsetCost<true>>> views =
-      OffsetViews(track, with_kl, options, reason);
+  std::optional<std::vector<OffsetCost<true>>> views = OffsetViews(track, with_kl, options, reason);
   if (!views) return std::nullopt;
   ceres::Problem problem;
   if (with_kl) {
-    problem.AddResidualBlock(new BatchCost<OffsetCost<true>>(std::move(*views)),
-                             nullptr, x.data());
+    problem.AddResidualBlock(new BatchCost<OffsetCost<true>>(std::move(*views)), nullptr, x.data());
   } else {
-    problem.AddResidualBlock(
-        new BatchCost<OffsetCost<false>>(WithoutKl(*views)), nullptr, x.data());
+    problem.AddResidualBlock(new BatchCost<OffsetCost<false>>(WithoutKl(*views)), nullptr,
+                             x.data());
   }
   return Solve(problem, x, options, reason);
 }
 
-std::optional<std::vector<double>> OffsetResiduals(
-    const Track& track, const Ellipsoid& e, bool with_kl,
-    const EstimatorOptions& options, std::string* reason) {
+std::optional<std::vector<double>> OffsetResiduals(const Track& track, const Ellipsoid& e,
+                                                   bool with_kl, const EstimatorOptions& options,
+                                                   std::string* reason) {
   const Params x = ToParams(e);
-  std::optional<std::vector<OffsetCost<true>>> views =
-      OffsetViews(track, with_kl, options, reason);
+  std::optional<std::vector<OffsetCost<true>>> views = OffsetViews(track, with_kl, options, reason);
   if (!views) return std::nullopt;
   std::unique_ptr<ceres::CostFunction> cost;
   if (with_kl) {
@@ -277,8 +269,7 @@ std::optional<std::vector<double>> OffsetResiduals(
 }
 
 std::optional<Ellipsoid> RefineBoxes(const Track& track, const Ellipsoid& init,
-                                     const EstimatorOptions& options,
-                                     std::string* reason) {
+                                     const EstimatorOptions& options, std::string* reason) {
   Params x = ToParams(init);
   std::vector<BoxCost> views;
   for (const Observation& o : track.views) {
@@ -294,8 +285,7 @@ std::optional<Ellipsoid> RefineBoxes(const Track& track, const Ellipsoid& init,
     views.push_back(v);
   }
   ceres::Problem problem;
-  problem.AddResidualBlock(new BatchCost<BoxCost>(std::move(views)), nullptr,
-                           x.data());
+  problem.AddResidualBlock(new BatchCost<BoxCost>(std::move(views)), nullptr, x.data());
   return Solve(problem, x, options, reason);
 }
 

@@ -17,8 +17,8 @@ namespace {
 
 std::unique_ptr<tbb::global_control> Threads(int threads) {
   if (threads <= 0) return nullptr;
-  return std::make_unique<tbb::global_control>(
-      tbb::global_control::max_allowed_parallelism, threads);
+  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                               threads);
 }
 
 // What --associate gt adds to an estimates file's params.
@@ -37,8 +37,7 @@ EstimationMethod ParseEstimationMethodOption(const std::string& name) {
   const std::optional<EstimationMethod> m = ParseEstimationMethod(name);
   if (!m) {
     throw BadInput("", "--method",
-                   "expected bbox-plus, ellipse-plus, e-var or evar-kl, got '" +
-                       name + "'");
+                   "expected bbox-plus, ellipse-plus, e-var or evar-kl, got '" + name + "'");
   }
   return *m;
 }
@@ -59,12 +58,11 @@ EstimationInput LoadEstimationInput(const std::filesystem::path& data,
   in.detections = ReadDetections(detections);
   ModelCategories categories;
   if (CarriesCategories(in.detections)) categories = ReadModelCategories(data);
-  CheckDetectionsMatch(in.detections, in.detections_path, in.hash, in.scenes,
-                       &categories);
-  const AssociationMode mode = associate.empty() ? AssociationMode::kInstId
-                                                 : ParseAssociation(associate);
-  Association a = AssociateDetections(in.detections.detections, in.scenes,
-                                      categories, mode, in.detections_path);
+  CheckDetectionsMatch(in.detections, in.detections_path, in.hash, in.scenes, &categories);
+  const AssociationMode mode =
+      associate.empty() ? AssociationMode::kInstId : ParseAssociation(associate);
+  Association a = AssociateDetections(in.detections.detections, in.scenes, categories, mode,
+                                      in.detections_path);
   in.detections.detections = std::move(a.detections);
   if (mode == AssociationMode::kGt) {
     a.detections.clear();
@@ -75,29 +73,24 @@ EstimationInput LoadEstimationInput(const std::filesystem::path& data,
 
 std::string AssociationNote(const EstimationInput& in) {
   if (!in.gt) return "";
-  return "oracle association (--associate gt): " +
-         std::to_string(in.gt->matched) +
-         " detections matched to GT instances, " +
-         std::to_string(in.gt->unmatched) + " unmatched and dropped" +
+  return "oracle association (--associate gt): " + std::to_string(in.gt->matched) +
+         " detections matched to GT instances, " + std::to_string(in.gt->unmatched) +
+         " unmatched and dropped" +
          (in.gt->ignored_inst_ids
-              ? " (the file's inst_ids, in " +
-                    std::to_string(in.gt->ignored_inst_ids) +
+              ? " (the file's inst_ids, in " + std::to_string(in.gt->ignored_inst_ids) +
                     " detections, ignored)"
               : "") +
          "\n";
 }
 
 EstimatesFile EstimateInput(const EstimationInput& in, EstimationMethod method,
-                            const ViewSelection& sel,
-                            EstimateSummary* summary) {
+                            const ViewSelection& sel, EstimateSummary* summary) {
   const auto t0 = std::chrono::steady_clock::now();
-  const TrackSet ts =
-      BuildTracks(in.detections.detections, in.scenes, sel, method, in.width,
-                  in.height, in.detections_path);
+  const TrackSet ts = BuildTracks(in.detections.detections, in.scenes, sel, method, in.width,
+                                  in.height, in.detections_path);
   const std::vector<EstimateOutcome> outs = EstimateAll(method, ts.tracks);
   const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
-          .count();
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EstimatesFile f;
   f.method = ToString(method);
   f.dataset = in.hash;
@@ -111,11 +104,10 @@ EstimatesFile EstimateInput(const EstimationInput& in, EstimationMethod method,
   for (size_t i = 0; i < outs.size(); ++i) {
     const Track& t = ts.tracks[i];
     if (outs[i].ok) {
-      f.estimates.push_back({t.scene_id, t.inst_id, t.obj_id, outs[i].ellipsoid,
-                             outs[i].views_used});
+      f.estimates.push_back(
+          {t.scene_id, t.inst_id, t.obj_id, outs[i].ellipsoid, outs[i].views_used});
     } else {
-      f.failed.push_back({t.scene_id, t.inst_id, t.obj_id, outs[i].reason,
-                          outs[i].views_used});
+      f.failed.push_back({t.scene_id, t.inst_id, t.obj_id, outs[i].reason, outs[i].views_used});
     }
   }
   if (summary) {
@@ -128,8 +120,8 @@ EstimatesFile EstimateInput(const EstimationInput& in, EstimationMethod method,
 }
 
 EstimatesFile RunEstimator(const std::filesystem::path& data,
-                           const std::filesystem::path& detections,
-                           const EstimateOptions& o, EstimateSummary* summary) {
+                           const std::filesystem::path& detections, const EstimateOptions& o,
+                           EstimateSummary* summary) {
   if (const std::string p = o.views.Problem(); !p.empty()) {
     throw BadInput("", "--views/--view-ratio", p);
   }
@@ -151,9 +143,8 @@ std::vector<ViewSetting> SweepViewSettings(int views) {
   return settings;
 }
 
-void RunEstimateSweep(
-    const EstimateSweepOptions& o,
-    const std::function<void(const EstimateSweepStep&)>& step) {
+void RunEstimateSweep(const EstimateSweepOptions& o,
+                      const std::function<void(const EstimateSweepStep&)>& step) {
   if (o.data.empty() || o.data.size() != o.detections.size()) {
     throw BadInput("", "--data/--detections",
                    "give one --detections file per --data folder, in order");
@@ -163,8 +154,7 @@ void RunEstimateSweep(
   const std::vector<EstimationMethod> methods = AllEstimationMethods();
   if (!o.out.empty()) std::filesystem::create_directories(o.out);
   for (size_t di = 0; di < o.data.size(); ++di) {
-    const EstimationInput in =
-        LoadEstimationInput(o.data[di], o.detections[di], o.associate);
+    const EstimationInput in = LoadEstimationInput(o.data[di], o.detections[di], o.associate);
     if (in.gt) {
       std::fputs((in.name + ": " + AssociationNote(in)).c_str(), stderr);
     }
@@ -176,8 +166,7 @@ void RunEstimateSweep(
         if (!o.out.empty()) {
           std::string label = s.label;
           for (char& c : label) c = (c == '/' || c == '=') ? '_' : c;
-          WriteEstimates(
-              o.out / (in.name + "_" + ToString(m) + "_" + label + ".json"), f);
+          WriteEstimates(o.out / (in.name + "_" + ToString(m) + "_" + label + ".json"), f);
         }
       }
     }

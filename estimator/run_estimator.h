@@ -48,8 +48,7 @@ struct EstimateSummary {
 // does not match it. Scenes that dataset.json marks as not static are noted
 // on stderr.
 EstimatesFile RunEstimator(const std::filesystem::path& data,
-                           const std::filesystem::path& detections,
-                           const EstimateOptions& options,
+                           const std::filesystem::path& detections, const EstimateOptions& options,
                            EstimateSummary* summary = nullptr);
 
 // The parts of RunEstimator, for running many settings over one read.
@@ -77,9 +76,8 @@ std::string AssociationNote(const EstimationInput& input);
 
 // One estimation over a loaded input: the estimates file, with the view
 // selection and the association in params (not the detections' method).
-EstimatesFile EstimateInput(const EstimationInput& input,
-                            EstimationMethod method, const ViewSelection& views,
-                            EstimateSummary* summary = nullptr);
+EstimatesFile EstimateInput(const EstimationInput& input, EstimationMethod method,
+                            const ViewSelection& views, EstimateSummary* summary = nullptr);
 
 struct EstimateSweepOptions {
   // One detections file per dataset folder, in order (BadInput otherwise).
@@ -117,8 +115,7 @@ struct EstimateSweepStep {
 // --associate gt, each dataset's association is noted on stderr. Scoring is
 // not estimator/'s (SPEC section 1): the caller scores each estimation as it
 // comes (bench/score3d_report.h makes the paper's tables of them).
-void RunEstimateSweep(
-    const EstimateSweepOptions& options,
-    const std::function<void(const EstimateSweepStep&)>& step);
+void RunEstimateSweep(const EstimateSweepOptions& options,
+                      const std::function<void(const EstimateSweepStep&)>& step);
 
 }  // namespace occ

@@ -27,20 +27,17 @@ struct ConicShape {
 // R row-major (R[3 r + k] = R(r, k)), P row-major 3x4. False when the
 // ellipsoid is not wholly in front of the camera or projects to no ellipse.
 template <typename T>
-bool ProjectToShape(const T* R, const T* c, const T* ax2, const double* P,
-                    ConicShape<T>* out) {
+bool ProjectToShape(const T* R, const T* c, const T* ax2, const double* P, ConicShape<T>* out) {
   using std::sqrt;
   T G[3][4];
   for (int a = 0; a < 3; ++a) {
     for (int k = 0; k < 3; ++k) {
-      G[a][k] =
-          P[4 * a] * R[k] + P[4 * a + 1] * R[3 + k] + P[4 * a + 2] * R[6 + k];
+      G[a][k] = P[4 * a] * R[k] + P[4 * a + 1] * R[3 + k] + P[4 * a + 2] * R[6 + k];
     }
-    G[a][3] = P[4 * a] * c[0] + P[4 * a + 1] * c[1] + P[4 * a + 2] * c[2] +
-              P[4 * a + 3];
+    G[a][3] = P[4 * a] * c[0] + P[4 * a + 1] * c[1] + P[4 * a + 2] * c[2] + P[4 * a + 3];
   }
-  const T spread2 = ax2[0] * G[2][0] * G[2][0] + ax2[1] * G[2][1] * G[2][1] +
-                    ax2[2] * G[2][2] * G[2][2];
+  const T spread2 =
+      ax2[0] * G[2][0] * G[2][0] + ax2[1] * G[2][1] * G[2][1] + ax2[2] * G[2][2] * G[2][2];
   if (!(G[2][3] > T(0)) || !(G[2][3] * G[2][3] > spread2)) return false;
   T C[3][3];
   for (int a = 0; a < 3; ++a) {
@@ -119,8 +116,7 @@ T KlToDetection(const ConicShape<T>& s, const DetectedGaussian& p) {
   using std::log;
   const T tr = T(p.i00) * s.s00 + T(2 * p.i01) * s.s01 + T(p.i11) * s.s11;
   const T dx = T(p.mx) - s.cx, dy = T(p.my) - s.cy;
-  const T maha =
-      T(p.i00) * dx * dx + T(2 * p.i01) * dx * dy + T(p.i11) * dy * dy;
+  const T maha = T(p.i00) * dx * dx + T(2 * p.i01) * dx * dy + T(p.i11) * dy * dy;
   const T det_g = s.s00 * s.s11 - s.s01 * s.s01;
   return T(0.5) * (tr + maha - T(2) + T(p.log_det) - log(det_g));
 }

@@ -28,9 +28,8 @@ Observation ToObservation(const Detection& d, const Camera& camera) {
 }  // namespace
 
 TrackSet BuildTracks(const std::vector<Detection>& detections,
-                     const std::map<int, SceneAnnotations>& scenes,
-                     const ViewSelection& selection, EstimationMethod method,
-                     int width, int height, const std::string& file) {
+                     const std::map<int, SceneAnnotations>& scenes, const ViewSelection& selection,
+                     EstimationMethod method, int width, int height, const std::string& file) {
   if (const std::string p = selection.Problem(); !p.empty()) {
     throw BadInput("", "views", p);
   }
@@ -41,8 +40,7 @@ TrackSet BuildTracks(const std::vector<Detection>& detections,
     std::vector<int> ids;
     for (const auto& [im_id, cam] : scene.camera) ids.push_back(im_id);
     out.views[scene_id] = SelectViews(ids, selection, scene_id);
-    kept[scene_id].insert(out.views[scene_id].begin(),
-                          out.views[scene_id].end());
+    kept[scene_id].insert(out.views[scene_id].begin(), out.views[scene_id].end());
     for (const InstanceEllipsoid& inst : scene.ellipsoids) {
       Track t;
       t.scene_id = scene_id;
@@ -61,14 +59,13 @@ TrackSet BuildTracks(const std::vector<Detection>& detections,
     const std::string field = "detections[" + std::to_string(i) + "]";
     auto scene = scenes.find(d.scene_id);
     if (scene == scenes.end()) {
-      throw BadInput(
-          file, field + ".scene_id",
-          "scene " + std::to_string(d.scene_id) + " is not in the dataset");
+      throw BadInput(file, field + ".scene_id",
+                     "scene " + std::to_string(d.scene_id) + " is not in the dataset");
     }
     if (!scene->second.camera.count(d.im_id)) {
-      throw BadInput(file, field + ".im_id",
-                     "image " + std::to_string(d.im_id) + " is not in scene " +
-                         std::to_string(d.scene_id));
+      throw BadInput(
+          file, field + ".im_id",
+          "image " + std::to_string(d.im_id) + " is not in scene " + std::to_string(d.scene_id));
     }
     if (!d.inst_id) {
       ++out.unassociated;
@@ -76,9 +73,9 @@ TrackSet BuildTracks(const std::vector<Detection>& detections,
     }
     const SceneGtEllipsoid& gt = scene->second.ellipsoids;
     if (*d.inst_id < 0 || *d.inst_id >= static_cast<int>(gt.size())) {
-      throw BadInput(file, field + ".inst_id",
-                     "scene " + std::to_string(d.scene_id) +
-                         " has no instance " + std::to_string(*d.inst_id));
+      throw BadInput(
+          file, field + ".inst_id",
+          "scene " + std::to_string(d.scene_id) + " has no instance " + std::to_string(*d.inst_id));
     }
     if (gt[*d.inst_id].obj_id != d.obj_id) {
       throw BadInput(file, field + ".obj_id",
@@ -90,8 +87,7 @@ TrackSet BuildTracks(const std::vector<Detection>& detections,
       ++out.outside_views;
       continue;
     }
-    const Observation o =
-        ToObservation(d, scene->second.camera.at(d.im_id).camera);
+    const Observation o = ToObservation(d, scene->second.camera.at(d.im_id).camera);
     if (const std::string miss = MissingInput(method, o); !miss.empty()) {
       throw BadInput(file, field + "." + miss,
                      std::string("method ") + ToString(method) + " needs it");

@@ -34,8 +34,7 @@ struct TrackSet {
 // reads (MissingInput), and naming the option for an invalid selection. width
 // and height: the image size (0 when unknown).
 TrackSet BuildTracks(const std::vector<Detection>& detections,
-                     const std::map<int, SceneAnnotations>& scenes,
-                     const ViewSelection& selection, EstimationMethod method,
-                     int width, int height, const std::string& file);
+                     const std::map<int, SceneAnnotations>& scenes, const ViewSelection& selection,
+                     EstimationMethod method, int width, int height, const std::string& file);
 
 }  // namespace occ

@@ -27,8 +27,8 @@ int ViewSelection::Count(int n) const {
   return std::clamp(k, 1, n);
 }
 
-std::vector<int> SelectViews(const std::vector<int>& im_ids,
-                             const ViewSelection& selection, int scene_id) {
+std::vector<int> SelectViews(const std::vector<int>& im_ids, const ViewSelection& selection,
+                             int scene_id) {
   const int n = static_cast<int>(im_ids.size());
   const int k = selection.Count(n);
   if (k >= n) return im_ids;
@@ -37,8 +37,8 @@ std::vector<int> SelectViews(const std::vector<int>& im_ids,
   if (selection.view_seed) {
     std::vector<int> order(n);
     std::iota(order.begin(), order.end(), 0);
-    Rng rng(DeriveSeed(*selection.view_seed, static_cast<uint64_t>(scene_id), 0,
-                       Purpose::kViewSubset));
+    Rng rng(
+        DeriveSeed(*selection.view_seed, static_cast<uint64_t>(scene_id), 0, Purpose::kViewSubset));
     for (int j = 0; j < k; ++j) {  // partial Fisher-Yates
       std::swap(order[j], order[rng.UniformInt(j, n - 1)]);
     }
@@ -47,8 +47,7 @@ std::vector<int> SelectViews(const std::vector<int>& im_ids,
     return out;
   }
   for (int j = 0; j < k; ++j) {
-    out.push_back(
-        im_ids[static_cast<size_t>((static_cast<int64_t>(j) * n) / k)]);
+    out.push_back(im_ids[static_cast<size_t>((static_cast<int64_t>(j) * n) / k)]);
   }
   return out;
 }

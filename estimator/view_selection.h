@@ -31,7 +31,7 @@ struct ViewSelection {
 };
 
 // The kept image ids, in increasing order. im_ids must be increasing.
-std::vector<int> SelectViews(const std::vector<int>& im_ids,
-                             const ViewSelection& selection, int scene_id);
+std::vector<int> SelectViews(const std::vector<int>& im_ids, const ViewSelection& selection,
+                             int scene_id);
 
 }  // namespace occ

@@ -6,13 +6,14 @@
 // and keep the input.
 #pragma once
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 
 #include "util/error.h"
 
@@ -24,12 +25,10 @@ void RunGuarded(Fn&& fn) {
     fn();
   } catch (const Error& e) {
     if (e.kind() == Error::Kind::kBadInput) return;
-    std::fprintf(stderr, "fuzz: occ::Error kFailure on bad input: %s\n",
-                 e.what());
+    std::fprintf(stderr, "fuzz: occ::Error kFailure on bad input: %s\n", e.what());
     std::abort();
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "fuzz: exception other than occ::Error: %s\n",
-                 e.what());
+    std::fprintf(stderr, "fuzz: exception other than occ::Error: %s\n", e.what());
     std::abort();
   } catch (...) {
     std::fprintf(stderr, "fuzz: unknown exception\n");
@@ -49,8 +48,7 @@ inline void Require(bool ok, const char* what) {
 inline const std::filesystem::path& ScratchDir() {
   static const std::filesystem::path dir = [] {
     const char* tmp = std::getenv("TMPDIR");
-    std::string tmpl = std::string(tmp && *tmp ? tmp : "/tmp") +
-                       "/occ-fuzz-XXXXXX";
+    std::string tmpl = std::string(tmp && *tmp ? tmp : "/tmp") + "/occ-fuzz-XXXXXX";
     if (!mkdtemp(tmpl.data())) {
       std::perror("fuzz: mkdtemp");
       std::abort();
@@ -67,11 +65,9 @@ inline const std::filesystem::path& ScratchDir() {
   return dir;
 }
 
-inline void WriteBytes(const std::filesystem::path& path, const uint8_t* data,
-                       size_t size) {
+inline void WriteBytes(const std::filesystem::path& path, const uint8_t* data, size_t size) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(reinterpret_cast<const char*>(data),
-            static_cast<std::streamsize>(size));
+  out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   if (!out) {
     std::fprintf(stderr, "fuzz: cannot write %s\n", path.c_str());
     std::abort();

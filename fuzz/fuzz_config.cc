@@ -17,8 +17,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   occ::fuzz::RunGuarded([&] {
     const occ::GeneratorConfig c = occ::LoadGeneratorConfig(path.string());
     const std::string resolved = occ::ToJson(c).dump();
-    const occ::GeneratorConfig again = occ::ParseGeneratorConfig(
-        occ::ParseJson(resolved, "resolved"), "resolved");
+    const occ::GeneratorConfig again =
+        occ::ParseGeneratorConfig(occ::ParseJson(resolved, "resolved"), "resolved");
     occ::fuzz::Require(occ::ToJson(again).dump() == resolved,
                        "ToJson(Parse(ToJson(c))) == ToJson(c)");
   });

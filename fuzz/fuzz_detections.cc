@@ -18,8 +18,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       (void)occ::DetectionEllipse(d);
     }
     const std::string encoded = occ::EncodeDetections(f);
-    const occ::DetectionsFile again =
-        occ::DecodeDetections(encoded, "fuzz.json (encoded)");
+    const occ::DetectionsFile again = occ::DecodeDetections(encoded, "fuzz.json (encoded)");
     occ::fuzz::Require(occ::EncodeDetections(again) == encoded,
                        "Encode(Decode(Encode(f))) == Encode(f)");
   });

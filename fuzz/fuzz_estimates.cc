@@ -13,8 +13,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   occ::fuzz::RunGuarded([&] {
     const occ::EstimatesFile f = occ::DecodeEstimates(text, "fuzz.json");
     const std::string encoded = occ::EncodeEstimates(f);
-    const occ::EstimatesFile again =
-        occ::DecodeEstimates(encoded, "fuzz.json (encoded)");
+    const occ::EstimatesFile again = occ::DecodeEstimates(encoded, "fuzz.json (encoded)");
     occ::fuzz::Require(occ::EncodeEstimates(again) == encoded,
                        "Encode(Decode(Encode(f))) == Encode(f)");
   });

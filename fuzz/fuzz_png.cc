@@ -13,18 +13,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string bytes(reinterpret_cast<const char*>(data), size);
   occ::fuzz::RunGuarded([&] {
     const occ::ImageRgb8 im = occ::DecodePngRgb8(bytes, "fuzz.png");
-    occ::fuzz::Require(im.data.size() == size_t{3} * im.width * im.height,
-                       "rgb8 size");
+    occ::fuzz::Require(im.data.size() == size_t{3} * im.width * im.height, "rgb8 size");
   });
   occ::fuzz::RunGuarded([&] {
     const occ::ImageGray8 im = occ::DecodePngGray8(bytes, "fuzz.png");
-    occ::fuzz::Require(im.data.size() == size_t{1} * im.width * im.height,
-                       "gray8 size");
+    occ::fuzz::Require(im.data.size() == size_t{1} * im.width * im.height, "gray8 size");
   });
   occ::fuzz::RunGuarded([&] {
     const occ::ImageGray16 im = occ::DecodePngGray16(bytes, "fuzz.png");
-    occ::fuzz::Require(im.data.size() == size_t{1} * im.width * im.height,
-                       "gray16 size");
+    occ::fuzz::Require(im.data.size() == size_t{1} * im.width * im.height, "gray16 size");
   });
   return 0;
 }

@@ -30,12 +30,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::filesystem::create_directories(dir);
   for (size_t i = 0; i < parts.size(); ++i) {
     occ::fuzz::WriteBytes(dir / ("r" + std::to_string(i) + ".json"),
-                          reinterpret_cast<const uint8_t*>(parts[i].data()),
-                          parts[i].size());
+                          reinterpret_cast<const uint8_t*>(parts[i].data()), parts[i].size());
   }
   occ::fuzz::RunGuarded([&] {
-    const std::vector<occ::LeaderboardEntry> entries =
-        occ::CollectResults(dir);
+    const std::vector<occ::LeaderboardEntry> entries = occ::CollectResults(dir);
     const occ::LeaderboardTables t = occ::BuildLeaderboard(entries, "r/");
     occ::fuzz::Require(!t.html.empty(), "the leaderboard has a page");
   });

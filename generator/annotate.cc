@@ -100,9 +100,8 @@ ViewAnnotation AnnotateView(const Frame& frame, const Camera& camera,
     info.bbox_visib = visib_box[g].Get();
     info.px_count_valid = valid;
     info.px_count_visib = visib_count[g];
-    info.visib_fract = info.px_count_all > 0
-                           ? double(info.px_count_visib) / info.px_count_all
-                           : 0.0;
+    info.visib_fract =
+        info.px_count_all > 0 ? double(info.px_count_visib) / info.px_count_all : 0.0;
     out.infos.push_back(info);
 
     out.ellipses.push_back(MakeGtEllipse(a.inst_id, info.visib_fract,
@@ -111,9 +110,8 @@ ViewAnnotation AnnotateView(const Frame& frame, const Camera& camera,
   return out;
 }
 
-std::vector<InstanceVisibility> MeasureVisibility(
-    const Frame& frame, const Camera& camera,
-    const std::vector<AnnotatedInstance>& instances) {
+std::vector<InstanceVisibility> MeasureVisibility(const Frame& frame, const Camera& camera,
+                                                  const std::vector<AnnotatedInstance>& instances) {
   int max_label = -1;
   for (const AnnotatedInstance& a : instances) max_label = std::max(max_label, a.inst_id);
   std::vector<int64_t> visible(max_label + 1, 0);
@@ -126,8 +124,7 @@ std::vector<InstanceVisibility> MeasureVisibility(
     const AmodalMask* m = FindAmodal(frame, a.inst_id);
     if (m != nullptr && m->px_count_all > 0)
       v.visib_fract = double(v.px_count_visib) / m->px_count_all;
-    v.has_ellipse =
-        ProjectEllipsoid(a.mvee_w, camera).status == ProjectionStatus::kEllipse;
+    v.has_ellipse = ProjectEllipsoid(a.mvee_w, camera).status == ProjectionStatus::kEllipse;
     out.push_back(v);
   }
   return out;

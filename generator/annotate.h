@@ -54,8 +54,7 @@ struct InstanceVisibility {
   int64_t px_count_visib = 0;
   bool has_ellipse = false;
 };
-std::vector<InstanceVisibility> MeasureVisibility(
-    const Frame& frame, const Camera& camera,
-    const std::vector<AnnotatedInstance>& instances);
+std::vector<InstanceVisibility> MeasureVisibility(const Frame& frame, const Camera& camera,
+                                                  const std::vector<AnnotatedInstance>& instances);
 
 }  // namespace occ

@@ -19,10 +19,10 @@
 #include "generator/annotate.h"
 #include "generator/bop_source.h"
 #include "generator/progress.h"
-#include "util/error.h"
 #include "geometry/mvee.h"
 #include "geometry/offsets.h"
 #include "occbench/version.h"
+#include "util/error.h"
 
 namespace occ {
 namespace fs = std::filesystem;
@@ -46,7 +46,7 @@ Ellipsoid Transformed(const Ellipsoid& e, const Rigid& T) {
 }
 
 struct ModelData {
-  Ellipsoid mvee;   // model frame, mm
+  Ellipsoid mvee;     // model frame, mm
   double radius = 0;  // matching radius: a quarter of the diameter
 };
 
@@ -60,8 +60,8 @@ struct Instance {
 
 // One scene's cameras and instances.
 struct SceneFrames {
-  std::map<int, Rigid> w2c;                   // by im_id
-  std::map<int, std::vector<int>> inst;       // by im_id: per GT, inst_id
+  std::map<int, Rigid> w2c;              // by im_id
+  std::map<int, std::vector<int>> inst;  // by im_id: per GT, inst_id
   std::vector<Instance> instances;
   bool derived = false;
   bool is_static = true;
@@ -176,9 +176,10 @@ SceneFrames FrameScene(const BopScene& scene, const std::map<int, ModelData>& mo
           const Rigid proposal = m2c * k.m2w.Inverse();
           double residual = 0;
           const std::vector<int> match = MatchGts(im.gts, proposal, f.instances, models, &residual);
-          const int count = static_cast<int>(std::count_if(
-              match.begin(), match.end(), [](int v) { return v >= 0; }));
-          if (count > best_count || (count == best_count && count > 0 && residual < best_residual)) {
+          const int count = static_cast<int>(
+              std::count_if(match.begin(), match.end(), [](int v) { return v >= 0; }));
+          if (count > best_count ||
+              (count == best_count && count > 0 && residual < best_residual)) {
             best_count = count;
             best_residual = residual;
             best_match = match;
@@ -268,8 +269,8 @@ SceneFrames FrameScene(const BopScene& scene, const std::map<int, ModelData>& mo
     if (c > most_per_image[obj]) {
       f.is_static = false;
       f.note = "obj_id " + std::to_string(obj) + ": " + std::to_string(c) +
-               " instances, but no image shows more than " +
-               std::to_string(most_per_image[obj]) + " (an object moved)";
+               " instances, but no image shows more than " + std::to_string(most_per_image[obj]) +
+               " (an object moved)";
       break;
     }
   for (const Instance& k : f.instances)
@@ -399,8 +400,7 @@ ImageOut AnnotateImage(const BopScene& scene, int im_id, const BopImage& im,
         amodal = ReadMask(scene.dir / im.masks[g], im.width, im.height);
     } else {
       if (have_mask) amodal = ReadMask(scene.dir / im.masks[g], im.width, im.height);
-      const std::string need =
-          (scene.dir / kSceneGtInfoName).string();
+      const std::string need = (scene.dir / kSceneGtInfoName).string();
       if (!have_visib || !have_mask)
         throw BadInput(need, std::to_string(im_id) + "[" + std::to_string(g) + "]",
                        "missing: without scene_gt_info.json the visibility is computed from "
@@ -416,8 +416,7 @@ ImageOut AnnotateImage(const BopScene& scene, int im_id, const BopImage& im,
     out.infos.push_back(info);
     out.ellipses.push_back(MakeGtEllipse(
         inst[g], info.visib_fract,
-        ProjectEllipsoid(Transformed(m.mvee, GtPoseRigid(im.gts[g])), in_camera),
-        info.bbox_visib));
+        ProjectEllipsoid(Transformed(m.mvee, GtPoseRigid(im.gts[g])), in_camera), info.bbox_visib));
     if (info.px_count_visib == 0 || info.bbox_visib == kNoBox) continue;
     // COCO, as generate writes it: boxes of whole pixels.
     CocoAnnotation a;
@@ -519,8 +518,8 @@ AnnotateBopSummary AnnotateBop(const AnnotateBopOptions& options) {
       options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
   if (options.models != "models" && options.models != "models_eval")
-    throw BadInput("", "--models", "expected models or models_eval, found \"" +
-                                       ShortValue(options.models) + "\"");
+    throw BadInput("", "--models",
+                   "expected models or models_eval, found \"" + ShortValue(options.models) + "\"");
   if (!(options.pose_tolerance_mm > 0))
     throw BadInput("", "--pose-tolerance-mm", "expected a positive number");
   const fs::path root = options.bop;
@@ -529,7 +528,8 @@ AnnotateBopSummary AnnotateBop(const AnnotateBopOptions& options) {
   if (!options.targets.empty()) {
     targets_path = options.targets;
     std::error_code ec;
-    if (targets_path.is_relative() && !fs::exists(targets_path, ec)) targets_path = root / targets_path;
+    if (targets_path.is_relative() && !fs::exists(targets_path, ec))
+      targets_path = root / targets_path;
     only = ReadTargetImages(targets_path);
   }
   BopSource src = ReadBopSource(root, options.split, options.models, only);
@@ -538,7 +538,8 @@ AnnotateBopSummary AnnotateBop(const AnnotateBopOptions& options) {
     std::error_code ec;
     const fs::path a = fs::weakly_canonical(root, ec), b = fs::weakly_canonical(options.out, ec);
     if (!ec && (a == b || std::mismatch(a.begin(), a.end(), b.begin(), b.end()).first == a.end()))
-      throw BadInput(options.out, "--out", "inside the BOP dataset, which annotate never writes into");
+      throw BadInput(options.out, "--out",
+                     "inside the BOP dataset, which annotate never writes into");
   }
 
   // Models: MVEEs, in parallel.
@@ -617,8 +618,8 @@ AnnotateBopSummary AnnotateBop(const AnnotateBopOptions& options) {
     for (const auto& [im_id, im] : scene.images) images.push_back({im_id, &im});
     std::vector<ImageOut> outs(images.size());
     tbb::parallel_for(size_t{0}, images.size(), [&](size_t i) {
-      outs[i] = AnnotateImage(scene, images[i].first, *images[i].second, f, models,
-                              coco_from_masks);
+      outs[i] =
+          AnnotateImage(scene, images[i].first, *images[i].second, f, models, coco_from_masks);
     });
     // The image files, linked.
     const std::string scene_rel = SceneDir("", options.split, scene.scene_id).generic_string();
@@ -714,35 +715,35 @@ AnnotateBopSummary AnnotateBop(const AnnotateBopOptions& options) {
     categories.push_back({obj_id, "obj_" + Pad6(obj_id), mi.category});
   const std::string name = fs::weakly_canonical(root, ec).filename().string();
   writer.SetCocoHeader(
-      categories,
-      {{"description", "occbench annotation of the BOP dataset " + name + " (" + options.split + ")"},
-       {"occbench_version", OCCBENCH_VERSION_STRING},
-       {"ellipse_convention",
-        "[cx, cy, a, b, theta] in occbench pixel-centre coordinates (pixel "
-        "(u, v) at integer u, v); add 0.5 to cx, cy for COCO's pixel-edge "
-        "coordinates"}});
+      categories, {{"description",
+                    "occbench annotation of the BOP dataset " + name + " (" + options.split + ")"},
+                   {"occbench_version", OCCBENCH_VERSION_STRING},
+                   {"ellipse_convention",
+                    "[cx, cy, a, b, theta] in occbench pixel-centre coordinates (pixel "
+                    "(u, v) at integer u, v); add 0.5 to cx, cy for COCO's pixel-edge "
+                    "coordinates"}});
   DatasetInfo dinfo;
   dinfo.config = {{"name", name}, {"split", options.split}};
   if (one_size) dinfo.config["width"] = width, dinfo.config["height"] = height;
   dinfo.occbench_version = OCCBENCH_VERSION_STRING;
-  dinfo.source = {{"kind", "bop"},
-                  {"name", name},
-                  {"split", options.split},
-                  {"models", options.models},
-                  {"targets", targets_path.empty() ? Json(nullptr) : Json(targets_path.filename().string())},
-                  {"objects", options.objects.empty() ? Json(nullptr) : Json(options.objects)},
-                  {"pose_tolerance_mm", options.pose_tolerance_mm},
-                  {"instance_matching", "MVEE centres within a quarter of the model's diameter"},
-                  {"visibility", visibility_from_masks ? "masks" : "scene_gt_info"},
-                  {"coco_segmentation", coco_from_masks ? "mask_visib" : "bbox_visib"},
-                  {"mvee", "of the PLY vertices of " + options.models + "/ (mm)"},
-                  {"worst_disagreement_mm", summary.worst_disagreement_mm},
-                  {"scenes", scenes_json}};
+  dinfo.source = {
+      {"kind", "bop"},
+      {"name", name},
+      {"split", options.split},
+      {"models", options.models},
+      {"targets", targets_path.empty() ? Json(nullptr) : Json(targets_path.filename().string())},
+      {"objects", options.objects.empty() ? Json(nullptr) : Json(options.objects)},
+      {"pose_tolerance_mm", options.pose_tolerance_mm},
+      {"instance_matching", "MVEE centres within a quarter of the model's diameter"},
+      {"visibility", visibility_from_masks ? "masks" : "scene_gt_info"},
+      {"coco_segmentation", coco_from_masks ? "mask_visib" : "bbox_visib"},
+      {"mvee", "of the PLY vertices of " + options.models + "/ (mm)"},
+      {"worst_disagreement_mm", summary.worst_disagreement_mm},
+      {"scenes", scenes_json}};
   writer.SetDatasetInfo(dinfo);
   summary.dataset_hash = writer.Finish();
   writer.Commit();
-  summary.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return summary;
 }
 

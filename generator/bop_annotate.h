@@ -65,7 +65,7 @@
 namespace occ {
 
 struct AnnotateBopOptions {
-  std::string bop;                 // the BOP dataset's folder
+  std::string bop;  // the BOP dataset's folder
   std::string out;
   std::string split = "test";
   std::string models = "models";   // or "models_eval"

@@ -126,7 +126,8 @@ BopModel ReadModel(const fs::path& dir, int obj_id, const JsonField& info) {
 std::pair<int, int> ImageFileSize(const fs::path& path) {
   const std::string file = path.string();
   std::string h = ReadHead(path, 24);
-  if (h.size() >= 24 && h.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0 && h.compare(12, 4, "IHDR") == 0) {
+  if (h.size() >= 24 && h.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0 &&
+      h.compare(12, 4, "IHDR") == 0) {
     auto be32 = [&](size_t p) {
       return (uint32_t(uint8_t(h[p])) << 24) | (uint32_t(uint8_t(h[p + 1])) << 16) |
              (uint32_t(uint8_t(h[p + 2])) << 8) | uint32_t(uint8_t(h[p + 3]));
@@ -150,8 +151,8 @@ std::pair<int, int> ImageFileSize(const fs::path& path) {
           continue;
         }
         const size_t len = (size_t(uint8_t(h[p + 2])) << 8) | uint8_t(h[p + 3]);
-        const bool sof = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 &&
-                         marker != 0xC8 && marker != 0xCC;
+        const bool sof =
+            marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
         if (sof) {
           const int ht = (uint8_t(h[p + 5]) << 8) | uint8_t(h[p + 6]);
           const int w = (uint8_t(h[p + 7]) << 8) | uint8_t(h[p + 8]);
@@ -221,9 +222,9 @@ BopSource ReadBopSource(const fs::path& root, const std::string& split,
     std::map<int, std::vector<GtPose>> gts = ReadGts(gt_path);
     for (const auto& [im_id, list] : gts)
       if (!scene.images.count(im_id))
-        throw BadInput(gt_path.string(), std::to_string(im_id),
-                       "image " + std::to_string(im_id) + " has GTs but no camera in " +
-                           cam_path.string());
+        throw BadInput(
+            gt_path.string(), std::to_string(im_id),
+            "image " + std::to_string(im_id) + " has GTs but no camera in " + cam_path.string());
     for (const auto& [im_id, im] : scene.images)
       if (!gts.count(im_id))
         throw BadInput(gt_path.string(), std::to_string(im_id),

@@ -28,8 +28,8 @@ struct BopImage {
   bool has_pose = false;     // cam_R_w2c and cam_t_w2c given
   Eigen::Matrix3d R_w2c = Eigen::Matrix3d::Identity();
   Eigen::Vector3d t_w2c = Eigen::Vector3d::Zero();
-  std::string image;  // "rgb/000000.png", "gray/000000.tif", ... (scene-relative)
-  std::string depth;  // "depth/000000.png" or "" when missing
+  std::string image;          // "rgb/000000.png", "gray/000000.tif", ... (scene-relative)
+  std::string depth;          // "depth/000000.png" or "" when missing
   int width = 0, height = 0;  // of the image file
   std::vector<GtPose> gts;
   // Per GT, scene-relative paths or "" when missing, and the GT's index in
@@ -41,7 +41,7 @@ struct BopImage {
 struct BopScene {
   int scene_id = 0;
   std::filesystem::path dir;
-  std::map<int, BopImage> images;  // by im_id
+  std::map<int, BopImage> images;      // by im_id
   std::optional<SceneGtInfo> gt_info;  // scene_gt_info.json when present
 };
 
@@ -49,7 +49,7 @@ struct BopModel {
   int obj_id = 1;
   std::filesystem::path ply;
   std::vector<Eigen::Vector3d> vertices;  // mm, as in the file
-  std::string category;  // models_info.json's "category" when present
+  std::string category;                   // models_info.json's "category" when present
   // models_info.json's diameter, min_x.. and size_x.. when present (else
   // diameter 0: computed from the vertices).
   double diameter = 0;
@@ -61,9 +61,9 @@ struct BopSource {
   std::filesystem::path root;
   std::string split;
   std::filesystem::path models_dir;
-  std::vector<BopModel> models;  // by obj_id
+  std::vector<BopModel> models;      // by obj_id
   std::optional<CameraInfo> camera;  // ROOT/camera.json when present
-  std::vector<BopScene> scenes;  // by scene_id
+  std::vector<BopScene> scenes;      // by scene_id
 };
 
 // Reads the split's scene files, the image sizes (from the image headers)

@@ -14,44 +14,38 @@ namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180;
 
-std::pair<int, int> IntRange(JsonReader& r, const std::string& key,
-                             std::pair<int, int> fallback, int min, int max) {
+std::pair<int, int> IntRange(JsonReader& r, const std::string& key, std::pair<int, int> fallback,
+                             int min, int max) {
   if (!r.Has(key)) return fallback;
   const nlohmann::json& v = r.json().at(key);
   // Compared as 64-bit values before narrowing: get<int>() of 2^32 + 1 is 1.
   auto in_range = [&](const nlohmann::json& x) {
-    if (x.is_number_unsigned())
-      return x.get<uint64_t>() <= static_cast<uint64_t>(max);
+    if (x.is_number_unsigned()) return x.get<uint64_t>() <= static_cast<uint64_t>(max);
     const int64_t n = x.get<int64_t>();
     return n >= min && n <= max;
   };
   const bool one = v.is_number_integer();
-  const bool two = v.is_array() && v.size() == 2 && v[0].is_number_integer() &&
-                   v[1].is_number_integer();
+  const bool two =
+      v.is_array() && v.size() == 2 && v[0].is_number_integer() && v[1].is_number_integer();
   if (!one && !two) {
-    throw r.Bad(key, "expected an integer or [min, max] integers, got " +
-                         ShortValue(v.dump()));
+    throw r.Bad(key, "expected an integer or [min, max] integers, got " + ShortValue(v.dump()));
   }
-  const std::string within =
-      "within [" + std::to_string(min) + ", " + std::to_string(max) + "]";
+  const std::string within = "within [" + std::to_string(min) + ", " + std::to_string(max) + "]";
   if (one ? !in_range(v) : !in_range(v[0]) || !in_range(v[1])) {
-    throw r.Bad(
-        key, "expected integers " + within + ", got " + ShortValue(v.dump()));
+    throw r.Bad(key, "expected integers " + within + ", got " + ShortValue(v.dump()));
   }
-  const std::pair<int, int> out =
-      one ? std::make_pair(v.get<int>(), v.get<int>())
-          : std::make_pair(v[0].get<int>(), v[1].get<int>());
+  const std::pair<int, int> out = one ? std::make_pair(v.get<int>(), v.get<int>())
+                                      : std::make_pair(v[0].get<int>(), v[1].get<int>());
   if (out.first > out.second) throw r.Bad(key, "expected min <= max " + within);
   return out;
 }
 
 std::pair<double, double> CheckedRange(JsonReader& r, const std::string& key,
-                                       std::pair<double, double> fallback,
-                                       double min, double max) {
+                                       std::pair<double, double> fallback, double min, double max) {
   const auto v = r.Range(key, fallback);
   if (v.first < min || v.second > max) {
-    throw r.Bad(key, "expected values within [" + std::to_string(min) + ", " +
-                         std::to_string(max) + "]");
+    throw r.Bad(
+        key, "expected values within [" + std::to_string(min) + ", " + std::to_string(max) + "]");
   }
   return v;
 }
@@ -77,8 +71,7 @@ double NumberIn(JsonReader& r, const std::string& key, double fallback, double l
 // Lengths in mm: 1 um to 1 km; angles in degrees.
 constexpr double kMinMm = 1e-3, kMaxMm = 1e6;
 
-Eigen::Vector3f Color(JsonReader& r, const std::string& key,
-                      const Eigen::Vector3f& fallback) {
+Eigen::Vector3f Color(JsonReader& r, const std::string& key, const Eigen::Vector3f& fallback) {
   const auto v = r.OptionalNumbers(key, 3);
   if (!v) return fallback;
   for (double x : *v)
@@ -128,7 +121,7 @@ void ParseLayout(JsonReader& r, GeneratorConfig* c) {
   LayoutParams& L = c->layout;
   L.field = r.path();
   const std::string kind = r.Choice("kind", "table", {"table", "pile", "canopy"});
-  L.kind = kind == "table" ? LayoutKind::kTable
+  L.kind = kind == "table"  ? LayoutKind::kTable
            : kind == "pile" ? LayoutKind::kPile
                             : LayoutKind::kCanopy;
   if (L.kind == LayoutKind::kTable) {
@@ -180,7 +173,8 @@ void ParseCamera(JsonReader& r, CameraConfig* c) {
     CameraJitter& J = c->jitter;
     // Standard deviations.
     J.position_mm = NumberIn(*j, "position_mm", J.position_mm, 0, kMaxMm, "mm");
-    J.elevation_rad = NumberIn(*j, "elevation_deg", J.elevation_rad / kDeg, 0, 90, "degrees") * kDeg;
+    J.elevation_rad =
+        NumberIn(*j, "elevation_deg", J.elevation_rad / kDeg, 0, 90, "degrees") * kDeg;
     J.radius_mm = NumberIn(*j, "radius_mm", J.radius_mm, 0, kMaxMm, "mm");
     J.look_at_mm = NumberIn(*j, "look_at_mm", J.look_at_mm, 0, kMaxMm, "mm");
     J.roll_rad = NumberIn(*j, "roll_deg", J.roll_rad / kDeg, 0, 180, "degrees") * kDeg;
@@ -197,26 +191,26 @@ void ParseVisibility(JsonReader& r, VisibilityConfig* v) {
   const auto range = CheckedRange(r, "range", {v->min, v->max}, 0, 1);
   v->min = range.first;
   v->max = range.second;
-  v->candidates_factor = static_cast<int>(r.Integer("candidates_factor", v->candidates_factor, 1, 1000));
+  v->candidates_factor =
+      static_cast<int>(r.Integer("candidates_factor", v->candidates_factor, 1, 1000));
   v->max_layouts = static_cast<int>(r.Integer("max_layouts", v->max_layouts, 1, 10000));
   v->max_tries = static_cast<int>(r.Integer("max_tries", v->max_tries, 1, 100000));
-  v->min_visible_px = NumberIn(r, "min_visible_px", v->min_visible_px, 0, 16384.0 * 16384.0, "pixels");
+  v->min_visible_px =
+      NumberIn(r, "min_visible_px", v->min_visible_px, 0, 16384.0 * 16384.0, "pixels");
   v->camera_redraws = static_cast<int>(r.Integer("camera_redraws", v->camera_redraws, 0, 100000));
   r.CheckNoUnknownKeys();
 }
 
 }  // namespace
 
-GeneratorConfig ParseGeneratorConfig(const nlohmann::json& j,
-                                     const std::string& file) {
+GeneratorConfig ParseGeneratorConfig(const nlohmann::json& j, const std::string& file) {
   GeneratorConfig c;
   JsonReader r(j, file);
   c.name = r.String("name", c.name);
   c.split = r.String("split", c.split);
   // A folder name, and part of coco/instances_SPLIT.json (NAME_MAX 255).
   if (c.split.size() > kMaxSplitNameBytes) {
-    throw r.Bad("split", "expected at most " +
-                             std::to_string(kMaxSplitNameBytes) +
+    throw r.Bad("split", "expected at most " + std::to_string(kMaxSplitNameBytes) +
                              " bytes, got \"" + ShortValue(c.split) + "\"");
   }
   for (char ch : c.split)
@@ -241,10 +235,13 @@ GeneratorConfig ParseGeneratorConfig(const nlohmann::json& j,
   for (JsonReader& g : r.Array("objects")) c.objects.push_back(ParseGroup(g));
   if (c.objects.empty()) throw r.Bad("objects", "expected at least one object group");
   bool any_target = false;
-  for (const ObjectGroup& g : c.objects) any_target |= g.role == Role::kTarget && g.count.second > 0;
+  for (const ObjectGroup& g : c.objects)
+    any_target |= g.role == Role::kTarget && g.count.second > 0;
   if (!any_target) throw r.Bad("objects", "expected at least one target");
-  if (auto l = r.OptionalObject("layout")) ParseLayout(*l, &c);
-  else c.layout.field = "layout";
+  if (auto l = r.OptionalObject("layout"))
+    ParseLayout(*l, &c);
+  else
+    c.layout.field = "layout";
   if (auto cam = r.OptionalObject("camera")) ParseCamera(*cam, &c.camera);
   if (auto v = r.OptionalObject("visibility")) ParseVisibility(*v, &c.visibility);
   if (auto l = r.OptionalObject("light")) {
@@ -254,7 +251,8 @@ GeneratorConfig ParseGeneratorConfig(const nlohmann::json& j,
     c.light.color_jitter = l->Number("color_jitter", c.light.color_jitter);
     if (c.light.ambient.first < 0 || c.light.ambient.second > 1)
       throw l->Bad("ambient", "expected a number or [min, max] within [0, 1]");
-    if (c.light.color_jitter < 0 || c.light.color_jitter > 1) throw l->Bad("color_jitter", "expected [0, 1]");
+    if (c.light.color_jitter < 0 || c.light.color_jitter > 1)
+      throw l->Bad("color_jitter", "expected [0, 1]");
     l->CheckNoUnknownKeys();
   }
   if (auto b = r.OptionalObject("background")) {
@@ -322,8 +320,10 @@ nlohmann::ordered_json ToJson(const GeneratorConfig& c) {
   j["split"] = c.split;
   j["seed"] = c.seed;
   j["scenes"] = c.scenes;
-  j["image"] = {{"width", c.width}, {"height", c.height},
-                {"hfov_deg", c.hfov_deg}, {"rgb_samples", c.rgb_samples}};
+  j["image"] = {{"width", c.width},
+                {"height", c.height},
+                {"hfov_deg", c.hfov_deg},
+                {"rgb_samples", c.rgb_samples}};
   auto& objs = j["objects"] = nlohmann::ordered_json::array();
   for (const ObjectGroup& g : c.objects) {
     nlohmann::ordered_json o;
@@ -342,8 +342,10 @@ nlohmann::ordered_json ToJson(const GeneratorConfig& c) {
   const LayoutParams& L = c.layout;
   nlohmann::ordered_json l;
   if (L.kind == LayoutKind::kTable) {
-    l = {{"kind", "table"}, {"radius_mm", L.table.radius_mm},
-         {"gap_mm", L.table.gap_mm}, {"compact", L.table.compact}};
+    l = {{"kind", "table"},
+         {"radius_mm", L.table.radius_mm},
+         {"gap_mm", L.table.gap_mm},
+         {"compact", L.table.compact}};
   } else if (L.kind == LayoutKind::kPile) {
     l = {{"kind", "pile"}, {"radius_mm", L.pile.radius_mm}};
   } else {
@@ -366,8 +368,8 @@ nlohmann::ordered_json ToJson(const GeneratorConfig& c) {
   l["max_restarts"] = L.max_restarts;
   j["layout"] = l;
   const CameraConfig& C = c.camera;
-  nlohmann::ordered_json cam = {{"trajectory", C.trajectory}, {"views", C.views},
-                                {"radius_mm", Pair(C.radius_mm)}};
+  nlohmann::ordered_json cam = {
+      {"trajectory", C.trajectory}, {"views", C.views}, {"radius_mm", Pair(C.radius_mm)}};
   if (C.trajectory == "orbit") {
     cam["elevation_deg"] = Pair(C.elevation_deg);
     cam["arc_deg"] = C.arc_deg;
@@ -382,15 +384,14 @@ nlohmann::ordered_json ToJson(const GeneratorConfig& c) {
                    {"roll_deg", C.jitter.roll_rad / kDeg}};
   j["camera"] = cam;
   const VisibilityConfig& V = c.visibility;
-  j["visibility"] = {
-      {"mode", V.mode == VisibilityMode::kNone       ? "none"
-               : V.mode == VisibilityMode::kSequence ? "sequence"
-                                                     : "per-view"},
-      {"range", {V.min, V.max}},
-      {"candidates_factor", V.candidates_factor},
-      {"max_layouts", V.max_layouts},
-      {"max_tries", V.max_tries},
-      {"min_visible_px", V.min_visible_px}};
+  j["visibility"] = {{"mode", V.mode == VisibilityMode::kNone       ? "none"
+                              : V.mode == VisibilityMode::kSequence ? "sequence"
+                                                                    : "per-view"},
+                     {"range", {V.min, V.max}},
+                     {"candidates_factor", V.candidates_factor},
+                     {"max_layouts", V.max_layouts},
+                     {"max_tries", V.max_tries},
+                     {"min_visible_px", V.min_visible_px}};
   if (V.camera_redraws != 0) j["visibility"]["camera_redraws"] = V.camera_redraws;
   j["light"] = {{"elevation_deg", Pair(c.light.elevation_deg)},
                 {"intensity", Pair(c.light.intensity)},
@@ -419,14 +420,13 @@ namespace {
 // "visibility.range").
 bool LiesUnder(const std::string& field, const std::string& under) {
   if (field.compare(0, under.size(), under) != 0) return false;
-  return field.size() == under.size() || field[under.size()] == '.' ||
-         field[under.size()] == '[';
+  return field.size() == under.size() || field[under.size()] == '.' || field[under.size()] == '[';
 }
 
 Error OptionError(const ConfigOverride& o, const std::string& field, const std::string& message) {
-  return BadInput("", o.option,
-                  "'" + ShortValue(o.value) + "'" + (field.empty() ? "" : " (" + field + ")") +
-                      ": " + message);
+  return BadInput(
+      "", o.option,
+      "'" + ShortValue(o.value) + "'" + (field.empty() ? "" : " (" + field + ")") + ": " + message);
 }
 
 }  // namespace
@@ -481,8 +481,7 @@ ConfigOverride VisibilityOverride(const std::string& text, const GeneratorConfig
 }
 
 GeneratorConfig ApplyOverrides(const GeneratorConfig& config,
-                               const std::vector<ConfigOverride>& overrides,
-                               ConfigOrigin* origin) {
+                               const std::vector<ConfigOverride>& overrides, ConfigOrigin* origin) {
   if (overrides.empty()) return config;
   nlohmann::json j = nlohmann::json::parse(ToJson(config).dump());
   GeneratorConfig out = config;
@@ -510,8 +509,7 @@ std::vector<std::string> PresetNames() {
 GeneratorConfig LoadPreset(const std::string& name) {
   for (const PresetText& p : Presets()) {
     if (p.name == name) {
-      return ParseGeneratorConfig(ParseJson(p.json, "preset:" + name),
-                                  "preset:" + name);
+      return ParseGeneratorConfig(ParseJson(p.json, "preset:" + name), "preset:" + name);
     }
   }
   std::string names;

@@ -13,11 +13,11 @@
 #include <utility>
 #include <vector>
 
-#include "util/error.h"
 #include "renderer/renderer.h"
 #include "scenes/layout.h"
 #include "scenes/model_library.h"
 #include "scenes/trajectory.h"
+#include "util/error.h"
 
 namespace occ {
 
@@ -31,9 +31,7 @@ namespace occ {
 struct AppearanceConfig {
   std::pair<double, double> color_mix = {0, 0};  // in [0, 1]
   std::pair<double, double> texture = {0, 0};    // in [0, 1]
-  bool IsDefault() const {
-    return color_mix.second == 0 && texture.second == 0;
-  }
+  bool IsDefault() const { return color_mix.second == 0 && texture.second == 0; }
 };
 
 struct ObjectGroup {
@@ -42,8 +40,8 @@ struct ObjectGroup {
   double size_mm = 100;
   std::pair<int, int> count = {1, 1};  // drawn per scene, inclusive
   Role role = Role::kTarget;
-  bool vary_shape = true;  // procedural models: a shape variant per instance
-  std::string up;          // ModelSpec::up for files
+  bool vary_shape = true;       // procedural models: a shape variant per instance
+  std::string up;               // ModelSpec::up for files
   AppearanceConfig appearance;  // drawn per instance
 };
 
@@ -51,11 +49,11 @@ enum class VisibilityMode { kNone, kSequence, kPerView };
 
 struct VisibilityConfig {
   VisibilityMode mode = VisibilityMode::kNone;
-  double min = 0, max = 1;   // range for every target in a kept view
-  int candidates_factor = 4; // sequence: candidate views per kept view
-  int max_layouts = 12;      // sequence: layout redraws before giving up
-  int max_tries = 40;        // per-view: occluder redraws per image
-  double min_visible_px = 0; // a target must show this many pixels
+  double min = 0, max = 1;    // range for every target in a kept view
+  int candidates_factor = 4;  // sequence: candidate views per kept view
+  int max_layouts = 12;       // sequence: layout redraws before giving up
+  int max_tries = 40;         // per-view: occluder redraws per image
+  double min_visible_px = 0;  // a target must show this many pixels
   // per-view: when max_tries draws from a view's camera all miss, the camera
   // is drawn afresh (anywhere on the trajectory's cap) up to this many times,
   // max_tries draws each, before the aimed fallback. For several targets
@@ -67,8 +65,8 @@ struct VisibilityConfig {
 struct CameraConfig {
   std::string trajectory = "orbit";  // orbit | hemisphere
   int views = 20;
-  std::pair<double, double> radius_mm = {600, 600};  // per scene
-  std::pair<double, double> elevation_deg = {25, 25};  // orbit: per scene
+  std::pair<double, double> radius_mm = {600, 600};          // per scene
+  std::pair<double, double> elevation_deg = {25, 25};        // orbit: per scene
   std::pair<double, double> elevation_range_deg = {10, 60};  // hemisphere
   double arc_deg = 360;
   CameraJitter jitter;
@@ -111,14 +109,13 @@ struct GeneratorConfig {
   VisibilityConfig visibility;
   LightConfig light;
   BackgroundConfig background;
-  double leaf_size_mm = 60;  // canopy leaves
+  double leaf_size_mm = 60;           // canopy leaves
   AppearanceConfig plane_appearance;  // table and pile: the ground plane
   AppearanceConfig leaf_appearance;   // canopy: each leaf
 };
 
 // Parses and validates; `file` names the source in errors.
-GeneratorConfig ParseGeneratorConfig(const nlohmann::json& j,
-                                     const std::string& file);
+GeneratorConfig ParseGeneratorConfig(const nlohmann::json& j, const std::string& file);
 // A file holding {"preset": NAME, ...} starts from that preset and merges
 // the rest into it (JSON merge patch): {"preset": "duck", "scenes": 2}.
 GeneratorConfig LoadGeneratorConfig(const std::string& path);
@@ -172,8 +169,7 @@ ConfigOverride VisibilityOverride(const std::string& text, const GeneratorConfig
 // in *origin, so that later errors about its fields (a range that cannot be
 // met) name it too. No overrides: the config unchanged.
 GeneratorConfig ApplyOverrides(const GeneratorConfig& config,
-                               const std::vector<ConfigOverride>& overrides,
-                               ConfigOrigin* origin);
+                               const std::vector<ConfigOverride>& overrides, ConfigOrigin* origin);
 
 // Presets: tiny, duck, cups, fruit, duck-train, cups-train, fruit-train.
 std::vector<std::string> PresetNames();

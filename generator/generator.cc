@@ -45,7 +45,8 @@ struct FrameJob {
   Frame frame;
 };
 
-void WriteView(const fs::path& scene_dir, int im_id, const PlannedScene& scene, const Frame& frame, ViewResult* out) {
+void WriteView(const fs::path& scene_dir, int im_id, const PlannedScene& scene, const Frame& frame,
+               ViewResult* out) {
   const Camera& cam = scene.views[im_id].camera;
   const ViewAnnotation ann = AnnotateView(frame, cam, scene.instances);
   const int W = frame.width, H = frame.height;
@@ -59,8 +60,8 @@ void WriteView(const fs::path& scene_dir, int im_id, const PlannedScene& scene, 
   PngOptions masks;
   masks.rle = true;
   for (size_t g = 0; g < scene.instances.size(); ++g) {
-    WritePng(MaskPath(scene_dir, im_id, static_cast<int>(g)),
-             MaskImage(W, H, ann.masks[g].data()), masks);
+    WritePng(MaskPath(scene_dir, im_id, static_cast<int>(g)), MaskImage(W, H, ann.masks[g].data()),
+             masks);
     WritePng(MaskVisibPath(scene_dir, im_id, static_cast<int>(g)),
              MaskImage(W, H, ann.masks_visib[g].data()), masks);
   }
@@ -118,8 +119,8 @@ void WriteModels(DatasetWriter& writer, const ModelSet& models) {
     ply.uvs = m.mesh.uvs;
     if (!m.mesh.texture_path.empty() && m.mesh.texture_path[0] != '*' &&
         fs::is_regular_file(m.mesh.texture_path)) {
-      const std::string name = "obj_" + Pad6(obj_id) +
-                               fs::path(m.mesh.texture_path).extension().string();
+      const std::string name =
+          "obj_" + Pad6(obj_id) + fs::path(m.mesh.texture_path).extension().string();
       writer.WriteBytes(std::string(kModelsDirName) + "/" + name,
                         ReadFileBytes(m.mesh.texture_path));
       ply.texture_file = name;
@@ -146,8 +147,7 @@ std::string ModelName(const LibraryModel& m) {
 
 }  // namespace
 
-GenerateSummary Generate(const GeneratorConfig& config,
-                         const GenerateOptions& options) {
+GenerateSummary Generate(const GeneratorConfig& config, const GenerateOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   const int threads =
       options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
@@ -159,8 +159,7 @@ GenerateSummary Generate(const GeneratorConfig& config,
   std::future<void> reader;
   bool reads_images = config.background.kind == Background::Kind::kImage;
   for (const ObjectGroup& g : config.objects)
-    for (const std::string& m : g.models)
-      reads_images |= !IsProceduralModel(m);
+    for (const std::string& m : g.models) reads_images |= !IsProceduralModel(m);
   if (reads_images) reader = std::async(std::launch::async, render::PreloadImageReader);
   ModelLibrary library;
   const ModelSet models = ResolveModels(config, options.origin, &library);
@@ -171,8 +170,8 @@ GenerateSummary Generate(const GeneratorConfig& config,
   PlanContext ctx{&config, options.origin, &models, &renderer, &render_models};
 
   GenerateSummary summary;
-  const std::vector<int> scene_ids =
-      options.shard ? ShardScenes(*options.shard, config.scenes) : ShardScenes({0, 1}, config.scenes);
+  const std::vector<int> scene_ids = options.shard ? ShardScenes(*options.shard, config.scenes)
+                                                   : ShardScenes({0, 1}, config.scenes);
   Progress progress(options.progress, static_cast<int>(scene_ids.size()) * config.camera.views,
                     "generate " + config.name +
                         (options.shard ? " shard " + std::to_string(options.shard->index) + "/" +
@@ -198,8 +197,7 @@ GenerateSummary Generate(const GeneratorConfig& config,
               }
               const PlannedView& view = scene.views[i];
               renderer.SetLayout(render_models.Instances(scene.layout, view.extra,
-                                                         &scene.appearance,
-                                                         &view.extra_appearance,
+                                                         &scene.appearance, &view.extra_appearance,
                                                          &scene.plane_appearance));
               ViewSpec spec;
               spec.camera = view.camera;
@@ -215,8 +213,7 @@ GenerateSummary Generate(const GeneratorConfig& config,
             }) &
             tbb::make_filter<std::shared_ptr<FrameJob>, void>(
                 tbb::filter_mode::parallel, [&](std::shared_ptr<FrameJob> job) {
-                  WriteView(scene_dir, job->index, scene, job->frame,
-                            &results[job->index]);
+                  WriteView(scene_dir, job->index, scene, job->frame, &results[job->index]);
                 }));
     SceneAnnotations ann;
     for (const AnnotatedInstance& a : scene.instances)
@@ -246,12 +243,12 @@ GenerateSummary Generate(const GeneratorConfig& config,
 
   WriteModels(writer, models);
   // The dataset's camera: every view's K (ConfigIntrinsics) and depth scale.
-  writer.SetCamera(CameraInfoFromK(ConfigIntrinsics(config), config.width, config.height,
-                                   kDefaultDepthScale));
+  writer.SetCamera(
+      CameraInfoFromK(ConfigIntrinsics(config), config.width, config.height, kDefaultDepthScale));
   std::vector<CocoCategory> categories;
   for (size_t k = 0; k < models.models.size(); ++k)
-    categories.push_back({static_cast<int>(k) + 1, ModelName(*models.models[k]),
-                          ModelCategory(*models.models[k])});
+    categories.push_back(
+        {static_cast<int>(k) + 1, ModelName(*models.models[k]), ModelCategory(*models.models[k])});
   Json info = {{"description", "occbench dataset " + config.name},
                {"occbench_version", OCCBENCH_VERSION_STRING},
                {"ellipse_convention",
@@ -278,8 +275,7 @@ GenerateSummary Generate(const GeneratorConfig& config,
     writer.WriteUnlisted(kShardRecordName, EncodeShardRecord(record));
   }
   writer.Commit();
-  summary.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return summary;
 }
 

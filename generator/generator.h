@@ -19,7 +19,7 @@ namespace occ {
 struct GenerateOptions {
   std::string out;
   bool force = false;
-  int threads = 0;  // 0: all cores
+  int threads = 0;        // 0: all cores
   bool progress = false;  // a progress line on stderr (terminals only)
   // Where the config came from (a file, a preset, options): errors name it.
   ConfigOrigin origin;
@@ -36,7 +36,6 @@ struct GenerateSummary {
   std::string dataset_hash;  // sha256 of MANIFEST.sha256
 };
 
-GenerateSummary Generate(const GeneratorConfig& config,
-                         const GenerateOptions& options);
+GenerateSummary Generate(const GeneratorConfig& config, const GenerateOptions& options);
 
 }  // namespace occ

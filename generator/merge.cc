@@ -322,8 +322,7 @@ MergeSummary MergeShards(const std::vector<fs::path>& given, const MergeOptions&
   summary.annotations = writer.coco_annotations();
   summary.shards = static_cast<int>(usable.size());
   writer.Commit();
-  summary.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return summary;
 }
 

@@ -1,9 +1,9 @@
 // Occluder draws of per-view scenes (generator/occluders.h).
 #include "generator/occluders.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <Eigen/Geometry>
 
 #include "scenes/collision.h"
 
@@ -27,8 +27,8 @@ bool ClearOf(const Ellipsoid& e, const std::vector<Ellipsoid>& placed) {
 }
 
 std::vector<PlacedObject> DrawOccluders(const PlanContext& ctx, const Layout& layout,
-                                        const std::vector<int>& models,
-                                        const Camera& cam, int target_obj, Rng* rng) {
+                                        const std::vector<int>& models, const Camera& cam,
+                                        int target_obj, Rng* rng) {
   std::vector<PlacedObject> out;
   const PlacedObject& target = layout.objects[target_obj];
   const Eigen::Vector3d eye = cam.Centre();

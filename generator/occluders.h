@@ -44,7 +44,7 @@ std::vector<int> RedrawnOccluderModels(const PlanContext& ctx, int scene_id, int
 // falls inside it (plan_per_view.cc).
 struct AimedGroup {
   struct Member {
-    int model = 0;  // position in the models list
+    int model = 0;                        // position in the models list
     double d = 0, l = 0, yaw = 0, r = 0;  // r: the MVEE's largest semi-axis
   };
   std::vector<Member> members;

@@ -6,9 +6,9 @@
 #include <map>
 
 #include "generator/internal/plan_internal.h"
-#include "util/error.h"
 #include "scenes/collision.h"
 #include "scenes/trajectory.h"
+#include "util/error.h"
 
 namespace occ {
 
@@ -24,8 +24,8 @@ std::vector<std::string> ImagesIn(const PlanContext& ctx, const std::string& fol
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator(folder, ec)) {
     const std::string ext = e.path().extension().string();
-    if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".PNG" ||
-        ext == ".JPG" || ext == ".exr" || ext == ".tif")
+    if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".PNG" || ext == ".JPG" ||
+        ext == ".exr" || ext == ".tif")
       out.push_back(e.path().string());
   }
   if (ec || out.empty())
@@ -53,8 +53,7 @@ Layout Place(const PlanContext& ctx, const std::vector<LayoutItem>& items, Rng* 
   }
 }
 
-std::vector<LayoutItem> DrawItems(const PlanContext& ctx, int scene_id,
-                                  bool distractors_as_items,
+std::vector<LayoutItem> DrawItems(const PlanContext& ctx, int scene_id, bool distractors_as_items,
                                   std::vector<int>* distractor_models) {
   const GeneratorConfig& c = *ctx.config;
   Rng rng = StreamRng(c.seed, scene_id, 0, Stream::kSceneObjects);
@@ -92,8 +91,8 @@ Light DrawLight(const LightConfig& lc, Rng* rng) {
   const double el = rng->Uniform(lc.elevation_deg.first, lc.elevation_deg.second) * kDeg;
   const double az = rng->Uniform(0, 2 * 3.14159265358979323846);
   // direction_w is the direction the light travels (from the sky down).
-  l.direction_w = -Eigen::Vector3d(std::cos(el) * std::cos(az),
-                                   std::cos(el) * std::sin(az), std::sin(el));
+  l.direction_w =
+      -Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
   const double I = rng->Uniform(lc.intensity.first, lc.intensity.second);
   Eigen::Vector3f c;
   for (int k = 0; k < 3; ++k)
@@ -126,8 +125,8 @@ Background DrawBackground(const PlanContext& ctx, Rng* rng) {
   return b;
 }
 
-std::vector<Camera> DrawCameras(const PlanContext& ctx, int scene_id, int attempt,
-                                int count, const Eigen::Vector3d& target) {
+std::vector<Camera> DrawCameras(const PlanContext& ctx, int scene_id, int attempt, int count,
+                                const Eigen::Vector3d& target) {
   const GeneratorConfig& c = *ctx.config;
   const CameraConfig& cc = c.camera;
   Rng rng = StreamRng(c.seed, scene_id, attempt, Stream::kTrajectory);
@@ -161,15 +160,16 @@ std::vector<Camera> DrawCameras(const PlanContext& ctx, int scene_id, int attemp
   }
 }
 
-Camera RedrawnCamera(const PlanContext& ctx, int scene_id, int view, Stream stream,
-                     uint64_t index, const Eigen::Vector3d& target) {
+Camera RedrawnCamera(const PlanContext& ctx, int scene_id, int view, Stream stream, uint64_t index,
+                     const Eigen::Vector3d& target) {
   const GeneratorConfig& c = *ctx.config;
   const CameraConfig& cc = c.camera;
   Rng rng = StreamRng(c.seed, scene_id, view, stream, index);
   HemisphereParams p;
   p.target = target;
   if (cc.look_at_offset_mm > 0)
-    p.target += Eigen::Vector3d(rng.Normal(), rng.Normal(), 0.3 * rng.Normal()) * cc.look_at_offset_mm;
+    p.target +=
+        Eigen::Vector3d(rng.Normal(), rng.Normal(), 0.3 * rng.Normal()) * cc.look_at_offset_mm;
   p.radius_mm = rng.Uniform(cc.radius_mm.first, cc.radius_mm.second);
   const std::pair<double, double> el =
       cc.trajectory == "orbit" ? cc.elevation_deg : cc.elevation_range_deg;
@@ -187,10 +187,10 @@ void CheckCameras(const PlanContext& ctx, int scene_id, const std::vector<Camera
                   const std::vector<Ellipsoid>& solids) {
   for (size_t v = 0; v < cams.size(); ++v) {
     if (auto hit = CameraInsideEllipsoid(cams[v], solids)) {
-      throw ctx.Bad("camera.radius_mm",
-                    "scene " + std::to_string(scene_id) + ": the camera of view " +
-                        std::to_string(v) + " is inside object " + std::to_string(*hit) +
-                        " (its MVEE); move the cameras further out");
+      throw ctx.Bad("camera.radius_mm", "scene " + std::to_string(scene_id) +
+                                            ": the camera of view " + std::to_string(v) +
+                                            " is inside object " + std::to_string(*hit) +
+                                            " (its MVEE); move the cameras further out");
     }
   }
 }
@@ -253,8 +253,8 @@ std::string RangeText(const VisibilityConfig& vc) {
 std::vector<InstanceVisibility> Measure(const PlanContext& ctx, const Layout& layout,
                                         const std::vector<PlacedObject>& extra,
                                         const std::vector<AnnotatedInstance>& inst,
-                                        const std::vector<int>& targets,
-                                        const Camera& cam, int coarse) {
+                                        const std::vector<int>& targets, const Camera& cam,
+                                        int coarse) {
   std::vector<RenderInstance> ri = ctx.render_models->Instances(layout, extra);
   for (RenderInstance& r : ri)
     if (r.label >= 0 && std::find(targets.begin(), targets.end(), r.label) == targets.end())

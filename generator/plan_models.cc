@@ -20,8 +20,7 @@ ModelSet ResolveModels(const GeneratorConfig& config, const ConfigOrigin& origin
     std::vector<std::vector<int>> pool;
     for (size_t m = 0; m < group.models.size(); ++m) {
       const std::string& source = group.models[m];
-      const int variants =
-          group.vary_shape && IsProceduralModel(source) ? kShapeVariants : 1;
+      const int variants = group.vary_shape && IsProceduralModel(source) ? kShapeVariants : 1;
       std::vector<int> indices;
       for (int v = 0; v < variants; ++v) {
         ModelSpec spec;
@@ -34,9 +33,7 @@ ModelSet ResolveModels(const GeneratorConfig& config, const ConfigOrigin& origin
           model = library->Get(spec);
         } catch (const Error& e) {
           const std::string field = "objects[" + std::to_string(g) + "].model" +
-                                    (group.models.size() > 1
-                                         ? "[" + std::to_string(m) + "]"
-                                         : "");
+                                    (group.models.size() > 1 ? "[" + std::to_string(m) + "]" : "");
           throw origin.Bad(field, e.what());
         }
         // The same model named twice keeps one obj_id.
@@ -89,10 +86,11 @@ int RenderModels::Static(const TriangleMesh* mesh) {
   return h;
 }
 
-std::vector<RenderInstance> RenderModels::Instances(
-    const Layout& layout, const std::vector<PlacedObject>& extra,
-    const std::vector<Appearance>* appearance,
-    const std::vector<Appearance>* extra_appearance, const Appearance* plane_appearance) {
+std::vector<RenderInstance> RenderModels::Instances(const Layout& layout,
+                                                    const std::vector<PlacedObject>& extra,
+                                                    const std::vector<Appearance>* appearance,
+                                                    const std::vector<Appearance>* extra_appearance,
+                                                    const Appearance* plane_appearance) {
   std::vector<RenderInstance> out;
   int inst_id = 0;
   auto add = [&](const PlacedObject& o, bool allow_label, const Appearance* look) {

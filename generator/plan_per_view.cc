@@ -4,10 +4,10 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "generator/occluders.h"
 #include "generator/internal/plan_internal.h"
-#include "util/error.h"
+#include "generator/occluders.h"
 #include "scenes/collision.h"
+#include "util/error.h"
 
 namespace occ::planner {
 namespace {
@@ -29,8 +29,13 @@ class ViewSearch {
   // in the layout's model list from `base` on.
   ViewSearch(const PlanContext& ctx, PlannedScene* scene, const std::vector<int>& targets,
              const std::vector<int>& distractors, int base, int view)
-      : ctx_(ctx), scene_(scene), targets_(targets), distractors_(distractors), base_(base),
-        view_(view), models_(&distractors) {}
+      : ctx_(ctx),
+        scene_(scene),
+        targets_(targets),
+        distractors_(distractors),
+        base_(base),
+        view_(view),
+        models_(&distractors) {}
 
   // The camera the next placements are seen from.
   void SetCamera(const Camera& camera) { camera_ = camera; }
@@ -162,7 +167,10 @@ PlannedScene PlanPerView(const PlanContext& ctx, int scene_id) {
   const std::vector<int> targets = TargetPositions(scene.layout);
   int target_obj = 0;
   for (size_t i = 0; i < scene.layout.objects.size(); ++i)
-    if (scene.layout.objects[i].role == Role::kTarget) { target_obj = static_cast<int>(i); break; }
+    if (scene.layout.objects[i].role == Role::kTarget) {
+      target_obj = static_cast<int>(i);
+      break;
+    }
   const Eigen::Vector3d centre = ClusterCentre(scene.layout);
   const std::vector<Camera> cams = DrawCameras(ctx, scene_id, 0, c.camera.views, centre);
   const std::vector<Ellipsoid> solids = AllMvees(scene.layout, {});
@@ -177,14 +185,15 @@ PlannedScene PlanPerView(const PlanContext& ctx, int scene_id) {
     auto draw = [&](Stream stream, uint64_t index) {
       Rng rng = StreamRng(c.seed, scene_id, view, stream, index);
       return search.Try(
-          DrawOccluders(ctx, scene.layout, distractors, search.camera(), target_obj, &rng),
-          nullptr, 1);
+          DrawOccluders(ctx, scene.layout, distractors, search.camera(), target_obj, &rng), nullptr,
+          1);
     };
     bool done = false;
     for (int t = 0; t < tries && !done; ++t) done = draw(Stream::kOccluderDraw, t);
     // visibility.camera_redraws: the same draws from cameras drawn afresh.
     for (int r = 1; r <= vc.camera_redraws && !done; ++r) {
-      const Camera redrawn = RedrawnCamera(ctx, scene_id, view, Stream::kRedrawnCamera, r - 1, centre);
+      const Camera redrawn =
+          RedrawnCamera(ctx, scene_id, view, Stream::kRedrawnCamera, r - 1, centre);
       if (CameraInsideEllipsoid(redrawn, solids)) continue;
       search.SetCamera(redrawn);
       for (int t = 0; t < tries && !done; ++t)
@@ -202,7 +211,8 @@ PlannedScene PlanPerView(const PlanContext& ctx, int scene_id) {
         // scene's distractors may all be too low or too small for the
         // range: the view's camera is drawn again, anywhere on the
         // trajectory's cap, and its occluders from the distractor groups.
-        const Camera redrawn = RedrawnCamera(ctx, scene_id, view, Stream::kAimedCamera, a - 1, centre);
+        const Camera redrawn =
+            RedrawnCamera(ctx, scene_id, view, Stream::kAimedCamera, a - 1, centre);
         if (CameraInsideEllipsoid(redrawn, solids)) continue;
         search.SetCamera(redrawn);
         redrawn_models = RedrawnOccluderModels(ctx, scene_id, view, a - 1);

@@ -78,15 +78,13 @@ PlannedScene PlanStatic(const PlanContext& ctx, int scene_id) {
           std::vector<int> pick;
           const int K = static_cast<int>(pool.size());
           for (int i = 0; i < N; ++i)
-            pick.push_back(pool[N == 1 ? 0
-                                       : static_cast<int>(std::llround(
-                                             double(i) * (K - 1) / (N - 1)))]);
+            pick.push_back(
+                pool[N == 1 ? 0 : static_cast<int>(std::llround(double(i) * (K - 1) / (N - 1)))]);
           bool all = true;
           for (int v : pick) {
             auto it = exact.find(v);
             if (it == exact.end()) {
-              const auto vis =
-                  Measure(ctx, scene.layout, {}, scene.instances, targets, cams[v]);
+              const auto vis = Measure(ctx, scene.layout, {}, scene.instances, targets, cams[v]);
               const TargetCheck tc = CheckTargets(vc, targets, vis);
               lo = std::min(lo, tc.lo);
               hi = std::max(hi, tc.hi);
@@ -130,8 +128,8 @@ PlannedScene PlanStatic(const PlanContext& ctx, int scene_id) {
   std::snprintf(buf, sizeof buf,
                 "scene %d: after %d layouts, at most about %d of %d candidate views had every "
                 "target's visibility in %s (%d needed); target visibility reached %.3f to %.3f",
-                scene_id, attempts, best_kept, candidates, RangeText(vc).c_str(),
-                c.camera.views, best_lo, best_hi);
+                scene_id, attempts, best_kept, candidates, RangeText(vc).c_str(), c.camera.views,
+                best_lo, best_hi);
   throw ctx.Bad("visibility.range", buf);
 }
 

@@ -36,12 +36,11 @@ void Progress::Finish() {
 }
 
 void Progress::Print(bool final) {
-  const double s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   const double rate = s > 0 ? done_ / s : 0;
   const double left = rate > 0 && total_ > done_ ? (total_ - done_) / rate : 0;
-  std::fprintf(stderr, "\r%s: %d/%d images, %.1f img/s, %.0f s left   %s", what_.c_str(),
-               done_, total_, rate, left, final ? "\n" : "");
+  std::fprintf(stderr, "\r%s: %d/%d images, %.1f img/s, %.0f s left   %s", what_.c_str(), done_,
+               total_, rate, left, final ? "\n" : "");
   std::fflush(stderr);
 }
 

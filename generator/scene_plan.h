@@ -31,9 +31,9 @@
 #include "generator/annotate.h"
 #include "generator/config.h"
 #include "generator/plan_models.h"
-#include "util/error.h"
 #include "renderer/renderer.h"
 #include "scenes/layout.h"
+#include "util/error.h"
 
 namespace occ {
 

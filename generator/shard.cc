@@ -27,7 +27,8 @@ std::optional<long long> ParseInt(const std::string& text, long long lo, long lo
 
 std::string SceneList(const std::vector<int>& scenes) {
   std::string out;
-  for (size_t i = 0; i < scenes.size() && i < 8; ++i) out += (i ? ", " : "") + std::to_string(scenes[i]);
+  for (size_t i = 0; i < scenes.size() && i < 8; ++i)
+    out += (i ? ", " : "") + std::to_string(scenes[i]);
   if (scenes.size() > 8) out += ", ... (" + std::to_string(scenes.size()) + " in all)";
   return out;
 }
@@ -137,9 +138,10 @@ ShardCheck CheckShard(const fs::path& dir, const ShardExpectation& expect) {
     return c;
   }
   const ShardRecord& r = c.record;
-  const std::string what = "shard " + std::to_string(r.shard.index) + "/" +
-                           std::to_string(r.shard.count);
-  if (expect.shard && (expect.shard->index != r.shard.index || expect.shard->count != r.shard.count)) {
+  const std::string what =
+      "shard " + std::to_string(r.shard.index) + "/" + std::to_string(r.shard.count);
+  if (expect.shard &&
+      (expect.shard->index != r.shard.index || expect.shard->count != r.shard.count)) {
     c.problem = "is " + what + ", expected shard " + std::to_string(expect.shard->index) + "/" +
                 std::to_string(expect.shard->count);
     return c;
@@ -154,7 +156,8 @@ ShardCheck CheckShard(const fs::path& dir, const ShardExpectation& expect) {
     return c;
   }
   if (!expect.occbench_version.empty() && expect.occbench_version != r.occbench_version) {
-    c.problem = "made with occbench " + r.occbench_version + ", expected " + expect.occbench_version;
+    c.problem =
+        "made with occbench " + r.occbench_version + ", expected " + expect.occbench_version;
     return c;
   }
   // The scenes its index and its config call for.
@@ -207,8 +210,7 @@ ShardCheck CheckShard(const fs::path& dir, const ShardExpectation& expect) {
   std::set<std::string> listed;
   for (const ManifestEntry& e : c.manifest) listed.insert(e.path);
   for (int s : want) {
-    const std::string gt =
-        (SceneDir("", r.split, s) / kSceneGtEllipsoidName).generic_string();
+    const std::string gt = (SceneDir("", r.split, s) / kSceneGtEllipsoidName).generic_string();
     if (!listed.count(gt)) {
       c.problem = "incomplete: scene " + std::to_string(s) + " missing (" + gt + ")";
       c.manifest.clear();

@@ -79,16 +79,15 @@ struct ShardExpectation {
 
 struct ShardCheck {
   bool ok = false;
-  std::string problem;  // why not, one line: "incomplete: no shard.json ..."
-  bool has_record = false;  // shard.json could be read
-  ShardRecord record;       // when it could
+  std::string problem;                  // why not, one line: "incomplete: no shard.json ..."
+  bool has_record = false;              // shard.json could be read
+  ShardRecord record;                   // when it could
   std::vector<ManifestEntry> manifest;  // the shard's MANIFEST.sha256, when ok
 };
 
 // Checks a shard folder: present, completion marker, every file as its own
 // manifest says (re-hashing them), the scenes its index and the config call
 // for, and (when given) the expectation. Never throws for a bad shard.
-ShardCheck CheckShard(const std::filesystem::path& dir,
-                      const ShardExpectation& expect = {});
+ShardCheck CheckShard(const std::filesystem::path& dir, const ShardExpectation& expect = {});
 
 }  // namespace occ

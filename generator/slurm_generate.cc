@@ -10,8 +10,8 @@
 #include "cluster/slurm.h"
 #include "dataset/atomic_io.h"
 #include "dataset/layout.h"
-#include "util/error.h"
 #include "occbench/version.h"
+#include "util/error.h"
 
 namespace occ {
 namespace fs = std::filesystem;
@@ -69,8 +69,9 @@ int GenerateOnSlurm(const GeneratorConfig& config, const SlurmGenerateOptions& o
                    "holds the shards of an earlier run: --resume finishes it, --force starts over");
   if (have_shards && o.resume) {
     if (!fs::exists(record_path, ec))
-      throw BadInput(shards_dir.string(), "", std::string("not a shards folder (no ") +
-                                                  kShardsRecordName + "): cannot resume");
+      throw BadInput(
+          shards_dir.string(), "",
+          std::string("not a shards folder (no ") + kShardsRecordName + "): cannot resume");
     const Json rec = LoadJsonFile(record_path);
     const JsonField f(rec, record_path.string());
     const int count = f["count"].Int(1);
@@ -91,8 +92,10 @@ int GenerateOnSlurm(const GeneratorConfig& config, const SlurmGenerateOptions& o
     while (!id.empty() && std::isspace(static_cast<unsigned char>(id.back()))) id.pop_back();
     if (!id.empty() && cluster::JobActive(id, o.slurm.launch))
       throw BadInput(job_id_path.string(), "",
-                     "slurm job " + id + " of the earlier run is still running: wait for it, or "
-                     "`scancel " + id + "`, then run this again");
+                     "slurm job " + id +
+                         " of the earlier run is still running: wait for it, or "
+                         "`scancel " +
+                         id + "`, then run this again");
   }
 
   // What to run: everything, or (resume) the shards that are not complete.

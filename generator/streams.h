@@ -72,7 +72,6 @@ StreamKeys KeysOf(Stream stream);
 const std::vector<Stream>& AllStreams();
 
 // The Rng of draw `index` of `stream`; index < KeysOf(stream).count.
-Rng StreamRng(uint64_t seed, uint64_t scene, uint64_t view, Stream stream,
-              uint64_t index = 0);
+Rng StreamRng(uint64_t seed, uint64_t scene, uint64_t view, Stream stream, uint64_t index = 0);
 
 }  // namespace occ

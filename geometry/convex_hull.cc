@@ -23,8 +23,8 @@
 #include <string>
 #include <vector>
 
-#include "util/error.h"
 #include "geometry/mvee.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
@@ -62,8 +62,7 @@ void CheckAffinelyIndependent(const std::vector<Point3>& p) {
   const int distinct = CountDistinct(p, 4);
   std::string what;
   if (distinct < 4) {
-    what = "only " + std::to_string(distinct) + " distinct point" +
-           (distinct == 1 ? "" : "s");
+    what = "only " + std::to_string(distinct) + " distinct point" + (distinct == 1 ? "" : "s");
   } else if (i2 >= n) {
     what = "all points are collinear";
   } else {
@@ -112,8 +111,7 @@ double RelativeThickness(const std::vector<Eigen::Vector3d>& points) {
   centred.reserve(points.size());
   for (const Eigen::Vector3d& x : points) centred.push_back(x - mean);
   const Eigen::Vector3d sigma =
-      Eigen::JacobiSVD<Eigen::Matrix3d>(RFactor(std::move(centred)))
-          .singularValues();
+      Eigen::JacobiSVD<Eigen::Matrix3d>(RFactor(std::move(centred))).singularValues();
   return sigma(0) > 0 ? sigma(2) / sigma(0) : 0;
 }
 
@@ -144,13 +142,11 @@ std::vector<std::size_t> Candidates(const std::vector<Point3>& p) {
     for (int b = -1; b <= 1; ++b) {
       for (int c = -1; c <= 1; ++c) {
         if (a == 0 && b == 0 && c == 0) continue;
-        const Eigen::Vector3d dir =
-            Eigen::Vector3d(a, b, c).cwiseQuotient(half);
+        const Eigen::Vector3d dir = Eigen::Vector3d(a, b, c).cwiseQuotient(half);
         size_t best = 0;
         double best_v = -HUGE_VAL;
         for (size_t i = 0; i < n; ++i) {
-          const double v =
-              dir.x() * p[i].x() + dir.y() * p[i].y() + dir.z() * p[i].z();
+          const double v = dir.x() * p[i].x() + dir.y() * p[i].y() + dir.z() * p[i].z();
           if (v > best_v) best_v = v, best = i;
         }
         extreme.push_back(best);
@@ -161,8 +157,7 @@ std::vector<std::size_t> Candidates(const std::vector<Point3>& p) {
   extreme.erase(std::unique(extreme.begin(), extreme.end()), extreme.end());
   std::vector<Point3> inner;
   std::vector<Eigen::Vector3d> inner_c;
-  for (size_t i : extreme)
-    inner.push_back(p[i]), inner_c.push_back(centred(p[i]));
+  for (size_t i : extreme) inner.push_back(p[i]), inner_c.push_back(centred(p[i]));
   // A flat inner polytope would drop little, and is the kind of input on
   // which CGAL's hull misbehaves.
   if (inner.size() < 4 || !(RelativeThickness(inner_c) > 1e-4)) return all;
@@ -181,10 +176,7 @@ std::vector<std::size_t> Candidates(const std::vector<Point3>& p) {
     const double area2 = cross.norm();
     if (!(area2 > 0)) return all;
     const double margin =
-        scale *
-        (1e-9 + 1e-13 *
-                    (e1.norm() * e2.norm() + scale * (e1.norm() + e2.norm())) /
-                    area2);
+        scale * (1e-9 + 1e-13 * (e1.norm() * e2.norm() + scale * (e1.norm() + e2.norm())) / area2);
     Eigen::Vector3d normal = cross / area2;
     double offset = normal.dot(v0);
     const double side = normal.dot(centre) - offset;
@@ -207,22 +199,18 @@ std::vector<std::size_t> Candidates(const std::vector<Point3>& p) {
 
 // Duplicates slow CGAL's hull down (degenerate predicates): keeps the lowest
 // index of each point.
-std::vector<std::size_t> Unique(const std::vector<Point3>& p,
-                                std::vector<std::size_t> idx) {
-  std::sort(idx.begin(), idx.end(), [&](std::size_t i, std::size_t j) {
-    return p[i] < p[j] || (p[i] == p[j] && i < j);
-  });
-  idx.erase(
-      std::unique(idx.begin(), idx.end(),
-                  [&](std::size_t i, std::size_t j) { return p[i] == p[j]; }),
-      idx.end());
+std::vector<std::size_t> Unique(const std::vector<Point3>& p, std::vector<std::size_t> idx) {
+  std::sort(idx.begin(), idx.end(),
+            [&](std::size_t i, std::size_t j) { return p[i] < p[j] || (p[i] == p[j] && i < j); });
+  idx.erase(std::unique(idx.begin(), idx.end(),
+                        [&](std::size_t i, std::size_t j) { return p[i] == p[j]; }),
+            idx.end());
   return idx;
 }
 
 }  // namespace
 
-std::vector<int> ConvexHullVertices(
-    const std::vector<Eigen::Vector3d>& points) {
+std::vector<int> ConvexHullVertices(const std::vector<Eigen::Vector3d>& points) {
   if (points.size() < 4) {
     throw BadInput("", "vertices",
                    std::to_string(points.size()) +
@@ -234,9 +222,9 @@ std::vector<int> ConvexHullVertices(
   for (size_t i = 0; i < points.size(); ++i) {
     const Eigen::Vector3d& x = points[i];
     if (!x.allFinite()) {
-      throw BadInput("", "vertices",
-                     "point " + std::to_string(i) +
-                         " has a non-finite coordinate (NaN or infinity)");
+      throw BadInput(
+          "", "vertices",
+          "point " + std::to_string(i) + " has a non-finite coordinate (NaN or infinity)");
     }
     p.emplace_back(x.x(), x.y(), x.z());
   }
@@ -248,15 +236,13 @@ std::vector<int> ConvexHullVertices(
     throw BadInput("", "vertices",
                    std::string("points are coplanar or collinear up to "
                                "rounding (relative thickness ") +
-                       ratio +
-                       "); an enclosing ellipsoid needs points that span 3D");
+                       ratio + "); an enclosing ellipsoid needs points that span 3D");
   }
 
   const std::vector<std::size_t> indices = Unique(p, Candidates(p));
   std::vector<std::size_t> extreme;
-  CGAL::extreme_points_3(
-      indices, std::back_inserter(extreme),
-      CGAL::make_extreme_points_traits_adapter(CGAL::make_property_map(p)));
+  CGAL::extreme_points_3(indices, std::back_inserter(extreme),
+                         CGAL::make_extreme_points_traits_adapter(CGAL::make_property_map(p)));
 
   std::vector<int> hull(extreme.begin(), extreme.end());
   std::sort(hull.begin(), hull.end());

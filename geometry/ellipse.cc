@@ -24,9 +24,9 @@ Ellipse Canonical(const Ellipse& e) {
 }
 
 bool IsCanonical(const Ellipse& e) {
-  return std::isfinite(e.cx) && std::isfinite(e.cy) && std::isfinite(e.a) &&
-         std::isfinite(e.b) && std::isfinite(e.theta) && e.b > 0 &&
-         e.a >= e.b && e.theta > -kPi / 2 && e.theta <= kPi / 2;
+  return std::isfinite(e.cx) && std::isfinite(e.cy) && std::isfinite(e.a) && std::isfinite(e.b) &&
+         std::isfinite(e.theta) && e.b > 0 && e.a >= e.b && e.theta > -kPi / 2 &&
+         e.theta <= kPi / 2;
 }
 
 Eigen::Matrix2d AxisRotation(double theta) {
@@ -38,8 +38,7 @@ Eigen::Matrix2d AxisRotation(double theta) {
 
 Eigen::Matrix2d ShapeMatrix(const Ellipse& e) {
   const Eigen::Matrix2d T = AxisRotation(e.theta);
-  return T * Eigen::Vector2d(e.a * e.a, e.b * e.b).asDiagonal() *
-         T.transpose();
+  return T * Eigen::Vector2d(e.a * e.a, e.b * e.b).asDiagonal() * T.transpose();
 }
 
 namespace {
@@ -59,8 +58,7 @@ Eigen::Matrix3d ConicFromEllipse(const Ellipse& e) {
   // shape matrix, C = [S^-1, -S^-1 c; -c^T S^-1, c^T S^-1 c - 1].
   const Eigen::Matrix2d T = AxisRotation(e.theta);
   const Eigen::Matrix2d S_inv =
-      T * Eigen::Vector2d(1 / (e.a * e.a), 1 / (e.b * e.b)).asDiagonal() *
-      T.transpose();
+      T * Eigen::Vector2d(1 / (e.a * e.a), 1 / (e.b * e.b)).asDiagonal() * T.transpose();
   const Eigen::Vector2d c = e.center();
   Eigen::Matrix3d C;
   C.topLeftCorner<2, 2>() = S_inv;
@@ -72,16 +70,14 @@ Eigen::Matrix3d ConicFromEllipse(const Ellipse& e) {
 
 Eigen::Matrix3d DualConicFromEllipse(const Ellipse& e) {
   const Eigen::Matrix3d Z = Frame(e);
-  return Z * Eigen::Vector3d(e.a * e.a, e.b * e.b, -1).asDiagonal() *
-         Z.transpose();
+  return Z * Eigen::Vector3d(e.a * e.a, e.b * e.b, -1).asDiagonal() * Z.transpose();
 }
 
 namespace {
 
 // Ellipse from a centre and a shape matrix S (interior (x-c)^T S^-1 (x-c) <=
 // 1); nullopt unless S is symmetric positive definite.
-std::optional<Ellipse> EllipseFromShape(const Eigen::Vector2d& c,
-                                        const Eigen::Matrix2d& S_in) {
+std::optional<Ellipse> EllipseFromShape(const Eigen::Vector2d& c, const Eigen::Matrix2d& S_in) {
   if (!c.allFinite() || !S_in.allFinite()) return std::nullopt;
   const Eigen::Matrix2d S = 0.5 * (S_in + S_in.transpose());
   // Closed-form eigen decomposition of a symmetric 2x2 matrix.
@@ -142,9 +138,7 @@ Eigen::Vector4d BoundingBox(const Ellipse& e) {
 }
 
 Eigen::Vector2d PointAt(const Ellipse& e, double t) {
-  return e.center() +
-         AxisRotation(e.theta) *
-             Eigen::Vector2d(e.a * std::cos(t), e.b * std::sin(t));
+  return e.center() + AxisRotation(e.theta) * Eigen::Vector2d(e.a * std::cos(t), e.b * std::sin(t));
 }
 
 double ImplicitValue(const Ellipse& e, const Eigen::Vector2d& x) {

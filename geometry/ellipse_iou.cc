@@ -34,8 +34,7 @@ constexpr double kMerge = 1e-7;
 double SegmentArea(double d) {
   if (d < 0.1) {
     const double d2 = d * d;
-    return d * d2 / 12 *
-           (1 - d2 / 20 * (1 - d2 / 42 * (1 - d2 / 72 * (1 - d2 / 110))));
+    return d * d2 / 12 * (1 - d2 / 20 * (1 - d2 / 42 * (1 - d2 / 72 * (1 - d2 / 110))));
   }
   return 0.5 * (d - std::sin(d));
 }
@@ -147,9 +146,8 @@ int CandidateRoots(const TrigPoly& f, double* t) {
   int best = 0;
   double best_value = -1;
   for (int j = 0; j < 8; ++j) {
-    const double value =
-        std::abs(f.k0 + f.k1c * kCos[j] + f.k1s * kCos[(j + 6) % 8] +
-                 f.k2c * kCos[(2 * j) % 8] + f.k2s * kCos[(2 * j + 6) % 8]);
+    const double value = std::abs(f.k0 + f.k1c * kCos[j] + f.k1s * kCos[(j + 6) % 8] +
+                                  f.k2c * kCos[(2 * j) % 8] + f.k2s * kCos[(2 * j + 6) % 8]);
     if (value > best_value) {
       best = j;
       best_value = value;
@@ -160,8 +158,8 @@ int CandidateRoots(const TrigPoly& f, double* t) {
   const double c2 = kCos[(2 * best) % 8], s2 = kCos[(2 * best + 6) % 8];
   const double a1 = f.k1c * c1 + f.k1s * s1, b1 = -f.k1c * s1 + f.k1s * c1;
   const double a2 = f.k2c * c2 + f.k2s * s2, b2 = -f.k2c * s2 + f.k2s * c2;
-  const double q[5] = {f.k0 + a1 + a2, 2 * b1 + 4 * b2, 2 * f.k0 - 6 * a2,
-                       2 * b1 - 4 * b2, f.k0 - a1 + a2};
+  const double q[5] = {f.k0 + a1 + a2, 2 * b1 + 4 * b2, 2 * f.k0 - 6 * a2, 2 * b1 - 4 * b2,
+                       f.k0 - a1 + a2};
   if (!(q[4] != 0)) return 0;
   double bound = 0;
   for (int i = 0; i < 4; ++i) bound = std::max(bound, std::abs(q[i] / q[4]));
@@ -203,8 +201,8 @@ double DiscEllipseArea(const DiscEllipse& p) {
   const double dn = p.d.norm();
   if (dn > 0 && dn - (p.M.transpose() * p.d).norm() / dn >= 1) return 0;
   const double fro2 = p.M.squaredNorm();
-  const double smax = std::sqrt(
-      0.5 * (fro2 + std::sqrt(std::max(0.0, fro2 * fro2 - 4 * p.det * p.det))));
+  const double smax =
+      std::sqrt(0.5 * (fro2 + std::sqrt(std::max(0.0, fro2 * fro2 - 4 * p.det * p.det))));
   if (dn + smax <= 1) return kPi * p.det;
   const Eigen::Vector2d nd = p.N * p.d;
   if (nd.norm() + smax / p.det <= 1) return kPi;  // sigma_max(N) = smax / det
@@ -212,13 +210,11 @@ double DiscEllipseArea(const DiscEllipse& p) {
   const double nested = std::min(kPi, kPi * p.det);
   const Eigen::Matrix2d G = p.N.transpose() * p.N;
   const Eigen::Vector2d g = p.N.transpose() * nd;
-  const TrigPoly f{0.5 * (G(0, 0) + G(1, 1)) + nd.squaredNorm() - 1, -2 * g.x(),
-                   -2 * g.y(), 0.5 * (G(0, 0) - G(1, 1)), G(0, 1)};
-  const double ref =
-      0.5 * (G(0, 0) + G(1, 1)) + nd.squaredNorm() + 1 + 2 * g.norm();
-  const double size =
-      std::max({std::abs(f.k0), std::abs(f.k1c), std::abs(f.k1s),
-                std::abs(f.k2c), std::abs(f.k2s)});
+  const TrigPoly f{0.5 * (G(0, 0) + G(1, 1)) + nd.squaredNorm() - 1, -2 * g.x(), -2 * g.y(),
+                   0.5 * (G(0, 0) - G(1, 1)), G(0, 1)};
+  const double ref = 0.5 * (G(0, 0) + G(1, 1)) + nd.squaredNorm() + 1 + 2 * g.norm();
+  const double size = std::max(
+      {std::abs(f.k0), std::abs(f.k1c), std::abs(f.k1s), std::abs(f.k2c), std::abs(f.k2s)});
   if (size <= 1e-13 * ref) return nested;  // the boundaries coincide
 
   double t[4];
@@ -244,8 +240,7 @@ double DiscEllipseArea(const DiscEllipse& p) {
     const Eigen::Vector2d pt(std::cos(t[i]), std::sin(t[i]));
     const Eigen::Vector2d u = p.N * (pt - p.d);
     const double si = std::atan2(u.y(), u.x());
-    if (n > 0 && t[i] - ts[n - 1] < kMerge &&
-        std::abs(WrapPi(si - s[n - 1])) < kMerge) {
+    if (n > 0 && t[i] - ts[n - 1] < kMerge && std::abs(WrapPi(si - s[n - 1])) < kMerge) {
       continue;
     }
     ts[n] = t[i];
@@ -253,8 +248,7 @@ double DiscEllipseArea(const DiscEllipse& p) {
     pts[n] = pt;
     ++n;
   }
-  if (n > 1 && ts[0] + kTwoPi - ts[n - 1] < kMerge &&
-      std::abs(WrapPi(s[0] - s[n - 1])) < kMerge) {
+  if (n > 1 && ts[0] + kTwoPi - ts[n - 1] < kMerge && std::abs(WrapPi(s[0] - s[n - 1])) < kMerge) {
     --n;
   }
 
@@ -279,8 +273,7 @@ double DiscEllipseArea(const DiscEllipse& p) {
     const double ds = WrapTwoPi(s[j] - s[i]);
     const double sm = s[i] + 0.5 * ds;
     const bool circle_in = InsideValue(p, ts[i] + 0.5 * dt) < 0;
-    const bool e_in = (p.d + p.M * Eigen::Vector2d(std::cos(sm), std::sin(sm)))
-                          .squaredNorm() < 1;
+    const bool e_in = (p.d + p.M * Eigen::Vector2d(std::cos(sm), std::sin(sm))).squaredNorm() < 1;
     const double circle_segment = SegmentArea(dt);
     const double e_segment = p.det * SegmentArea(ds);
     if (circle_in && e_in) {
@@ -295,8 +288,8 @@ double DiscEllipseArea(const DiscEllipse& p) {
 }
 
 bool IsValid(const Ellipse& e) {
-  return std::isfinite(e.cx) && std::isfinite(e.cy) && std::isfinite(e.a) &&
-         std::isfinite(e.b) && std::isfinite(e.theta) && e.a > 0 && e.b > 0;
+  return std::isfinite(e.cx) && std::isfinite(e.cy) && std::isfinite(e.a) && std::isfinite(e.b) &&
+         std::isfinite(e.theta) && e.a > 0 && e.b > 0;
 }
 
 double Aspect(const Ellipse& e) { return std::max(e.a / e.b, e.b / e.a); }
@@ -305,8 +298,7 @@ double Aspect(const Ellipse& e) { return std::max(e.a / e.b, e.b / e.a); }
 double Normalise(const Ellipse& unit, const Ellipse& other, DiscEllipse* p) {
   const double c = std::cos(unit.theta), s = std::sin(unit.theta);
   const double dx = other.cx - unit.cx, dy = other.cy - unit.cy;
-  p->d =
-      Eigen::Vector2d((c * dx + s * dy) / unit.a, (-s * dx + c * dy) / unit.b);
+  p->d = Eigen::Vector2d((c * dx + s * dy) / unit.a, (-s * dx + c * dy) / unit.b);
   const double cr = std::cos(other.theta - unit.theta);
   const double sr = std::sin(other.theta - unit.theta);
   // M = diag(1/a, 1/b) R(other - unit) diag(a', b').
@@ -321,11 +313,9 @@ double Normalise(const Ellipse& unit, const Ellipse& other, DiscEllipse* p) {
 
 // Normalises the rounder ellipse (the better conditioned map); returns the
 // intersection area in normalised units and the area scale.
-double NormalisedArea(const Ellipse& e1, const Ellipse& e2, double* scale,
-                      double* det) {
+double NormalisedArea(const Ellipse& e1, const Ellipse& e2, double* scale, double* det) {
   DiscEllipse p;
-  *scale =
-      Aspect(e2) < Aspect(e1) ? Normalise(e2, e1, &p) : Normalise(e1, e2, &p);
+  *scale = Aspect(e2) < Aspect(e1) ? Normalise(e2, e1, &p) : Normalise(e1, e2, &p);
   *det = p.det;
   return DiscEllipseArea(p);
 }

@@ -10,9 +10,7 @@
 
 namespace occ {
 
-double Ellipsoid::volume() const {
-  return 4.0 / 3.0 * kPi * axes.x() * axes.y() * axes.z();
-}
+double Ellipsoid::volume() const { return 4.0 / 3.0 * kPi * axes.x() * axes.y() * axes.z(); }
 
 Eigen::Matrix3d Ellipsoid::ShapeMatrix() const {
   return R * axes.cwiseProduct(axes).asDiagonal() * R.transpose();
@@ -22,8 +20,7 @@ namespace {
 
 // Nearest orthonormal matrix with det +1 (polar factor via SVD).
 Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& M) {
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU |
-                                               Eigen::ComputeFullV);
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix3d R = svd.matrixU() * svd.matrixV().transpose();
   if (R.determinant() < 0) {
     Eigen::Matrix3d U = svd.matrixU();
@@ -44,8 +41,7 @@ Eigen::Matrix4d Frame(const Ellipsoid& e) {
 
 Ellipsoid Canonical(const Ellipsoid& e) {
   std::array<int, 3> order = {0, 1, 2};
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int i, int j) { return e.axes[i] > e.axes[j]; });
+  std::stable_sort(order.begin(), order.end(), [&](int i, int j) { return e.axes[i] > e.axes[j]; });
   Ellipsoid c;
   c.center = e.center;
   Eigen::Matrix3d R;
@@ -59,12 +55,9 @@ Ellipsoid Canonical(const Ellipsoid& e) {
 }
 
 bool IsCanonical(const Ellipsoid& e, double tol) {
-  if (!e.center.allFinite() || !e.axes.allFinite() || !e.R.allFinite())
-    return false;
-  if (!(e.axes.z() > 0) || e.axes.x() < e.axes.y() || e.axes.y() < e.axes.z())
-    return false;
-  const double orth =
-      (e.R.transpose() * e.R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (!e.center.allFinite() || !e.axes.allFinite() || !e.R.allFinite()) return false;
+  if (!(e.axes.z() > 0) || e.axes.x() < e.axes.y() || e.axes.y() < e.axes.z()) return false;
+  const double orth = (e.R.transpose() * e.R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   return orth <= tol && std::abs(e.R.determinant() - 1) <= tol;
 }
 
@@ -88,15 +81,13 @@ std::optional<Ellipsoid> EllipsoidFromShape(const Eigen::Vector3d& center,
 Eigen::Matrix4d QuadricFromEllipsoid(const Ellipsoid& e) {
   const Eigen::Matrix4d Z_inv = Frame(e).inverse();
   const Eigen::Vector3d inv2 = e.axes.cwiseProduct(e.axes).cwiseInverse();
-  return Z_inv.transpose() *
-         Eigen::Vector4d(inv2.x(), inv2.y(), inv2.z(), -1).asDiagonal() * Z_inv;
+  return Z_inv.transpose() * Eigen::Vector4d(inv2.x(), inv2.y(), inv2.z(), -1).asDiagonal() * Z_inv;
 }
 
 Eigen::Matrix4d DualQuadricFromEllipsoid(const Ellipsoid& e) {
   const Eigen::Matrix4d Z = Frame(e);
   const Eigen::Vector3d a2 = e.axes.cwiseProduct(e.axes);
-  return Z * Eigen::Vector4d(a2.x(), a2.y(), a2.z(), -1).asDiagonal() *
-         Z.transpose();
+  return Z * Eigen::Vector4d(a2.x(), a2.y(), a2.z(), -1).asDiagonal() * Z.transpose();
 }
 
 std::optional<Ellipsoid> EllipsoidFromDualQuadric(const Eigen::Matrix4d& Q_in) {
@@ -125,17 +116,14 @@ std::optional<Ellipsoid> EllipsoidFromQuadric(const Eigen::Matrix4d& Q_in) {
   if (!(std::abs(k) > 0)) return std::nullopt;
   const Eigen::Matrix3d A_inv = B / k;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(A_inv);
-  if (eig.info() != Eigen::Success || !(eig.eigenvalues().minCoeff() > 0))
-    return std::nullopt;
-  const Eigen::Matrix3d A = eig.eigenvectors() *
-                            eig.eigenvalues().cwiseInverse().asDiagonal() *
+  if (eig.info() != Eigen::Success || !(eig.eigenvalues().minCoeff() > 0)) return std::nullopt;
+  const Eigen::Matrix3d A = eig.eigenvectors() * eig.eigenvalues().cwiseInverse().asDiagonal() *
                             eig.eigenvectors().transpose();
   return EllipsoidFromShape(c, A);
 }
 
 double NormalisedRadiusSquared(const Ellipsoid& e, const Eigen::Vector3d& x) {
-  const Eigen::Vector3d y =
-      (e.R.transpose() * (x - e.center)).cwiseQuotient(e.axes);
+  const Eigen::Vector3d y = (e.R.transpose() * (x - e.center)).cwiseQuotient(e.axes);
   return y.squaredNorm();
 }
 

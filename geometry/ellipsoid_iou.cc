@@ -65,9 +65,9 @@ constexpr double kWgk[8] = {
     0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
     0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
     0.204432940075298892414161999234649, 0.209482141084727828012999174891714};
-constexpr double kWg[4] = {
-    0.129484966168869693270611432679082, 0.279705391489276667901467771423780,
-    0.381830050505118944950369775488975, 0.417959183673469387755102040816327};
+constexpr double kWg[4] = {0.129484966168869693270611432679082, 0.279705391489276667901467771423780,
+                           0.381830050505118944950369775488975,
+                           0.417959183673469387755102040816327};
 
 struct Piece {
   double a, b, fa, fb, value, error;
@@ -102,8 +102,7 @@ Piece GaussKronrod(const F& f, double a, double b, double fa, double fb) {
 // with the largest error estimate is bisected until the estimates sum below
 // max(abs_tol, rel_tol |integral|).
 template <typename F>
-double Integrate(const F& f, double a, double b, int start, double abs_tol,
-                 double rel_tol) {
+double Integrate(const F& f, double a, double b, int start, double abs_tol, double rel_tol) {
   constexpr int kMaxPieces = 400;
   std::vector<Piece> pieces;
   pieces.reserve(kMaxPieces + 1);
@@ -141,9 +140,7 @@ bool IsValid(const Ellipsoid& e) {
          (e.axes.array() > 0).all();
 }
 
-double Aspect(const Ellipsoid& e) {
-  return e.axes.maxCoeff() / e.axes.minCoeff();
-}
+double Aspect(const Ellipsoid& e) { return e.axes.maxCoeff() / e.axes.minCoeff(); }
 
 // The range of z over B and E = {(y - d)^T P (y - d) <= 1} together, by
 // Lagrange duality: each combination lam (|y|^2 - 1) + (1 - lam)
@@ -151,8 +148,7 @@ double Aspect(const Ellipsoid& e) {
 // intersection, so its z-range bounds the true one, and the best bound over
 // lam (unimodal in lam; golden-section search) is exact. False when some
 // combination is empty: then B and E are disjoint.
-bool ZRange(const Eigen::Matrix3d& P, const Eigen::Vector3d& d, double* lo,
-            double* hi) {
+bool ZRange(const Eigen::Matrix3d& P, const Eigen::Vector3d& d, double* lo, double* hi) {
   const Eigen::Vector3d pd = P * d;
   const double dpd = d.dot(pd);
   bool empty = false;
@@ -229,8 +225,7 @@ struct Slicer {
 
 // Intersection volume in the frame where `unit` is the unit ball; sets the
 // volume scale (|det| of the map) and the volume ratio of `other` to `unit`.
-double NormalisedVolume(const Ellipsoid& unit, const Ellipsoid& other,
-                        double* scale, double* det) {
+double NormalisedVolume(const Ellipsoid& unit, const Ellipsoid& other, double* scale, double* det) {
   // x = c + R diag(axes) u for both; R need not be exactly orthonormal.
   const Eigen::Matrix3d L1 = unit.R * unit.axes.asDiagonal();
   const Eigen::Matrix3d L2 = other.R * other.axes.asDiagonal();
@@ -267,8 +262,8 @@ double NormalisedVolume(const Ellipsoid& unit, const Ellipsoid& other,
   slicer.d = d;
   slicer.szz = S(2, 2);
   slicer.swz = S.block<2, 1>(0, 2);
-  const Eigen::Matrix2d K = S.topLeftCorner<2, 2>() -
-                            slicer.swz * slicer.swz.transpose() / slicer.szz;
+  const Eigen::Matrix2d K =
+      S.topLeftCorner<2, 2>() - slicer.swz * slicer.swz.transpose() / slicer.szz;
   const double p = 0.5 * (K(0, 0) + K(1, 1)), q = 0.5 * (K(0, 0) - K(1, 1));
   const double r = std::hypot(q, K(0, 1));
   const double l1 = p + r;
@@ -282,12 +277,9 @@ double NormalisedVolume(const Ellipsoid& unit, const Ellipsoid& other,
   // an end the slices are nested when the extreme point there of E lies
   // inside B, or the pole of B inside E.
   const Eigen::Vector3d top = S.col(2) / std::sqrt(slicer.szz);
-  auto inside_e = [&](const Eigen::Vector3d& y) {
-    return (N * (y - d)).squaredNorm() < 1;
-  };
-  const bool nested_at[2] = {
-      (d - top).squaredNorm() < 1 || inside_e(-Eigen::Vector3d::UnitZ()),
-      (d + top).squaredNorm() < 1 || inside_e(Eigen::Vector3d::UnitZ())};
+  auto inside_e = [&](const Eigen::Vector3d& y) { return (N * (y - d)).squaredNorm() < 1; };
+  const bool nested_at[2] = {(d - top).squaredNorm() < 1 || inside_e(-Eigen::Vector3d::UnitZ()),
+                             (d + top).squaredNorm() < 1 || inside_e(Eigen::Vector3d::UnitZ())};
   constexpr int kSamples = 16, kMaxKinks = 8;
   std::vector<double> breaks = {z0};
   double z_prev = z0;
@@ -321,13 +313,12 @@ double NormalisedVolume(const Ellipsoid& unit, const Ellipsoid& other,
     if (!(jacobian > 0)) return 0.0;
     return slicer.Area(lo + (hi - lo) * t * t * (3 - 2 * t)) * jacobian;
   };
-  const double volume = Integrate(integrand, 0, pieces, pieces,
-                                  1e-12 * std::min(kBallVolume, v2), 1e-9);
+  const double volume =
+      Integrate(integrand, 0, pieces, pieces, 1e-12 * std::min(kBallVolume, v2), 1e-9);
   return std::clamp(volume, 0.0, std::min(kBallVolume, v2));
 }
 
-double RounderToBall(const Ellipsoid& e1, const Ellipsoid& e2, double* scale,
-                     double* det) {
+double RounderToBall(const Ellipsoid& e1, const Ellipsoid& e2, double* scale, double* det) {
   return Aspect(e2) < Aspect(e1) ? NormalisedVolume(e2, e1, scale, det)
                                  : NormalisedVolume(e1, e2, scale, det);
 }

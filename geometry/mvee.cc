@@ -45,8 +45,7 @@ struct CoreSet {
 
   Eigen::Matrix3d Frame() const { return 0.5 * B * R; }
   Eigen::Vector3d ToFrame(const Eigen::Vector3d& p) const {
-    return 2 *
-           R.triangularView<Eigen::Upper>().solve(B.transpose() * (p - origin));
+    return 2 * R.triangularView<Eigen::Upper>().solve(B.transpose() * (p - origin));
   }
 };
 
@@ -83,8 +82,7 @@ CoreSet KumarYildirim(const std::vector<Eigen::Vector3d>& p) {
     if (!(core.R(k, k) > 0)) throw Failure("MVEE: flat core set");
     core.B.col(k) = diff / core.R(k, k);
     for (int i : {hi, lo}) {
-      if (std::find(core.indices.begin(), core.indices.end(), i) ==
-          core.indices.end()) {
+      if (std::find(core.indices.begin(), core.indices.end(), i) == core.indices.end()) {
         core.indices.push_back(i);
       }
     }
@@ -105,8 +103,7 @@ class Khachiyan {
         omega_(n_),
         u_(n_, 0.0),
         in_support_(n_, 0) {
-    for (int i = 0; i < n_; ++i)
-      x_[i] = y[i].x(), y_[i] = y[i].y(), z_[i] = y[i].z();
+    for (int i = 0; i < n_; ++i) x_[i] = y[i].x(), y_[i] = y[i].y(), z_[i] = y[i].z();
   }
 
   void Start(const std::vector<int>& core) {
@@ -180,10 +177,9 @@ class Khachiyan {
     double best = -1;
     for (int i = 0; i < n_; ++i) {
       const double x = x_[i], y = y_[i], z = z_[i];
-      const double w =
-          a(0, 0) * x * x + a(1, 1) * y * y + a(2, 2) * z * z + a(3, 3) +
-          2 * (a(0, 1) * x * y + a(0, 2) * x * z + a(1, 2) * y * z +
-               a(0, 3) * x + a(1, 3) * y + a(2, 3) * z);
+      const double w = a(0, 0) * x * x + a(1, 1) * y * y + a(2, 2) * z * z + a(3, 3) +
+                       2 * (a(0, 1) * x * y + a(0, 2) * x * z + a(1, 2) * y * z + a(0, 3) * x +
+                            a(1, 3) * y + a(2, 3) * z);
       omega_[i] = w;
       if (w > best) best = w, argmax_ = i;
     }
@@ -204,11 +200,9 @@ class Khachiyan {
       if (m > kMaxNewtonSupport) break;
       Eigen::Matrix<double, 4, Eigen::Dynamic> q(4, m);
       Eigen::VectorXd u(m);
-      for (int a = 0; a < m; ++a)
-        q.col(a) = Lifted(support_[a]), u(a) = u_[support_[a]];
+      for (int a = 0; a < m; ++a) q.col(a) = Lifted(support_[a]), u(a) = u_[support_[a]];
       const Eigen::Matrix4d mm = q * u.asDiagonal() * q.transpose();
-      const Eigen::MatrixXd k =
-          q.transpose() * mm.llt().solve(Eigen::Matrix4d::Identity()) * q;
+      const Eigen::MatrixXd k = q.transpose() * mm.llt().solve(Eigen::Matrix4d::Identity()) * q;
       const Eigen::VectorXd g = k.diagonal();
       if ((g.array() - kLiftDim).abs().maxCoeff() < 1e-13) break;
       const Eigen::MatrixXd p = k.cwiseAbs2();
@@ -291,8 +285,7 @@ class Khachiyan {
       u_[idx] += beta;
       if (!in_support_[idx]) {
         in_support_[idx] = 1;
-        support_.insert(std::lower_bound(support_.begin(), support_.end(), idx),
-                        idx);
+        support_.insert(std::lower_bound(support_.begin(), support_.end(), idx), idx);
       }
     }
   }
@@ -306,8 +299,7 @@ class Khachiyan {
   int since_newton_ = 0;
 };
 
-double MaxNormalisedRadiusSquared(const Ellipsoid& e,
-                                  const std::vector<Eigen::Vector3d>& points) {
+double MaxNormalisedRadiusSquared(const Ellipsoid& e, const std::vector<Eigen::Vector3d>& points) {
   double m = 0;
   for (const Eigen::Vector3d& p : points) {
     m = std::max(m, NormalisedRadiusSquared(e, p));
@@ -320,10 +312,9 @@ double MaxNormalisedRadiusSquared(const Ellipsoid& e,
 // axis from |det F| / (a b), the third direction as the cross product, since
 // the smallest eigenvalue of F F^T loses its relative accuracy for thin
 // objects (it is the square of the axis).
-Ellipsoid ShapeFromFactor(const Eigen::Vector3d& center,
-                          const Eigen::Matrix3d& factor, double abs_det) {
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(factor *
-                                                           factor.transpose());
+Ellipsoid ShapeFromFactor(const Eigen::Vector3d& center, const Eigen::Matrix3d& factor,
+                          double abs_det) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(factor * factor.transpose());
   const Eigen::Vector3d l = eig.eigenvalues();  // ascending
   Ellipsoid e;
   e.center = center;
@@ -331,8 +322,8 @@ Ellipsoid ShapeFromFactor(const Eigen::Vector3d& center,
   e.R.col(1) = eig.eigenvectors().col(1);
   e.R.col(2) = e.R.col(0).cross(e.R.col(1));
   e.axes << std::sqrt(l(2)), std::sqrt(l(1)), abs_det / std::sqrt(l(2) * l(1));
-  if (eig.info() != Eigen::Success || !e.center.allFinite() ||
-      !e.R.allFinite() || !e.axes.allFinite() || !(e.axes(2) > 0)) {
+  if (eig.info() != Eigen::Success || !e.center.allFinite() || !e.R.allFinite() ||
+      !e.axes.allFinite() || !(e.axes(2) > 0)) {
     throw Failure("MVEE: degenerate shape matrix");
   }
   return Canonical(e);
@@ -340,8 +331,7 @@ Ellipsoid ShapeFromFactor(const Eigen::Vector3d& center,
 
 }  // namespace
 
-MveeResult ComputeMvee(const std::vector<Eigen::Vector3d>& points,
-                       const MveeOptions& options) {
+MveeResult ComputeMvee(const std::vector<Eigen::Vector3d>& points, const MveeOptions& options) {
   if (!(options.volume_tol >= 1e-12 && options.volume_tol <= 1)) {
     throw BadInput("", "volume_tol",
                    "expected a relative volume tolerance in [1e-12, 1], got " +
@@ -371,8 +361,7 @@ MveeResult ComputeMvee(const std::vector<Eigen::Vector3d>& points,
   for (double target = 0.5 * options.volume_tol;; target *= 0.25) {
     const double omega_stop = 1 + 3 * std::pow(1 + target, 2.0 / 3.0);
     if (!solver.Run(omega_stop, options.max_iterations, &result.iterations)) {
-      throw Failure("MVEE did not reach volume_tol " +
-                    std::to_string(options.volume_tol) + " in " +
+      throw Failure("MVEE did not reach volume_tol " + std::to_string(options.volume_tol) + " in " +
                     std::to_string(options.max_iterations) + " iterations");
     }
     Eigen::Vector3d c;
@@ -382,8 +371,7 @@ MveeResult ComputeMvee(const std::vector<Eigen::Vector3d>& points,
     // L = B R / 2 with B orthonormal, R and C triangular.
     const Eigen::Matrix3d chol = (3 * s).llt().matrixL();
     const double log_det_f = log_det_l + chol.diagonal().array().log().sum();
-    Ellipsoid e =
-        ShapeFromFactor(core.origin + L * c, L * chol, std::exp(log_det_f));
+    Ellipsoid e = ShapeFromFactor(core.origin + L * c, L * chol, std::exp(log_det_f));
     // Rescale about the centre so that every input point is inside, checked
     // in the returned representation (tight: shrinks as well as grows).
     double m = MaxNormalisedRadiusSquared(e, points);

@@ -41,8 +41,7 @@ struct MveeResult {
   double volume_gap = 0;
 };
 
-MveeResult ComputeMvee(const std::vector<Eigen::Vector3d>& points,
-                       const MveeOptions& options = {});
+MveeResult ComputeMvee(const std::vector<Eigen::Vector3d>& points, const MveeOptions& options = {});
 
 // Indices of the convex hull's vertices (CGAL, exact predicates), sorted
 // ascending; of duplicated points only the lowest index. Throws occ::Error

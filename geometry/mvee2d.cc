@@ -10,8 +10,7 @@
 namespace occ {
 namespace {
 
-double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a,
-             const Eigen::Vector2d& b) {
+double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
 }
 
@@ -24,22 +23,18 @@ std::vector<int> ConvexHull2d(const std::vector<Eigen::Vector2d>& points) {
     const auto &p = points[i], &q = points[j];
     return p.x() < q.x() || (p.x() == q.x() && p.y() < q.y());
   });
-  idx.erase(std::unique(idx.begin(), idx.end(),
-                        [&](int i, int j) { return points[i] == points[j]; }),
-            idx.end());
+  idx.erase(
+      std::unique(idx.begin(), idx.end(), [&](int i, int j) { return points[i] == points[j]; }),
+      idx.end());
   if (idx.size() < 3) return idx;
   std::vector<int> hull(2 * idx.size());
   size_t k = 0;
   for (size_t i = 0; i < idx.size(); ++i) {  // lower chain
-    while (k >= 2 &&
-           Cross(points[hull[k - 2]], points[hull[k - 1]], points[idx[i]]) <= 0)
-      --k;
+    while (k >= 2 && Cross(points[hull[k - 2]], points[hull[k - 1]], points[idx[i]]) <= 0) --k;
     hull[k++] = idx[i];
   }
   for (size_t i = idx.size() - 1, t = k + 1; i > 0; --i) {  // upper chain
-    while (k >= t && Cross(points[hull[k - 2]], points[hull[k - 1]],
-                           points[idx[i - 1]]) <= 0)
-      --k;
+    while (k >= t && Cross(points[hull[k - 2]], points[hull[k - 1]], points[idx[i - 1]]) <= 0) --k;
     hull[k++] = idx[i - 1];
   }
   hull.resize(k - 1);
@@ -150,15 +145,14 @@ Mvee2dResult ComputeMvee2d(const std::vector<Eigen::Vector2d>& points,
     }
     if (omega[jmax] <= dim * (1 + eps)) break;
     if (out.iterations >= options.max_iterations) {
-      throw Failure("2D MVEE did not converge in " +
-                    std::to_string(options.max_iterations) + " iterations");
+      throw Failure("2D MVEE did not converge in " + std::to_string(options.max_iterations) +
+                    " iterations");
     }
     int j = jmax;
     double tau = (omega[jmax] - dim) / (dim * (omega[jmax] - 1));
     if (dim - omega[jmin] > omega[jmax] - dim && u[jmin] < 1) {
       j = jmin;  // away step: shrink the weight of an inner support point
-      tau = std::max((omega[jmin] - dim) / (dim * (omega[jmin] - 1)),
-                     -u[jmin] / (1 - u[jmin]));
+      tau = std::max((omega[jmin] - dim) / (dim * (omega[jmin] - 1)), -u[jmin] / (1 - u[jmin]));
     }
     for (double& w : u) w *= 1 - tau;
     u[j] += tau;
@@ -180,8 +174,8 @@ Mvee2dResult ComputeMvee2d(const std::vector<Eigen::Vector2d>& points,
   c = mean + scale * c;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(S);
   const Eigen::Vector2d major = es.eigenvectors().col(1);
-  Ellipse e{c.x(), c.y(), std::sqrt(es.eigenvalues()[1]),
-            std::sqrt(es.eigenvalues()[0]), std::atan2(major.y(), major.x())};
+  Ellipse e{c.x(), c.y(), std::sqrt(es.eigenvalues()[1]), std::sqrt(es.eigenvalues()[0]),
+            std::atan2(major.y(), major.x())};
   e = Canonical(e);
   // Enclose every point, checked in the returned representation.
   for (int pass = 0; pass < 4; ++pass) {

@@ -6,8 +6,7 @@
 namespace occ {
 
 Square SquareFromBox(const Eigen::Vector4d& bbox) {
-  return {bbox[0] + bbox[2] / 2, bbox[1] + bbox[3] / 2,
-          std::hypot(bbox[2], bbox[3])};
+  return {bbox[0] + bbox[2] / 2, bbox[1] + bbox[3] / 2, std::hypot(bbox[2], bbox[3])};
 }
 
 double VisibilityScale(const Ellipse& e, const Square& q) {
@@ -51,8 +50,7 @@ std::optional<Ellipse> EllipseFromOffsets(const Offsets& d, const Square& q) {
   e.a = std::exp(d[kDa]) * q.l / (2 * s);
   e.b = std::exp(d[kDb]) * q.l / (2 * s);
   e.theta = kPi * d[kDtheta];
-  if (!(e.a > 0) || !(e.b > 0) || !std::isfinite(e.a) || !std::isfinite(e.b))
-    return std::nullopt;
+  if (!(e.a > 0) || !(e.b > 0) || !std::isfinite(e.a) || !std::isfinite(e.b)) return std::nullopt;
   return Canonical(e);
 }
 
@@ -85,8 +83,7 @@ std::optional<Ellipse> NormalisedEllipse(const Offsets& d) {
 }
 
 Ellipse NormaliseByQ(const Ellipse& e, const Square& q) {
-  return {(e.cx - q.x) / q.l, (e.cy - q.y) / q.l, e.a / q.l, e.b / q.l,
-          e.theta};
+  return {(e.cx - q.x) / q.l, (e.cy - q.y) / q.l, e.a / q.l, e.b / q.l, e.theta};
 }
 
 double GaussianKL(const Ellipse& g, const Ellipse& p) {
@@ -94,16 +91,14 @@ double GaussianKL(const Ellipse& g, const Ellipse& p) {
   // Sp^-1 = T diag(1/a^2, 1/b^2) T^T, formed directly (no inversion).
   const Eigen::Matrix2d T = AxisRotation(p.theta);
   const Eigen::Matrix2d Sp_inv =
-      T * Eigen::Vector2d(1 / (p.a * p.a), 1 / (p.b * p.b)).asDiagonal() *
-      T.transpose();
+      T * Eigen::Vector2d(1 / (p.a * p.a), 1 / (p.b * p.b)).asDiagonal() * T.transpose();
   const Eigen::Vector2d dm = p.center() - g.center();
   // ln(det Sp / det Sg) = 2 ln(ap bp / (ag bg)).
   return 0.5 * (Sp_inv * Sg).trace() + 0.5 * dm.dot(Sp_inv * dm) - 1 +
          std::log((p.a * p.b) / (g.a * g.b));
 }
 
-double NormalisedDivergence(const Ellipse& g, const Ellipse& p,
-                            const Square& q) {
+double NormalisedDivergence(const Ellipse& g, const Ellipse& p, const Square& q) {
   return GaussianKL(NormaliseByQ(g, q), NormaliseByQ(p, q));
 }
 

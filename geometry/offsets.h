@@ -63,7 +63,6 @@ double GaussianKL(const Ellipse& g, const Ellipse& p);
 
 // The paper's divergence between a GT and a predicted ellipse, both
 // normalised by the same Q (eq. 4 then eq. 8).
-double NormalisedDivergence(const Ellipse& g, const Ellipse& p,
-                            const Square& q);
+double NormalisedDivergence(const Ellipse& g, const Ellipse& p, const Square& q);
 
 }  // namespace occ

@@ -63,10 +63,8 @@ Projection ProjectEllipsoid(const Ellipsoid& e, const Camera& camera) {
     }
     return out;
   }
-  out.ellipse = EllipseFromDualConic(
-      ProjectDualQuadric(DualQuadricFromEllipsoid(e), camera.P()));
-  out.status = out.ellipse ? ProjectionStatus::kEllipse
-                           : ProjectionStatus::kDegenerate;
+  out.ellipse = EllipseFromDualConic(ProjectDualQuadric(DualQuadricFromEllipsoid(e), camera.P()));
+  out.status = out.ellipse ? ProjectionStatus::kEllipse : ProjectionStatus::kDegenerate;
   return out;
 }
 

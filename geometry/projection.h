@@ -23,9 +23,7 @@ struct Camera {
   Eigen::Vector3d t_w2c = Eigen::Vector3d::Zero();
 
   Eigen::Matrix<double, 3, 4> P() const;
-  Eigen::Vector3d ToCamera(const Eigen::Vector3d& x_w) const {
-    return R_w2c * x_w + t_w2c;
-  }
+  Eigen::Vector3d ToCamera(const Eigen::Vector3d& x_w) const { return R_w2c * x_w + t_w2c; }
   // Pixel of a point in front of the camera.
   Eigen::Vector2d Project(const Eigen::Vector3d& x_w) const;
   // Camera centre in world coordinates.

@@ -17,11 +17,9 @@
 
 namespace occ {
 
-Ellipsoid CgalApproximateMvee(const std::vector<Eigen::Vector3d>& points,
-                              double eps) {
+Ellipsoid CgalApproximateMvee(const std::vector<Eigen::Vector3d>& points, double eps) {
   using Kernel = CGAL::Cartesian_d<double>;
-  using Traits =
-      CGAL::Approximate_min_ellipsoid_d_traits_d<Kernel, CGAL::MP_Float>;
+  using Traits = CGAL::Approximate_min_ellipsoid_d_traits_d<Kernel, CGAL::MP_Float>;
   using Point = Traits::Point;
   using Ame = CGAL::Approximate_min_ellipsoid_d<Traits>;
 

@@ -11,7 +11,6 @@ namespace occ {
 
 // CGAL::Approximate_min_ellipsoid_d with the given eps on the raw points,
 // converted to our Ellipsoid (canonical).
-Ellipsoid CgalApproximateMvee(const std::vector<Eigen::Vector3d>& points,
-                              double eps);
+Ellipsoid CgalApproximateMvee(const std::vector<Eigen::Vector3d>& points, double eps);
 
 }  // namespace occ

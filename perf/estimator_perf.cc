@@ -39,8 +39,7 @@ Case NoisyCase(uint64_t seed, int views) {
   Case c;
   c.gt.center = Eigen::Vector3d(U(rng) - 0.5, U(rng) - 0.5, U(rng)) * 100;
   c.gt.axes = Eigen::Vector3d(40 + 20 * U(rng), 30 + 10 * U(rng), 20);
-  c.gt.R = Eigen::AngleAxisd(U(rng) * kPi,
-                             Eigen::Vector3d(U(rng), U(rng), 1).normalized())
+  c.gt.R = Eigen::AngleAxisd(U(rng) * kPi, Eigen::Vector3d(U(rng), U(rng), 1).normalized())
                .toRotationMatrix();
   c.gt = Canonical(c.gt);
   c.track.width = 640;
@@ -49,8 +48,7 @@ Case NoisyCase(uint64_t seed, int views) {
     const double phi = 2 * kPi * i / views;
     Observation o;
     o.im_id = i;
-    o.camera = LookAt(c.gt.center + Eigen::Vector3d(600 * std::cos(phi),
-                                                    600 * std::sin(phi), 300),
+    o.camera = LookAt(c.gt.center + Eigen::Vector3d(600 * std::cos(phi), 600 * std::sin(phi), 300),
                       c.gt.center);
     const Projection p = ProjectEllipsoid(c.gt, o.camera);
     if (!p.ellipse) continue;
@@ -96,8 +94,7 @@ int EstimatorPerfCases(const PerfOptions& options, const PerfFigure& figure) {
     std::string name = ToString(m);
     for (char& ch : name) ch = ch == '-' ? '_' : ch;
     EstimateOutcome out;
-    const double ms =
-        MedianMs(options.repeats, [&] { out = Estimate(m, one.track); });
+    const double ms = MedianMs(options.repeats, [&] { out = Estimate(m, one.track); });
     figure("estimator_" + name + "_100_views_ms", ms, "ms");
     if (m == EstimationMethod::kEVarKl) {
       figure("estimator_evar_kl_100_views_o3d",
@@ -107,11 +104,9 @@ int EstimatorPerfCases(const PerfOptions& options, const PerfFigure& figure) {
   std::vector<Track> scene;
   for (int i = 0; i < 19; ++i) scene.push_back(NoisyCase(100 + i, 60).track);
   for (int threads : {2, 1}) {
-    tbb::global_control gc(tbb::global_control::max_allowed_parallelism,
-                           threads);
-    const double ms = MedianMs(std::max(1, options.repeats / 2), [&] {
-      EstimateAll(EstimationMethod::kEVarKl, scene);
-    });
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, threads);
+    const double ms = MedianMs(std::max(1, options.repeats / 2),
+                               [&] { EstimateAll(EstimationMethod::kEVarKl, scene); });
     figure(std::string("estimator_evar_kl_scene_") + std::to_string(threads) +
                (threads == 1 ? "_thread_ms" : "_threads_ms"),
            ms, "ms");

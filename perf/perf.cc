@@ -22,8 +22,7 @@ class Printer {
  public:
   Printer(const PerfOptions& o, std::ostream& out) : options_(o), out_(out) {}
   bool Wants(const std::string& name) const {
-    return options_.filter.empty() ||
-           name.find(options_.filter) != std::string::npos;
+    return options_.filter.empty() || name.find(options_.filter) != std::string::npos;
   }
   void Figure(const std::string& name, double value, const char* unit) {
     char buf[64];
@@ -44,22 +43,18 @@ int MveeCases(const PerfOptions& o, Printer& p) {
   for (const BundledModel& bm : BundledModels()) {
     const std::string key = "mvee_" + bm.name;
     if (!p.Wants(key)) continue;
-    const std::vector<Eigen::Vector3d> pts =
-        LoadBundledModel(bm.name, o.models_dir).AllVertices();
+    const std::vector<Eigen::Vector3d> pts = LoadBundledModel(bm.name, o.models_dir).AllVertices();
     MveeResult ours;
-    const double ms_ours =
-        MedianMs(o.repeats, [&] { ours = ComputeMvee(pts); });
+    const double ms_ours = MedianMs(o.repeats, [&] { ours = ComputeMvee(pts); });
     Ellipsoid cgal;
-    const double ms_cgal = MedianMs(std::max(1, o.repeats / 3), [&] {
-      cgal = CgalApproximateMvee(pts, 1e-3);
-    });
+    const double ms_cgal =
+        MedianMs(std::max(1, o.repeats / 3), [&] { cgal = CgalApproximateMvee(pts, 1e-3); });
     p.Figure(key + "_vertices", static_cast<double>(pts.size()), "count");
     p.Figure(key + "_hull_vertices", ours.hull_vertices, "count");
     p.Figure(key + "_time", ms_ours, "ms");
     p.Figure("cgal_" + key + "_time", ms_cgal, "ms");
     p.Figure(key + "_speedup_vs_cgal", ms_cgal / ms_ours, "x");
-    p.Figure(key + "_volume_ratio_vs_cgal",
-             ours.ellipsoid.volume() / cgal.volume(), "ratio");
+    p.Figure(key + "_volume_ratio_vs_cgal", ours.ellipsoid.volume() / cgal.volume(), "ratio");
     ++cases;
   }
   return cases;
@@ -73,10 +68,10 @@ int IouCases(const PerfOptions& o, Printer& p) {
   if (p.Wants("ellipse_iou")) {
     std::vector<std::pair<Ellipse, Ellipse>> pairs(2000);
     for (auto& [e1, e2] : pairs) {
-      e1 = Canonical({U(rng) * 10, U(rng) * 10, 5 + 20 * U(rng),
+      e1 = Canonical(
+          {U(rng) * 10, U(rng) * 10, 5 + 20 * U(rng), 2 + 10 * U(rng), kPi * (U(rng) - 0.5)});
+      e2 = Canonical({e1.cx + 8 * (U(rng) - 0.5), e1.cy + 8 * (U(rng) - 0.5), 5 + 20 * U(rng),
                       2 + 10 * U(rng), kPi * (U(rng) - 0.5)});
-      e2 = Canonical({e1.cx + 8 * (U(rng) - 0.5), e1.cy + 8 * (U(rng) - 0.5),
-                      5 + 20 * U(rng), 2 + 10 * U(rng), kPi * (U(rng) - 0.5)});
     }
     double sink = 0;
     const double ms = MedianMs(o.repeats, [&] {
@@ -89,12 +84,10 @@ int IouCases(const PerfOptions& o, Printer& p) {
   if (p.Wants("ellipsoid_iou")) {
     std::vector<std::pair<Ellipsoid, Ellipsoid>> pairs(50);
     for (auto& [e1, e2] : pairs) {
-      e1.axes = Eigen::Vector3d(30 + 20 * U(rng), 20 + 10 * U(rng),
-                                10 + 10 * U(rng));
+      e1.axes = Eigen::Vector3d(30 + 20 * U(rng), 20 + 10 * U(rng), 10 + 10 * U(rng));
       e2 = e1;
       e2.center = Eigen::Vector3d(U(rng), U(rng), U(rng)) * 10;
-      e2.R = Eigen::AngleAxisd(U(rng), Eigen::Vector3d(U(rng), U(rng), 1)
-                                           .normalized())
+      e2.R = Eigen::AngleAxisd(U(rng), Eigen::Vector3d(U(rng), U(rng), 1).normalized())
                  .toRotationMatrix();
       e2 = Canonical(e2);
       e1 = Canonical(e1);
@@ -117,18 +110,12 @@ int RunPerf(const PerfOptions& options, std::ostream& out) {
   int cases = 0;
   cases += MveeCases(options, p);
   cases += IouCases(options, p);
-  cases += EstimatorPerfCases(
-      options, [&p](const std::string& name, double value, const char* unit) {
-        p.Figure(name, value, unit);
-      });
-  cases += RendererPerfCases(
-      options, [&p](const std::string& name, double value, const char* unit) {
-        p.Figure(name, value, unit);
-      });
-  cases += PipelinePerfCases(
-      options, [&p](const std::string& name, double value, const char* unit) {
-        p.Figure(name, value, unit);
-      });
+  cases += EstimatorPerfCases(options, [&p](const std::string& name, double value,
+                                            const char* unit) { p.Figure(name, value, unit); });
+  cases += RendererPerfCases(options, [&p](const std::string& name, double value,
+                                           const char* unit) { p.Figure(name, value, unit); });
+  cases += PipelinePerfCases(options, [&p](const std::string& name, double value,
+                                           const char* unit) { p.Figure(name, value, unit); });
   return cases;
 }
 

@@ -16,8 +16,7 @@ struct PerfOptions {
 };
 
 // One figure: "name: value unit".
-using PerfFigure = std::function<void(const std::string& name, double value,
-                                      const char* unit)>;
+using PerfFigure = std::function<void(const std::string& name, double value, const char* unit)>;
 
 // Prints every figure to out; returns the number of cases run.
 int RunPerf(const PerfOptions& options, std::ostream& out);

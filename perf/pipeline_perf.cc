@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "dataset/json_util.h"
+#include "dataset/layout.h"
 #include "detector/cnn/cnn_detect.h"
 #include "detector/cnn/cnn_train.h"
 #include "detector/detect.h"
@@ -17,8 +19,6 @@
 #include "generator/config.h"
 #include "generator/generator.h"
 #include "perf/timing.h"
-#include "dataset/json_util.h"
-#include "dataset/layout.h"
 
 namespace occ {
 namespace {
@@ -28,8 +28,7 @@ namespace fs = std::filesystem;
 double CpuSeconds() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
-  return u.ru_utime.tv_sec + u.ru_stime.tv_sec +
-         1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 // A folder under the system's temporary directory, removed with its
@@ -37,8 +36,7 @@ double CpuSeconds() {
 class ScratchDir {
  public:
   ScratchDir()
-      : path_(fs::temp_directory_path() /
-              ("occbench-perf-" + std::to_string(::getpid()))) {
+      : path_(fs::temp_directory_path() / ("occbench-perf-" + std::to_string(::getpid()))) {
     fs::remove_all(path_);
     fs::create_directories(path_);
   }
@@ -58,9 +56,8 @@ class ScratchDir {
 // made: the same network, so the same cost) at 2 threads, images/s over
 // RunCnnDetector's own time (PNG decoding included), median of
 // options.repeats runs after a warm-up.
-int CnnCases(const fs::path& data, const fs::path& scratch,
-             const PerfOptions& options, const PerfFigure& figure,
-             bool want_cnn, bool want_train) {
+int CnnCases(const fs::path& data, const fs::path& scratch, const PerfOptions& options,
+             const PerfFigure& figure, bool want_cnn, bool want_train) {
   int cases = 0;
   cnn::CnnTrainOptions t;
   t.data = {data};
@@ -69,16 +66,14 @@ int CnnCases(const fs::path& data, const fs::path& scratch,
   t.threads = 2;
   const cnn::CnnTrainSummary ts = cnn::TrainCnn(t);
   if (want_train) {
-    figure("pipeline_train_ellipse_cnn_iteration_ms",
-           1000 * ts.seconds / t.iterations, "ms");
+    figure("pipeline_train_ellipse_cnn_iteration_ms", 1000 * ts.seconds / t.iterations, "ms");
     figure("pipeline_train_ellipse_cnn_batch", t.batch, "images");
     ++cases;
   }
   if (!want_cnn) return cases;
   cnn::CnnDetectOptions d;
   d.threads = 2;
-  figure("pipeline_detect_ellipse_cnn_bundled_model", cnn::HasDefaultCnnModel() ? 1 : 0,
-         "bool");
+  figure("pipeline_detect_ellipse_cnn_bundled_model", cnn::HasDefaultCnnModel() ? 1 : 0, "bool");
   if (!cnn::HasDefaultCnnModel()) d.model = t.out;
   std::vector<double> rate;
   for (int r = 0; r <= std::max(1, options.repeats / 2); ++r) {
@@ -130,8 +125,7 @@ void StripToBop(const fs::path& root) {
 // pipeline_annotate_lmo_size_s: `annotate --bop` of an LM-O-sized dataset
 // (generated here first, not timed) at 2 threads, hard links and the
 // manifest included; median of options.repeats / 3 (at least 1) runs.
-int AnnotateCases(const fs::path& scratch, const PerfOptions& options,
-                  const PerfFigure& figure) {
+int AnnotateCases(const fs::path& scratch, const PerfOptions& options, const PerfFigure& figure) {
   const fs::path bop = scratch / "lmo-size";
   GenerateOptions g;
   g.threads = 2;
@@ -149,8 +143,7 @@ int AnnotateCases(const fs::path& scratch, const PerfOptions& options,
   for (int r = 0; r < std::max(1, options.repeats / 3); ++r) {
     const auto t0 = std::chrono::steady_clock::now();
     s = AnnotateBop(a);
-    seconds.push_back(
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   figure("pipeline_annotate_lmo_size_images", gs.images, "count");
   figure("pipeline_annotate_lmo_size_gts", s.gts, "count");
@@ -162,9 +155,7 @@ int AnnotateCases(const fs::path& scratch, const PerfOptions& options,
 
 int PipelinePerfCases(const PerfOptions& options, const PerfFigure& figure) {
   const std::vector<std::pair<Method, std::string>> methods = {
-      {Method::kBbox, "bbox"},
-      {Method::kMaskfit, "maskfit"},
-      {Method::kEllipseUnc, "ellipse-unc"}};
+      {Method::kBbox, "bbox"}, {Method::kMaskfit, "maskfit"}, {Method::kEllipseUnc, "ellipse-unc"}};
   const auto wants = [&](const std::string& name) {
     return options.filter.empty() || name.find(options.filter) != std::string::npos;
   };
@@ -205,8 +196,8 @@ int PipelinePerfCases(const PerfOptions& options, const PerfFigure& figure) {
     figure("pipeline_generate_duck_cpu_s", Median(cpu), "s");
     ++cases;
   }
-  if (want_cnn || want_train) cases += CnnCases(data, scratch.path(), options,
-                                                figure, want_cnn, want_train);
+  if (want_cnn || want_train)
+    cases += CnnCases(data, scratch.path(), options, figure, want_cnn, want_train);
   if (!want_detect) return cases;
 
   // Interleaved rounds: every method once per round, after a warm-up round
@@ -221,8 +212,7 @@ int PipelinePerfCases(const PerfOptions& options, const PerfFigure& figure) {
         o.threads = threads;
         RunDetector(data, o, &s);
         if (round > 0)
-          rate[name + (threads == 2 ? "" : "_1_thread")].push_back(s.instances /
-                                                                   s.seconds);
+          rate[name + (threads == 2 ? "" : "_1_thread")].push_back(s.instances / s.seconds);
       }
     }
   }

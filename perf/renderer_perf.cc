@@ -12,12 +12,12 @@
 #include <limits>
 #include <vector>
 
-#include "util/error.h"
 #include "geometry/mvee.h"
 #include "perf/timing.h"
 #include "renderer/renderer.h"
 #include "scenes/bundled_models.h"
 #include "scenes/mesh_loader.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
@@ -35,8 +35,7 @@ TriangleMesh Prepare(const Model& model, bool y_up, double size_mm) {
     colors = colors && !p.colors.empty();
   }
   const Eigen::Matrix3d R =
-      y_up ? Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitX())
-                 .toRotationMatrix()
+      y_up ? Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitX()).toRotationMatrix()
            : Eigen::Matrix3d::Identity();
   for (const TriangleMesh& p : model.parts) {
     const int base = static_cast<int>(out.positions.size());
@@ -46,8 +45,7 @@ TriangleMesh Prepare(const Model& model, bool y_up, double size_mm) {
     for (size_t i = 0; normals && i < p.normals.size(); ++i)
       out.normals.push_back((R.cast<float>() * p.normals[i]));
     if (uvs) out.uvs.insert(out.uvs.end(), p.uvs.begin(), p.uvs.end());
-    if (colors)
-      out.colors.insert(out.colors.end(), p.colors.begin(), p.colors.end());
+    if (colors) out.colors.insert(out.colors.end(), p.colors.begin(), p.colors.end());
   }
   out.base_color = model.parts[0].base_color;
   if (uvs) out.texture_path = model.parts[0].texture_path;
@@ -57,16 +55,14 @@ TriangleMesh Prepare(const Model& model, bool y_up, double size_mm) {
     hi = hi.cwiseMax(x);
   }
   const double s = size_mm / (hi - lo).maxCoeff();
-  const Eigen::Vector3d shift(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()),
-                              lo.z());
+  const Eigen::Vector3d shift(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), lo.z());
   for (Eigen::Vector3d& x : out.positions) x = s * (x - shift);
   return out;
 }
 
 TriangleMesh TablePlane(double half) {
   TriangleMesh m;
-  m.positions = {
-      {-half, -half, 0}, {half, -half, 0}, {half, half, 0}, {-half, half, 0}};
+  m.positions = {{-half, -half, 0}, {half, -half, 0}, {half, half, 0}, {-half, half, 0}};
   m.triangles = {{0, 1, 2}, {0, 2, 3}};
   m.base_color = {0.45f, 0.35f, 0.25f};
   return m;
@@ -82,17 +78,14 @@ struct DuckScene {
 DuckScene BuildDuckScene(const std::string& models_dir) {
   DuckScene s;
   s.meshes.push_back(TablePlane(1500));
-  s.meshes.push_back(
-      Prepare(LoadModel(models_dir + "/Collada/duck.dae"), true, 110));
+  s.meshes.push_back(Prepare(LoadModel(models_dir + "/Collada/duck.dae"), true, 110));
   // The duck preset's distractors and sizes (generator/presets.cc).
   const struct {
     const char* name;
     bool y_up;
-  } distractors[] = {
-      {"cup", false}, {"teapot", true}, {"wuson", true}, {"fruit", false}};
+  } distractors[] = {{"cup", false}, {"teapot", true}, {"wuson", true}, {"fruit", false}};
   for (const auto& d : distractors)
-    s.meshes.push_back(
-        Prepare(LoadBundledModel(d.name, models_dir), d.y_up, 120));
+    s.meshes.push_back(Prepare(LoadBundledModel(d.name, models_dir), d.y_up, 120));
   RenderInstance table;
   table.model = 0;
   s.instances.push_back(table);
@@ -102,10 +95,8 @@ DuckScene BuildDuckScene(const std::string& models_dir) {
     inst.label = static_cast<int>(m) - 1;  // the duck is 0
     // Around the duck, within the preset's 180 mm layout radius.
     const double angle = -2.2 + 1.5 * m, radius = m == 1 ? 0 : 130 + 10 * m;
-    inst.R_m2w =
-        Eigen::AngleAxisd(0.9 * m, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    inst.t_m2w =
-        Eigen::Vector3d(radius * std::cos(angle), radius * std::sin(angle), 0);
+    inst.R_m2w = Eigen::AngleAxisd(0.9 * m, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    inst.t_m2w = Eigen::Vector3d(radius * std::cos(angle), radius * std::sin(angle), 0);
     const Ellipsoid e = ComputeMvee(s.meshes[m].positions).ellipsoid;
     Ellipsoid w = e;
     w.center = inst.R_m2w * e.center + inst.t_m2w;
@@ -117,8 +108,7 @@ DuckScene BuildDuckScene(const std::string& models_dir) {
   // 20 degrees above the table, 580 mm away, 55 degrees of horizontal field
   // of view, as the preset's hemisphere trajectory.
   const Eigen::Vector3d target(0, 0, 40);
-  const Eigen::Vector3d eye =
-      target + 580 * Eigen::Vector3d(0.32, -0.88, 0.34).normalized();
+  const Eigen::Vector3d eye = target + 580 * Eigen::Vector3d(0.32, -0.88, 0.34).normalized();
   const Eigen::Vector3d z = (target - eye).normalized();
   const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
   s.view.camera.R_w2c.row(0) = x;
@@ -143,18 +133,14 @@ class BareLoop {
     top_ = rtcNewScene(device_);
     for (const TriangleMesh& m : s.meshes) {
       RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-      auto* v = static_cast<float*>(
-          rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0,
-                                  RTC_FORMAT_FLOAT3, 12, m.positions.size()));
+      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+          g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, m.positions.size()));
       for (size_t i = 0; i < m.positions.size(); ++i)
-        for (int k = 0; k < 3; ++k)
-          v[3 * i + k] = static_cast<float>(m.positions[i][k]);
-      auto* t = static_cast<unsigned*>(
-          rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                  12, m.triangles.size()));
+        for (int k = 0; k < 3; ++k) v[3 * i + k] = static_cast<float>(m.positions[i][k]);
+      auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+          g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, m.triangles.size()));
       for (size_t i = 0; i < m.triangles.size(); ++i)
-        for (int k = 0; k < 3; ++k)
-          t[3 * i + k] = static_cast<unsigned>(m.triangles[i][k]);
+        for (int k = 0; k < 3; ++k) t[3 * i + k] = static_cast<unsigned>(m.triangles[i][k]);
       rtcCommitGeometry(g);
       RTCScene ms = rtcNewScene(device_);
       rtcSetSceneBuildQuality(ms, RTC_BUILD_QUALITY_HIGH);
@@ -169,8 +155,7 @@ class BareLoop {
       rtcSetGeometryInstancedScene(g, models_[in.model]);
       float xfm[12];
       for (int c = 0; c < 3; ++c)
-        for (int r = 0; r < 3; ++r)
-          xfm[3 * c + r] = static_cast<float>(in.R_m2w(r, c));
+        for (int r = 0; r < 3; ++r) xfm[3 * c + r] = static_cast<float>(in.R_m2w(r, c));
       for (int r = 0; r < 3; ++r) xfm[9 + r] = static_cast<float>(in.t_m2w[r]);
       rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
       rtcCommitGeometry(g);
@@ -205,8 +190,7 @@ class BareLoop {
         for (int u = u0; u < u0 + 16; u += 4) {
           for (int k = 0; k < 16; ++k) {
             valid[k] = -1;
-            const float x = static_cast<float>(u + (k & 3)),
-                        y = static_cast<float>(v + (k >> 2));
+            const float x = static_cast<float>(u + (k & 3)), y = static_cast<float>(v + (k >> 2));
             rh.ray.org_x[k] = o_[0];
             rh.ray.org_y[k] = o_[1];
             rh.ray.org_z[k] = o_[2];
@@ -223,8 +207,7 @@ class BareLoop {
           }
           rtcIntersect16(valid, top_, &ctx, &rh);
           for (int k = 0; k < 16; ++k) {
-            const size_t p =
-                static_cast<size_t>(v + (k >> 2)) * kWidth + u + (k & 3);
+            const size_t p = static_cast<size_t>(v + (k >> 2)) * kWidth + u + (k & 3);
             const bool hit = rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
             ids[p] = hit ? labels_[rh.hit.instID[0][k]] : -1;
             depth[p] = hit ? rh.ray.tfar[k] : 0.0f;
@@ -273,13 +256,12 @@ class BareLoop {
   // 16 x 16 tiles (640 x 480 divides evenly).
   template <typename Fn>
   static void Tiles(Fn&& tile) {
-    tbb::parallel_for(
-        tbb::blocked_range2d<int>(0, kHeight / 16, 0, kWidth / 16),
-        [&](const tbb::blocked_range2d<int>& r) {
-          for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty)
-            for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx)
-              tile(16 * tx, 16 * ty);
-        });
+    tbb::parallel_for(tbb::blocked_range2d<int>(0, kHeight / 16, 0, kWidth / 16),
+                      [&](const tbb::blocked_range2d<int>& r) {
+                        for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty)
+                          for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx)
+                            tile(16 * tx, 16 * ty);
+                      });
   }
 
   RTCDevice device_;
@@ -293,17 +275,14 @@ template <typename Fn>
 double TimeMs(Fn&& fn) {
   const auto t0 = std::chrono::steady_clock::now();
   fn();
-  return std::chrono::duration<double, std::milli>(
-             std::chrono::steady_clock::now() - t0)
-      .count();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 }  // namespace
 
 int RendererPerfCases(const PerfOptions& options, const PerfFigure& figure) {
   const std::string key = "render_duck";
-  if (!options.filter.empty() && key.find(options.filter) == std::string::npos)
-    return 0;
+  if (!options.filter.empty() && key.find(options.filter) == std::string::npos) return 0;
   const DuckScene scene = BuildDuckScene(options.models_dir);
   Renderer renderer;
   const double build_ms = TimeMs([&] {
@@ -311,8 +290,7 @@ int RendererPerfCases(const PerfOptions& options, const PerfFigure& figure) {
   });
   std::vector<double> layout_us;
   for (int i = 0; i < 20; ++i)
-    layout_us.push_back(1e3 *
-                        TimeMs([&] { renderer.SetLayout(scene.instances); }));
+    layout_us.push_back(1e3 * TimeMs([&] { renderer.SetLayout(scene.instances); }));
   BareLoop bare(scene);
 
   ViewSpec visible = scene.view, frame = scene.view, shadows = scene.view;
@@ -374,8 +352,7 @@ int RendererPerfCases(const PerfOptions& options, const PerfFigure& figure) {
   figure(key + "_labelled_px", static_cast<double>(visible_px), "count");
   figure(key + "_amodal_region_px", static_cast<double>(amodal_rays), "count");
   figure(key + "_id_mismatch_px", static_cast<double>(mismatch), "count");
-  for (const std::string& w : renderer.Warnings())
-    figure(key + "_warning: " + w, 1, "");
+  for (const std::string& w : renderer.Warnings()) figure(key + "_warning: " + w, 1, "");
   return 1;
 }
 

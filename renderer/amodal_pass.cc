@@ -35,8 +35,7 @@ struct TileRef {
 };
 
 // Sets the region of *mask and the job's ellipse from the instance's bound.
-void PlanRegion(const InstanceData& inst, const ViewSpec& view, Job* job,
-                AmodalMask* mask) {
+void PlanRegion(const InstanceData& inst, const ViewSpec& view, Job* job, AmodalMask* mask) {
   const int W = view.width, H = view.height;
   mask->x0 = 0;
   mask->y0 = 0;
@@ -81,9 +80,8 @@ void PlanRegion(const InstanceData& inst, const ViewSpec& view, Job* job,
 
 // Traces one tile of a mask region. Pixels where the instance is visible
 // are in the silhouette already and get no ray.
-void TraceTile(const SceneRef& scene, const RayGen& rays, const Job& job,
-               const Frame& frame, RTCIntersectContext* ctx, TileRef* tile,
-               AmodalMask* m) {
+void TraceTile(const SceneRef& scene, const RayGen& rays, const Job& job, const Frame& frame,
+               RTCIntersectContext* ctx, TileRef* tile, AmodalMask* m) {
   const RTCScene alone = (*scene.instances)[job.instance].alone;
   alignas(64) int valid[kPacket];
   RTCRay16 ray;
@@ -97,8 +95,7 @@ void TraceTile(const SceneRef& scene, const RayGen& rays, const Job& job,
         if (!valid[k]) continue;
         const int u = u0 + (k & 3), v = v0 + (k >> 2);
         if (u >= 0 && u < frame.width && v >= 0 && v < frame.height &&
-            frame.visible_label[static_cast<size_t>(v) * frame.width + u] ==
-                m->label) {
+            frame.visible_label[static_cast<size_t>(v) * frame.width + u] == m->label) {
           m->mask[static_cast<size_t>(v - m->y0) * m->w + (u - m->x0)] = 1;
           ++tile->visible;
           valid[k] = 0;
@@ -106,8 +103,7 @@ void TraceTile(const SceneRef& scene, const RayGen& rays, const Job& job,
         }
         if (job.use_ellipse) {
           const double du = u - job.cx, dv = v - job.cy;
-          const double q =
-              job.qa * du * du + 2 * job.qb * du * dv + job.qc * dv * dv;
+          const double q = job.qa * du * du + 2 * job.qb * du * dv + job.qc * dv * dv;
           if (q > 1.0) {
             valid[k] = 0;
             continue;
@@ -151,8 +147,8 @@ BoundRegion ProjectBound(const InstanceData& inst, const Camera& camera) {
   return r;
 }
 
-void RenderAmodalPass(const SceneRef& scene, const ViewSpec& view,
-                      const RayGen& rays, Frame* frame) {
+void RenderAmodalPass(const SceneRef& scene, const ViewSpec& view, const RayGen& rays,
+                      Frame* frame) {
   const std::vector<InstanceData>& instances = *scene.instances;
   std::vector<Job> jobs;
   for (size_t i = 0; i < instances.size(); ++i) {
@@ -174,22 +170,20 @@ void RenderAmodalPass(const SceneRef& scene, const ViewSpec& view,
   for (size_t j = 0; j < jobs.size(); ++j) {
     const AmodalMask& m = frame->amodal[j];
     for (int v = m.y0; v < m.y0 + m.h; v += kTile)
-      for (int u = m.x0; u < m.x0 + m.w; u += kTile)
-        tiles.push_back({static_cast<int>(j), u, v});
+      for (int u = m.x0; u < m.x0 + m.w; u += kTile) tiles.push_back({static_cast<int>(j), u, v});
   }
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, tiles.size()),
-                    [&](const tbb::blocked_range<size_t>& r) {
-                      DenormalsOff ftz;
-                      RTCIntersectContext ctx;
-                      rtcInitIntersectContext(&ctx);
-                      // Not the coherent flag: see kOcclusionFlags.
-                      ctx.flags = kOcclusionFlags;
-                      for (size_t t = r.begin(); t < r.end(); ++t) {
-                        TileRef& tile = tiles[t];
-                        TraceTile(scene, rays, jobs[tile.job], *frame, &ctx,
-                                  &tile, &frame->amodal[tile.job]);
-                      }
-                    });
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, tiles.size()), [&](const tbb::blocked_range<size_t>& r) {
+        DenormalsOff ftz;
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        // Not the coherent flag: see kOcclusionFlags.
+        ctx.flags = kOcclusionFlags;
+        for (size_t t = r.begin(); t < r.end(); ++t) {
+          TileRef& tile = tiles[t];
+          TraceTile(scene, rays, jobs[tile.job], *frame, &ctx, &tile, &frame->amodal[tile.job]);
+        }
+      });
   std::vector<int64_t> visible_in_region(jobs.size(), 0);
   for (AmodalMask& m : frame->amodal) m.px_count_all = 0;
   for (const TileRef& tile : tiles) {

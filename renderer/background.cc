@@ -33,8 +33,8 @@ class ParamStream {
 
 // Lattice value in [0, 1) at integer point (x, y).
 inline float LatticeValue(int x, int y, uint64_t seed) {
-  const uint64_t key = (static_cast<uint64_t>(static_cast<uint32_t>(x)) << 32) |
-                       static_cast<uint32_t>(y);
+  const uint64_t key =
+      (static_cast<uint64_t>(static_cast<uint32_t>(x)) << 32) | static_cast<uint32_t>(y);
   return static_cast<float>(Mix64(key ^ seed) >> 40) * (1.0f / 16777216.0f);
 }
 
@@ -48,8 +48,8 @@ inline float Smooth(float t) { return t * t * (3 - 2 * t); }
 
 }  // namespace
 
-BackgroundShader::BackgroundShader(const Background& background, int width,
-                                   int height, const LinearImage* image)
+BackgroundShader::BackgroundShader(const Background& background, int width, int height,
+                                   const LinearImage* image)
     : kind_(background.kind),
       width_(width),
       height_(height),
@@ -93,13 +93,12 @@ BackgroundShader::BackgroundShader(const Background& background, int width,
     const float x0 = -1.0f * inv_cell_, x1 = (width + 1.0f) * inv_cell_;
     const float y0 = -1.0f * inv_cell_, y1 = (height + 1.0f) * inv_cell_;
     octaves_[0].Build(seed_, x0, x1, y0, y1);
-    octaves_[1].Build(seed_ + 1, 2.1f * x0 + 17.3f, 2.1f * x1 + 17.3f,
-                      2.1f * y0 + 5.7f, 2.1f * y1 + 5.7f);
+    octaves_[1].Build(seed_ + 1, 2.1f * x0 + 17.3f, 2.1f * x1 + 17.3f, 2.1f * y0 + 5.7f,
+                      2.1f * y1 + 5.7f);
   }
 }
 
-void BackgroundShader::Octave::Build(uint64_t s, float x0, float x1, float y0,
-                                    float y1) {
+void BackgroundShader::Octave::Build(uint64_t s, float x0, float x1, float y0, float y1) {
   seed = s;
   ix0 = FastFloor(x0);
   iy0 = FastFloor(y0);
@@ -108,8 +107,7 @@ void BackgroundShader::Octave::Build(uint64_t s, float x0, float x1, float y0,
   values.resize(static_cast<size_t>(nx) * ny);
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i)
-      values[static_cast<size_t>(j) * nx + i] =
-          LatticeValue(ix0 + i, iy0 + j, seed);
+      values[static_cast<size_t>(j) * nx + i] = LatticeValue(ix0 + i, iy0 + j, seed);
 }
 
 float BackgroundShader::Octave::Noise(float x, float y) const {
@@ -135,16 +133,14 @@ float BackgroundShader::Octave::Noise(float x, float y) const {
 
 float BackgroundShader::Pattern(float u, float v) const {
   const float x = u * inv_cell_, y = v * inv_cell_;
-  const float noise =
-      (octaves_[0].Noise(x, y) +
-       octave_gain_ * octaves_[1].Noise(2.1f * x + 17.3f, 2.1f * y + 5.7f)) /
-      (1 + octave_gain_);
+  const float noise = (octaves_[0].Noise(x, y) +
+                       octave_gain_ * octaves_[1].Noise(2.1f * x + 17.3f, 2.1f * y + 5.7f)) /
+                      (1 + octave_gain_);
   const float stripes = 0.5f + 0.5f * std::sin(stripe_kx_ * u + stripe_ky_ * v);
   const int ca = FastFloor(check_ax_ * u + check_ay_ * v);
   const int cb = FastFloor(check_bx_ * u + check_by_ * v);
   const float checks = ((ca + cb) & 1) != 0 ? 1.0f : 0.0f;
-  return std::clamp(
-      w_noise_ * noise + w_stripes_ * stripes + w_checks_ * checks, 0.0f, 1.0f);
+  return std::clamp(w_noise_ * noise + w_stripes_ * stripes + w_checks_ * checks, 0.0f, 1.0f);
 }
 
 void BackgroundShader::BuildPixelTable(std::vector<float>* table) const {
@@ -169,9 +165,8 @@ Eigen::Vector3f BackgroundShader::Compute(float u, float v) const {
       return color_ + (color2_ - color_) * Pattern(u, v);
     case Background::Kind::kImage:
       if (image_ == nullptr) return color_;
-      return image_->SampleClamp(
-          (u + 0.5f - half_w_) * scale_ + 0.5f * image_->width,
-          (v + 0.5f - half_h_) * scale_ + 0.5f * image_->height);
+      return image_->SampleClamp((u + 0.5f - half_w_) * scale_ + 0.5f * image_->width,
+                                 (v + 0.5f - half_h_) * scale_ + 0.5f * image_->height);
   }
   return color_;
 }

@@ -16,16 +16,15 @@ namespace render {
 class BackgroundShader {
  public:
   // image: the loaded Background::image_path for kImage (else unused).
-  BackgroundShader(const Background& background, int width, int height,
-                   const LinearImage* image);
+  BackgroundShader(const Background& background, int width, int height, const LinearImage* image);
 
   // Linear RGB at continuous pixel position (u, v) (centres at integers).
   // Inline for the pixel table's lookups (most lanes of a frame's packets).
   Eigen::Vector3f At(float u, float v) const {
     if (table_ != nullptr) {
       const int iu = static_cast<int>(u), iv = static_cast<int>(v);
-      if (static_cast<float>(iu) == u && static_cast<float>(iv) == v && iu >= 0 &&
-          iv >= 0 && iu < width_ && iv < height_) {
+      if (static_cast<float>(iu) == u && static_cast<float>(iv) == v && iu >= 0 && iv >= 0 &&
+          iu < width_ && iv < height_) {
         const float* p = table_ + 3 * (static_cast<size_t>(iv) * width_ + iu);
         return {p[0], p[1], p[2]};
       }
@@ -43,7 +42,7 @@ class BackgroundShader {
 
  private:
   Eigen::Vector3f Compute(float u, float v) const;  // At() without the table
-  float Pattern(float u, float v) const;  // mixing weight in [0, 1]
+  float Pattern(float u, float v) const;            // mixing weight in [0, 1]
 
   // One octave of value noise: hashed lattice values, precomputed over the
   // view's window (outside it they are hashed on the fly, the same values).

@@ -7,15 +7,15 @@
 #include <cmath>
 #include <mutex>
 
-#include "util/module.h"
 #include "renderer/image_oiio.h"
+#include "util/module.h"
 
 namespace occ {
 namespace render {
 namespace {
 
-inline Eigen::Vector3f Mix4(const float* a, const float* b, const float* c,
-                            const float* d, float fx, float fy) {
+inline Eigen::Vector3f Mix4(const float* a, const float* b, const float* c, const float* d,
+                            float fx, float fy) {
   Eigen::Vector3f out;
   for (int k = 0; k < 3; ++k) {
     const float top = a[k] + (b[k] - a[k]) * fx;
@@ -31,8 +31,7 @@ const uint8_t* SrgbTable() {
   static const std::array<uint8_t, kSrgbTableSize> table = [] {
     std::array<uint8_t, kSrgbTableSize> t{};
     for (int i = 0; i < kSrgbTableSize; ++i) {
-      const float s =
-          LinearToSrgb(static_cast<float>(i) / (kSrgbTableSize - 1));
+      const float s = LinearToSrgb(static_cast<float>(i) / (kSrgbTableSize - 1));
       t[i] = static_cast<uint8_t>(std::lround(std::clamp(s, 0.0f, 1.0f) * 255));
     }
     return t;
@@ -55,8 +54,8 @@ Eigen::Vector3f LinearImage::SampleRepeat(float x, float y) const {
   if (y0 >= height) y0 -= height;
   const int x1 = x0 + 1 == width ? 0 : x0 + 1;
   const int y1 = y0 + 1 == height ? 0 : y0 + 1;
-  return Mix4(Texel(x0, y0), Texel(x1, y0), Texel(x0, y1), Texel(x1, y1),
-              x - 0.5f - fx0, y - 0.5f - fy0);
+  return Mix4(Texel(x0, y0), Texel(x1, y0), Texel(x0, y1), Texel(x1, y1), x - 0.5f - fx0,
+              y - 0.5f - fy0);
 }
 
 Eigen::Vector3f LinearImage::SampleClamp(float x, float y) const {
@@ -66,8 +65,7 @@ Eigen::Vector3f LinearImage::SampleClamp(float x, float y) const {
   const float cy = std::clamp(y - 0.5f, 0.0f, static_cast<float>(height - 1));
   const int x0 = static_cast<int>(cx), y0 = static_cast<int>(cy);
   const int x1 = std::min(x0 + 1, width - 1), y1 = std::min(y0 + 1, height - 1);
-  return Mix4(Texel(x0, y0), Texel(x1, y0), Texel(x0, y1), Texel(x1, y1),
-              cx - x0, cy - y0);
+  return Mix4(Texel(x0, y0), Texel(x1, y0), Texel(x0, y1), Texel(x1, y1), cx - x0, cy - y0);
 }
 
 namespace {
@@ -88,10 +86,8 @@ const OiioModule& Oiio() {
       m.error = "cannot load the image reader: " + error;
       return m;
     }
-    m.read = reinterpret_cast<decltype(&occ_oiio_read)>(
-        dlsym(handle, "occ_oiio_read"));
-    m.free = reinterpret_cast<decltype(&occ_oiio_free)>(
-        dlsym(handle, "occ_oiio_free"));
+    m.read = reinterpret_cast<decltype(&occ_oiio_read)>(dlsym(handle, "occ_oiio_read"));
+    m.free = reinterpret_cast<decltype(&occ_oiio_free)>(dlsym(handle, "occ_oiio_free"));
     if (!m.read || !m.free) {
       m.read = nullptr;
       m.error = std::string("the image reader ") + OCC_IMAGE_OIIO_FILE +
@@ -106,8 +102,7 @@ const OiioModule& Oiio() {
 
 void PreloadImageReader() { Oiio(); }
 
-bool LoadLinearImage(const std::string& path, LinearImage* out,
-                     std::string* error) {
+bool LoadLinearImage(const std::string& path, LinearImage* out, std::string* error) {
   const OiioModule& oiio = Oiio();
   if (!oiio.read) {
     *error = oiio.error;
@@ -116,8 +111,7 @@ bool LoadLinearImage(const std::string& path, LinearImage* out,
   int w = 0, h = 0, nch = 0, is_float = 0;
   float* pixels = nullptr;
   char message[512] = {0};
-  if (!oiio.read(path.c_str(), &w, &h, &nch, &is_float, &pixels, message,
-                 sizeof message)) {
+  if (!oiio.read(path.c_str(), &w, &h, &nch, &is_float, &pixels, message, sizeof message)) {
     *error = message[0] ? message : "OpenImageIO cannot read it";
     return false;
   }
@@ -141,8 +135,7 @@ float SrgbToLinear(float c) {
 
 float LinearToSrgb(float c) {
   c = std::clamp(c, 0.0f, 1.0f);
-  return c <= 0.0031308f ? c * 12.92f
-                         : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+  return c <= 0.0031308f ? c * 12.92f : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
 }
 
 }  // namespace render

@@ -14,20 +14,17 @@ struct LinearImage {
   int width = 0, height = 0;
   std::vector<float> rgb;  // width * height * 3, linear RGB
 
-  const float* Texel(int x, int y) const {
-    return &rgb[3 * (static_cast<size_t>(y) * width + x)];
-  }
+  const float* Texel(int x, int y) const { return &rgb[3 * (static_cast<size_t>(y) * width + x)]; }
   // Bilinear at continuous texel coordinates (texel centres at integer + 0.5),
   // repeating at the borders (textures) or clamping (backgrounds).
   Eigen::Vector3f SampleRepeat(float x, float y) const;
   Eigen::Vector3f SampleClamp(float x, float y) const;
 };
 
-// Reads any image OpenImageIO reads (through the module of image_oiio.h); 8- and 16-bit integer images are taken
-// as sRGB and linearised, float images as linear. One channel is grey, the
-// fourth (alpha) is ignored. Returns false and sets *error when unreadable.
-bool LoadLinearImage(const std::string& path, LinearImage* out,
-                     std::string* error);
+// Reads any image OpenImageIO reads (through the module of image_oiio.h); 8- and 16-bit integer
+// images are taken as sRGB and linearised, float images as linear. One channel is grey, the fourth
+// (alpha) is ignored. Returns false and sets *error when unreadable.
+bool LoadLinearImage(const std::string& path, LinearImage* out, std::string* error);
 
 // Loads the image reader module now (OpenImageIO and its ~250 libraries:
 // about 0.5 s of CPU), for a caller that will read images later and can do

@@ -20,9 +20,8 @@ int Fail(const std::string& message, char* error, size_t error_size) {
 
 }  // namespace
 
-extern "C" int occ_oiio_read(const char* path, int* width, int* height,
-                             int* nch, int* is_float, float** pixels,
-                             char* error, size_t error_size) {
+extern "C" int occ_oiio_read(const char* path, int* width, int* height, int* nch, int* is_float,
+                             float** pixels, char* error, size_t error_size) {
   *pixels = nullptr;
   auto in = OIIO::ImageInput::open(path);
   if (!in) {
@@ -31,8 +30,7 @@ extern "C" int occ_oiio_read(const char* path, int* width, int* height,
   }
   const OIIO::ImageSpec spec = in->spec();
   const int w = spec.width, h = spec.height, c = spec.nchannels;
-  if (w <= 0 || h <= 0 || c <= 0 ||
-      static_cast<int64_t>(w) * h * c > (int64_t{1} << 28))
+  if (w <= 0 || h <= 0 || c <= 0 || static_cast<int64_t>(w) * h * c > (int64_t{1} << 28))
     return Fail("unsupported image size", error, error_size);
   const size_t n = static_cast<size_t>(w) * h * c;
   float* data = static_cast<float*>(std::malloc(n * sizeof(float)));

@@ -16,9 +16,8 @@ extern "C" {
 // point (linear) values, 0 for integer (display-encoded) ones. Returns 1 on
 // success (free *pixels with occ_oiio_free), 0 on failure with a message in
 // error (at most error_size bytes, NUL-terminated).
-int occ_oiio_read(const char* path, int* width, int* height, int* nch,
-                  int* is_float, float** pixels, char* error,
-                  size_t error_size);
+int occ_oiio_read(const char* path, int* width, int* height, int* nch, int* is_float,
+                  float** pixels, char* error, size_t error_size);
 void occ_oiio_free(float* pixels);
 
 }  // extern "C"

@@ -24,15 +24,14 @@ RayGen::RayGen(const Camera& camera) {
   skew_over_fx = static_cast<float>(K(0, 1) / K(0, 0));
 }
 
-void RayGen::Fill(int u0, int v0, float off_u, float off_v, int rx0, int ry0,
-                  int w_lim, int h_lim, int* valid, RTCRay16* ray) const {
+void RayGen::Fill(int u0, int v0, float off_u, float off_v, int rx0, int ry0, int w_lim, int h_lim,
+                  int* valid, RTCRay16* ray) const {
   constexpr float kInf = std::numeric_limits<float>::infinity();
   for (int k = 0; k < kPacket; ++k) {
     const int pu = u0 + (k & 3), pv = v0 + (k >> 2);
     valid[k] = (pu - rx0 < w_lim && pv - ry0 < h_lim) ? -1 : 0;
     const float y = (static_cast<float>(pv) - cy + off_v) * inv_fy;
-    const float x =
-        (static_cast<float>(pu) - cx + off_u) * inv_fx - skew_over_fx * y;
+    const float x = (static_cast<float>(pu) - cx + off_u) * inv_fx - skew_over_fx * y;
     ray->org_x[k] = org[0];
     ray->org_y[k] = org[1];
     ray->org_z[k] = org[2];
@@ -48,8 +47,7 @@ void RayGen::Fill(int u0, int v0, float off_u, float off_v, int rx0, int ry0,
   }
 }
 
-void RayGen::FillPoints(const float* u, const float* v, const int* valid,
-                        RTCRay16* ray) const {
+void RayGen::FillPoints(const float* u, const float* v, const int* valid, RTCRay16* ray) const {
   constexpr float kInf = std::numeric_limits<float>::infinity();
   for (int k = 0; k < kPacket; ++k) {
     // Invalid lanes get the ray through the principal point: finite values.
@@ -72,9 +70,7 @@ void RayGen::FillPoints(const float* u, const float* v, const int* valid,
 }
 
 // MXCSR bits: flush-to-zero (15) and denormals-are-zero (6).
-DenormalsOff::DenormalsOff() : saved_(_mm_getcsr()) {
-  _mm_setcsr(saved_ | 0x8040u);
-}
+DenormalsOff::DenormalsOff() : saved_(_mm_getcsr()) { _mm_setcsr(saved_ | 0x8040u); }
 
 DenormalsOff::~DenormalsOff() { _mm_setcsr(saved_); }
 

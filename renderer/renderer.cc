@@ -9,8 +9,8 @@
 #include <mutex>
 #include <set>
 
-#include "util/error.h"
 #include "renderer/internal/render_internal.h"
+#include "util/error.h"
 
 namespace occ {
 
@@ -45,8 +45,7 @@ struct Renderer::Impl {
     if (code != RTC_ERROR_NONE) {
       throw Error(Error::Kind::kFailure, "", "renderer",
                   std::string("Embree failed to ") + what + ": " +
-                      (last_error.empty() ? "error " + std::to_string(code)
-                                          : last_error));
+                      (last_error.empty() ? "error " + std::to_string(code) : last_error));
     }
   }
 
@@ -80,8 +79,7 @@ struct Renderer::Impl {
     for (const InstanceData& inst : instances) {
       if (inst.label < 0) continue;
       const render::BoundRegion r = render::ProjectBound(inst, view.camera);
-      if (r.kind == render::BoundRegion::Kind::kUnbounded)
-        return {0, 0, view.width, view.height};
+      if (r.kind == render::BoundRegion::Kind::kUnbounded) return {0, 0, view.width, view.height};
       if (r.kind == render::BoundRegion::Kind::kBehind) continue;
       u0 = std::min(u0, r.u_lo);
       v0 = std::min(v0, r.v_lo);
@@ -93,14 +91,13 @@ struct Renderer::Impl {
     u1 = std::min(u1, view.width - 1.0);
     v1 = std::min(v1, view.height - 1.0);
     if (u1 < u0 || v1 < v0) return {0, 0, 0, 0};
-    return {static_cast<int>(u0), static_cast<int>(v0),
-            static_cast<int>(u1 - u0) + 1, static_cast<int>(v1 - v0) + 1};
+    return {static_cast<int>(u0), static_cast<int>(v0), static_cast<int>(u1 - u0) + 1,
+            static_cast<int>(v1 - v0) + 1};
   }
 
   std::shared_ptr<const LinearImage> Texture(const std::string& path) {
     if (path[0] == '*') {
-      warnings.push_back(path +
-                         ": embedded texture skipped (base colour used)");
+      warnings.push_back(path + ": embedded texture skipped (base colour used)");
       return nullptr;
     }
     auto it = textures.find(path);
@@ -111,8 +108,7 @@ struct Renderer::Impl {
     if (render::LoadLinearImage(path, image.get(), &error)) {
       result = image;
     } else {
-      warnings.push_back(path + ": texture not loaded (" + error +
-                         "), base colour used");
+      warnings.push_back(path + ": texture not loaded (" + error + "), base colour used");
     }
     textures[path] = result;
     return result;
@@ -130,20 +126,17 @@ void ValidateMesh(const TriangleMesh& mesh) {
   if (mesh.triangles.empty() || n == 0)
     throw BadInput("", "mesh", "a model needs vertices and triangles");
   for (const Eigen::Vector3d& p : mesh.positions)
-    if (!p.allFinite())
-      throw BadInput("", "mesh.positions", "a vertex is not finite");
+    if (!p.allFinite()) throw BadInput("", "mesh.positions", "a vertex is not finite");
   for (const Eigen::Vector3i& t : mesh.triangles) {
     for (int k = 0; k < 3; ++k) {
       if (t[k] < 0 || static_cast<size_t>(t[k]) >= n)
         throw BadInput("", "mesh.triangles",
-                       "vertex index " + std::to_string(t[k]) +
-                           " out of range (" + std::to_string(n) +
-                           " vertices)");
+                       "vertex index " + std::to_string(t[k]) + " out of range (" +
+                           std::to_string(n) + " vertices)");
     }
   }
   auto check_size = [n](size_t size, const char* field) {
-    if (size != 0 && size != n)
-      throw BadInput("", field, "expected one entry per vertex");
+    if (size != 0 && size != n) throw BadInput("", field, "expected one entry per vertex");
   };
   check_size(mesh.normals.size(), "mesh.normals");
   check_size(mesh.uvs.size(), "mesh.uvs");
@@ -155,8 +148,7 @@ void ValidateMesh(const TriangleMesh& mesh) {
 Renderer::Renderer() : impl_(std::make_unique<Impl>()) {
   impl_->device = rtcNewDevice(nullptr);
   if (impl_->device == nullptr)
-    throw Error(Error::Kind::kFailure, "", "renderer",
-                "Embree device creation failed");
+    throw Error(Error::Kind::kFailure, "", "renderer", "Embree device creation failed");
   rtcSetDeviceErrorFunction(impl_->device, ErrorCallback, &impl_->last_error);
   SetLayout({});
 }
@@ -182,22 +174,18 @@ int Renderer::AddModel(const TriangleMesh& mesh) {
     impl_->Check("allocate a model's buffers");
   }
   for (size_t i = 0; i < n; ++i) {
-    for (int k = 0; k < 3; ++k)
-      vertices[4 * i + k] = static_cast<float>(mesh.positions[i][k]);
+    for (int k = 0; k < 3; ++k) vertices[4 * i + k] = static_cast<float>(mesh.positions[i][k]);
     vertices[4 * i + 3] = 0.0f;
   }
   model->face_normals.resize(nt);
   for (size_t t = 0; t < nt; ++t) {
     const Eigen::Vector3i& tri = mesh.triangles[t];
-    for (int k = 0; k < 3; ++k)
-      indices[3 * t + k] = static_cast<unsigned>(tri[k]);
-    const Eigen::Vector3d nrm =
-        (mesh.positions[tri[1]] - mesh.positions[tri[0]])
-            .cross(mesh.positions[tri[2]] - mesh.positions[tri[0]]);
+    for (int k = 0; k < 3; ++k) indices[3 * t + k] = static_cast<unsigned>(tri[k]);
+    const Eigen::Vector3d nrm = (mesh.positions[tri[1]] - mesh.positions[tri[0]])
+                                    .cross(mesh.positions[tri[2]] - mesh.positions[tri[0]]);
     const double len = nrm.norm();
     model->face_normals[t] =
-        (len > 0 ? Eigen::Vector3d(nrm / len) : Eigen::Vector3d::Zero())
-            .cast<float>();
+        (len > 0 ? Eigen::Vector3d(nrm / len) : Eigen::Vector3d::Zero()).cast<float>();
   }
   rtcCommitGeometry(g);
   model->scene = rtcNewScene(impl_->device);
@@ -211,11 +199,9 @@ int Renderer::AddModel(const TriangleMesh& mesh) {
   model->uvs = mesh.uvs;
   model->colors = mesh.colors;
   model->base_color = mesh.base_color;
-  if (!mesh.texture_path.empty())
-    model->texture = impl_->Texture(mesh.texture_path);
-  model->smooth_or_coloured = !model->normals.empty() ||
-                              !model->colors.empty() ||
-                              (model->texture && !model->uvs.empty());
+  if (!mesh.texture_path.empty()) model->texture = impl_->Texture(mesh.texture_path);
+  model->smooth_or_coloured =
+      !model->normals.empty() || !model->colors.empty() || (model->texture && !model->uvs.empty());
   impl_->models.push_back(std::move(model));
   return static_cast<int>(impl_->models.size()) - 1;
 }
@@ -226,14 +212,12 @@ void Renderer::SetLayout(const std::vector<RenderInstance>& instances) {
     const RenderInstance& in = instances[i];
     const std::string field = "instances[" + std::to_string(i) + "]";
     if (in.model < 0 || in.model >= static_cast<int>(impl_->models.size()))
-      throw BadInput("", field + ".model",
-                     "unknown model handle " + std::to_string(in.model));
+      throw BadInput("", field + ".model", "unknown model handle " + std::to_string(in.model));
     if (!in.R_m2w.allFinite() || !in.t_m2w.allFinite() ||
         !(std::abs(in.R_m2w.determinant()) > 1e-12))
       throw BadInput("", field + ".R_m2w", "expected a finite invertible pose");
     if (in.label >= 0 && !labels.insert(in.label).second)
-      throw BadInput("", field + ".label",
-                     "label " + std::to_string(in.label) + " used twice");
+      throw BadInput("", field + ".label", "label " + std::to_string(in.label) + " used twice");
   }
   impl_->ReleaseLayout();
   impl_->top = rtcNewScene(impl_->device);
@@ -274,15 +258,13 @@ Frame Renderer::Render(const ViewSpec& view) const {
 
 void Renderer::Render(const ViewSpec& view, Frame* out) const {
   const Eigen::Matrix3d& K = view.camera.K;
-  if (view.width < 1 || view.height < 1 || view.width > 32768 ||
-      view.height > 32768)
+  if (view.width < 1 || view.height < 1 || view.width > 32768 || view.height > 32768)
     throw BadInput("", "view.width", "image size must be 1..32768 pixels");
   if (view.rgb_samples < 1 || view.rgb_samples > 8)
     throw BadInput("", "view.rgb_samples", "expected 1..8 samples per axis");
-  if (!K.allFinite() || K(2, 0) != 0 || K(2, 1) != 0 || K(2, 2) != 1 ||
-      K(1, 0) != 0 || !(K(0, 0) > 0) || !(K(1, 1) > 0))
-    throw BadInput("", "view.camera.K",
-                   "expected [fx s cx; 0 fy cy; 0 0 1] with fx, fy > 0");
+  if (!K.allFinite() || K(2, 0) != 0 || K(2, 1) != 0 || K(2, 2) != 1 || K(1, 0) != 0 ||
+      !(K(0, 0) > 0) || !(K(1, 1) > 0))
+    throw BadInput("", "view.camera.K", "expected [fx s cx; 0 fy cy; 0 0 1] with fx, fy > 0");
   if (!view.camera.R_w2c.allFinite() || !view.camera.t_w2c.allFinite())
     throw BadInput("", "view.camera", "R_w2c and t_w2c must be finite");
   if (view.labelled_region_only && view.want_rgb)
@@ -298,8 +280,7 @@ void Renderer::Render(const ViewSpec& view, Frame* out) const {
       auto image = std::make_shared<LinearImage>();
       std::string error;
       if (!render::LoadLinearImage(path, image.get(), &error))
-        throw BadInput(path, "background.image_path",
-                       "cannot read the image: " + error);
+        throw BadInput(path, "background.image_path", "cannot read the image: " + error);
       it = impl_->backgrounds.emplace(path, image).first;
     }
     bg_image = it->second;
@@ -317,16 +298,13 @@ void Renderer::Render(const ViewSpec& view, Frame* out) const {
   scene.models = &impl_->models;
   scene.instances = &impl_->instances;
   const render::RayGen rays(view.camera);
-  render::BackgroundShader background(view.background, view.width, view.height,
-                                      bg_image.get());
+  render::BackgroundShader background(view.background, view.width, view.height, bg_image.get());
   if (view.want_rgb && view.background.kind != Background::Kind::kSolid) {
     const Background& b = view.background;
     const Background& last = impl_->last_background;
-    const bool same = impl_->last_width == view.width &&
-                      impl_->last_height == view.height && last.kind == b.kind &&
-                      last.color == b.color && last.color2 == b.color2 &&
-                      last.pattern_seed == b.pattern_seed &&
-                      last.image_path == b.image_path;
+    const bool same = impl_->last_width == view.width && impl_->last_height == view.height &&
+                      last.kind == b.kind && last.color == b.color && last.color2 == b.color2 &&
+                      last.pattern_seed == b.pattern_seed && last.image_path == b.image_path;
     if (!same) {
       impl_->last_background = b;
       impl_->last_width = view.width;
@@ -336,15 +314,13 @@ void Renderer::Render(const ViewSpec& view, Frame* out) const {
       background.BuildPixelTable(&impl_->background_table);
       impl_->background_table_valid = true;
     }
-    if (impl_->background_table_valid)
-      background.UsePixelTable(impl_->background_table.data());
+    if (impl_->background_table_valid) background.UsePixelTable(impl_->background_table.data());
   }
-  if (view.want_rgb && view.rgb_samples > 1)
-    impl_->instance_scratch.resize(pixels);
+  if (view.want_rgb && view.rgb_samples > 1) impl_->instance_scratch.resize(pixels);
   render::PixelBox region{0, 0, view.width, view.height};
   if (view.labelled_region_only) region = impl_->LabelledRegion(view);
-  render::RenderVisiblePass(scene, view, rays, background, region,
-                            impl_->instance_scratch.data(), &frame);
+  render::RenderVisiblePass(scene, view, rays, background, region, impl_->instance_scratch.data(),
+                            &frame);
   if (view.want_amodal) {
     render::RenderAmodalPass(scene, view, rays, &frame);
   } else {
@@ -352,8 +328,6 @@ void Renderer::Render(const ViewSpec& view, Frame* out) const {
   }
 }
 
-const std::vector<std::string>& Renderer::Warnings() const {
-  return impl_->warnings;
-}
+const std::vector<std::string>& Renderer::Warnings() const { return impl_->warnings; }
 
 }  // namespace occ

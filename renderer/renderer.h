@@ -74,9 +74,8 @@ struct Appearance {
 
 // An instance of a model in the layout: x_w = R_m2w x_m + t_m2w.
 struct RenderInstance {
-  int model = 0;  // handle from Renderer::AddModel
-  Eigen::Matrix3d R_m2w =
-      Eigen::Matrix3d::Identity();  // invertible (a rotation)
+  int model = 0;                                        // handle from Renderer::AddModel
+  Eigen::Matrix3d R_m2w = Eigen::Matrix3d::Identity();  // invertible (a rotation)
   Eigen::Vector3d t_m2w = Eigen::Vector3d::Zero();
   // >= 0: an annotated instance (its inst_id, unique in the layout); visible
   // labels and amodal masks are reported for it. -1: unannotated geometry
@@ -89,8 +88,7 @@ struct RenderInstance {
 };
 
 struct Light {
-  Eigen::Vector3d direction_w =
-      Eigen::Vector3d(0, 0, -1);  // light travels along
+  Eigen::Vector3d direction_w = Eigen::Vector3d(0, 0, -1);  // light travels along
   Eigen::Vector3f color = Eigen::Vector3f(1, 1, 1);
   Eigen::Vector3f ambient = Eigen::Vector3f(0.25f, 0.25f, 0.25f);
   bool cast_shadows = false;  // one shadow ray per lit RGB sample
@@ -99,10 +97,8 @@ struct Light {
 struct Background {
   enum class Kind { kSolid, kPattern, kImage };
   Kind kind = Kind::kSolid;
-  Eigen::Vector3f color =
-      Eigen::Vector3f(0.5f, 0.5f, 0.5f);  // solid / pattern base
-  Eigen::Vector3f color2 =
-      Eigen::Vector3f(0.3f, 0.3f, 0.3f);  // pattern second colour
+  Eigen::Vector3f color = Eigen::Vector3f(0.5f, 0.5f, 0.5f);   // solid / pattern base
+  Eigen::Vector3f color2 = Eigen::Vector3f(0.3f, 0.3f, 0.3f);  // pattern second colour
   // kPattern: smooth noise, stripes and checks mixed between color and
   // color2, every parameter a pure function of this seed.
   uint64_t pattern_seed = 0;
@@ -114,8 +110,7 @@ struct Background {
 struct ViewSpec {
   Camera camera;
   int width = 640, height = 480;
-  int rgb_samples =
-      1;  // supersampling per axis for RGB, 1..8 (1 = pixel centre)
+  int rgb_samples = 1;  // supersampling per axis for RGB, 1..8 (1 = pixel centre)
   bool want_rgb = true;
   bool want_amodal = true;
   // Visibility checks: trace the visible pass only over the pixel box that
@@ -137,8 +132,7 @@ struct AmodalMask {
   // Region of the raster: pixels u in [x0, x0 + w), v in [y0, y0 + h).
   int x0 = 0, y0 = 0, w = 0, h = 0;
   std::vector<uint8_t> mask;  // w * h, row-major, 1 inside
-  int64_t px_count_all =
-      0;  // pixels of the silhouette, inside or outside the image
+  int64_t px_count_all = 0;   // pixels of the silhouette, inside or outside the image
   // False when the region could not cover the whole silhouette (the bound is
   // missing or not wholly in front of the camera): px_count_all is then a
   // lower bound (the pixels inside the image).
@@ -154,13 +148,10 @@ struct AmodalMask {
 
 struct Frame {
   int width = 0, height = 0;
-  std::vector<int32_t>
-      visible_label;  // per pixel: label, or -1 (background or unlabelled)
-  std::vector<float> depth;  // per pixel z_c (mm), 0 = no hit
-  std::vector<uint8_t>
-      rgb;  // width * height * 3, sRGB 8-bit (empty unless want_rgb)
-  std::vector<AmodalMask>
-      amodal;  // labelled instances in layout order (empty unless want_amodal)
+  std::vector<int32_t> visible_label;  // per pixel: label, or -1 (background or unlabelled)
+  std::vector<float> depth;            // per pixel z_c (mm), 0 = no hit
+  std::vector<uint8_t> rgb;            // width * height * 3, sRGB 8-bit (empty unless want_rgb)
+  std::vector<AmodalMask> amodal;  // labelled instances in layout order (empty unless want_amodal)
 };
 
 class Renderer {

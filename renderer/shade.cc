@@ -89,8 +89,7 @@ Eigen::Vector3f AppearanceTerms::Apply(const Eigen::Vector3f& albedo,
     const Eigen::Vector3f x = m_from_w * (p_w - t_m2w);
     const float sa = 0.5f + 0.5f * std::sin(stripe_a.dot(x));
     const float sb = 0.5f + 0.5f * std::sin(stripe_b.dot(x));
-    const int n = FloorInt(check_a.dot(x)) + FloorInt(check_b.dot(x)) +
-                  FloorInt(check_c.dot(x));
+    const int n = FloorInt(check_a.dot(x)) + FloorInt(check_b.dot(x)) + FloorInt(check_c.dot(x));
     const float checks = (n & 1) != 0 ? 1.0f : 0.0f;
     const float pattern = std::clamp(w_a * sa + w_b * sb + w_check * checks, 0.0f, 1.0f);
     out *= 1 - texture * pattern;
@@ -115,8 +114,8 @@ struct PacketTerms {
 // Writes lane k's terms; returns true when they hold for every hit on the
 // same triangle of the same instance (a flat, uniformly coloured model: the
 // camera sees each triangle from one side).
-inline bool ShadeHit(const SceneRef& scene, const LightTerms& light,
-                     const RTCRayHit16& rh, int k, PacketTerms* out) {
+inline bool ShadeHit(const SceneRef& scene, const LightTerms& light, const RTCRayHit16& rh, int k,
+                     PacketTerms* out) {
   const InstanceData& inst = (*scene.instances)[rh.hit.instID[0][k]];
   const ModelData& m = *(*scene.models)[inst.model];
   const unsigned prim = rh.hit.primID[k];
@@ -130,21 +129,19 @@ inline bool ShadeHit(const SceneRef& scene, const LightTerms& light,
     const Eigen::Vector3i& tri = m.triangles[prim];
     const float b1 = rh.hit.u[k], b2 = rh.hit.v[k], b0 = 1.0f - b1 - b2;
     if (!m.normals.empty()) {
-      Eigen::Vector3f n = SafeNormalized(
-          inst.normal_m2w * (b0 * m.normals[tri[0]] + b1 * m.normals[tri[1]] +
-                             b2 * m.normals[tri[2]]));
+      Eigen::Vector3f n =
+          SafeNormalized(inst.normal_m2w * (b0 * m.normals[tri[0]] + b1 * m.normals[tri[1]] +
+                                            b2 * m.normals[tri[2]]));
       if (n.dot(d) > 0) n = -n;
       n_dot_l = n.dot(light.to_light);
     }
     if (m.texture && !m.uvs.empty()) {
-      const Eigen::Vector2f uv =
-          b0 * m.uvs[tri[0]] + b1 * m.uvs[tri[1]] + b2 * m.uvs[tri[2]];
+      const Eigen::Vector2f uv = b0 * m.uvs[tri[0]] + b1 * m.uvs[tri[1]] + b2 * m.uvs[tri[2]];
       // assimp's v runs up from the image's bottom row.
-      albedo = m.texture->SampleRepeat(uv.x() * m.texture->width,
-                                       (1.0f - uv.y()) * m.texture->height);
-    } else if (!m.colors.empty()) {
       albedo =
-          b0 * m.colors[tri[0]] + b1 * m.colors[tri[1]] + b2 * m.colors[tri[2]];
+          m.texture->SampleRepeat(uv.x() * m.texture->width, (1.0f - uv.y()) * m.texture->height);
+    } else if (!m.colors.empty()) {
+      albedo = b0 * m.colors[tri[0]] + b1 * m.colors[tri[1]] + b2 * m.colors[tri[2]];
     }
   }
   const AppearanceTerms& app = inst.appearance;
@@ -169,9 +166,8 @@ inline void CopyLane(int from, int to, PacketTerms* s) {
 
 }  // namespace
 
-void ShadePacket(const SceneRef& scene, const LightTerms& light,
-                 const BackgroundShader& background, const RTCRayHit16& rh,
-                 const int* valid, const float* su, const float* sv,
+void ShadePacket(const SceneRef& scene, const LightTerms& light, const BackgroundShader& background,
+                 const RTCRayHit16& rh, const int* valid, const float* su, const float* sv,
                  RTCIntersectContext* shadow_ctx, float (*acc)[3]) {
   PacketTerms s;
   alignas(64) int shadow_valid[kPacket];
@@ -203,12 +199,10 @@ void ShadePacket(const SceneRef& scene, const LightTerms& light,
     }
     if (light.shadows && s.n_dot_l[k] > 0) {
       const float t = rh.ray.tfar[k];
-      float p[3] = {rh.ray.org_x[k] + t * rh.ray.dir_x[k],
-                    rh.ray.org_y[k] + t * rh.ray.dir_y[k],
+      float p[3] = {rh.ray.org_x[k] + t * rh.ray.dir_x[k], rh.ray.org_y[k] + t * rh.ray.dir_y[k],
                     rh.ray.org_z[k] + t * rh.ray.dir_z[k]};
       // Offset off the surface, scaled to the coordinates' magnitude.
-      const float scale =
-          std::max({std::abs(p[0]), std::abs(p[1]), std::abs(p[2])});
+      const float scale = std::max({std::abs(p[0]), std::abs(p[1]), std::abs(p[2])});
       const float eps = 2e-5f * (scale + t) + 1e-4f;
       shadow.org_x[k] = p[0] + eps * s.ng[0][k];
       shadow.org_y[k] = p[1] + eps * s.ng[1][k];
@@ -232,8 +226,7 @@ void ShadePacket(const SceneRef& scene, const LightTerms& light,
     float direct = s.n_dot_l[k];
     if (shadow_valid[k] && shadow.tfar[k] < 0) direct = 0;  // blocked
     for (int i = 0; i < 3; ++i) {
-      acc[k][i] +=
-          s.albedo[i][k] * (light.ambient[i] + light.color[i] * direct);
+      acc[k][i] += s.albedo[i][k] * (light.ambient[i] + light.color[i] * direct);
     }
   }
 }

@@ -22,9 +22,8 @@ struct LightTerms {
 // Shades the valid lanes of a traced packet, whose samples lie at pixel
 // positions (su[k], sv[k]), and adds their linear RGB to acc[k]. Shadow
 // rays, when the light casts them, are traced with shadow_ctx.
-void ShadePacket(const SceneRef& scene, const LightTerms& light,
-                 const BackgroundShader& background, const RTCRayHit16& rh,
-                 const int* valid, const float* su, const float* sv,
+void ShadePacket(const SceneRef& scene, const LightTerms& light, const BackgroundShader& background,
+                 const RTCRayHit16& rh, const int* valid, const float* su, const float* sv,
                  RTCIntersectContext* shadow_ctx, float (*acc)[3]);
 
 // Marks every lane missed (geomID, instID) before tracing.

@@ -30,8 +30,7 @@ void ForTiles(const PixelBox& region, Fn&& fn) {
                     [&](const tbb::blocked_range2d<int>& r) {
                       DenormalsOff ftz;
                       for (int ty = r.rows().begin(); ty < r.rows().end(); ++ty)
-                        for (int tx = r.cols().begin(); tx < r.cols().end();
-                             ++tx)
+                        for (int tx = r.cols().begin(); tx < r.cols().end(); ++tx)
                           fn(tx * kTile, ty * kTile);
                     });
 }
@@ -46,8 +45,8 @@ void InitContexts(RTCIntersectContext* primary, RTCIntersectContext* shadow) {
 // Edge flags of the pixels [u0, u1) of row v, branch-free: a 4-neighbour
 // shows another instance (or a miss), or a depth jump on the same instance.
 // Neighbours beyond the image are the pixel itself.
-void EdgeRow(const int32_t* inst, const float* depth, int W, int H, int v,
-             int u0, int u1, uint8_t* out) {
+void EdgeRow(const int32_t* inst, const float* depth, int W, int H, int v, int u0, int u1,
+             uint8_t* out) {
   const size_t row = static_cast<size_t>(v) * W;
   const int32_t* ic = inst + row;
   const int32_t* iu = v > 0 ? ic - W : ic;
@@ -55,17 +54,13 @@ void EdgeRow(const int32_t* inst, const float* depth, int W, int H, int v,
   const float* dc = depth + row;
   const float* du = v > 0 ? dc - W : dc;
   const float* dd = v + 1 < H ? dc + W : dc;
-  auto jump = [](float a, float b) {
-    return std::abs(a - b) > kDepthEdge * std::min(a, b);
-  };
+  auto jump = [](float a, float b) { return std::abs(a - b) > kDepthEdge * std::min(a, b); };
   auto flag = [&](int u, int l, int r) {
     const int32_t a = ic[u];
     const float d = dc[u];
-    const bool other = (ic[l] != a) | (ic[r] != a) | (iu[u] != a) |
-                       (id[u] != a);
-    const bool jumps = (jump(d, dc[l]) | jump(d, dc[r]) | jump(d, du[u]) |
-                        jump(d, dd[u])) &
-                       (a >= 0);
+    const bool other = (ic[l] != a) | (ic[r] != a) | (iu[u] != a) | (id[u] != a);
+    const bool jumps =
+        (jump(d, dc[l]) | jump(d, dc[r]) | jump(d, du[u]) | jump(d, dd[u])) & (a >= 0);
     return static_cast<uint8_t>(other | jumps);
   };
   // The image's first and last columns clamp their neighbours; the columns
@@ -79,10 +74,9 @@ void EdgeRow(const int32_t* inst, const float* depth, int W, int H, int v,
 }
 
 // Edge pixels of one tile, shaded from spp x spp samples each.
-void AntialiasTile(const SceneRef& scene, const ViewSpec& view,
-                   const RayGen& rays, const BackgroundShader& background,
-                   const LightTerms& light, const int32_t* inst, int tu, int tv,
-                   Frame* frame) {
+void AntialiasTile(const SceneRef& scene, const ViewSpec& view, const RayGen& rays,
+                   const BackgroundShader& background, const LightTerms& light, const int32_t* inst,
+                   int tu, int tv, Frame* frame) {
   const int W = view.width, H = view.height, spp = view.rgb_samples;
   const int tu1 = std::min(tu + kTile, W), tv1 = std::min(tv + kTile, H);
   int edges[kTile * kTile];
@@ -111,8 +105,7 @@ void AntialiasTile(const SceneRef& scene, const ViewSpec& view,
     rays.FillPoints(su, sv, valid, &rh.ray);
     InitHit(&rh);
     rtcIntersect16(valid, scene.top, &ctx, &rh);
-    ShadePacket(scene, light, background, rh, valid, su, sv, &shadow_ctx,
-                lane_acc);
+    ShadePacket(scene, light, background, rh, valid, su, sv, &shadow_ctx, lane_acc);
     for (int k = 0; k < lanes; ++k)
       for (int i = 0; i < 3; ++i) acc[lane_edge[k]][i] += lane_acc[k][i];
     lanes = 0;
@@ -134,20 +127,17 @@ void AntialiasTile(const SceneRef& scene, const ViewSpec& view,
   const float norm = 1.0f / static_cast<float>(spp * spp);
   for (int e = 0; e < n_edges; ++e)
     for (int i = 0; i < 3; ++i)
-      frame->rgb[3 * static_cast<size_t>(edges[e]) + i] =
-          LinearToSrgb8(srgb, acc[e][i] * norm);
+      frame->rgb[3 * static_cast<size_t>(edges[e]) + i] = LinearToSrgb8(srgb, acc[e][i] * norm);
 }
 
 }  // namespace
 
-void RenderVisiblePass(const SceneRef& scene, const ViewSpec& view,
-                       const RayGen& rays, const BackgroundShader& background,
-                       const PixelBox& region, int32_t* instance_scratch,
-                       Frame* frame) {
+void RenderVisiblePass(const SceneRef& scene, const ViewSpec& view, const RayGen& rays,
+                       const BackgroundShader& background, const PixelBox& region,
+                       int32_t* instance_scratch, Frame* frame) {
   const int W = view.width, H = view.height;
   std::vector<int32_t> labels(scene.instances->size());
-  for (size_t i = 0; i < labels.size(); ++i)
-    labels[i] = (*scene.instances)[i].label;
+  for (size_t i = 0; i < labels.size(); ++i) labels[i] = (*scene.instances)[i].label;
   const LightTerms light(view.light);
   const bool rgb = view.want_rgb;
   const bool antialias = rgb && view.rgb_samples > 1;
@@ -179,8 +169,7 @@ void RenderVisiblePass(const SceneRef& scene, const ViewSpec& view,
     const int tu1 = std::min(tu + kTile, W), tv1 = std::min(tv + kTile, H);
     for (int v0 = tv; v0 < tv1; v0 += kPacketSide) {
       for (int u0 = tu; u0 < tu1; u0 += kPacketSide) {
-        rays.Fill(u0, v0, 0, 0, region.x0, region.y0, region.w, region.h,
-                  valid, &rh.ray);
+        rays.Fill(u0, v0, 0, 0, region.x0, region.y0, region.w, region.h, valid, &rh.ray);
         InitHit(&rh);
         rtcIntersect16(valid, scene.top, &ctx, &rh);
         // Lanes are 4 x 4 pixels, row by row; invalid ones lie past the
@@ -203,8 +192,7 @@ void RenderVisiblePass(const SceneRef& scene, const ViewSpec& view,
           sv[k] = static_cast<float>(v0 + (k >> 2));
           acc[k][0] = acc[k][1] = acc[k][2] = 0;
         }
-        ShadePacket(scene, light, background, rh, valid, su, sv, &shadow_ctx,
-                    acc);
+        ShadePacket(scene, light, background, rh, valid, su, sv, &shadow_ctx, acc);
         for (int r = 0; r < kPacketSide; ++r) {
           uint8_t* const o = o_rgb + 3 * (static_cast<size_t>(v0 + r) * width + u0);
           for (int c = 0; c < kPacketSide; ++c) {
@@ -219,8 +207,7 @@ void RenderVisiblePass(const SceneRef& scene, const ViewSpec& view,
   // Edges read their neighbours' ids and depths: after the whole first pass.
   if (antialias) {
     ForTiles(region, [&](int tu, int tv) {
-      AntialiasTile(scene, view, rays, background, light, instance_scratch, tu,
-                    tv, frame);
+      AntialiasTile(scene, view, rays, background, light, instance_scratch, tu, tv, frame);
     });
   }
 }

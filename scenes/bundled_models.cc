@@ -1,8 +1,8 @@
 #include "scenes/bundled_models.h"
 
-#include "util/error.h"
 #include "scenes/mesh_loader.h"
 #include "scenes/procedural.h"
+#include "util/error.h"
 
 namespace occ {
 
@@ -36,10 +36,9 @@ Model LoadBundledModel(const std::string& name, const std::string& models_dir) {
     return model;
   }
   std::string names;
-  for (const BundledModel& m : BundledModels())
-    names += (names.empty() ? "" : ", ") + m.name;
-  throw BadInput("", "model", "unknown bundled model '" + name +
-                                  "' (expected one of: " + names + ")");
+  for (const BundledModel& m : BundledModels()) names += (names.empty() ? "" : ", ") + m.name;
+  throw BadInput("", "model",
+                 "unknown bundled model '" + name + "' (expected one of: " + names + ")");
 }
 
 }  // namespace occ

@@ -22,7 +22,6 @@ const std::vector<BundledModel>& BundledModels();
 
 // Loads a bundled model by name (throws occ::Error kBadInput for an unknown
 // name or a missing file, naming it).
-Model LoadBundledModel(const std::string& name,
-                       const std::string& models_dir = DefaultModelsDir());
+Model LoadBundledModel(const std::string& name, const std::string& models_dir = DefaultModelsDir());
 
 }  // namespace occ

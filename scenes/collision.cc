@@ -9,8 +9,8 @@ namespace occ {
 namespace {
 
 // F(l) of the header, l in [0, 1].
-double DualValue(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B,
-                 const Eigen::Vector3d& d, double l) {
+double DualValue(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B, const Eigen::Vector3d& d,
+                 double l) {
   const Eigen::Matrix3d M = (1 - l) * A + l * B;
   const Eigen::LLT<Eigen::Matrix3d> llt(M);
   if (llt.info() != Eigen::Success) return 0;  // a lower bound all the same
@@ -48,10 +48,8 @@ double MaxDual(const Ellipsoid& a, const Ellipsoid& b, double stop_above) {
 
 // Closest point of triangle (a, b, c) to p (Ericson, Real-Time Collision
 // Detection, 5.1.5).
-Eigen::Vector3d ClosestOnTriangle(const Eigen::Vector3d& p,
-                                  const Eigen::Vector3d& a,
-                                  const Eigen::Vector3d& b,
-                                  const Eigen::Vector3d& c) {
+Eigen::Vector3d ClosestOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                  const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
   if (d1 <= 0 && d2 <= 0) return a;
@@ -73,8 +71,7 @@ Eigen::Vector3d ClosestOnTriangle(const Eigen::Vector3d& p,
   return a + ab * (vb / denom) + ac * (vc / denom);
 }
 
-double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a,
-             const Eigen::Vector2d& b) {
+double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
 }
 
@@ -82,8 +79,8 @@ double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a,
 // convex polygon the edge's own vertex is extreme along its normal, so the
 // scan over b stops at the first point too close; an axis that passes is
 // then confirmed against all of a.
-bool EdgeAxisSeparates(const std::vector<Eigen::Vector2d>& a,
-                       const std::vector<Eigen::Vector2d>& b, double gap) {
+bool EdgeAxisSeparates(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b,
+                       double gap) {
   const size_t n = a.size();
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Vector2d e = a[(i + 1) % n] - a[i];
@@ -111,37 +108,31 @@ bool EdgeAxisSeparates(const std::vector<Eigen::Vector2d>& a,
 }  // namespace
 
 double EllipsoidSeparation(const Ellipsoid& a, const Ellipsoid& b) {
-  return std::sqrt(
-      std::max(0.0, MaxDual(a, b, std::numeric_limits<double>::infinity())));
+  return std::sqrt(std::max(0.0, MaxDual(a, b, std::numeric_limits<double>::infinity())));
 }
 
 bool EllipsoidsOverlap(const Ellipsoid& a, const Ellipsoid& b, double margin) {
   const double grow = 1 + margin;
   const double dist = (b.center - a.center).norm();
-  if (dist > grow * (a.axes.maxCoeff() + b.axes.maxCoeff()) * (1 + 1e-12))
-    return false;
+  if (dist > grow * (a.axes.maxCoeff() + b.axes.maxCoeff()) * (1 + 1e-12)) return false;
   if (dist < grow * (a.axes.minCoeff() + b.axes.minCoeff())) return true;
   const double threshold = grow * grow * (1 + 1e-12);
   return !(MaxDual(a, b, threshold) > threshold);
 }
 
 bool TriangleMeetsEllipsoid(const Ellipsoid& e, const Eigen::Vector3d& p0,
-                            const Eigen::Vector3d& p1,
-                            const Eigen::Vector3d& p2) {
-  const Eigen::Matrix3d to_unit =
-      e.axes.cwiseInverse().asDiagonal() * e.R.transpose();
+                            const Eigen::Vector3d& p1, const Eigen::Vector3d& p2) {
+  const Eigen::Matrix3d to_unit = e.axes.cwiseInverse().asDiagonal() * e.R.transpose();
   const Eigen::Vector3d a = to_unit * (p0 - e.center);
   const Eigen::Vector3d b = to_unit * (p1 - e.center);
   const Eigen::Vector3d c = to_unit * (p2 - e.center);
-  return ClosestOnTriangle(Eigen::Vector3d::Zero(), a, b, c).squaredNorm() <=
-         1 + 1e-12;
+  return ClosestOnTriangle(Eigen::Vector3d::Zero(), a, b, c).squaredNorm() <= 1 + 1e-12;
 }
 
 std::vector<Eigen::Vector2d> ConvexHull2d(std::vector<Eigen::Vector2d> p) {
-  std::sort(p.begin(), p.end(),
-            [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-              return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-            });
+  std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
   p.erase(std::unique(p.begin(), p.end()), p.end());
   if (p.size() < 3) return p;
   std::vector<Eigen::Vector2d> hull(2 * p.size());
@@ -158,8 +149,8 @@ std::vector<Eigen::Vector2d> ConvexHull2d(std::vector<Eigen::Vector2d> p) {
   return hull;
 }
 
-bool PolygonsSeparated(const std::vector<Eigen::Vector2d>& a,
-                       const std::vector<Eigen::Vector2d>& b, double gap) {
+bool PolygonsSeparated(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b,
+                       double gap) {
   return EdgeAxisSeparates(a, b, gap) || EdgeAxisSeparates(b, a, gap);
 }
 

@@ -25,15 +25,13 @@ double EllipsoidSeparation(const Ellipsoid& a, const Ellipsoid& b);
 // True unless the ellipsoids, both grown by the factor (1 + margin) about
 // their centres, are disjoint. Bounding and inscribed spheres answer the
 // easy cases before the search.
-bool EllipsoidsOverlap(const Ellipsoid& a, const Ellipsoid& b,
-                       double margin = 0);
+bool EllipsoidsOverlap(const Ellipsoid& a, const Ellipsoid& b, double margin = 0);
 
 // True when the (closed) triangle meets the closed ellipsoid: exact, the
 // triangle's closest point to the centre in the ellipsoid's unit-sphere
 // frame (an affine map keeps incidence).
 bool TriangleMeetsEllipsoid(const Ellipsoid& e, const Eigen::Vector3d& p0,
-                            const Eigen::Vector3d& p1,
-                            const Eigen::Vector3d& p2);
+                            const Eigen::Vector3d& p1, const Eigen::Vector3d& p2);
 
 // Convex hull of points in the plane, counter-clockwise, without collinear
 // vertices (Andrew's monotone chain). Fewer than 3 distinct points come back
@@ -43,7 +41,7 @@ std::vector<Eigen::Vector2d> ConvexHull2d(std::vector<Eigen::Vector2d> points);
 // True when two convex polygons (counter-clockwise) are at least `gap` apart
 // along one of their edge normals: sufficient for a distance >= gap, and
 // exactly the disjointness test for gap = 0 (separating axis theorem).
-bool PolygonsSeparated(const std::vector<Eigen::Vector2d>& a,
-                       const std::vector<Eigen::Vector2d>& b, double gap);
+bool PolygonsSeparated(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b,
+                       double gap);
 
 }  // namespace occ

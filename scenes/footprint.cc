@@ -99,8 +99,7 @@ std::vector<Polygon> FootprintPieces(const TriangleMesh& mesh, int max_pieces) {
   }
   std::vector<Polygon> pieces;
   for (Polygon& p : points) pieces.push_back(ConvexHull2d(std::move(p)));
-  if (static_cast<int>(pieces.size()) > kMaxExactPieces)
-    pieces = GridMerged(std::move(pieces));
+  if (static_cast<int>(pieces.size()) > kMaxExactPieces) pieces = GridMerged(std::move(pieces));
   // Greedy merging: the pair whose hull adds the least area, lowest indices
   // first on ties. A pair's added area depends on its two pieces alone, so
   // it is computed once and again only for pairs with the merged piece.
@@ -144,6 +143,5 @@ std::vector<Polygon> FootprintPieces(const TriangleMesh& mesh, int max_pieces) {
   for (size_t x : alive) out.push_back(std::move(pieces[x]));
   return out;
 }
-
 
 }  // namespace occ

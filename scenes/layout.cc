@@ -7,8 +7,8 @@
 #include <numeric>
 #include <string>
 
-#include "util/error.h"
 #include "scenes/layout_kinds.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
@@ -17,8 +17,7 @@ constexpr double kTwoPi = 6.283185307179586;
 
 bool Finite(double x) { return std::isfinite(x); }
 
-void Require(bool ok, const LayoutParams& p, const std::string& name,
-             const std::string& expected) {
+void Require(bool ok, const LayoutParams& p, const std::string& name, const std::string& expected) {
   if (!ok) throw BadInput("", p.field + "." + name, "expected " + expected);
 }
 
@@ -26,25 +25,22 @@ void Validate(const std::vector<LayoutItem>& items, const LayoutParams& p) {
   int total = 0;
   for (size_t i = 0; i < items.size(); ++i) {
     const std::string item = "objects[" + std::to_string(i) + "]";
-    if (items[i].model == nullptr)
-      throw Failure("layout: " + item + " has no model");
+    if (items[i].model == nullptr) throw Failure("layout: " + item + " has no model");
     Require(items[i].count >= 0, p, item + ".count", "a count >= 0");
-    Require(items[i].role != Role::kOccluder, p, item + ".role",
-            "target or distractor");
+    Require(items[i].role != Role::kOccluder, p, item + ".role", "target or distractor");
     total += items[i].count;
   }
   Require(total > 0, p, "objects", "at least one object to place");
   Require(Finite(p.margin) && p.margin >= 0, p, "margin", "a margin >= 0");
   Require(p.max_attempts >= 1, p, "max_attempts", "at least 1");
   Require(p.max_restarts >= 0, p, "max_restarts", "a count >= 0");
-  Require(Finite(p.plane_half_size_mm) && p.plane_half_size_mm > 0, p,
-          "plane_half_size_mm", "a size in mm > 0");
+  Require(Finite(p.plane_half_size_mm) && p.plane_half_size_mm > 0, p, "plane_half_size_mm",
+          "a size in mm > 0");
   switch (p.kind) {
     case LayoutKind::kTable:
-      Require(Finite(p.table.radius_mm) && p.table.radius_mm > 0, p,
-              "radius_mm", "a radius in mm > 0");
-      Require(Finite(p.table.gap_mm) && p.table.gap_mm >= 0, p, "gap_mm",
-              "a gap in mm >= 0");
+      Require(Finite(p.table.radius_mm) && p.table.radius_mm > 0, p, "radius_mm",
+              "a radius in mm > 0");
+      Require(Finite(p.table.gap_mm) && p.table.gap_mm >= 0, p, "gap_mm", "a gap in mm >= 0");
       Require(p.table.candidates >= 1, p, "candidates", "at least 1");
       break;
     case LayoutKind::kPile:
@@ -55,13 +51,12 @@ void Validate(const std::vector<LayoutItem>& items, const LayoutParams& p) {
     case LayoutKind::kCanopy: {
       const CanopyParams& c = p.canopy;
       Require(c.center.allFinite(), p, "center", "a finite point (mm)");
-      Require(c.half_extent_mm.allFinite() && c.half_extent_mm.minCoeff() >= 0,
-              p, "half_extent_mm", "half extents in mm >= 0");
+      Require(c.half_extent_mm.allFinite() && c.half_extent_mm.minCoeff() >= 0, p, "half_extent_mm",
+              "half extents in mm >= 0");
       Require(Finite(c.max_tilt_rad) && c.max_tilt_rad >= 0, p, "max_tilt_rad",
               "an angle >= 0 (rad)");
       Require(c.leaves >= 0, p, "leaves", "a count >= 0");
-      Require(c.leaves == 0 || c.leaf != nullptr, p, "leaf",
-              "a leaf model when leaves > 0");
+      Require(c.leaves == 0 || c.leaf != nullptr, p, "leaf", "a leaf model when leaves > 0");
       Require(Finite(c.leaf_margin_mm), p, "leaf_margin_mm", "a finite margin");
       break;
     }
@@ -108,9 +103,7 @@ TriangleMesh GroundPlane(const LayoutParams& p) {
 }
 
 std::string KindName(LayoutKind k) {
-  return k == LayoutKind::kTable  ? "table"
-         : k == LayoutKind::kPile ? "pile"
-                                  : "canopy";
+  return k == LayoutKind::kTable ? "table" : k == LayoutKind::kPile ? "pile" : "canopy";
 }
 
 int LeafIndex(Layout* layout, const LibraryModel* leaf) {
@@ -145,9 +138,8 @@ Ellipsoid TransformEllipsoid(const Ellipsoid& e, const Eigen::Matrix3d& R,
 Eigen::Matrix3d RandomRotation(Rng* rng) {
   const double u1 = rng->Uniform(), u2 = rng->Uniform(), u3 = rng->Uniform();
   const double a = std::sqrt(1 - u1), b = std::sqrt(u1);
-  const Eigen::Quaterniond q(
-      b * std::cos(kTwoPi * u3), a * std::sin(kTwoPi * u2),
-      a * std::cos(kTwoPi * u2), b * std::sin(kTwoPi * u3));
+  const Eigen::Quaterniond q(b * std::cos(kTwoPi * u3), a * std::sin(kTwoPi * u2),
+                             a * std::cos(kTwoPi * u2), b * std::sin(kTwoPi * u3));
   return q.normalized().toRotationMatrix();
 }
 
@@ -156,20 +148,17 @@ Eigen::Matrix3d RandomTiltedRotation(double max_tilt, Rng* rng) {
   const double tilt = std::acos(std::min(1.0, rng->Uniform(c_min, 1.0)));
   const double dir = rng->Uniform(0, kTwoPi), yaw = rng->Uniform(0, kTwoPi);
   const Eigen::Vector3d axis(std::cos(dir), std::sin(dir), 0);
-  return (Eigen::AngleAxisd(tilt, axis) *
-          Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()))
+  return (Eigen::AngleAxisd(tilt, axis) * Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()))
       .toRotationMatrix();
 }
 
-Layout MakeLayout(const std::vector<LayoutItem>& items,
-                  const LayoutParams& params, Rng* rng) {
+Layout MakeLayout(const std::vector<LayoutItem>& items, const LayoutParams& params, Rng* rng) {
   Validate(items, params);
   Layout layout;
   std::vector<int> item_of;  // per instance, in item order
   for (size_t i = 0; i < items.size(); ++i) {
     layout.models.push_back(items[i].model);
-    for (int k = 0; k < items[i].count; ++k)
-      item_of.push_back(static_cast<int>(i));
+    for (int k = 0; k < items[i].count; ++k) item_of.push_back(static_cast<int>(i));
   }
   const size_t n = item_of.size();
   std::vector<Pose> poses;
@@ -179,14 +168,12 @@ Layout MakeLayout(const std::vector<LayoutItem>& items,
   for (int restart = 0; restart <= params.max_restarts && !ok; ++restart) {
     std::iota(order.begin(), order.end(), size_t{0});
     for (size_t i = n; i > 1; --i)  // Fisher-Yates
-      std::swap(order[i - 1],
-                order[rng->UniformInt(0, static_cast<int64_t>(i) - 1)]);
+      std::swap(order[i - 1], order[rng->UniformInt(0, static_cast<int64_t>(i) - 1)]);
     if (params.targets_first) {
       // Targets are placed first: compact packing then puts them in the
       // middle of the cluster, surrounded by the distractors.
-      std::stable_partition(order.begin(), order.end(), [&](size_t k) {
-        return items[item_of[k]].role == Role::kTarget;
-      });
+      std::stable_partition(order.begin(), order.end(),
+                            [&](size_t k) { return items[item_of[k]].role == Role::kTarget; });
     }
     std::vector<const LibraryModel*> models;
     for (size_t k : order) models.push_back(items[item_of[k]].model);
@@ -205,22 +192,19 @@ Layout MakeLayout(const std::vector<LayoutItem>& items,
     placed_most = std::max(placed_most, ok ? n : failed);
   }
   if (!ok) {
-    const std::string what =
-        params.kind == LayoutKind::kCanopy ? "half_extent_mm" : "radius_mm";
-    const std::string room =
-        params.kind == LayoutKind::kCanopy
-            ? "the box of half extents " +
-                  Fmt(params.canopy.half_extent_mm.x()) + " x " +
-                  Fmt(params.canopy.half_extent_mm.y()) + " x " +
-                  Fmt(params.canopy.half_extent_mm.z()) + " mm"
-            : "a disc of radius " + Fmt(params.table.radius_mm) + " mm";
+    const std::string what = params.kind == LayoutKind::kCanopy ? "half_extent_mm" : "radius_mm";
+    const std::string room = params.kind == LayoutKind::kCanopy
+                                 ? "the box of half extents " +
+                                       Fmt(params.canopy.half_extent_mm.x()) + " x " +
+                                       Fmt(params.canopy.half_extent_mm.y()) + " x " +
+                                       Fmt(params.canopy.half_extent_mm.z()) + " mm"
+                                 : "a disc of radius " + Fmt(params.table.radius_mm) + " mm";
     throw BadInput("", params.field + "." + what,
-                   "cannot place " + std::to_string(n) + " objects (" +
-                       KindName(params.kind) +
+                   "cannot place " + std::to_string(n) + " objects (" + KindName(params.kind) +
                        " layout) without "
                        "interpenetration in " +
-                       room + ": at most " + std::to_string(placed_most) +
-                       " fitted in " + std::to_string(params.max_restarts + 1) +
+                       room + ": at most " + std::to_string(placed_most) + " fitted in " +
+                       std::to_string(params.max_restarts + 1) +
                        " tries; enlarge it or place fewer objects");
   }
   layout.objects.resize(n);
@@ -250,8 +234,7 @@ void RedrawOccluders(const LayoutParams& params, Rng* rng, Layout* layout) {
     if (o.role != Role::kOccluder) kept.push_back(o);
   layout->objects = kept;
   if (params.canopy.leaves == 0) return;
-  Require(params.canopy.leaf != nullptr, params, "leaf",
-          "a leaf model when leaves > 0");
+  Require(params.canopy.leaf != nullptr, params, "leaf", "a leaf model when leaves > 0");
   std::vector<Ellipsoid> fruit;
   for (const PlacedObject& o : kept) fruit.push_back(o.mvee_w);
   std::vector<Pose> poses;
@@ -263,14 +246,13 @@ void RedrawOccluders(const LayoutParams& params, Rng* rng, Layout* layout) {
     placed_most = std::max(placed_most, ok ? poses.size() : failed);
   }
   if (!ok) {
-    throw BadInput(
-        "", params.field + ".leaves",
-        "cannot place " + std::to_string(params.canopy.leaves) +
-            " leaves clear of the fruit and of each other: at most " +
-            std::to_string(placed_most) + " fitted in " +
-            std::to_string(params.max_restarts + 1) +
-            " tries; place fewer leaves, enlarge half_extent_mm or "
-            "leaf_margin_mm, or set leaves_separate false");
+    throw BadInput("", params.field + ".leaves",
+                   "cannot place " + std::to_string(params.canopy.leaves) +
+                       " leaves clear of the fruit and of each other: at most " +
+                       std::to_string(placed_most) + " fitted in " +
+                       std::to_string(params.max_restarts + 1) +
+                       " tries; place fewer leaves, enlarge half_extent_mm or "
+                       "leaf_margin_mm, or set leaves_separate false");
   }
   const int leaf = LeafIndex(layout, params.canopy.leaf);
   for (const Pose& p : poses) {

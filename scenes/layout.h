@@ -31,9 +31,9 @@
 #include <vector>
 
 #include "geometry/ellipsoid.h"
-#include "util/random.h"
 #include "scenes/mesh.h"
 #include "scenes/model_library.h"
+#include "util/random.h"
 
 namespace occ {
 
@@ -77,7 +77,7 @@ struct LayoutParams {
   TableParams table;
   PileParams pile;
   CanopyParams canopy;
-  double margin = 1e-3;    // MVEEs scaled by 1 + margin must not meet
+  double margin = 1e-3;  // MVEEs scaled by 1 + margin must not meet
   // Place the targets before the distractors (table: compact packing puts
   // them in the middle, so the distractors occlude them from most sides).
   bool targets_first = false;
@@ -96,7 +96,7 @@ struct PlacedObject {
   bool annotated = true;  // targets and distractors; not occluders
   Eigen::Matrix3d R_m2w = Eigen::Matrix3d::Identity();
   Eigen::Vector3d t_m2w = Eigen::Vector3d::Zero();  // mm
-  Ellipsoid mvee_w;  // the model's MVEE in world coordinates
+  Ellipsoid mvee_w;                                 // the model's MVEE in world coordinates
 };
 
 struct Layout {
@@ -110,8 +110,7 @@ struct Layout {
 };
 
 // Validates the parameters and places the items (see above).
-Layout MakeLayout(const std::vector<LayoutItem>& items,
-                  const LayoutParams& params, Rng* rng);
+Layout MakeLayout(const std::vector<LayoutItem>& items, const LayoutParams& params, Rng* rng);
 
 // Canopy: replaces the leaves with newly drawn ones (per-view occluders);
 // other kinds: nothing to redraw.

@@ -8,9 +8,9 @@
 #include <vector>
 
 #include "geometry/ellipsoid.h"
-#include "util/random.h"
 #include "scenes/layout.h"
 #include "scenes/model_library.h"
+#include "util/random.h"
 
 namespace occ {
 
@@ -19,21 +19,17 @@ struct Pose {
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
 };
 
-bool PlaceTable(const std::vector<const LibraryModel*>& models,
-                const LayoutParams& params, Rng* rng, std::vector<Pose>* poses,
-                size_t* failed);
+bool PlaceTable(const std::vector<const LibraryModel*>& models, const LayoutParams& params,
+                Rng* rng, std::vector<Pose>* poses, size_t* failed);
 
-bool PlacePile(const std::vector<const LibraryModel*>& models,
-               const LayoutParams& params, Rng* rng, std::vector<Pose>* poses,
-               size_t* failed);
+bool PlacePile(const std::vector<const LibraryModel*>& models, const LayoutParams& params, Rng* rng,
+               std::vector<Pose>* poses, size_t* failed);
 
-bool PlaceCanopyFruit(const std::vector<const LibraryModel*>& models,
-                      const LayoutParams& params, Rng* rng,
-                      std::vector<Pose>* poses, size_t* failed);
+bool PlaceCanopyFruit(const std::vector<const LibraryModel*>& models, const LayoutParams& params,
+                      Rng* rng, std::vector<Pose>* poses, size_t* failed);
 
 // params.canopy.leaves leaves clear of the fruit MVEEs `fruit`.
-bool PlaceLeaves(const std::vector<Ellipsoid>& fruit,
-                 const LayoutParams& params, Rng* rng, std::vector<Pose>* poses,
-                 size_t* failed);
+bool PlaceLeaves(const std::vector<Ellipsoid>& fruit, const LayoutParams& params, Rng* rng,
+                 std::vector<Pose>* poses, size_t* failed);
 
 }  // namespace occ

@@ -28,8 +28,7 @@ struct Footprint {
   double radius = 0;  // bounding circle of all pieces about centre
 };
 
-Footprint Rotated(const std::vector<Polygon>& pieces,
-                  const Eigen::Matrix2d& R) {
+Footprint Rotated(const std::vector<Polygon>& pieces, const Eigen::Matrix2d& R) {
   Footprint f;
   for (const Polygon& local : pieces) {
     Piece piece;
@@ -58,8 +57,7 @@ Footprint Place(const Footprint& local, const Eigen::Vector2d& centre) {
   return f;
 }
 
-bool Collides(const Footprint& f, const std::vector<Footprint>& placed,
-              double gap) {
+bool Collides(const Footprint& f, const std::vector<Footprint>& placed, double gap) {
   for (const Footprint& g : placed) {
     if ((f.centre - g.centre).norm() > f.radius + g.radius + gap) continue;
     for (const Piece& a : f.pieces) {
@@ -81,8 +79,8 @@ bool InsideDisc(const Footprint& f, double radius) {
 
 // Distance the footprint may move before its bounding circle reaches a
 // placed one's grown by gap (<= 0: they may touch now).
-double Clearance(const Eigen::Vector2d& centre, double r,
-                 const std::vector<Footprint>& placed, double gap) {
+double Clearance(const Eigen::Vector2d& centre, double r, const std::vector<Footprint>& placed,
+                 double gap) {
   double d = INFINITY;
   for (const Footprint& g : placed)
     d = std::min(d, (centre - g.centre).norm() - r - g.radius - gap);
@@ -122,9 +120,8 @@ Eigen::Vector2d Slide(const Footprint& local, const Eigen::Vector2d& u,
 
 }  // namespace
 
-bool PlaceTable(const std::vector<const LibraryModel*>& models,
-                const LayoutParams& params, Rng* rng, std::vector<Pose>* poses,
-                size_t* failed) {
+bool PlaceTable(const std::vector<const LibraryModel*>& models, const LayoutParams& params,
+                Rng* rng, std::vector<Pose>* poses, size_t* failed) {
   const TableParams& tp = params.table;
   std::vector<Footprint> placed;
   for (size_t i = 0; i < models.size(); ++i) {
@@ -134,13 +131,11 @@ bool PlaceTable(const std::vector<const LibraryModel*>& models,
     int found = 0;
     Pose best;
     Footprint best_f;
-    for (int attempt = 0; attempt < params.max_attempts && found < wanted;
-         ++attempt) {
+    for (int attempt = 0; attempt < params.max_attempts && found < wanted; ++attempt) {
       const double yaw = rng->Uniform(0, kTwoPi);
       const double a = rng->Uniform(0, kTwoPi), b = rng->Uniform();
       Pose pose;
-      pose.R =
-          Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      pose.R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
       // Exact: an upright rotation leaves z untouched, the base stays at 0.
       pose.R.row(2) = Eigen::RowVector3d(0, 0, 1);
       pose.R.col(2) = Eigen::Vector3d(0, 0, 1);
@@ -156,8 +151,7 @@ bool PlaceTable(const std::vector<const LibraryModel*>& models,
         centre = std::sqrt(b) * (tp.radius_mm - r) * u;
       }
       const Footprint f = Place(local, centre);
-      if (!InsideDisc(f, tp.radius_mm) || Collides(f, placed, tp.gap_mm))
-        continue;
+      if (!InsideDisc(f, tp.radius_mm) || Collides(f, placed, tp.gap_mm)) continue;
       pose.t = Eigen::Vector3d(centre.x(), centre.y(), 0);
       if (found == 0 || centre.norm() < best_f.centre.norm()) {
         best = pose;

@@ -10,27 +10,23 @@ namespace {
 
 constexpr double kTwoPi = 6.283185307179586;
 
-bool OverlapsAny(const Ellipsoid& e, const std::vector<Ellipsoid>& placed,
-                 double margin) {
+bool OverlapsAny(const Ellipsoid& e, const std::vector<Ellipsoid>& placed, double margin) {
   for (const Ellipsoid& p : placed)
     if (EllipsoidsOverlap(e, p, margin)) return true;
   return false;
 }
 
-Eigen::Vector3d InBox(const Eigen::Vector3d& centre,
-                      const Eigen::Vector3d& half, Rng* rng) {
+Eigen::Vector3d InBox(const Eigen::Vector3d& centre, const Eigen::Vector3d& half, Rng* rng) {
   Eigen::Vector3d p;
   for (int k = 0; k < 3; ++k) p[k] = centre[k] + half[k] * rng->Uniform(-1, 1);
   return p;
 }
 
 // Whether any triangle of the model under (R, t) meets the ellipsoid.
-bool MeshMeets(const LibraryModel& m, const Eigen::Matrix3d& R,
-               const Eigen::Vector3d& t, const Ellipsoid& e,
-               std::vector<Eigen::Vector3d>* world) {
+bool MeshMeets(const LibraryModel& m, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+               const Ellipsoid& e, std::vector<Eigen::Vector3d>* world) {
   if (world->empty())
-    for (const Eigen::Vector3d& v : m.mesh.positions)
-      world->push_back(R * v + t);
+    for (const Eigen::Vector3d& v : m.mesh.positions) world->push_back(R * v + t);
   const std::vector<Eigen::Vector3d>& w = *world;
   for (const Eigen::Vector3i& tri : m.mesh.triangles)
     if (TriangleMeetsEllipsoid(e, w[tri[0]], w[tri[1]], w[tri[2]])) return true;
@@ -40,28 +36,22 @@ bool MeshMeets(const LibraryModel& m, const Eigen::Matrix3d& R,
 // One drop: orientation and point drawn, the object falls from above the
 // pile until its MVEE would meet a placed one, or its lowest vertex the
 // plane. Returns the pose and its MVEE (heights are of the MVEE centre).
-Pose Drop(const LibraryModel& m, const std::vector<Ellipsoid>& placed,
-          const LayoutParams& params, Rng* rng, Ellipsoid* mvee) {
+Pose Drop(const LibraryModel& m, const std::vector<Ellipsoid>& placed, const LayoutParams& params,
+          Rng* rng, Ellipsoid* mvee) {
   const Eigen::Matrix3d R = RandomRotation(rng);
   const double a = rng->Uniform(0, kTwoPi);
   const double rad = params.pile.radius_mm * std::sqrt(rng->Uniform());
   const double x = rad * std::cos(a), y = rad * std::sin(a);
   const Eigen::Vector3d Rc = R * m.mvee.center;
   double lowest = INFINITY;
-  for (const Eigen::Vector3d& h : m.hull)
-    lowest = std::min(lowest, (R * h).z());
+  for (const Eigen::Vector3d& h : m.hull) lowest = std::min(lowest, (R * h).z());
   const double z_floor = Rc.z() - lowest;  // the lowest vertex at z = 0
-  auto at = [&](double z) {
-    return TransformEllipsoid(m.mvee, R, Eigen::Vector3d(x, y, z) - Rc);
-  };
-  auto collides = [&](double z) {
-    return OverlapsAny(at(z), placed, params.margin);
-  };
+  auto at = [&](double z) { return TransformEllipsoid(m.mvee, R, Eigen::Vector3d(x, y, z) - Rc); };
+  auto collides = [&](double z) { return OverlapsAny(at(z), placed, params.margin); };
   // Start above every placed object's bounding sphere, then fall.
   double z_free = z_floor;
   for (const Ellipsoid& e : placed)
-    z_free = std::max(
-        z_free, e.center.z() + e.axes.maxCoeff() + m.mvee.axes.maxCoeff() + 1);
+    z_free = std::max(z_free, e.center.z() + e.axes.maxCoeff() + m.mvee.axes.maxCoeff() + 1);
   const double step = std::max(0.05, 0.25 * m.mvee.axes.minCoeff());
   const double grow = 1 + params.margin, r = m.mvee.axes.maxCoeff();
   double z_hit = -INFINITY;
@@ -70,8 +60,7 @@ Pose Drop(const LibraryModel& m, const std::vector<Ellipsoid>& placed,
     double clear = INFINITY;
     const Eigen::Vector3d c(x, y, z_free);
     for (const Ellipsoid& e : placed)
-      clear = std::min(
-          clear, (c - e.center).norm() - grow * (r + e.axes.maxCoeff()) - 1e-9);
+      clear = std::min(clear, (c - e.center).norm() - grow * (r + e.axes.maxCoeff()) - 1e-9);
     const double z = std::max(z_floor, z_free - std::max(step, clear));
     if (collides(z)) {
       z_hit = z;
@@ -91,9 +80,8 @@ Pose Drop(const LibraryModel& m, const std::vector<Ellipsoid>& placed,
 
 }  // namespace
 
-bool PlacePile(const std::vector<const LibraryModel*>& models,
-               const LayoutParams& params, Rng* rng, std::vector<Pose>* poses,
-               size_t* /*failed: a pile always grows*/) {
+bool PlacePile(const std::vector<const LibraryModel*>& models, const LayoutParams& params, Rng* rng,
+               std::vector<Pose>* poses, size_t* /*failed: a pile always grows*/) {
   std::vector<Ellipsoid> placed;
   for (const LibraryModel* m : models) {
     Pose best;
@@ -112,9 +100,8 @@ bool PlacePile(const std::vector<const LibraryModel*>& models,
   return true;
 }
 
-bool PlaceCanopyFruit(const std::vector<const LibraryModel*>& models,
-                      const LayoutParams& params, Rng* rng,
-                      std::vector<Pose>* poses, size_t* failed) {
+bool PlaceCanopyFruit(const std::vector<const LibraryModel*>& models, const LayoutParams& params,
+                      Rng* rng, std::vector<Pose>* poses, size_t* failed) {
   const CanopyParams& c = params.canopy;
   std::vector<Ellipsoid> placed;
   for (size_t i = 0; i < models.size(); ++i) {
@@ -138,15 +125,12 @@ bool PlaceCanopyFruit(const std::vector<const LibraryModel*>& models,
   return true;
 }
 
-bool PlaceLeaves(const std::vector<Ellipsoid>& fruit,
-                 const LayoutParams& params, Rng* rng, std::vector<Pose>* poses,
-                 size_t* failed) {
+bool PlaceLeaves(const std::vector<Ellipsoid>& fruit, const LayoutParams& params, Rng* rng,
+                 std::vector<Pose>* poses, size_t* failed) {
   const CanopyParams& c = params.canopy;
   const LibraryModel& leaf = *c.leaf;
-  const double grow =
-      c.leaf_margin_mm < 0 ? leaf.mvee.axes.maxCoeff() : c.leaf_margin_mm;
-  const Eigen::Vector3d half =
-      c.half_extent_mm + Eigen::Vector3d::Constant(grow);
+  const double grow = c.leaf_margin_mm < 0 ? leaf.mvee.axes.maxCoeff() : c.leaf_margin_mm;
+  const Eigen::Vector3d half = c.half_extent_mm + Eigen::Vector3d::Constant(grow);
   std::vector<Ellipsoid> placed;
   for (int i = 0; i < c.leaves; ++i) {
     bool done = false;
@@ -159,8 +143,7 @@ bool PlaceLeaves(const std::vector<Ellipsoid>& fruit,
       std::vector<Eigen::Vector3d> world;  // filled on first need
       bool meets = false;
       for (size_t f = 0; f < fruit.size() && !meets; ++f)
-        meets = EllipsoidsOverlap(e, fruit[f], 0) &&
-                MeshMeets(leaf, R, t, fruit[f], &world);
+        meets = EllipsoidsOverlap(e, fruit[f], 0) && MeshMeets(leaf, R, t, fruit[f], &world);
       if (meets) continue;
       poses->push_back({R, t});
       placed.push_back(e);

@@ -11,20 +11,17 @@ namespace {
 
 // Per-vertex normals from the area-weighted face normals.
 void SmoothNormals(TriangleMesh* m) {
-  std::vector<Eigen::Vector3d> acc(m->positions.size(),
-                                   Eigen::Vector3d::Zero());
+  std::vector<Eigen::Vector3d> acc(m->positions.size(), Eigen::Vector3d::Zero());
   for (const Eigen::Vector3i& t : m->triangles) {
     const Eigen::Vector3d n =
-        (m->positions[t[1]] - m->positions[t[0]])
-            .cross(m->positions[t[2]] - m->positions[t[0]]);
+        (m->positions[t[1]] - m->positions[t[0]]).cross(m->positions[t[2]] - m->positions[t[0]]);
     for (int j = 0; j < 3; ++j) acc[t[j]] += n;
   }
   m->normals.resize(acc.size());
   for (size_t i = 0; i < acc.size(); ++i) {
     const double len = acc[i].norm();
     m->normals[i] =
-        (len > 0 ? Eigen::Vector3d(acc[i] / len) : Eigen::Vector3d::UnitZ())
-            .cast<float>();
+        (len > 0 ? Eigen::Vector3d(acc[i] / len) : Eigen::Vector3d::UnitZ()).cast<float>();
   }
 }
 
@@ -39,8 +36,7 @@ Model MakeLeaf(const LeafParams& p) {
     const double x = 0.5 * p.length * s * std::cos(phi);
     const double y = 0.5 * p.width * s * std::sin(phi);
     const double u = 2 * x / p.length, v = 2 * y / p.width;
-    const double z = p.bend * u * u + p.curl * v * v +
-                     side * 0.5 * p.thickness * (1 - s * s);
+    const double z = p.bend * u * u + p.curl * v * v + side * 0.5 * p.thickness * (1 - s * s);
     return Eigen::Vector3d(x, y, z);
   };
   m.positions.push_back(point(0, 0, +1));  // 0: top centre
@@ -54,8 +50,7 @@ Model MakeLeaf(const LeafParams& p) {
     for (int i = 1; i < R; ++i)
       for (int k = 0; k < S; ++k)
         m.positions.push_back(point(double(i) / R, 2 * kPi * k / S, side));
-  for (int k = 0; k < S; ++k)
-    m.positions.push_back(point(1, 2 * kPi * k / S, 0));
+  for (int k = 0; k < S; ++k) m.positions.push_back(point(1, 2 * kPi * k / S, 0));
   for (int side : {+1, -1}) {
     // Counter-clockwise seen from outside: +z for the top, -z for the bottom.
     auto tri = [&](int a, int b, int c) {
@@ -65,8 +60,7 @@ Model MakeLeaf(const LeafParams& p) {
         m.triangles.emplace_back(a, c, b);
     };
     const int centre = side > 0 ? 0 : 1;
-    for (int k = 0; k < S; ++k)
-      tri(centre, index(side, 1, k), index(side, 1, k + 1));
+    for (int k = 0; k < S; ++k) tri(centre, index(side, 1, k), index(side, 1, k + 1));
     for (int i = 1; i < R; ++i) {
       for (int k = 0; k < S; ++k) {
         const int a = index(side, i, k), b = index(side, i, k + 1);

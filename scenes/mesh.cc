@@ -17,8 +17,7 @@ size_t Model::TriangleCount() const {
 std::vector<Eigen::Vector3d> Model::AllVertices() const {
   std::vector<Eigen::Vector3d> out;
   out.reserve(VertexCount());
-  for (const TriangleMesh& p : parts)
-    out.insert(out.end(), p.positions.begin(), p.positions.end());
+  for (const TriangleMesh& p : parts) out.insert(out.end(), p.positions.begin(), p.positions.end());
   return out;
 }
 

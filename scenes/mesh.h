@@ -11,11 +11,11 @@ namespace occ {
 struct TriangleMesh {
   std::vector<Eigen::Vector3d> positions;
   std::vector<Eigen::Vector3i> triangles;
-  std::vector<Eigen::Vector3f> normals;    // per vertex, empty if none
-  std::vector<Eigen::Vector2f> uvs;        // per vertex, empty if none
-  std::vector<Eigen::Vector3f> colors;     // per vertex (linear RGB), empty if none
+  std::vector<Eigen::Vector3f> normals;  // per vertex, empty if none
+  std::vector<Eigen::Vector2f> uvs;      // per vertex, empty if none
+  std::vector<Eigen::Vector3f> colors;   // per vertex (linear RGB), empty if none
   Eigen::Vector3f base_color = Eigen::Vector3f(0.7f, 0.7f, 0.7f);
-  std::string texture_path;                // diffuse texture, empty if none
+  std::string texture_path;  // diffuse texture, empty if none
 };
 
 // A model file as loaded: one TriangleMesh per (assimp mesh, node instance).

@@ -4,12 +4,12 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
-#include <iterator>
-#include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <vector>
 
@@ -92,8 +92,7 @@ void CheckOff(const std::string& path, const std::string& head, uint64_t size) {
     return ParseCount(t.substr(0, n), out);
   };
   uint64_t nv = 0, nf = 0;
-  if (tokens.size() < k + 2 || !leading(tokens[k], &nv) || !leading(tokens[k + 1], &nf))
-    return;
+  if (tokens.size() < k + 2 || !leading(tokens[k], &nv) || !leading(tokens[k + 1], &nf)) return;
   const uint64_t need = std::min(kHuge, Times(nv, 6) + Times(nf, 2));
   if (TooMany(need, size, consumed))
     Refuse(path, std::to_string(nv) + " vertices and " + std::to_string(nf) + " faces", need, size);
@@ -102,8 +101,7 @@ void CheckOff(const std::string& path, const std::string& head, uint64_t size) {
 int PlyTypeBytes(const std::string& t) {
   if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
   if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
-  if (t == "int" || t == "uint" || t == "int32" || t == "uint32" || t == "float" ||
-      t == "float32")
+  if (t == "int" || t == "uint" || t == "int32" || t == "uint32" || t == "float" || t == "float32")
     return 4;
   if (t == "double" || t == "float64") return 8;
   return 0;
@@ -189,8 +187,8 @@ void CheckPly(const std::string& path, const std::string& head, uint64_t size) {
 // mangled ascii lines, lists longer than their line, face indices past the
 // vertices. Checked: the header's grammar (ply, format, comment/obj_info,
 // element NAME COUNT, each NAME once, property TYPE NAME, property list
-// CTYPE ITYPE NAME, end_header; other lines are skipped); in ascii, each element item on its own line with exactly the
-// numbers its properties make, integers where the type is an integer; in
+// CTYPE ITYPE NAME, end_header; other lines are skipped); in ascii, each element item on its own
+// line with exactly the numbers its properties make, integers where the type is an integer; in
 // binary, every item within the file; list lengths at most kMaxListLength;
 // and the face element's vertex_indices (or vertex_index) within the vertex
 // count. Content after the last element is ignored, as assimp does.
@@ -241,12 +239,18 @@ bool ReadBinary(const std::string& data, size_t* at, const std::string& type, bo
   uint64_t u = 0;
   for (int i = n - 1; i >= 0; --i) u = (u << 8) | b[i];
   const std::string& t = type;
-  if (t == "char" || t == "int8") *out = static_cast<int8_t>(u);
-  else if (t == "uchar" || t == "uint8") *out = static_cast<uint8_t>(u);
-  else if (t == "short" || t == "int16") *out = static_cast<int16_t>(u);
-  else if (t == "ushort" || t == "uint16") *out = static_cast<uint16_t>(u);
-  else if (t == "int" || t == "int32") *out = static_cast<int32_t>(u);
-  else if (t == "uint" || t == "uint32") *out = static_cast<uint32_t>(u);
+  if (t == "char" || t == "int8")
+    *out = static_cast<int8_t>(u);
+  else if (t == "uchar" || t == "uint8")
+    *out = static_cast<uint8_t>(u);
+  else if (t == "short" || t == "int16")
+    *out = static_cast<int16_t>(u);
+  else if (t == "ushort" || t == "uint16")
+    *out = static_cast<uint16_t>(u);
+  else if (t == "int" || t == "int32")
+    *out = static_cast<int32_t>(u);
+  else if (t == "uint" || t == "uint32")
+    *out = static_cast<uint32_t>(u);
   else if (t == "float" || t == "float32") {
     uint32_t v = static_cast<uint32_t>(u);
     float f;
@@ -345,8 +349,8 @@ void CheckPlyBody(const std::string& path) {
       };
       if (format == "ascii") {
         do {
-          if (!next_line(&line)) BadPly(path, e.name + " " + std::to_string(i),
-                                        "the file ends before " + item);
+          if (!next_line(&line))
+            BadPly(path, e.name + " " + std::to_string(i), "the file ends before " + item);
         } while (line.find_first_not_of(" \t") == std::string::npos);
         std::istringstream words(line);
         std::vector<std::string> tokens;
@@ -367,8 +371,7 @@ void CheckPlyBody(const std::string& path) {
                        where + ": expected " + std::to_string(n) + " numbers in " + p.name);
               check_index(e, p, v);
             }
-          } else if (k >= tokens.size() ||
-                     !ParseNumber(tokens[k++], PlyIntegerType(p.type), &v)) {
+          } else if (k >= tokens.size() || !ParseNumber(tokens[k++], PlyIntegerType(p.type), &v)) {
             BadPly(path, e.name + " " + std::to_string(i),
                    where + ": expected a number (" + p.type + ") for " + p.name);
           }

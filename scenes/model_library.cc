@@ -7,13 +7,13 @@
 #include <cstdio>
 #include <cstring>
 
-#include "util/error.h"
 #include "geometry/mvee.h"
 #include "scenes/bundled_models.h"
 #include "scenes/footprint.h"
 #include "scenes/leaf.h"
 #include "scenes/mesh_loader.h"
 #include "scenes/variants.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
@@ -27,8 +27,7 @@ const BundledModel* FindBundled(const std::string& name) {
 }
 
 std::string Lower(std::string s) {
-  for (char& c : s)
-    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
 }
 
@@ -60,8 +59,7 @@ Model LoadSource(const ModelSpec& spec, std::string* file) {
     std::string names;
     for (const BundledModel& m : BundledModels()) names += m.name + ", ";
     throw BadInput("", "source",
-                   "unknown model '" + ShortValue(s) +
-                       "' (expected a bundled name: " + names +
+                   "unknown model '" + ShortValue(s) + "' (expected a bundled name: " + names +
                        "leaf, or the path of a mesh file)");
   }
   *file = s;
@@ -69,20 +67,17 @@ Model LoadSource(const ModelSpec& spec, std::string* file) {
 }
 
 void SmoothNormals(TriangleMesh* m) {
-  std::vector<Eigen::Vector3d> acc(m->positions.size(),
-                                   Eigen::Vector3d::Zero());
+  std::vector<Eigen::Vector3d> acc(m->positions.size(), Eigen::Vector3d::Zero());
   for (const Eigen::Vector3i& t : m->triangles) {
     const Eigen::Vector3d n =
-        (m->positions[t[1]] - m->positions[t[0]])
-            .cross(m->positions[t[2]] - m->positions[t[0]]);
+        (m->positions[t[1]] - m->positions[t[0]]).cross(m->positions[t[2]] - m->positions[t[0]]);
     for (int j = 0; j < 3; ++j) acc[t[j]] += n;
   }
   m->normals.resize(acc.size());
   for (size_t i = 0; i < acc.size(); ++i) {
     const double len = acc[i].norm();
     m->normals[i] =
-        (len > 0 ? Eigen::Vector3d(acc[i] / len) : Eigen::Vector3d::UnitZ())
-            .cast<float>();
+        (len > 0 ? Eigen::Vector3d(acc[i] / len) : Eigen::Vector3d::UnitZ()).cast<float>();
   }
 }
 
@@ -95,10 +90,8 @@ void Append(const TriangleMesh& src, bool force_colors, TriangleMesh* dst) {
   const bool col = force_colors || !dst->colors.empty() || !src.colors.empty();
   if (uv && dst->uvs.empty()) dst->uvs.assign(n0, Eigen::Vector2f::Zero());
   if (col && dst->colors.empty()) dst->colors.assign(n0, dst->base_color);
-  dst->positions.insert(dst->positions.end(), src.positions.begin(),
-                        src.positions.end());
-  dst->normals.insert(dst->normals.end(), src.normals.begin(),
-                      src.normals.end());
+  dst->positions.insert(dst->positions.end(), src.positions.begin(), src.positions.end());
+  dst->normals.insert(dst->normals.end(), src.normals.begin(), src.normals.end());
   if (uv) {
     if (src.uvs.empty())
       dst->uvs.insert(dst->uvs.end(), n, Eigen::Vector2f::Zero());
@@ -109,12 +102,10 @@ void Append(const TriangleMesh& src, bool force_colors, TriangleMesh* dst) {
     if (src.colors.empty())
       dst->colors.insert(dst->colors.end(), n, src.base_color);
     else
-      dst->colors.insert(dst->colors.end(), src.colors.begin(),
-                         src.colors.end());
+      dst->colors.insert(dst->colors.end(), src.colors.begin(), src.colors.end());
   }
   const Eigen::Vector3i base = Eigen::Vector3i::Constant(static_cast<int>(n0));
-  for (const Eigen::Vector3i& t : src.triangles)
-    dst->triangles.push_back(t + base);
+  for (const Eigen::Vector3i& t : src.triangles) dst->triangles.push_back(t + base);
 }
 
 bool SameMaterial(const TriangleMesh& a, const TriangleMesh& b) {
@@ -136,8 +127,7 @@ class Hasher {
   }
   std::string Hex() const {
     char buf[33];
-    std::snprintf(buf, sizeof(buf), "%016llx%016llx",
-                  static_cast<unsigned long long>(Mix(a_ ^ b_)),
+    std::snprintf(buf, sizeof(buf), "%016llx%016llx", static_cast<unsigned long long>(Mix(a_ ^ b_)),
                   static_cast<unsigned long long>(Mix(b_ + a_)));
     return buf;
   }
@@ -154,17 +144,14 @@ class Hasher {
 
 std::string ContentHash(const TriangleMesh& m) {
   Hasher h;
-  for (const Eigen::Vector3d& p : m.positions)
-    h.Add(p.data(), 3 * sizeof(double));
+  for (const Eigen::Vector3d& p : m.positions) h.Add(p.data(), 3 * sizeof(double));
   for (const Eigen::Vector3i& t : m.triangles) h.Add(t.data(), 3 * sizeof(int));
   return h.Hex();
 }
 
 }  // namespace
 
-bool IsProceduralModel(const std::string& s) {
-  return s == "fruit" || s == "cup" || s == "leaf";
-}
+bool IsProceduralModel(const std::string& s) { return s == "fruit" || s == "cup" || s == "leaf"; }
 
 Eigen::Matrix3d UpRotation(const std::string& up) {
   using Eigen::Vector3d;
@@ -182,9 +169,7 @@ Eigen::Matrix3d UpRotation(const std::string& up) {
   if (up == "+x") return from_cols(Vector3d::UnitZ(), Vector3d::UnitY());
   if (up == "-x") return from_cols(-Vector3d::UnitZ(), Vector3d::UnitY());
   if (up == "-z") return from_cols(Vector3d::UnitX(), -Vector3d::UnitY());
-  throw BadInput(
-      "", "up",
-      "'" + up + "' is not an axis (expected +x, -x, +y, -y, +z or -z)");
+  throw BadInput("", "up", "'" + up + "' is not an axis (expected +x, -x, +y, -y, +z or -z)");
 }
 
 std::shared_ptr<const LibraryModel> ModelLibrary::Get(const ModelSpec& spec) {
@@ -192,16 +177,14 @@ std::shared_ptr<const LibraryModel> ModelLibrary::Get(const ModelSpec& spec) {
   if (!std::isfinite(s.size_mm) || s.size_mm < 0) {
     throw BadInput(
         "", "size_mm",
-        "expected a size in mm >= 0 (0 keeps the file's units), got " +
-            std::to_string(s.size_mm));
+        "expected a size in mm >= 0 (0 keeps the file's units), got " + std::to_string(s.size_mm));
   }
   if (!IsProceduralModel(s.source)) s.variant = 0;
   if (s.up.empty()) s.up = DefaultUp(s.source);
   UpRotation(s.up);  // validates
   char size[64];
   std::snprintf(size, sizeof(size), "%.17g", s.size_mm);
-  const std::string key =
-      s.source + '\n' + size + '\n' + std::to_string(s.variant) + '\n' + s.up;
+  const std::string key = s.source + '\n' + size + '\n' + std::to_string(s.variant) + '\n' + s.up;
 
   std::promise<std::shared_ptr<const LibraryModel>> promise;
   std::shared_future<std::shared_ptr<const LibraryModel>> future;
@@ -262,20 +245,17 @@ std::shared_ptr<const LibraryModel> ModelLibrary::Build(const ModelSpec& spec) {
       hi = hi.cwiseMax(v);
     }
   }
-  const Eigen::Vector3d shift(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()),
-                              lo.z());
+  const Eigen::Vector3d shift(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), lo.z());
   // Rounded to float, as the models' PLY files store them and Embree renders
   // them: the MVEE, hull and footprint are then those of the written model,
   // so `annotate --bop` on a generated dataset recomputes the same MVEE.
   for (TriangleMesh& p : model.parts)
-    for (Eigen::Vector3d& v : p.positions)
-      v = (v - shift).cast<float>().cast<double>();
+    for (Eigen::Vector3d& v : p.positions) v = (v - shift).cast<float>().cast<double>();
 
   // One part per material, in order of first appearance.
   for (const TriangleMesh& p : model.parts) {
-    auto it =
-        std::find_if(lm.parts.begin(), lm.parts.end(),
-                     [&](const TriangleMesh& q) { return SameMaterial(p, q); });
+    auto it = std::find_if(lm.parts.begin(), lm.parts.end(),
+                           [&](const TriangleMesh& q) { return SameMaterial(p, q); });
     if (it == lm.parts.end()) {
       lm.parts.emplace_back();
       lm.parts.back().base_color = p.base_color;
@@ -308,8 +288,7 @@ std::shared_ptr<const LibraryModel> ModelLibrary::Build(const ModelSpec& spec) {
     auto h = std::make_shared<Hull>();
     try {
       h->mvee = ComputeMvee(lm.mesh.positions).ellipsoid;
-      for (int i : ConvexHullVertices(lm.mesh.positions))
-        h->hull.push_back(lm.mesh.positions[i]);
+      for (int i : ConvexHullVertices(lm.mesh.positions)) h->hull.push_back(lm.mesh.positions[i]);
     } catch (const Error& e) {
       throw e.WithFile(lm.file);
     }

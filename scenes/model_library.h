@@ -57,8 +57,8 @@ struct ModelSpec {
 };
 
 struct LibraryModel {
-  ModelSpec spec;    // as resolved (variant 0 for files)
-  std::string file;  // the mesh file, "procedural:NAME" otherwise
+  ModelSpec spec;                   // as resolved (variant 0 for files)
+  std::string file;                 // the mesh file, "procedural:NAME" otherwise
   std::vector<TriangleMesh> parts;  // one per material, model frame (mm)
   TriangleMesh mesh;                // all parts merged (see above)
   double scale = 1;                 // mm per file unit applied
@@ -99,8 +99,7 @@ class ModelLibrary {
   std::shared_ptr<const LibraryModel> Build(const ModelSpec& spec);
 
   std::mutex mutex_;
-  std::map<std::string, std::shared_future<std::shared_ptr<const LibraryModel>>>
-      by_spec_;
+  std::map<std::string, std::shared_future<std::shared_ptr<const LibraryModel>>> by_spec_;
   std::map<std::string, std::shared_ptr<const Hull>> by_hash_;
 };
 

@@ -10,8 +10,7 @@ namespace {
 
 // A closed surface of revolution around z from a profile (r_i, z_i) that
 // starts and ends on the axis (r = 0); rings share seam vertices.
-TriangleMesh Revolve(const std::vector<Eigen::Vector2d>& profile,
-                     int segments) {
+TriangleMesh Revolve(const std::vector<Eigen::Vector2d>& profile, int segments) {
   TriangleMesh m;
   const int n = static_cast<int>(profile.size());
   // Vertex k of ring i at index i * segments + k; axis points are collapsed
@@ -19,8 +18,8 @@ TriangleMesh Revolve(const std::vector<Eigen::Vector2d>& profile,
   for (int i = 0; i < n; ++i) {
     for (int k = 0; k < segments; ++k) {
       const double phi = 2 * kPi * k / segments;
-      m.positions.emplace_back(profile[i].x() * std::cos(phi),
-                               profile[i].x() * std::sin(phi), profile[i].y());
+      m.positions.emplace_back(profile[i].x() * std::cos(phi), profile[i].x() * std::sin(phi),
+                               profile[i].y());
     }
   }
   for (int i = 0; i + 1 < n; ++i) {
@@ -37,26 +36,23 @@ TriangleMesh Revolve(const std::vector<Eigen::Vector2d>& profile,
 
 void Append(const TriangleMesh& src, TriangleMesh* dst) {
   const int base = static_cast<int>(dst->positions.size());
-  dst->positions.insert(dst->positions.end(), src.positions.begin(),
-                        src.positions.end());
+  dst->positions.insert(dst->positions.end(), src.positions.begin(), src.positions.end());
   for (const Eigen::Vector3i& t : src.triangles)
     dst->triangles.push_back(t + Eigen::Vector3i::Constant(base));
 }
 
 // Per-vertex normals from the area-weighted face normals.
 void SmoothNormals(TriangleMesh* m) {
-  std::vector<Eigen::Vector3d> acc(m->positions.size(),
-                                   Eigen::Vector3d::Zero());
+  std::vector<Eigen::Vector3d> acc(m->positions.size(), Eigen::Vector3d::Zero());
   for (const Eigen::Vector3i& t : m->triangles) {
-    const Eigen::Vector3d n = (m->positions[t[1]] - m->positions[t[0]])
-                                  .cross(m->positions[t[2]] - m->positions[t[0]]);
+    const Eigen::Vector3d n =
+        (m->positions[t[1]] - m->positions[t[0]]).cross(m->positions[t[2]] - m->positions[t[0]]);
     for (int j = 0; j < 3; ++j) acc[t[j]] += n;
   }
   m->normals.resize(acc.size());
   for (size_t i = 0; i < acc.size(); ++i) {
     const double len = acc[i].norm();
-    const Eigen::Vector3d n =
-        len > 0 ? Eigen::Vector3d(acc[i] / len) : Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d n = len > 0 ? Eigen::Vector3d(acc[i] / len) : Eigen::Vector3d::UnitZ();
     m->normals[i] = n.cast<float>();
   }
 }
@@ -73,13 +69,11 @@ Model MakeFruit(const FruitParams& p) {
       const double phi = 2 * kPi * k / p.segments;
       // Dimples pull the surface in near both poles; lobes ripple it.
       const double pole = std::exp(-std::pow(std::sin(v) / 0.35, 2));
-      const double r = p.radius * (1 + p.lobes * std::cos(5 * phi) *
-                                           std::sin(v)) *
+      const double r = p.radius * (1 + p.lobes * std::cos(5 * phi) * std::sin(v)) *
                        (1 + p.tilt * std::cos(phi) * std::sin(v));
       const double x = r * std::sin(v) * std::cos(phi);
       const double y = r * std::sin(v) * std::sin(phi);
-      const double z = p.radius * h * (1 - std::cos(v)) -
-                       p.dimple * p.radius * pole * std::cos(v);
+      const double z = p.radius * h * (1 - std::cos(v)) - p.dimple * p.radius * pole * std::cos(v);
       m.positions.emplace_back(x, y, z);
     }
   }
@@ -96,8 +90,7 @@ Model MakeFruit(const FruitParams& p) {
     }
   }
   const int last = 1 + (p.rings - 2) * S;
-  for (int k = 0; k < S; ++k)
-    m.triangles.emplace_back(top, last + k, last + (k + 1) % S);
+  for (int k = 0; k < S; ++k) m.triangles.emplace_back(top, last + k, last + (k + 1) % S);
   // Lift the calyx dimple so the lowest point sits at z = 0.
   double zmin = 0;
   for (const Eigen::Vector3d& v : m.positions) zmin = std::min(zmin, v.z());
@@ -114,8 +107,7 @@ Model MakeCup(const CupParams& p) {
   // Profile: bottom centre, outer wall up, rim, inner wall down, inner floor.
   const double ri_top = p.radius_top - p.wall;
   const double ri_bottom =
-      p.radius_bottom - p.wall +
-      (p.radius_top - p.radius_bottom) * p.bottom / p.height;
+      p.radius_bottom - p.wall + (p.radius_top - p.radius_bottom) * p.bottom / p.height;
   const std::vector<Eigen::Vector2d> profile = {
       {0, 0},
       {p.radius_bottom, 0},

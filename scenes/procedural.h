@@ -11,11 +11,11 @@
 namespace occ {
 
 struct FruitParams {
-  double radius = 40;       // equatorial radius (mm)
+  double radius = 40;         // equatorial radius (mm)
   double height_ratio = 0.9;  // height / diameter
-  double dimple = 0.15;     // depth of the stem and calyx dimples (fraction)
-  double lobes = 0.03;      // amplitude of the 5-fold lobing (fraction)
-  double tilt = 0.05;       // asymmetry along +x (fraction)
+  double dimple = 0.15;       // depth of the stem and calyx dimples (fraction)
+  double lobes = 0.03;        // amplitude of the 5-fold lobing (fraction)
+  double tilt = 0.05;         // asymmetry along +x (fraction)
   int rings = 32, segments = 48;
 };
 

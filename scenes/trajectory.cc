@@ -30,21 +30,19 @@ Jitter DrawJitter(const CameraJitter& j, Rng* rng) {
 }
 
 void CheckJitter(const CameraJitter& j) {
-  for (double v : {j.position_mm, j.elevation_rad, j.radius_mm, j.look_at_mm,
-                   j.roll_rad}) {
+  for (double v : {j.position_mm, j.elevation_rad, j.radius_mm, j.look_at_mm, j.roll_rad}) {
     if (!std::isfinite(v) || v < 0)
       throw BadInput("", "jitter", "expected standard deviations >= 0");
   }
 }
 
-Camera ViewAt(const Eigen::Vector3d& target, double radius, double elevation,
-              double azimuth, const Jitter& jit, const Eigen::Matrix3d& K) {
+Camera ViewAt(const Eigen::Vector3d& target, double radius, double elevation, double azimuth,
+              const Jitter& jit, const Eigen::Matrix3d& K) {
   const double el = elevation + jit.elevation;
   const double r = std::max(1e-3, radius + jit.radius);
-  const Eigen::Vector3d dir(std::cos(el) * std::cos(azimuth),
-                            std::cos(el) * std::sin(azimuth), std::sin(el));
-  return LookAt(target + r * dir + jit.position, target + jit.look_at, K,
-                jit.roll);
+  const Eigen::Vector3d dir(std::cos(el) * std::cos(azimuth), std::cos(el) * std::sin(azimuth),
+                            std::sin(el));
+  return LookAt(target + r * dir + jit.position, target + jit.look_at, K, jit.roll);
 }
 
 }  // namespace
@@ -64,15 +62,14 @@ Eigen::Matrix3d IntrinsicsFromFov(int width, int height, double hfov_rad) {
   return Intrinsics(f, f, 0.5 * (width - 1), 0.5 * (height - 1));
 }
 
-Camera LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
-              const Eigen::Matrix3d& K, double roll_rad) {
+Camera LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Matrix3d& K,
+              double roll_rad) {
   const Eigen::Vector3d f = target - eye;
   if (!(f.norm() > 0) || !f.allFinite())
     throw BadInput("", "camera", "the camera sits on its look-at target");
   const Eigen::Vector3d z = f.normalized();
   Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ());
-  x = x.norm() > 1e-12 ? Eigen::Vector3d(x.normalized())
-                       : Eigen::Vector3d::UnitX();
+  x = x.norm() > 1e-12 ? Eigen::Vector3d(x.normalized()) : Eigen::Vector3d::UnitX();
   const Eigen::Vector3d y = z.cross(x);
   Camera cam;
   cam.K = K;
@@ -80,15 +77,13 @@ Camera LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
   cam.R_w2c.row(1) = y.transpose();
   cam.R_w2c.row(2) = z.transpose();
   if (roll_rad != 0)
-    cam.R_w2c = Eigen::AngleAxisd(roll_rad, Eigen::Vector3d::UnitZ())
-                    .toRotationMatrix() *
-                cam.R_w2c;
+    cam.R_w2c =
+        Eigen::AngleAxisd(roll_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix() * cam.R_w2c;
   cam.t_w2c = -cam.R_w2c * eye;
   return cam;
 }
 
-std::vector<Camera> OrbitTrajectory(const OrbitParams& p,
-                                    const Eigen::Matrix3d& K, Rng* rng) {
+std::vector<Camera> OrbitTrajectory(const OrbitParams& p, const Eigen::Matrix3d& K, Rng* rng) {
   if (p.views < 1) throw BadInput("", "views", "expected at least 1 view");
   if (!(p.radius_mm > 0) || !std::isfinite(p.radius_mm))
     throw BadInput("", "radius_mm", "expected a distance in mm > 0");
@@ -100,8 +95,8 @@ std::vector<Camera> OrbitTrajectory(const OrbitParams& p,
   const bool full = std::abs(p.arc_rad) >= 2 * kPiD - 1e-9;
   std::vector<Camera> out;
   for (int k = 0; k < p.views; ++k) {
-    const double frac = full ? double(k) / p.views
-                             : (p.views == 1 ? 0.0 : double(k) / (p.views - 1));
+    const double frac =
+        full ? double(k) / p.views : (p.views == 1 ? 0.0 : double(k) / (p.views - 1));
     const Jitter jit = DrawJitter(p.jitter, rng);
     out.push_back(ViewAt(p.target, p.radius_mm, p.elevation_rad,
                          p.start_azimuth_rad + frac * p.arc_rad, jit, K));
@@ -115,33 +110,28 @@ void CheckHemisphere(const HemisphereParams& p) {
   if (p.views < 1) throw BadInput("", "views", "expected at least 1 view");
   if (!(p.radius_mm > 0) || !std::isfinite(p.radius_mm))
     throw BadInput("", "radius_mm", "expected a distance in mm > 0");
-  if (!(p.min_elevation_rad >= -0.5 * kPiD &&
-        p.min_elevation_rad <= p.max_elevation_rad &&
+  if (!(p.min_elevation_rad >= -0.5 * kPiD && p.min_elevation_rad <= p.max_elevation_rad &&
         p.max_elevation_rad <= 0.5 * kPiD))
-    throw BadInput(
-        "", "min_elevation_rad",
-        "expected -pi/2 <= min_elevation_rad <= max_elevation_rad <= pi/2");
+    throw BadInput("", "min_elevation_rad",
+                   "expected -pi/2 <= min_elevation_rad <= max_elevation_rad <= pi/2");
   CheckJitter(p.jitter);
 }
 
 }  // namespace
 
-std::vector<Camera> HemisphereTrajectory(const HemisphereParams& p,
-                                         const Eigen::Matrix3d& K, Rng* rng) {
+std::vector<Camera> HemisphereTrajectory(const HemisphereParams& p, const Eigen::Matrix3d& K,
+                                         Rng* rng) {
   CheckHemisphere(p);
-  const double s0 = std::sin(p.min_elevation_rad),
-               s1 = std::sin(p.max_elevation_rad);
+  const double s0 = std::sin(p.min_elevation_rad), s1 = std::sin(p.max_elevation_rad);
   const double golden = kPiD * (3 - std::sqrt(5.0));
   std::vector<double> el(p.views), az(p.views);
   for (int i = 0; i < p.views; ++i) {
-    el[i] =
-        std::asin(std::clamp(s0 + (s1 - s0) * (i + 0.5) / p.views, -1.0, 1.0));
+    el[i] = std::asin(std::clamp(s0 + (s1 - s0) * (i + 0.5) / p.views, -1.0, 1.0));
     az[i] = std::fmod(i * golden, 2 * kPiD);
   }
   std::vector<int> order(p.views);
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return az[a] < az[b]; });
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return az[a] < az[b]; });
   std::vector<Camera> out;
   for (int i : order) {
     const Jitter jit = DrawJitter(p.jitter, rng);
@@ -159,8 +149,8 @@ Camera RandomHemisphereView(const HemisphereParams& p, const Eigen::Matrix3d& K,
   return ViewAt(p.target, p.radius_mm, el, az, jit, K);
 }
 
-std::optional<size_t> CameraInsideEllipsoid(
-    const Camera& camera, const std::vector<Ellipsoid>& ellipsoids) {
+std::optional<size_t> CameraInsideEllipsoid(const Camera& camera,
+                                            const std::vector<Ellipsoid>& ellipsoids) {
   const Eigen::Vector3d c = camera.Centre();
   for (size_t i = 0; i < ellipsoids.size(); ++i)
     if (NormalisedRadiusSquared(ellipsoids[i], c) <= 1) return i;

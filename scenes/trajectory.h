@@ -31,8 +31,8 @@ Eigen::Matrix3d Intrinsics(double fx, double fy, double cx, double cy);
 // then rolled by roll_rad about its optical axis (positive: the image turns
 // from +u towards +v). Looking straight up or down, x_c is world +x. Throws
 // kBadInput (field "camera") when eye and target coincide.
-Camera LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
-              const Eigen::Matrix3d& K, double roll_rad = 0);
+Camera LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Matrix3d& K,
+              double roll_rad = 0);
 
 // Standard deviations of the jitter added to each view (0: none).
 struct CameraJitter {
@@ -46,7 +46,7 @@ struct CameraJitter {
 struct OrbitParams {
   Eigen::Vector3d target = Eigen::Vector3d::Zero();  // look-at point
   double radius_mm = 500;                            // distance from the target
-  double elevation_rad = 0.5;  // above the horizontal plane through target
+  double elevation_rad = 0.5;                        // above the horizontal plane through target
   int views = 60;
   double start_azimuth_rad = 0;        // azimuth of view 0 (from +x to +y)
   double arc_rad = 6.283185307179586;  // 2 pi: a full circle, no repeat
@@ -64,13 +64,12 @@ struct HemisphereParams {
 // N views on a circle about the vertical through target, evenly spaced by
 // azimuth (a full circle: 2 pi k / N; a partial arc: its two ends included).
 // Throws kBadInput (field "views", "radius_mm", "elevation_rad") on bad params.
-std::vector<Camera> OrbitTrajectory(const OrbitParams& params,
-                                    const Eigen::Matrix3d& K, Rng* rng);
+std::vector<Camera> OrbitTrajectory(const OrbitParams& params, const Eigen::Matrix3d& K, Rng* rng);
 
 // N views on the spherical cap between the two elevations, spread evenly by
 // area (Fibonacci spiral, sin(elevation) uniform), then sorted by azimuth.
-std::vector<Camera> HemisphereTrajectory(const HemisphereParams& params,
-                                         const Eigen::Matrix3d& K, Rng* rng);
+std::vector<Camera> HemisphereTrajectory(const HemisphereParams& params, const Eigen::Matrix3d& K,
+                                         Rng* rng);
 
 // One view drawn at random on the same cap, by area (sin(elevation) and
 // azimuth uniform), with the params' jitter; params.views is not used.
@@ -79,7 +78,7 @@ Camera RandomHemisphereView(const HemisphereParams& params, const Eigen::Matrix3
 
 // The first ellipsoid (index) whose closed interior holds the camera centre,
 // e.g. the world MVEEs of a layout: a camera inside an object is bad input.
-std::optional<size_t> CameraInsideEllipsoid(
-    const Camera& camera, const std::vector<Ellipsoid>& ellipsoids);
+std::optional<size_t> CameraInsideEllipsoid(const Camera& camera,
+                                            const std::vector<Ellipsoid>& ellipsoids);
 
 }  // namespace occ

@@ -5,9 +5,7 @@
 namespace occ {
 namespace {
 
-Rng VariantRng(uint64_t variant) {
-  return Rng(DeriveSeed(variant, 0, 0, Purpose::kModelVariant));
-}
+Rng VariantRng(uint64_t variant) { return Rng(DeriveSeed(variant, 0, 0, Purpose::kModelVariant)); }
 
 }  // namespace
 

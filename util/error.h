@@ -29,9 +29,7 @@ class Error : public std::runtime_error {
 
   // The same error, now naming the file it came from (for errors raised by
   // code that only saw data, such as the MVEE of a mesh's vertices).
-  Error WithFile(const std::string& file) const {
-    return Error(kind_, file, field_, message_);
-  }
+  Error WithFile(const std::string& file) const { return Error(kind_, file, field_, message_); }
 
  private:
   static std::string Compose(const std::string& file, const std::string& field,
@@ -49,8 +47,7 @@ class Error : public std::runtime_error {
 };
 
 inline Error BadInput(std::string file, std::string field, std::string message) {
-  return Error(Error::Kind::kBadInput, std::move(file), std::move(field),
-               std::move(message));
+  return Error(Error::Kind::kBadInput, std::move(file), std::move(field), std::move(message));
 }
 
 // The most bytes of a user's value that an error message quotes (README,
@@ -67,8 +64,7 @@ inline std::string ShortValue(std::string_view value) {
   while (cut > 0 && (static_cast<unsigned char>(value[cut]) & 0xC0) == 0x80) {
     --cut;  // value[cut] continues a UTF-8 sequence: cut before its start
   }
-  return std::string(value.substr(0, cut)) + "... (" +
-         std::to_string(value.size()) + " bytes)";
+  return std::string(value.substr(0, cut)) + "... (" + std::to_string(value.size()) + " bytes)";
 }
 
 inline Error Failure(std::string message) {

@@ -10,8 +10,7 @@ std::vector<std::filesystem::path> ModuleCandidates(const std::string& file_name
                                                     const std::string& build_path) {
   std::vector<std::filesystem::path> out;
   std::error_code ec;
-  const std::filesystem::path exe =
-      std::filesystem::read_symlink("/proc/self/exe", ec);
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (!ec && exe.has_parent_path()) {
     const std::filesystem::path dir = exe.parent_path();
     out.push_back(dir.parent_path() / "lib" / "occbench" / file_name);
@@ -21,8 +20,7 @@ std::vector<std::filesystem::path> ModuleCandidates(const std::string& file_name
   return out;
 }
 
-void* OpenModule(const std::string& file_name, const std::string& build_path,
-                 std::string* error) {
+void* OpenModule(const std::string& file_name, const std::string& build_path, std::string* error) {
   std::string tried;
   for (const std::filesystem::path& p : ModuleCandidates(file_name, build_path)) {
     std::error_code ec;
@@ -33,8 +31,7 @@ void* OpenModule(const std::string& file_name, const std::string& build_path,
     dlerror();
     if (void* handle = dlopen(p.c_str(), RTLD_NOW | RTLD_LOCAL)) return handle;
     const char* e = dlerror();
-    *error = "cannot load the module " + p.string() + ": " +
-             (e ? e : "dlopen failed");
+    *error = "cannot load the module " + p.string() + ": " + (e ? e : "dlopen failed");
     return nullptr;
   }
   *error = "the module " + file_name + " is missing (looked for " + tried + ")";

@@ -23,7 +23,6 @@ std::vector<std::filesystem::path> ModuleCandidates(const std::string& file_name
 // dlopen (RTLD_NOW | RTLD_LOCAL) of the first candidate that exists. On
 // failure nullptr, and *error says which paths were tried and, for a file
 // that exists but does not load, dlerror's reason.
-void* OpenModule(const std::string& file_name, const std::string& build_path,
-                 std::string* error);
+void* OpenModule(const std::string& file_name, const std::string& build_path, std::string* error);
 
 }  // namespace occ

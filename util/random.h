@@ -36,8 +36,8 @@ constexpr uint64_t Mix64(uint64_t x) {
   return x ^ (x >> 31);
 }
 
-constexpr uint64_t DeriveSeed(uint64_t seed, uint64_t scene, uint64_t view,
-                              Purpose purpose, uint64_t extra = 0) {
+constexpr uint64_t DeriveSeed(uint64_t seed, uint64_t scene, uint64_t view, Purpose purpose,
+                              uint64_t extra = 0) {
   uint64_t h = Mix64(seed);
   h = Mix64(h ^ scene);
   h = Mix64(h ^ (view + 0x632be59bd9b4e019ULL));

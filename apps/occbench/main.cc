@@ -1,8 +1,8 @@
 // occbench: one executable, `occbench VERB [options]` (SPEC section 4).
 // Exit status: 0 done, 2 bad input or usage, 1 any other failure.
-#include <CLI/CLI.hpp>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -63,8 +63,8 @@ void CheckOutputFolder(const CLI::App& sub) {
     if (::access(f.c_str(), W_OK | X_OK) == 0) continue;
     const int err = errno;
     throw occ::BadInput(f.string(), "--out",
-                        std::string("the output folder cannot be written (") +
-                            std::strerror(err) + "); nothing was done");
+                        std::string("the output folder cannot be written (") + std::strerror(err) +
+                            "); nothing was done");
   }
 }
 

@@ -19,10 +19,8 @@ inline CLI::Validator SeedValidator() {
   return CLI::Validator(
       [](std::string& s) -> std::string {
         const std::string expected =
-            "expected a non-negative 64-bit integer in decimal digits, got '" +
-            ShortValue(s) + "'";
-        if (s.empty() || s.size() > 20 ||
-            s.find_first_not_of("0123456789") != std::string::npos)
+            "expected a non-negative 64-bit integer in decimal digits, got '" + ShortValue(s) + "'";
+        if (s.empty() || s.size() > 20 || s.find_first_not_of("0123456789") != std::string::npos)
           return expected;
         if (s.size() == 20 && s > "18446744073709551615") return expected;
         return "";
@@ -35,8 +33,8 @@ using VerbTable = std::map<const CLI::App*, std::function<int()>>;
 void AddGeometryVerbs(CLI::App& app, VerbTable& verbs);  // mvee
 void AddPerfVerbs(CLI::App& app, VerbTable& verbs);      // perf
 void AddGenerateVerbs(CLI::App& app, VerbTable& verbs);  // generate
-void AddDetectVerbs(CLI::App& app, VerbTable& verbs);    // detect, train-detector, calibrate-detector
-void AddScoreVerbs(CLI::App& app, VerbTable& verbs);     // score
+void AddDetectVerbs(CLI::App& app, VerbTable& verbs);  // detect, train-detector, calibrate-detector
+void AddScoreVerbs(CLI::App& app, VerbTable& verbs);   // score
 void AddEstimateVerbs(CLI::App& app, VerbTable& verbs);  // estimate, estimate-sweep
 void AddSweepVerbs(CLI::App& app, VerbTable& verbs);     // sweep, leaderboard, demo
 void AddShowVerbs(CLI::App& app, VerbTable& verbs);      // show

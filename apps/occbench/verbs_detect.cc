@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "apps/occbench/verbs.h"
-#include "bench/result_file.h"
 #include "bench/calibration.h"
+#include "bench/result_file.h"
 #include "bench/score2d_report.h"
 #include "dataset/detections_file.h"
 #include "detector/cnn/cnn_calibrate.h"
@@ -52,7 +52,8 @@ int RunCalibrate(const CalibrateArgs& a, const std::string& command) {
   if (a.method != "ellipse-cnn") {
     throw BadInput("", "--method",
                    "expected ellipse-cnn (the only detector recalibrated "
-                   "post hoc), got '" + ShortValue(a.method) + "'");
+                   "post hoc), got '" +
+                       ShortValue(a.method) + "'");
   }
   cnn::CnnCalibrateOptions o;
   o.model = a.model;
@@ -63,8 +64,8 @@ int RunCalibrate(const CalibrateArgs& a, const std::string& command) {
   o.command = command;
   o.fit = FitSigmaScales;
   const cnn::CnnCalibrateSummary s = cnn::CalibrateCnn(o);
-  std::printf("wrote %s: sigma factors from %d detections in %d images\n",
-              a.out.c_str(), s.detections, s.images);
+  std::printf("wrote %s: sigma factors from %d detections in %d images\n", a.out.c_str(),
+              s.detections, s.images);
   for (const auto& [category, f] : s.calibration["sigma_scale"].items()) {
     std::printf("  %-10s (%d matched):", category.c_str(),
                 s.calibration["matched"][category].get<int>());
@@ -81,9 +82,8 @@ int RunDetectCnn(const DetectArgs& a) {
   cnn::CnnDetectSummary s;
   const DetectionsFile f = cnn::RunCnnDetector(a.data, o, &s);
   WriteDetections(a.out, f);
-  std::printf("wrote %s: %d detections in %d images, %.2f s (%.1f images/s)\n",
-              a.out.c_str(), s.detections, s.images, s.seconds,
-              s.seconds > 0 ? s.images / s.seconds : 0.0);
+  std::printf("wrote %s: %d detections in %d images, %.2f s (%.1f images/s)\n", a.out.c_str(),
+              s.detections, s.images, s.seconds, s.seconds > 0 ? s.images / s.seconds : 0.0);
   return 0;
 }
 
@@ -134,8 +134,8 @@ int RunTrainCnn(const TrainArgs& a, const std::string& command) {
   o.command = command;
   o.validate = DetectionValidationMetrics;
   const cnn::CnnTrainSummary s = cnn::TrainCnn(o);
-  std::printf("wrote %s: %d iterations (from %d) in %.1f s\n", a.out.c_str(),
-              s.iterations, s.start_iteration, s.seconds);
+  std::printf("wrote %s: %d iterations (from %d) in %.1f s\n", a.out.c_str(), s.iterations,
+              s.start_iteration, s.seconds);
   return 0;
 }
 
@@ -169,34 +169,28 @@ int RunTrain(const TrainArgs& a, const std::string& command) {
 
 void AddDetectVerbs(CLI::App& app, VerbTable& verbs) {
   static DetectArgs d;
-  CLI::App* det =
-      app.add_subcommand("detect", "Run a bundled detector over a dataset");
+  CLI::App* det = app.add_subcommand("detect", "Run a bundled detector over a dataset");
   det->add_option("--data", d.data, "Dataset folder")->required();
-  det->add_option("--method", d.method,
-                  "bbox, maskfit, ellipse-unc, oracle-noise, ellipse-cnn")
+  det->add_option("--method", d.method, "bbox, maskfit, ellipse-unc, oracle-noise, ellipse-cnn")
       ->required();
   det->add_option("--out", d.out, "Detections file")->required();
-  det->add_option("--model", d.model,
-                  "Detector model JSON (ellipse-unc; default: bundled)");
+  det->add_option("--model", d.model, "Detector model JSON (ellipse-unc; default: bundled)");
   det->add_option("--masks", d.masks,
                   "Instance masks from an outside folder "
                   "(MASKS/SPLIT/SSSSSS/mask_visib/IIIIII_GGGGGG.png)");
-  det->add_option("--noise", d.noise,
-                  "oracle-noise: noise scale (0: exact GT)");
-  det->add_option("--seed", d.seed, "oracle-noise: 64-bit seed")
-      ->check(SeedValidator());
+  det->add_option("--noise", d.noise, "oracle-noise: noise scale (0: exact GT)");
+  det->add_option("--seed", d.seed, "oracle-noise: 64-bit seed")->check(SeedValidator());
   det->add_option("--threads", d.threads, "Worker threads (0: all cores)")
       ->check(CLI::Range(0, 1024));
   verbs[det] = [] { return RunDetect(d); };
 
   static TrainArgs t;
-  CLI::App* train = app.add_subcommand(
-      "train-detector",
-      "Train a detector's model: ellipse-unc (KL losses, paper eq. 6 and 8, "
-      "JSON) or ellipse-cnn (the CNN on RGB images, torch archive)");
+  CLI::App* train =
+      app.add_subcommand("train-detector",
+                         "Train a detector's model: ellipse-unc (KL losses, paper eq. 6 and 8, "
+                         "JSON) or ellipse-cnn (the CNN on RGB images, torch archive)");
   train->add_option("--method", t.method, "ellipse-unc (default) or ellipse-cnn");
-  train->add_option("--data", t.data, "Training dataset folder (repeatable)")
-      ->required();
+  train->add_option("--data", t.data, "Training dataset folder (repeatable)")->required();
   train->add_option("--out", t.out, "Model file")->required();
   train->add_option("--val", t.val, "ellipse-cnn: validation dataset (AP per epoch)");
   train->add_option("--resume", t.resume, "ellipse-cnn: checkpoint to resume (OUT.checkpoint)");
@@ -220,11 +214,13 @@ void AddDetectVerbs(CLI::App& app, VerbTable& verbs) {
     if (t.method == "ellipse-cnn") {
       if (!t.val.empty()) argv.insert(argv.end(), {"--val", t.val});
       for (const auto& [flag, v] :
-           std::vector<std::pair<std::string, long long>>{
-               {"--iterations", t.iterations}, {"--batch", t.batch},
-               {"--crop", t.crop}, {"--input-long", t.input_long},
-               {"--width", t.width}, {"--head", t.head},
-               {"--threads", t.threads}}) {
+           std::vector<std::pair<std::string, long long>>{{"--iterations", t.iterations},
+                                                          {"--batch", t.batch},
+                                                          {"--crop", t.crop},
+                                                          {"--input-long", t.input_long},
+                                                          {"--width", t.width},
+                                                          {"--head", t.head},
+                                                          {"--threads", t.threads}}) {
         argv.insert(argv.end(), {flag, std::to_string(v)});
       }
       char lr[32];
@@ -235,14 +231,13 @@ void AddDetectVerbs(CLI::App& app, VerbTable& verbs) {
   };
 
   static CalibrateArgs c;
-  CLI::App* cal = app.add_subcommand(
-      "calibrate-detector",
-      "Recalibrate ellipse-cnn's offset sigmas on validation datasets (a "
-      "factor per category and offset; weights unchanged)");
+  CLI::App* cal =
+      app.add_subcommand("calibrate-detector",
+                         "Recalibrate ellipse-cnn's offset sigmas on validation datasets (a "
+                         "factor per category and offset; weights unchanged)");
   cal->add_option("--method", c.method, "ellipse-cnn")->required();
   cal->add_option("--model", c.model, "Model to recalibrate (default: bundled)");
-  cal->add_option("--data", c.data,
-                  "Validation dataset folder (repeatable; never a test set)")
+  cal->add_option("--data", c.data, "Validation dataset folder (repeatable; never a test set)")
       ->required();
   cal->add_option("--out", c.out, "Recalibrated model file")->required();
   cal->add_option("--coverage", c.coverage,
@@ -251,8 +246,7 @@ void AddDetectVerbs(CLI::App& app, VerbTable& verbs) {
   cal->add_option("--threads", c.threads, "Worker threads (0: all cores)")
       ->check(CLI::Range(0, 1024));
   verbs[cal] = [] {
-    std::vector<std::string> argv = {"occbench", "calibrate-detector",
-                                     "--method", c.method};
+    std::vector<std::string> argv = {"occbench", "calibrate-detector", "--method", c.method};
     if (!c.model.empty()) argv.insert(argv.end(), {"--model", c.model});
     for (const std::string& x : c.data) argv.insert(argv.end(), {"--data", x});
     char cov[32];

@@ -42,9 +42,8 @@ int RunEstimate(const EstimateArgs& a) {
   EstimateSummary s;
   const EstimatesFile f = RunEstimator(a.data, a.detections, o, &s);
   WriteEstimates(a.out, f);
-  std::printf("%swrote %s: %s estimated %d of %d instances in %.3f s\n",
-              s.association.c_str(), a.out.c_str(), ToString(o.method),
-              s.estimated, s.tracks, s.seconds);
+  std::printf("%swrote %s: %s estimated %d of %d instances in %.3f s\n", s.association.c_str(),
+              a.out.c_str(), ToString(o.method), s.estimated, s.tracks, s.seconds);
   return 0;
 }
 
@@ -59,9 +58,8 @@ int RunSweep(const SweepArgs& a) {
   Tables3d tables;
   RunEstimateSweep(o, [&tables](const EstimateSweepStep& s) {
     std::fputs(tables
-                   .Add(s.dataset, s.input.name, s.setting.label,
-                        ToString(s.method), ScoreEstimates(s.file, s.input.scenes),
-                        s.seconds)
+                   .Add(s.dataset, s.input.name, s.setting.label, ToString(s.method),
+                        ScoreEstimates(s.file, s.input.scenes), s.seconds)
                    .c_str(),
                stderr);
   });
@@ -77,33 +75,28 @@ int RunSweep(const SweepArgs& a) {
 
 void AddEstimateVerbs(CLI::App& app, VerbTable& verbs) {
   static EstimateArgs e;
-  CLI::App* est =
-      app.add_subcommand("estimate",
-                         "Multi-view ellipsoid estimation (known cameras, "
-                         "association by inst_id, or --associate gt)");
+  CLI::App* est = app.add_subcommand("estimate",
+                                     "Multi-view ellipsoid estimation (known cameras, "
+                                     "association by inst_id, or --associate gt)");
   est->add_option("--data", e.data, "Dataset folder")->required();
   est->add_option("--detections", e.detections, "Detections file")->required();
-  est->add_option("--method", e.method,
-                  "bbox-plus, ellipse-plus, e-var, evar-kl")
-      ->required();
+  est->add_option("--method", e.method, "bbox-plus, ellipse-plus, e-var, evar-kl")->required();
   // Given, 0 is refused as any other count below 1 (0 is only the default:
   // every view); the ratio likewise must be in (0, 1].
-  auto* k = est->add_option("--views", e.views,
-                            "Keep K views spread evenly along each sequence")
+  auto* k = est->add_option("--views", e.views, "Keep K views spread evenly along each sequence")
                 ->check(CLI::Range(1, 100000));
-  auto* r = est->add_option("--view-ratio", e.view_ratio,
-                            "Keep round(R N) views spread evenly")
-                ->check(CLI::Validator(
-                    [](std::string& v) {
-                      double q = 0;
-                      try {
-                        q = std::stod(v);
-                      } catch (...) {
-                      }
-                      return q > 0 && q <= 1 ? std::string()
-                                             : "a ratio in (0, 1] expected, got " + v;
-                    },
-                    "RATIO in (0, 1]"));
+  auto* r =
+      est->add_option("--view-ratio", e.view_ratio, "Keep round(R N) views spread evenly")
+          ->check(CLI::Validator(
+              [](std::string& v) {
+                double q = 0;
+                try {
+                  q = std::stod(v);
+                } catch (...) {
+                }
+                return q > 0 && q <= 1 ? std::string() : "a ratio in (0, 1] expected, got " + v;
+              },
+              "RATIO in (0, 1]"));
   k->excludes(r);
   est->add_option("--view-seed", e.view_seed,
                   "With --views or --view-ratio: draw the kept views at random "
@@ -121,17 +114,16 @@ void AddEstimateVerbs(CLI::App& app, VerbTable& verbs) {
   verbs[est] = [] { return RunEstimate(e); };
 
   static SweepArgs s;
-  CLI::App* sw = app.add_subcommand(
-      "estimate-sweep",
-      "The four estimators over view ratios 1, 1/2, 1/4 (and K views) on one "
-      "or more datasets, printed as the paper's two 3D tables side by side");
+  CLI::App* sw =
+      app.add_subcommand("estimate-sweep",
+                         "The four estimators over view ratios 1, 1/2, 1/4 (and K views) on one "
+                         "or more datasets, printed as the paper's two 3D tables side by side");
   sw->add_option("--data", s.data, "Dataset folder (repeatable)")->required();
   sw->add_option("--detections", s.detections,
                  "Detections file per dataset (repeatable, same order)")
       ->required();
   sw->add_option("--views", s.views, "Also keep K views");
-  sw->add_option("--associate", s.associate,
-                 "gt: oracle association (as estimate --associate gt)");
+  sw->add_option("--associate", s.associate, "gt: oracle association (as estimate --associate gt)");
   sw->add_option("--threads", s.threads, "Worker threads (0: all cores)");
   sw->add_option("--out", s.out, "Folder for the estimates and tables3d.md");
   verbs[sw] = [] { return RunSweep(s); };

@@ -7,13 +7,13 @@
 
 #include "apps/occbench/launcher_options.h"
 #include "apps/occbench/verbs.h"
-#include "util/error.h"
 #include "generator/config.h"
 #include "generator/generator.h"
-#include "generator/progress.h"
 #include "generator/presets.h"
+#include "generator/progress.h"
 #include "generator/shard.h"
 #include "generator/slurm_generate.h"
+#include "util/error.h"
 
 namespace occ::app {
 namespace {

@@ -4,9 +4,9 @@
 #include <string>
 
 #include "apps/occbench/verbs.h"
-#include "util/error.h"
 #include "scenes/bundled_models.h"
 #include "scenes/mvee_report.h"
+#include "util/error.h"
 
 namespace occ::app {
 namespace {
@@ -32,8 +32,8 @@ int RunMvee(const MveeArgs& a) {
 
 void AddGeometryVerbs(CLI::App& app, VerbTable& verbs) {
   static MveeArgs mvee;
-  CLI::App* m = app.add_subcommand(
-      "mvee", "Minimum-volume enclosing ellipsoid of a mesh's vertices");
+  CLI::App* m =
+      app.add_subcommand("mvee", "Minimum-volume enclosing ellipsoid of a mesh's vertices");
   m->add_option("MESH", mvee.mesh, "Any mesh file assimp reads");
   m->add_flag("--json", mvee.json, "Print JSON");
   m->add_flag("--bundled", mvee.bundled, "The table of every bundled model");

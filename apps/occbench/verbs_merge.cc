@@ -52,23 +52,26 @@ void AddMergeVerbs(CLI::App& app, VerbTable& verbs) {
   annotate->add_option("--targets", a.targets,
                        "A test targets file (e.g. test_targets_bop19.json, relative to --bop): "
                        "only the images it lists");
-  annotate->add_option("--objects", a.objects,
-                       "Only these obj_ids' GTs (e.g. --objects 9: LM-O's duck); the others stay "
-                       "in the images, unannotated")
+  annotate
+      ->add_option("--objects", a.objects,
+                   "Only these obj_ids' GTs (e.g. --objects 9: LM-O's duck); the others stay "
+                   "in the images, unannotated")
       ->delimiter(',');
-  annotate->add_option("--pose-tolerance-mm", a.pose_tolerance_mm,
-                       "Largest disagreement of an instance's world position across images in a "
-                       "static scene")
+  annotate
+      ->add_option("--pose-tolerance-mm", a.pose_tolerance_mm,
+                   "Largest disagreement of an instance's world position across images in a "
+                   "static scene")
       ->capture_default_str();
   annotate->add_option("--threads", a.threads, "Threads (0: all cores)")->capture_default_str();
   annotate->add_flag("--force", a.force, "Replace an existing output dataset");
   verbs[annotate] = [] {
     a.progress = ProgressWanted();
     const AnnotateBopSummary s = AnnotateBop(a);
-    std::printf("annotated %s into %s: %d scenes (%d static), %d images, %d GTs, %d instances "
-                "(worst disagreement %.3f mm) in %.2f s\n",
-                a.bop.c_str(), a.out.c_str(), s.scenes, s.static_scenes, s.images, s.gts,
-                s.instances, s.worst_disagreement_mm, s.seconds);
+    std::printf(
+        "annotated %s into %s: %d scenes (%d static), %d images, %d GTs, %d instances "
+        "(worst disagreement %.3f mm) in %.2f s\n",
+        a.bop.c_str(), a.out.c_str(), s.scenes, s.static_scenes, s.images, s.gts, s.instances,
+        s.worst_disagreement_mm, s.seconds);
     std::printf("dataset: %s\n", s.dataset_hash.c_str());
     return 0;
   };

@@ -9,10 +9,8 @@ namespace occ::app {
 
 void AddPerfVerbs(CLI::App& app, VerbTable& verbs) {
   static PerfOptions perf{DefaultModelsDir(), "", 7};
-  CLI::App* p = app.add_subcommand(
-      "perf", "Perf harness: one figure per line, 'name: value unit'");
-  p->add_option("--filter", perf.filter,
-                "Run only cases whose name contains this");
+  CLI::App* p = app.add_subcommand("perf", "Perf harness: one figure per line, 'name: value unit'");
+  p->add_option("--filter", perf.filter, "Run only cases whose name contains this");
   p->add_option("--repeats", perf.repeats, "Timed runs per case (median)")
       ->check(CLI::Range(1, 1000));
   p->add_option("--models-dir", perf.models_dir, "assimp-testmodels folder");

@@ -38,8 +38,7 @@ int RunScore(const ScoreArgs& a, const std::string& command) {
   Score2dOptions o;
   if (!a.by.empty()) {
     if (a.by != "visibility") {
-      throw BadInput("", "--by",
-                     "expected 'visibility', got '" + ShortValue(a.by) + "'");
+      throw BadInput("", "--by", "expected 'visibility', got '" + ShortValue(a.by) + "'");
     }
     if (!(a.bin_width > 0 && a.bin_width <= 1)) {
       throw BadInput("", "--bin-width", "expected a width in (0, 1]");
@@ -49,8 +48,7 @@ int RunScore(const ScoreArgs& a, const std::string& command) {
       char least[32];
       std::snprintf(least, sizeof least, "%g", 1.0 / kMaxVisibilityBins);
       throw BadInput("", "--bin-width",
-                     "expected a width giving at most " +
-                         std::to_string(kMaxVisibilityBins) +
+                     "expected a width giving at most " + std::to_string(kMaxVisibilityBins) +
                          " visibility bins (a width of at least " + least +
                          "; README, Input limits)");
     }
@@ -66,21 +64,17 @@ int RunScore(const ScoreArgs& a, const std::string& command) {
 
 void AddScoreVerbs(CLI::App& app, VerbTable& verbs) {
   static ScoreArgs s;
-  CLI::App* score =
-      app.add_subcommand("score", "Score detections or estimates");
+  CLI::App* score = app.add_subcommand("score", "Score detections or estimates");
   score->add_option("--data", s.data, "Dataset folder")->required();
   score->add_option("--detections", s.detections, "Detections file");
   score->add_option("--estimates", s.estimates, "Estimates file");
   score->add_option("--by", s.by, "Breakdown (visibility)");
-  score->add_option("--bin-width", s.bin_width,
-                    "Visibility bin width (default 0.1)");
+  score->add_option("--bin-width", s.bin_width, "Visibility bin width (default 0.1)");
   score->add_option("--out", s.out, "Result file")->required();
   verbs[score] = [] {
     std::vector<std::string> argv = {"occbench", "score", "--data", s.data};
-    if (!s.detections.empty())
-      argv.insert(argv.end(), {"--detections", s.detections});
-    if (!s.estimates.empty())
-      argv.insert(argv.end(), {"--estimates", s.estimates});
+    if (!s.detections.empty()) argv.insert(argv.end(), {"--detections", s.detections});
+    if (!s.estimates.empty()) argv.insert(argv.end(), {"--estimates", s.estimates});
     if (!s.by.empty()) {
       char w[32];
       std::snprintf(w, sizeof w, "%.15g", s.bin_width);

@@ -12,8 +12,8 @@
 #include "bench/sweep.h"
 #include "bench/sweep_slurm.h"
 #include "generator/config.h"
-#include "util/error.h"
 #include "occbench/version.h"
+#include "util/error.h"
 
 namespace occ::app {
 namespace {
@@ -44,9 +44,8 @@ int RunSweepVerb(const SweepArgs& a) {
   // Every generator config the sweep will generate, before any folder is
   // made (an unknown preset or a bad override field: exit 2 now, not a
   // failed generate step later).
-  CheckSweepDatasets(config, [](const Json& j, const std::string& file) {
-    ResolveGeneratorConfig(j, file);
-  });
+  CheckSweepDatasets(
+      config, [](const Json& j, const std::string& file) { ResolveGeneratorConfig(j, file); });
   if (!a.launch.launcher.empty()) {
     if (!a.datasets.empty()) {
       throw BadInput("", "--dataset", "the Slurm launcher runs every dataset (one task each)");
@@ -70,9 +69,8 @@ int RunSweepVerb(const SweepArgs& a) {
   std::printf(
       "sweep %s: %d cells (%d rewritten, %d failed); steps: %d ran, %d "
       "unchanged, %d failed; %.1f s\nresults: %s\n",
-      config.name.c_str(), s.cells, s.cells_rerun, s.cells_failed, s.steps_run,
-      s.steps_skipped, s.steps_failed, s.seconds,
-      (std::filesystem::path(a.out) / "results").c_str());
+      config.name.c_str(), s.cells, s.cells_rerun, s.cells_failed, s.steps_run, s.steps_skipped,
+      s.steps_failed, s.seconds, (std::filesystem::path(a.out) / "results").c_str());
   for (const std::string& f : s.failed) std::printf("FAILED %s\n", f.c_str());
   return s.cells_failed > 0 ? 1 : 0;
 }
@@ -80,10 +78,9 @@ int RunSweepVerb(const SweepArgs& a) {
 int RunLeaderboardVerb(const LeaderboardArgs& a) {
   const LeaderboardTables t = WriteLeaderboard(a.results, a.out);
   std::cout << t.markdown;
-  std::printf("\nwrote %s\n",
-              std::filesystem::absolute(std::filesystem::path(a.out) / "index.html")
-                  .lexically_normal()
-                  .c_str());
+  std::printf("\nwrote %s\n", std::filesystem::absolute(std::filesystem::path(a.out) / "index.html")
+                                  .lexically_normal()
+                                  .c_str());
   return 0;
 }
 
@@ -117,10 +114,11 @@ void AddSweepVerbs(CLI::App& app, VerbTable& verbs) {
   static SweepArgs s;
   std::string names;
   for (const BundledSweep& b : BundledSweeps()) names += (names.empty() ? "" : ", ") + b.name;
-  CLI::App* sweep = app.add_subcommand(
-      "sweep",
-      "Run a grid of generate, detect, estimate and score; unchanged cells are "
-      "skipped. Bundled configs: " + names);
+  CLI::App* sweep =
+      app.add_subcommand("sweep",
+                         "Run a grid of generate, detect, estimate and score; unchanged cells are "
+                         "skipped. Bundled configs: " +
+                             names);
   sweep->add_option("--config", s.config, "Sweep config JSON, or a bundled name");
   sweep->add_option("--out", s.out, "Sweep folder (results in OUT/results)");
   sweep->add_option("--dataset", s.datasets, "Run only the cells of this dataset (repeatable)");

@@ -24,10 +24,10 @@ int RunVerify(const std::string& data, int threads) {
 void AddVerifyVerbs(CLI::App& app, VerbTable& verbs) {
   static std::string vdata;
   static int vthreads = 0;
-  CLI::App* verify = app.add_subcommand(
-      "verify",
-      "Check a dataset: manifest, JSON formats (SPEC section 3), masks "
-      "against the counts and boxes; exit 2 listing what is wrong");
+  CLI::App* verify =
+      app.add_subcommand("verify",
+                         "Check a dataset: manifest, JSON formats (SPEC section 3), masks "
+                         "against the counts and boxes; exit 2 listing what is wrong");
   verify->add_option("--data", vdata, "Dataset folder")->required();
   verify->add_option("--threads", vthreads, "Worker threads (0: all cores)")
       ->check(CLI::Range(0, 1024));

@@ -33,8 +33,7 @@ struct CnnApi {
   int version;
   std::array<size_t, 8> sizes;
   bool (*has_default_model)();
-  DetectionsFile (*run_detector)(const std::filesystem::path& dir,
-                                 const CnnDetectOptions& options,
+  DetectionsFile (*run_detector)(const std::filesystem::path& dir, const CnnDetectOptions& options,
                                  CnnDetectSummary* summary);
   CnnTrainSummary (*train)(const CnnTrainOptions& options);
   CnnCalibrateSummary (*calibrate)(const CnnCalibrateOptions& options);

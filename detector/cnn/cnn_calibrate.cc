@@ -30,15 +30,13 @@ CnnCalibrateSummary CalibrateCnn(const CnnCalibrateOptions& o) {
     sets.emplace_back(dir, DetectDataset(net, dir, d, &images));
     summary.images += images;
     summary.detections += static_cast<int>(sets.back().second.size());
-    data.push_back({{"path", dir.filename().string()},
-                    {"dataset", DatasetHash(dir)},
-                    {"images", images}});
+    data.push_back(
+        {{"path", dir.filename().string()}, {"dataset", DatasetHash(dir)}, {"images", images}});
   }
   Json calibration = o.fit(sets, o.coverage);
   calibration["data"] = data;
   calibration["command"] = o.command;
-  net->config.sigma_scale =
-      ParseSigmaScale(calibration, net->config.categories, o.out.string());
+  net->config.sigma_scale = ParseSigmaScale(calibration, net->config.categories, o.out.string());
   net->config.calibration = calibration;
   WriteCnnModel(o.out, net);
   summary.calibration = calibration;

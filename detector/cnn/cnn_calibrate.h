@@ -21,12 +21,12 @@
 namespace occ::cnn {
 
 struct CnnCalibrateOptions {
-  std::filesystem::path model;  // empty: the bundled default
+  std::filesystem::path model;              // empty: the bundled default
   std::vector<std::filesystem::path> data;  // validation datasets
   std::filesystem::path out;                // the recalibrated model file
-  double coverage = 0.6827;  // a Gaussian's share within one sigma
-  int threads = 0;           // 0: all cores
-  std::string command;       // recorded in the model
+  double coverage = 0.6827;                 // a Gaussian's share within one sigma
+  int threads = 0;                          // 0: all cores
+  std::string command;                      // recorded in the model
   // The fit (bench/calibration.h, FitSigmaScales), given by the caller
   // (scoring lives in bench/): {"sigma_scale": {category: [6]}, ...}.
   std::function<Json(

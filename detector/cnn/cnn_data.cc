@@ -7,8 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
-#include <set>
 #include <opencv2/imgproc.hpp>
+#include <set>
 
 #include "dataset/estimates_file.h"
 #include "dataset/layout.h"
@@ -58,8 +58,7 @@ std::vector<PixelRun> Runs(const ImageGray8& mask) {
 
 // The integer t in [0, n - 1] for which lo <= a + b t <= hi (t_min > t_max
 // when none).
-void Clip(double a, double b, double lo, double hi, double* t_min,
-          double* t_max) {
+void Clip(double a, double b, double lo, double hi, double* t_min, double* t_max) {
   if (std::abs(b) < 1e-12) {
     if (a < lo || a > hi) *t_max = -1, *t_min = 1;
     return;
@@ -100,8 +99,7 @@ Ellipse TransformEllipse(const Ellipse& e, const Affine& m) {
 }
 
 TrainSet LoadTrainSet(const std::filesystem::path& dir, int input_long,
-                      std::vector<std::string>* categories, bool add_missing,
-                      int threads) {
+                      std::vector<std::string>* categories, bool add_missing, int threads) {
   TrainSet set;
   set.dir = dir;
   set.hash = DatasetHash(dir);
@@ -112,10 +110,8 @@ TrainSet LoadTrainSet(const std::filesystem::path& dir, int input_long,
     auto it = std::find(categories->begin(), categories->end(), info.category);
     if (it == categories->end()) {
       if (!add_missing) {
-        throw BadInput(info_path.string(),
-                       std::to_string(obj_id) + ".category",
-                       "category '" + info.category +
-                           "' is not one the model was trained on");
+        throw BadInput(info_path.string(), std::to_string(obj_id) + ".category",
+                       "category '" + info.category + "' is not one the model was trained on");
       }
       categories->push_back(info.category);
       it = categories->end() - 1;
@@ -129,8 +125,7 @@ TrainSet LoadTrainSet(const std::filesystem::path& dir, int input_long,
   };
   std::vector<Ref> refs;
   for (const auto& [scene_id, scene_dir] : ListScenes(dir)) {
-    auto scene =
-        std::make_shared<SceneAnnotations>(ReadSceneAnnotations(scene_dir));
+    auto scene = std::make_shared<SceneAnnotations>(ReadSceneAnnotations(scene_dir));
     for (const auto& [im_id, cam] : scene->camera) {
       refs.push_back({scene_dir, scene, scene_id, im_id});
     }
@@ -138,8 +133,8 @@ TrainSet LoadTrainSet(const std::filesystem::path& dir, int input_long,
   set.images.resize(refs.size());
   std::unique_ptr<tbb::global_control> control;
   if (threads > 0) {
-    control = std::make_unique<tbb::global_control>(
-        tbb::global_control::max_allowed_parallelism, threads);
+    control = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                    threads);
   }
   tbb::parallel_for(size_t(0), refs.size(), [&](size_t i) {
     const Ref& r = refs[i];
@@ -152,12 +147,10 @@ TrainSet LoadTrainSet(const std::filesystem::path& dir, int input_long,
     im.f = BaseScale(rgb.width, rgb.height, input_long);
     im.canvas_w = std::max(1, int(std::lround(rgb.width * im.f)));
     im.canvas_h = std::max(1, int(std::lround(rgb.height * im.f)));
-    const cv::Mat src(rgb.height, rgb.width, CV_8UC3,
-                      const_cast<uint8_t*>(rgb.data.data()));
+    const cv::Mat src(rgb.height, rgb.width, CV_8UC3, const_cast<uint8_t*>(rgb.data.data()));
     im.rgb.assign(size_t(3) * im.canvas_w * im.canvas_h, 0);
     cv::Mat dst(im.canvas_h, im.canvas_w, CV_8UC3, im.rgb.data());
-    cv::resize(src, dst, dst.size(), 0, 0,
-               im.f < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    cv::resize(src, dst, dst.size(), 0, 0, im.f < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
     const auto& gts = r.scene->gt.at(r.im_id);
     const auto& ells = r.scene->gt_ellipse.at(r.im_id);
     const auto& infos = r.scene->gt_info.at(r.im_id);
@@ -166,12 +159,10 @@ TrainSet LoadTrainSet(const std::filesystem::path& dir, int input_long,
       const auto cat = category_of.find(gts[g].obj_id);
       if (cat == category_of.end()) {
         throw BadInput(info_path.string(), std::to_string(gts[g].obj_id),
-                       "obj_id of scene " + std::to_string(r.scene_id) +
-                           " image " + std::to_string(r.im_id) +
-                           " has no entry");
+                       "obj_id of scene " + std::to_string(r.scene_id) + " image " +
+                           std::to_string(r.im_id) + " has no entry");
       }
-      const std::filesystem::path mp =
-          MaskVisibPath(r.scene_dir, r.im_id, static_cast<int>(g));
+      const std::filesystem::path mp = MaskVisibPath(r.scene_dir, r.im_id, static_cast<int>(g));
       const ImageGray8 mask = ReadPngGray8(mp);
       if (mask.width != im.width || mask.height != im.height) {
         throw BadInput(mp.string(), "", "mask size differs from the image's");
@@ -193,8 +184,7 @@ TrainSet LoadTrainSet(const std::filesystem::path& dir, int input_long,
   return set;
 }
 
-Affine CropMap(const TrainImage& im, const Augment& a, int crop_w,
-               int crop_h) {
+Affine CropMap(const TrainImage& im, const Augment& a, int crop_w, int crop_h) {
   // Canvas -> crop: move a.centre to the origin, flip, scale and rotate
   // about it, then put it mid-crop.
   Affine to_origin;
@@ -211,8 +201,7 @@ Affine CropMap(const TrainImage& im, const Augment& a, int crop_w,
   return Compose(to_crop, Compose(lin, Compose(to_origin, BaseMap(im))));
 }
 
-std::vector<Label> TransformLabels(const TrainImage& im, const Affine& m,
-                                   int crop_w, int crop_h) {
+std::vector<Label> TransformLabels(const TrainImage& im, const Affine& m, int crop_w, int crop_h) {
   std::vector<Label> out;
   const double lo = -0.5, hi_x = crop_w - 0.5, hi_y = crop_h - 0.5;
   for (const TrainObject& o : im.objects) {
@@ -247,17 +236,15 @@ std::vector<Label> TransformLabels(const TrainImage& im, const Affine& m,
   return out;
 }
 
-std::vector<uint8_t> WarpCrop(const TrainImage& im, const Affine& m,
-                              int crop_w, int crop_h) {
+std::vector<uint8_t> WarpCrop(const TrainImage& im, const Affine& m, int crop_w, int crop_h) {
   const Affine c2c = Compose(m, Inverse(BaseMap(im)));  // canvas -> crop
-  cv::Mat M = (cv::Mat_<double>(2, 3) << c2c.L(0, 0), c2c.L(0, 1), c2c.t(0),
-               c2c.L(1, 0), c2c.L(1, 1), c2c.t(1));
-  const cv::Mat src(im.canvas_h, im.canvas_w, CV_8UC3,
-                    const_cast<uint8_t*>(im.rgb.data()));
+  cv::Mat M = (cv::Mat_<double>(2, 3) << c2c.L(0, 0), c2c.L(0, 1), c2c.t(0), c2c.L(1, 0),
+               c2c.L(1, 1), c2c.t(1));
+  const cv::Mat src(im.canvas_h, im.canvas_w, CV_8UC3, const_cast<uint8_t*>(im.rgb.data()));
   std::vector<uint8_t> out(size_t(3) * crop_w * crop_h);
   cv::Mat dst(crop_h, crop_w, CV_8UC3, out.data());
-  cv::warpAffine(src, dst, M, dst.size(), cv::INTER_LINEAR,
-                 cv::BORDER_CONSTANT, cv::Scalar(128, 128, 128));
+  cv::warpAffine(src, dst, M, dst.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+                 cv::Scalar(128, 128, 128));
   return out;
 }
 

@@ -25,8 +25,8 @@ struct PixelRun {
 };
 
 struct TrainObject {
-  int category = 0;           // index into the model's categories
-  Ellipse ellipse;            // dataset pixels
+  int category = 0;               // index into the model's categories
+  Ellipse ellipse;                // dataset pixels
   std::vector<PixelRun> visible;  // mask_visib, dataset pixels
 };
 
@@ -35,7 +35,7 @@ struct TrainImage {
   int width = 0, height = 0;  // dataset pixels
   double f = 1;               // base scale: canvas x = f x + (f - 1) / 2
   int canvas_w = 0, canvas_h = 0;
-  std::vector<uint8_t> rgb;   // base canvas, 3 * canvas_w * canvas_h
+  std::vector<uint8_t> rgb;  // base canvas, 3 * canvas_w * canvas_h
   std::vector<TrainObject> objects;
 };
 
@@ -59,16 +59,13 @@ double BaseScale(int width, int height, int input_long);
 // "category"; a category not in the list is BadInput naming models_info.json
 // (unless add_missing, which appends it).
 TrainSet LoadTrainSet(const std::filesystem::path& dir, int input_long,
-                      std::vector<std::string>* categories, bool add_missing,
-                      int threads);
+                      std::vector<std::string>* categories, bool add_missing, int threads);
 
 // An affine map of canvas pixel centres: p' = L p + t.
 struct Affine {
   Eigen::Matrix2d L = Eigen::Matrix2d::Identity();
   Eigen::Vector2d t = Eigen::Vector2d::Zero();
-  Eigen::Vector2d operator()(const Eigen::Vector2d& p) const {
-    return L * p + t;
-  }
+  Eigen::Vector2d operator()(const Eigen::Vector2d& p) const { return L * p + t; }
 };
 Affine Compose(const Affine& second, const Affine& first);
 
@@ -91,15 +88,13 @@ Affine CropMap(const TrainImage& im, const Augment& a, int crop_w, int crop_h);
 
 // Labels of an image under a dataset-to-crop map: objects with no visible
 // pixel centre inside the crop are dropped.
-std::vector<Label> TransformLabels(const TrainImage& im, const Affine& m,
-                                   int crop_w, int crop_h);
+std::vector<Label> TransformLabels(const TrainImage& im, const Affine& m, int crop_w, int crop_h);
 
 // The exact image of an ellipse under an affine map (canonical).
 Ellipse TransformEllipse(const Ellipse& e, const Affine& m);
 
 // The crop's pixels (RGB, 3 * crop_w * crop_h) through the base-canvas part
 // of the map (bilinear; outside the image: mid grey).
-std::vector<uint8_t> WarpCrop(const TrainImage& im, const Affine& m,
-                              int crop_w, int crop_h);
+std::vector<uint8_t> WarpCrop(const TrainImage& im, const Affine& m, int crop_w, int crop_h);
 
 }  // namespace occ::cnn

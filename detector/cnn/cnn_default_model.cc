@@ -14,7 +14,8 @@ asm(".section .rodata\n"
     ".balign 64\n"
     ".global occ_cnn_default_model_begin\n"
     "occ_cnn_default_model_begin:\n"
-    ".incbin \"" OCC_CNN_DEFAULT_MODEL "\"\n"
+    ".incbin \"" OCC_CNN_DEFAULT_MODEL
+    "\"\n"
     ".global occ_cnn_default_model_end\n"
     "occ_cnn_default_model_end:\n"
     ".previous\n");
@@ -32,8 +33,7 @@ bool HasDefaultCnnModel() {
 
 EllipseNet DefaultCnnModel() {
 #ifdef OCC_CNN_DEFAULT_MODEL
-  const std::string bytes(occ_cnn_default_model_begin,
-                          occ_cnn_default_model_end);
+  const std::string bytes(occ_cnn_default_model_begin, occ_cnn_default_model_end);
   return LoadCnnModelBytes(bytes, "bundled ellipse-cnn model");
 #else
   throw BadInput("", "--model",

@@ -1,22 +1,22 @@
-#include "detector/cnn/cnn_infer.h"
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <opencv2/imgproc.hpp>
 #include <set>
 #include <thread>
-#include <opencv2/imgproc.hpp>
-#include <tbb/global_control.h>
-#include <tbb/parallel_for.h>
 
 #include "dataset/estimates_file.h"
 #include "dataset/layout.h"
 #include "dataset/manifest.h"
 #include "dataset/models.h"
 #include "detector/cnn/cnn_data.h"
-#include "util/error.h"
+#include "detector/cnn/cnn_infer.h"
 #include "geometry/iou.h"
+#include "util/error.h"
 
 namespace occ::cnn {
 namespace {
@@ -31,15 +31,12 @@ Ellipse Unmap(const Ellipse& e, double fx, double fy) {
 
 std::vector<Detection> Suppress(std::vector<Detection> dets, double nms_iou) {
   std::stable_sort(dets.begin(), dets.end(),
-                   [](const Detection& a, const Detection& b) {
-                     return a.score > b.score;
-                   });
+                   [](const Detection& a, const Detection& b) { return a.score > b.score; });
   std::vector<Detection> kept;
   for (const Detection& d : dets) {
     bool dup = false;
     for (const Detection& k : kept) {
-      if (k.category == d.category &&
-          EllipseIoU(*k.ellipse, *d.ellipse) > nms_iou) {
+      if (k.category == d.category && EllipseIoU(*k.ellipse, *d.ellipse) > nms_iou) {
         dup = true;
         break;
       }
@@ -51,16 +48,13 @@ std::vector<Detection> Suppress(std::vector<Detection> dets, double nms_iou) {
 
 }  // namespace
 
-torch::Tensor InputTensor(const ImageRgb8& rgb, int input_long, int* canvas_w,
-                          int* canvas_h) {
+torch::Tensor InputTensor(const ImageRgb8& rgb, int input_long, int* canvas_w, int* canvas_h) {
   const double f = BaseScale(rgb.width, rgb.height, input_long);
   const int cw = std::max(1, int(std::lround(rgb.width * f)));
   const int ch = std::max(1, int(std::lround(rgb.height * f)));
-  const cv::Mat src(rgb.height, rgb.width, CV_8UC3,
-                    const_cast<uint8_t*>(rgb.data.data()));
+  const cv::Mat src(rgb.height, rgb.width, CV_8UC3, const_cast<uint8_t*>(rgb.data.data()));
   cv::Mat dst;
-  cv::resize(src, dst, cv::Size(cw, ch), 0, 0,
-             f < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+  cv::resize(src, dst, cv::Size(cw, ch), 0, 0, f < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
   const int pw = (cw + 31) / 32 * 32, ph = (ch + 31) / 32 * 32;
   torch::Tensor t = torch::zeros({1, 3, ph, pw});
   auto acc = t.accessor<float, 4>();
@@ -75,10 +69,8 @@ torch::Tensor InputTensor(const ImageRgb8& rgb, int input_long, int* canvas_w,
   return t;
 }
 
-std::vector<Detection> DetectImage(EllipseNet& net, const ImageRgb8& rgb,
-                                   int scene_id, int im_id,
-                                   const CnnDetectOptions& o,
-                                   const std::vector<bool>* allowed) {
+std::vector<Detection> DetectImage(EllipseNet& net, const ImageRgb8& rgb, int scene_id, int im_id,
+                                   const CnnDetectOptions& o, const std::vector<bool>* allowed) {
   int cw = 0, ch = 0;
   const torch::Tensor x = InputTensor(rgb, net->config.input_long, &cw, &ch);
   CnnOutput out;
@@ -93,8 +85,7 @@ std::vector<Detection> DetectImage(EllipseNet& net, const ImageRgb8& rgb,
     for (size_t c = 0; c < allowed->size(); ++c) m[0][c][0][0] = (*allowed)[c] ? 1.f : 0.f;
     heat = heat * m;
   }
-  const torch::Tensor peaks =
-      torch::max_pool2d(heat, {3, 3}, {1, 1}, {1, 1});
+  const torch::Tensor peaks = torch::max_pool2d(heat, {3, 3}, {1, 1}, {1, 1});
   const torch::Tensor keep = heat.eq(peaks).to(heat.dtype()) * heat;
   const int64_t C = heat.size(1), H = heat.size(2), W = heat.size(3);
   const int64_t k = std::min<int64_t>(o.max_dets, C * H * W);
@@ -123,8 +114,7 @@ std::vector<Detection> DetectImage(EllipseNet& net, const ImageRgb8& rgb,
       delta[j] = r[kRegDelta + j][gy][gx];
       sigma[j] = std::exp(0.5 * std::clamp<double>(r[kRegAlpha + j][gy][gx], -30, 30));
     }
-    const Square q_canvas =
-        SquareFromBox(Eigen::Vector4d(cx - w / 2, cy - h / 2, w, h));
+    const Square q_canvas = SquareFromBox(Eigen::Vector4d(cx - w / 2, cy - h / 2, w, h));
     const std::optional<Ellipse> e = EllipseFromOffsets(delta, q_canvas);
     if (!e) continue;
     Detection d;
@@ -146,15 +136,13 @@ std::vector<Detection> DetectImage(EllipseNet& net, const ImageRgb8& rgb,
       }
     }
     d.sigma = sigma;
-    d.sigma_obs = std::exp(
-        0.5 * std::clamp<double>(r[kRegAlphaD][gy][gx], -30, 30));
+    d.sigma_obs = std::exp(0.5 * std::clamp<double>(r[kRegAlphaD][gy][gx], -30, 30));
     dets.push_back(d);
   }
   return Suppress(std::move(dets), o.nms_iou);
 }
 
-std::vector<bool> DatasetCategories(const EllipseNet& net,
-                                    const std::filesystem::path& dir,
+std::vector<bool> DatasetCategories(const EllipseNet& net, const std::filesystem::path& dir,
                                     std::vector<std::string>* unknown) {
   const ModelCategories cats = ReadModelCategories(dir);
   std::set<std::string> names;
@@ -175,13 +163,13 @@ std::vector<bool> DatasetCategories(const EllipseNet& net,
     for (const std::string& c : mine) list += (list.empty() ? "" : ", ") + c;
     throw BadInput(ModelsInfoPath(dir).string(), "category",
                    "none of the dataset's categories is one the ellipse-cnn "
-                   "model detects (" + list + ")");
+                   "model detects (" +
+                       list + ")");
   }
   return allowed;
 }
 
-std::vector<Detection> DetectDataset(EllipseNet& net,
-                                     const std::filesystem::path& dir,
+std::vector<Detection> DetectDataset(EllipseNet& net, const std::filesystem::path& dir,
                                      const CnnDetectOptions& o, int* images,
                                      std::vector<std::string>* unknown) {
   std::vector<std::string> missing;
@@ -211,16 +199,13 @@ std::vector<Detection> DetectDataset(EllipseNet& net,
   // count (every image is computed the same way whatever runs beside it).
   std::vector<std::vector<Detection>> per(items.size());
   std::vector<std::exception_ptr> errors(items.size());
-  const int threads = o.threads > 0
-                          ? o.threads
-                          : static_cast<int>(std::thread::hardware_concurrency());
-  tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
-                            std::max(1, threads));
+  const int threads =
+      o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::max(1, threads));
   tbb::parallel_for(size_t(0), items.size(), [&](size_t i) {
     try {
       const ImageRgb8 rgb = ReadPngRgb8(items[i].rgb);
-      per[i] = DetectImage(net, rgb, items[i].scene_id, items[i].im_id, o,
-                           &allowed);
+      per[i] = DetectImage(net, rgb, items[i].scene_id, items[i].im_id, o, &allowed);
     } catch (...) {
       errors[i] = std::current_exception();
     }
@@ -235,8 +220,7 @@ std::vector<Detection> DetectDataset(EllipseNet& net,
   return all;
 }
 
-DetectionsFile RunCnnDetector(const std::filesystem::path& dir,
-                              const CnnDetectOptions& o,
+DetectionsFile RunCnnDetector(const std::filesystem::path& dir, const CnnDetectOptions& o,
                               CnnDetectSummary* summary) {
   if (!(o.min_score >= 0 && o.min_score < 1)) {
     throw BadInput("", "--min-score", "expected a score in [0, 1)");
@@ -266,9 +250,7 @@ DetectionsFile RunCnnDetector(const std::filesystem::path& dir,
   if (summary) {
     summary->images = images;
     summary->detections = static_cast<int>(f.detections.size());
-    summary->seconds = std::chrono::duration<double>(
-                           std::chrono::steady_clock::now() - t0)
-                           .count();
+    summary->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   return f;
 }

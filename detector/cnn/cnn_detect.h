@@ -41,8 +41,7 @@ bool HasDefaultCnnModel();
 
 // Every image of a dataset, in (scene, image) order. BadInput for a dataset
 // without rgb/ images, an unreadable model or bad options.
-DetectionsFile RunCnnDetector(const std::filesystem::path& dir,
-                              const CnnDetectOptions& options,
+DetectionsFile RunCnnDetector(const std::filesystem::path& dir, const CnnDetectOptions& options,
                               CnnDetectSummary* summary = nullptr);
 
 }  // namespace occ::cnn

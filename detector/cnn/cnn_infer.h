@@ -14,13 +14,11 @@ namespace occ::cnn {
 
 // The network's input for an image: [1, 3, H', W'] (see cnn_net.h), and the
 // canvas size before padding.
-torch::Tensor InputTensor(const ImageRgb8& rgb, int input_long, int* canvas_w,
-                          int* canvas_h);
+torch::Tensor InputTensor(const ImageRgb8& rgb, int input_long, int* canvas_w, int* canvas_h);
 
 // Detections of one image (dataset pixels), in descending score; only of
 // the categories c with allowed[c] when allowed is given.
-std::vector<Detection> DetectImage(EllipseNet& net, const ImageRgb8& rgb,
-                                   int scene_id, int im_id,
+std::vector<Detection> DetectImage(EllipseNet& net, const ImageRgb8& rgb, int scene_id, int im_id,
                                    const CnnDetectOptions& options,
                                    const std::vector<bool>* allowed = nullptr);
 
@@ -28,16 +26,13 @@ std::vector<Detection> DetectImage(EllipseNet& net, const ImageRgb8& rgb,
 // trained on duck, cup and fruit reports only cups on a set of cups). The
 // dataset's categories the model does not know go to *unknown. BadInput
 // naming models_info.json when the two share none.
-std::vector<bool> DatasetCategories(const EllipseNet& net,
-                                    const std::filesystem::path& dir,
+std::vector<bool> DatasetCategories(const EllipseNet& net, const std::filesystem::path& dir,
                                     std::vector<std::string>* unknown);
 
 // The same on a loaded network (training's validation); *unknown gets the
 // dataset's categories the model does not detect (DatasetCategories).
-std::vector<Detection> DetectDataset(EllipseNet& net,
-                                     const std::filesystem::path& dir,
-                                     const CnnDetectOptions& options,
-                                     int* images = nullptr,
+std::vector<Detection> DetectDataset(EllipseNet& net, const std::filesystem::path& dir,
+                                     const CnnDetectOptions& options, int* images = nullptr,
                                      std::vector<std::string>* unknown = nullptr);
 
 }  // namespace occ::cnn

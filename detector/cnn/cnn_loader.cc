@@ -18,8 +18,7 @@ const CnnApi& Api() {
     std::string error;
     void* handle = OpenModule(OCC_CNN_MODULE_FILE, OCC_CNN_MODULE, &error);
     if (!handle) {
-      throw BadInput(OCC_CNN_MODULE_FILE, "",
-                     "ellipse-cnn needs its module (libtorch): " + error);
+      throw BadInput(OCC_CNN_MODULE_FILE, "", "ellipse-cnn needs its module (libtorch): " + error);
     }
     using Entry = const CnnApi* (*)();
     const auto entry = reinterpret_cast<Entry>(dlsym(handle, "occ_cnn_api"));
@@ -39,15 +38,12 @@ const CnnApi& Api() {
 
 bool HasDefaultCnnModel() { return Api().has_default_model(); }
 
-DetectionsFile RunCnnDetector(const std::filesystem::path& dir,
-                              const CnnDetectOptions& options,
+DetectionsFile RunCnnDetector(const std::filesystem::path& dir, const CnnDetectOptions& options,
                               CnnDetectSummary* summary) {
   return Api().run_detector(dir, options, summary);
 }
 
-CnnTrainSummary TrainCnn(const CnnTrainOptions& options) {
-  return Api().train(options);
-}
+CnnTrainSummary TrainCnn(const CnnTrainOptions& options) { return Api().train(options); }
 
 CnnCalibrateSummary CalibrateCnn(const CnnCalibrateOptions& options) {
   return Api().calibrate(options);

@@ -17,8 +17,7 @@ struct Normalised {
 // Eq. 4 from offsets.
 Normalised FromOffsets(const torch::Tensor& d, double s_min) {
   const torch::Tensor s = (2 * torch::exp(d.select(-1, 5)) - 1).clamp_min(s_min);
-  return {d.select(-1, 0) / s, d.select(-1, 1) / s,
-          0.5 * torch::exp(d.select(-1, 2)) / s,
+  return {d.select(-1, 0) / s, d.select(-1, 1) / s, 0.5 * torch::exp(d.select(-1, 2)) / s,
           0.5 * torch::exp(d.select(-1, 3)) / s, kPi * d.select(-1, 4)};
 }
 
@@ -31,8 +30,7 @@ torch::Tensor FocalLoss(const torch::Tensor& logits, const torch::Tensor& target
   torch::Tensor neg = 1 - pos;
   if (channels.defined()) neg = neg * channels.unsqueeze(-1).unsqueeze(-1);
   const torch::Tensor pos_loss = torch::log(p) * (1 - p).pow(2) * pos;
-  const torch::Tensor neg_loss =
-      torch::log(1 - p) * p.pow(2) * (1 - target).pow(4) * neg;
+  const torch::Tensor neg_loss = torch::log(1 - p) * p.pow(2) * (1 - target).pow(4) * neg;
   const torch::Tensor n = pos.sum().clamp_min(1);
   return -(pos_loss.sum() + neg_loss.sum()) / n;
 }
@@ -40,25 +38,22 @@ torch::Tensor FocalLoss(const torch::Tensor& logits, const torch::Tensor& target
 torch::Tensor RectifiedThetaDiff(const torch::Tensor& g, const torch::Tensor& p) {
   const torch::Tensor phi = kPi * (g - p);
   const torch::Tensor s = torch::sin(phi), c = torch::cos(phi);
-  const torch::Tensor r =
-      torch::where(c >= 0, torch::atan2(s, c), torch::atan2(-s, -c));
+  const torch::Tensor r = torch::where(c >= 0, torch::atan2(s, c), torch::atan2(-s, -c));
   return r / kPi;
 }
 
 torch::Tensor OffsetDiff(const torch::Tensor& gt, const torch::Tensor& pred) {
   torch::Tensor diff = gt - pred;
-  const torch::Tensor t =
-      RectifiedThetaDiff(gt.select(-1, 4), pred.select(-1, 4));
-  return torch::cat({diff.narrow(-1, 0, 4), t.unsqueeze(-1), diff.narrow(-1, 5, 1)},
-                    -1);
+  const torch::Tensor t = RectifiedThetaDiff(gt.select(-1, 4), pred.select(-1, 4));
+  return torch::cat({diff.narrow(-1, 0, 4), t.unsqueeze(-1), diff.narrow(-1, 5, 1)}, -1);
 }
 
 torch::Tensor OffsetKLLoss(const torch::Tensor& diff, const torch::Tensor& alpha) {
   return torch::exp(-alpha) * SmoothL1(diff) + 0.5 * alpha;
 }
 
-torch::Tensor NormalisedDivergence(const torch::Tensor& gt,
-                                   const torch::Tensor& pred, double s_min) {
+torch::Tensor NormalisedDivergence(const torch::Tensor& gt, const torch::Tensor& pred,
+                                   double s_min) {
   const Normalised g = FromOffsets(gt, s_min), p = FromOffsets(pred, s_min);
   // Sigma_p^-1 = T_p diag(1/a^2, 1/b^2) T_p^T, Sigma_g = T_g diag(a^2, b^2) T_g^T.
   const torch::Tensor cp = torch::cos(p.theta), sp = torch::sin(p.theta);
@@ -79,8 +74,7 @@ torch::Tensor NormalisedDivergence(const torch::Tensor& gt,
   return 0.5 * trace + 0.5 * maha - 1 + 0.5 * logdet;
 }
 
-torch::Tensor ObservationLoss(const torch::Tensor& divergence,
-                              const torch::Tensor& alpha_d) {
+torch::Tensor ObservationLoss(const torch::Tensor& divergence, const torch::Tensor& alpha_d) {
   return torch::exp(-alpha_d) * SmoothL1(divergence) + 0.5 * alpha_d;
 }
 

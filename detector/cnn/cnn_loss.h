@@ -28,12 +28,10 @@ torch::Tensor OffsetKLLoss(const torch::Tensor& diff, const torch::Tensor& alpha
 // Eq. 4 then eq. 8: D_KL(N_g || N_p) of the ellipses normalised by Q, from
 // GT and predicted offsets ([..., 6] -> [...]). s' = 2 exp(ds) - 1 is
 // clamped to at least s_min so that the loss stays finite.
-torch::Tensor NormalisedDivergence(const torch::Tensor& gt,
-                                   const torch::Tensor& pred,
+torch::Tensor NormalisedDivergence(const torch::Tensor& gt, const torch::Tensor& pred,
                                    double s_min = 0.05);
 
 // Eq. 9: exp(-alpha_d) smoothL1(d) + alpha_d / 2.
-torch::Tensor ObservationLoss(const torch::Tensor& divergence,
-                              const torch::Tensor& alpha_d);
+torch::Tensor ObservationLoss(const torch::Tensor& divergence, const torch::Tensor& alpha_d);
 
 }  // namespace occ::cnn

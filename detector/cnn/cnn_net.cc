@@ -15,8 +15,7 @@ namespace nn = torch::nn;
 
 nn::Sequential ConvBnRelu(int in, int out, int stride) {
   return nn::Sequential(
-      nn::Conv2d(nn::Conv2dOptions(in, out, 3).stride(stride).padding(1).bias(
-          false)),
+      nn::Conv2d(nn::Conv2dOptions(in, out, 3).stride(stride).padding(1).bias(false)),
       nn::BatchNorm2d(out), nn::ReLU(nn::ReLUOptions(true)));
 }
 
@@ -27,9 +26,8 @@ nn::Sequential Stage(int in, int out) {
 }
 
 nn::Sequential Head(int in, int mid, int out, double bias) {
-  nn::Sequential h(
-      nn::Conv2d(nn::Conv2dOptions(in, mid, 3).padding(1)),
-      nn::ReLU(nn::ReLUOptions(true)), nn::Conv2d(nn::Conv2dOptions(mid, out, 1)));
+  nn::Sequential h(nn::Conv2d(nn::Conv2dOptions(in, mid, 3).padding(1)),
+                   nn::ReLU(nn::ReLUOptions(true)), nn::Conv2d(nn::Conv2dOptions(mid, out, 1)));
   auto last = h->ptr<nn::Conv2dImpl>(2);
   torch::NoGradGuard g;
   last->bias.fill_(bias);
@@ -47,17 +45,15 @@ torch::Tensor Up(const torch::Tensor& x, const torch::Tensor& like) {
 }  // namespace
 
 Json CnnConfigToJson(const CnnConfig& c) {
-  Json j = {{"arch", c.arch},       {"input_long", c.input_long},
-            {"width", c.width},     {"head", c.head},
-            {"stride", kStride},    {"categories", c.categories},
+  Json j = {{"arch", c.arch},        {"input_long", c.input_long}, {"width", c.width},
+            {"head", c.head},        {"stride", kStride},          {"categories", c.categories},
             {"training", c.training}};
   if (!c.calibration.is_null()) j["calibration"] = c.calibration;
   return j;
 }
 
 std::map<std::string, std::array<double, 6>> ParseSigmaScale(
-    const Json& calibration, const std::vector<std::string>& categories,
-    const std::string& file) {
+    const Json& calibration, const std::vector<std::string>& categories, const std::string& file) {
   std::map<std::string, std::array<double, 6>> out;
   if (calibration.is_null()) return out;
   const char* field = "config.calibration.sigma_scale";
@@ -67,8 +63,7 @@ std::map<std::string, std::array<double, 6>> ParseSigmaScale(
   }
   for (const auto& [category, v] : calibration.at("sigma_scale").items()) {
     const std::string f = std::string(field) + "." + category.substr(0, 80);
-    if (std::find(categories.begin(), categories.end(), category) ==
-        categories.end()) {
+    if (std::find(categories.begin(), categories.end(), category) == categories.end()) {
       throw BadInput(file, f, "not one of the model's categories");
     }
     if (!v.is_array() || v.size() != 6) {
@@ -76,8 +71,8 @@ std::map<std::string, std::array<double, 6>> ParseSigmaScale(
     }
     std::array<double, 6> s;
     for (int k = 0; k < 6; ++k) {
-      if (!v[k].is_number() || !(v[k].get<double>() > 0) ||
-          !std::isfinite(v[k].get<double>()) || v[k].get<double>() > 1e6) {
+      if (!v[k].is_number() || !(v[k].get<double>() > 0) || !std::isfinite(v[k].get<double>()) ||
+          v[k].get<double>() > 1e6) {
         throw BadInput(file, f, "expected factors in (0, 1e6]");
       }
       s[k] = v[k].get<double>();
@@ -97,32 +92,29 @@ CnnConfig CnnConfigFromJson(const Json& j, const std::string& file) {
   };
   auto integer = [&](const char* key, int lo, int hi) {
     const Json& v = get(key);
-    if (!v.is_number_integer() || v.get<int64_t>() < lo ||
-        v.get<int64_t>() > hi) {
-      throw BadInput(file, std::string("config.") + key,
-                     "expected an integer in [" + std::to_string(lo) + ", " +
-                         std::to_string(hi) + "]");
+    if (!v.is_number_integer() || v.get<int64_t>() < lo || v.get<int64_t>() > hi) {
+      throw BadInput(
+          file, std::string("config.") + key,
+          "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     }
     return v.get<int>();
   };
   const Json& arch = get("arch");
   if (!arch.is_string() || arch.get<std::string>() != kCnnArch) {
     throw BadInput(file, "config.arch",
-                   std::string("expected architecture '") + kCnnArch +
-                       "', found " + arch.dump().substr(0, 80) +
+                   std::string("expected architecture '") + kCnnArch + "', found " +
+                       arch.dump().substr(0, 80) +
                        " (a model of another occbench version: retrain it)");
   }
   c.input_long = integer("input_long", 32, 4096);
   c.width = integer("width", 4, 512);
   c.head = integer("head", 4, 512);
   if (integer("stride", 1, 64) != kStride) {
-    throw BadInput(file, "config.stride",
-                   "expected " + std::to_string(kStride));
+    throw BadInput(file, "config.stride", "expected " + std::to_string(kStride));
   }
   const Json& cats = get("categories");
   if (!cats.is_array() || cats.empty()) {
-    throw BadInput(file, "config.categories",
-                   "expected a non-empty list of category names");
+    throw BadInput(file, "config.categories", "expected a non-empty list of category names");
   }
   for (const Json& x : cats) {
     if (!x.is_string() || x.get<std::string>().empty()) {
@@ -139,11 +131,9 @@ CnnConfig CnnConfigFromJson(const Json& j, const std::string& file) {
 }
 
 ResBlockImpl::ResBlockImpl(int c) {
-  c1 = register_module(
-      "c1", nn::Conv2d(nn::Conv2dOptions(c, c, 3).padding(1).bias(false)));
+  c1 = register_module("c1", nn::Conv2d(nn::Conv2dOptions(c, c, 3).padding(1).bias(false)));
   b1 = register_module("b1", nn::BatchNorm2d(c));
-  c2 = register_module(
-      "c2", nn::Conv2d(nn::Conv2dOptions(c, c, 3).padding(1).bias(false)));
+  c2 = register_module("c2", nn::Conv2d(nn::Conv2dOptions(c, c, 3).padding(1).bias(false)));
   b2 = register_module("b2", nn::BatchNorm2d(c));
 }
 
@@ -189,8 +179,7 @@ CnnOutput EllipseNetImpl::forward(torch::Tensor x) {
 std::string SaveCnnModelBytes(EllipseNet& net) {
   torch::serialize::OutputArchive archive;
   archive.write("format", c10::IValue(std::string(kCnnModelFormat)));
-  archive.write("config",
-                c10::IValue(CnnConfigToJson(net->config).dump()));
+  archive.write("config", c10::IValue(CnnConfigToJson(net->config).dump()));
   torch::serialize::OutputArchive weights;
   net->save(weights);
   archive.write("weights", weights);
@@ -203,8 +192,7 @@ void WriteCnnModel(const std::filesystem::path& path, EllipseNet& net) {
   WriteFileAtomic(path, SaveCnnModelBytes(net));
 }
 
-EllipseNet LoadCnnModelBytes(const std::string& bytes,
-                             const std::string& file) {
+EllipseNet LoadCnnModelBytes(const std::string& bytes, const std::string& file) {
   torch::serialize::InputArchive archive;
   try {
     archive.load_from(bytes.data(), bytes.size());
@@ -216,8 +204,7 @@ EllipseNet LoadCnnModelBytes(const std::string& bytes,
   }
   c10::IValue format, config;
   if (!archive.try_read("format", format) || !format.isString()) {
-    throw BadInput(file, "format",
-                   std::string("missing: expected ") + kCnnModelFormat);
+    throw BadInput(file, "format", std::string("missing: expected ") + kCnnModelFormat);
   }
   if (format.toStringRef() == "occbench-ellipse-cnn-checkpoint/1") {
     // A training checkpoint holds the model's bytes: detect with a run
@@ -270,8 +257,7 @@ EllipseNet LoadCnnModelBytes(const std::string& bytes,
   }
   for (const auto& [name, shape] : shapes) {
     if (loaded[name] != shape) {
-      throw BadInput(file, "weights." + name,
-                     "shape differs from the architecture in config");
+      throw BadInput(file, "weights." + name, "shape differs from the architecture in config");
     }
   }
   net->eval();

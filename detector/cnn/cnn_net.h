@@ -42,7 +42,7 @@ enum RegChannel {
   kRegLogH,
   kRegOffX,  // centre - cell, in cells
   kRegOffY,
-  kRegDelta,  // 6: paper eq. 1 offsets
+  kRegDelta,                   // 6: paper eq. 1 offsets
   kRegAlpha = kRegDelta + 6,   // 6: log sigma^2 of the offsets
   kRegAlphaD = kRegAlpha + 6,  // log sigma_d^2
   kRegChannels
@@ -50,9 +50,9 @@ enum RegChannel {
 
 struct CnnConfig {
   std::string arch = kCnnArch;
-  int input_long = 256;  // the image's longer side at the network input
-  int width = 32;        // channels of the first stage
-  int head = 64;         // channels of the decoder and heads
+  int input_long = 256;                 // the image's longer side at the network input
+  int width = 32;                       // channels of the first stage
+  int head = 64;                        // channels of the decoder and heads
   std::vector<std::string> categories;  // heatmap channel c is categories[c]
   Json training = Json::object();       // how it was trained (free-form)
   // Post-hoc recalibration (`calibrate-detector`): null, or {"sigma_scale":
@@ -68,8 +68,7 @@ CnnConfig CnnConfigFromJson(const Json& j, const std::string& file);
 // calibration's sigma_scale (CnnConfig); BadInput naming file and field for
 // a category the model does not have or factors not in (0, 1e6].
 std::map<std::string, std::array<double, 6>> ParseSigmaScale(
-    const Json& calibration, const std::vector<std::string>& categories,
-    const std::string& file);
+    const Json& calibration, const std::vector<std::string>& categories, const std::string& file);
 
 struct ResBlockImpl : torch::nn::Module {
   explicit ResBlockImpl(int c);
@@ -89,10 +88,8 @@ struct EllipseNetImpl : torch::nn::Module {
   CnnOutput forward(torch::Tensor x);
 
   CnnConfig config;
-  torch::nn::Sequential stem{nullptr}, s2{nullptr}, s3{nullptr}, s4{nullptr},
-      s5{nullptr};
-  torch::nn::Conv2d lat5{nullptr}, lat4{nullptr}, lat3{nullptr},
-      lat2{nullptr};
+  torch::nn::Sequential stem{nullptr}, s2{nullptr}, s3{nullptr}, s4{nullptr}, s5{nullptr};
+  torch::nn::Conv2d lat5{nullptr}, lat4{nullptr}, lat3{nullptr}, lat2{nullptr};
   torch::nn::Sequential fuse4{nullptr}, fuse3{nullptr}, fuse2{nullptr};
   torch::nn::Sequential heat_head{nullptr}, reg_head{nullptr};
 };

@@ -26,12 +26,12 @@ namespace {
 constexpr int kMaxObjects = 64;  // per crop
 
 struct Batch {
-  torch::Tensor images;  // [N, 3, S, S]
-  torch::Tensor heat;    // [N, C, S/4, S/4]
+  torch::Tensor images;    // [N, 3, S, S]
+  torch::Tensor heat;      // [N, C, S/4, S/4]
   torch::Tensor channels;  // [N, C]: 1 where the image's set annotates c
-  torch::Tensor index;   // [N, K] cell index
-  torch::Tensor mask;    // [N, K] 1 for a real object
-  torch::Tensor target;  // [N, K, 10]: logw, logh, offx, offy, delta[6]
+  torch::Tensor index;     // [N, K] cell index
+  torch::Tensor mask;      // [N, K] 1 for a real object
+  torch::Tensor target;    // [N, K, 10]: logw, logh, offx, offy, delta[6]
   int objects = 0;
 };
 
@@ -78,12 +78,10 @@ Batch MakeBatch(const Sets& data, const CnnTrainOptions& o, int iteration) {
   b.target = torch::zeros({N, kMaxObjects, 10});
   std::vector<int> counts(N, 0);
   tbb::parallel_for(0, N, [&](int n) {
-    Rng rng(DeriveSeed(o.seed, static_cast<uint64_t>(iteration),
-                       static_cast<uint64_t>(n), Purpose::kDetectorTraining));
-    const TrainSet& set =
-        data.sets[rng.UniformInt(0, int64_t(data.sets.size()) - 1)];
-    const TrainImage& im =
-        set.images[rng.UniformInt(0, int64_t(set.images.size()) - 1)];
+    Rng rng(DeriveSeed(o.seed, static_cast<uint64_t>(iteration), static_cast<uint64_t>(n),
+                       Purpose::kDetectorTraining));
+    const TrainSet& set = data.sets[rng.UniformInt(0, int64_t(data.sets.size()) - 1)];
+    const TrainImage& im = set.images[rng.UniformInt(0, int64_t(set.images.size()) - 1)];
     float* channels = b.channels.data_ptr<float>() + size_t(n) * C;
     for (const int c : set.annotated) channels[c] = 1.0f;
     Augment a;
@@ -107,8 +105,8 @@ Batch MakeBatch(const Sets& data, const CnnTrainOptions& o, int iteration) {
     for (size_t i = 0; i < plane; ++i) {
       for (int c = 0; c < 3; ++c) {
         const float v = px[3 * i + c] / 255.f;
-        dst[c * plane + i] = static_cast<float>(
-            std::clamp(0.5 + gain * (v - 0.5) + bias, 0.0, 1.0) - 0.5);
+        dst[c * plane + i] =
+            static_cast<float>(std::clamp(0.5 + gain * (v - 0.5) + bias, 0.0, 1.0) - 0.5);
       }
     }
     const std::vector<Label> labels = TransformLabels(im, m, S, S);
@@ -154,8 +152,7 @@ Losses ComputeLosses(const CnnOutput& out, const Batch& b) {
   l.heat = FocalLoss(out.heat, b.heat, b.channels);
   const int64_t N = out.reg.size(0), R = out.reg.size(1);
   const torch::Tensor flat = out.reg.view({N, R, -1});
-  const torch::Tensor idx =
-      b.index.unsqueeze(1).expand({N, R, b.index.size(1)});
+  const torch::Tensor idx = b.index.unsqueeze(1).expand({N, R, b.index.size(1)});
   const torch::Tensor pred = flat.gather(2, idx).permute({0, 2, 1});  // N,K,R
   const torch::Tensor m = b.mask;
   const torch::Tensor n = m.sum().clamp_min(1);
@@ -168,8 +165,7 @@ Losses ComputeLosses(const CnnOutput& out, const Batch& b) {
   const torch::Tensor delta_g = b.target.narrow(2, 4, 6);
   const torch::Tensor alpha = pred.narrow(2, kRegAlpha, 6).clamp(-16, 8);
   const torch::Tensor alpha_d = pred.select(2, kRegAlphaD).clamp(-16, 8);
-  l.offsets =
-      (OffsetKLLoss(OffsetDiff(delta_g, delta_p), alpha).sum(2) * m).sum() / n;
+  l.offsets = (OffsetKLLoss(OffsetDiff(delta_g, delta_p), alpha).sum(2) * m).sum() / n;
   const torch::Tensor div = NormalisedDivergence(delta_g, delta_p);
   l.obs = (ObservationLoss(div, alpha_d) * m).sum() / n;
   l.total = l.heat + l.box + l.offsets + l.obs;
@@ -194,16 +190,20 @@ Json OptionsJson(const CnnTrainOptions& o, const Sets& data) {
                     {"images", s.images.size()},
                     {"objects", s.objects}});
   }
-  return {{"data", sets},          {"iterations", o.iterations},
-          {"batch", o.batch},      {"crop", o.crop},
-          {"input_long", o.input_long}, {"width", o.width},
-          {"head", o.head},        {"lr", o.lr},
-          {"seed", o.seed},        {"categories", data.categories}};
+  return {{"data", sets},
+          {"iterations", o.iterations},
+          {"batch", o.batch},
+          {"crop", o.crop},
+          {"input_long", o.input_long},
+          {"width", o.width},
+          {"head", o.head},
+          {"lr", o.lr},
+          {"seed", o.seed},
+          {"categories", data.categories}};
 }
 
-void WriteCheckpoint(const std::filesystem::path& path, EllipseNet& net,
-                     torch::optim::Adam& optim, int next_iteration,
-                     const Json& options, const Json& history) {
+void WriteCheckpoint(const std::filesystem::path& path, EllipseNet& net, torch::optim::Adam& optim,
+                     int next_iteration, const Json& options, const Json& history) {
   torch::serialize::OutputArchive a;
   a.write("format", c10::IValue(std::string(kCnnCheckpointFormat)));
   a.write("options", c10::IValue(options.dump()));
@@ -258,26 +258,23 @@ std::filesystem::path CheckpointPath(const std::filesystem::path& out) {
 
 CnnTrainSummary TrainCnn(const CnnTrainOptions& o) {
   Check(!o.data.empty(), "--data", "give at least one training dataset");
-  Check(o.iterations >= 1 && o.iterations <= 10000000, "--iterations",
-        "expected 1 to 10000000");
+  Check(o.iterations >= 1 && o.iterations <= 10000000, "--iterations", "expected 1 to 10000000");
   Check(o.batch >= 1 && o.batch <= 256, "--batch", "expected 1 to 256");
   Check(o.crop >= 32 && o.crop <= 1024 && o.crop % 32 == 0, "--crop",
         "expected a multiple of 32 in [32, 1024]");
-  Check(o.input_long >= 32 && o.input_long <= 2048, "--input-long",
-        "expected 32 to 2048");
+  Check(o.input_long >= 32 && o.input_long <= 2048, "--input-long", "expected 32 to 2048");
   Check(o.width >= 4 && o.width <= 256, "--width", "expected 4 to 256");
   Check(o.head >= 4 && o.head <= 256, "--head", "expected 4 to 256");
   Check(o.lr > 0 && o.lr < 1, "--lr", "expected a rate in (0, 1)");
   SetTorchThreads(o.threads);
   std::unique_ptr<tbb::global_control> control;
   if (o.threads > 0) {
-    control = std::make_unique<tbb::global_control>(
-        tbb::global_control::max_allowed_parallelism, o.threads);
+    control = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                    o.threads);
   }
   Sets data;
   for (const std::filesystem::path& d : o.data) {
-    data.sets.push_back(
-        LoadTrainSet(d, o.input_long, &data.categories, true, o.threads));
+    data.sets.push_back(LoadTrainSet(d, o.input_long, &data.categories, true, o.threads));
     if (data.sets.back().images.empty()) {
       throw BadInput(d.string(), "", "no images to train on");
     }
@@ -309,8 +306,7 @@ CnnTrainSummary TrainCnn(const CnnTrainOptions& o) {
     c10::IValue format, saved, hist, iter, model;
     if (!a.try_read("format", format) || !format.isString() ||
         format.toStringRef() != kCnnCheckpointFormat) {
-      throw BadInput(file, "format",
-                     std::string("expected ") + kCnnCheckpointFormat);
+      throw BadInput(file, "format", std::string("expected ") + kCnnCheckpointFormat);
     }
     a.read("options", saved);
     const Json prev = Json::parse(saved.toStringRef());
@@ -318,9 +314,8 @@ CnnTrainSummary TrainCnn(const CnnTrainOptions& o) {
       if (!prev.contains(key) || prev.at(key) != value) {
         throw BadInput(file, "options." + key,
                        "the checkpoint was made with " +
-                           (prev.contains(key) ? prev.at(key).dump() : "none") +
-                           ", this run has " + value.dump() +
-                           " (resume with the same options and data)");
+                           (prev.contains(key) ? prev.at(key).dump() : "none") + ", this run has " +
+                           value.dump() + " (resume with the same options and data)");
       }
     }
     a.read("history", hist);
@@ -332,8 +327,7 @@ CnnTrainSummary TrainCnn(const CnnTrainOptions& o) {
     saved_optim = std::make_unique<torch::serialize::InputArchive>();
     a.read("optimizer", *saved_optim);
   }
-  torch::optim::Adam optim(net->parameters(),
-                           torch::optim::AdamOptions(o.lr).weight_decay(1e-4));
+  torch::optim::Adam optim(net->parameters(), torch::optim::AdamOptions(o.lr).weight_decay(1e-4));
   if (saved_optim) optim.load(*saved_optim);
   net->train();
 
@@ -372,17 +366,14 @@ CnnTrainSummary TrainCnn(const CnnTrainOptions& o) {
     sum_obs += l.obs.item<double>();
     ++n_sum;
     const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
-            .count();
-    const double left =
-        elapsed / (it + 1 - start) * (o.iterations - it - 1);
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double left = elapsed / (it + 1 - start) * (o.iterations - it - 1);
     if (o.progress) {
       const int width = 30;
       const int done = static_cast<int>(double(it + 1) / o.iterations * width);
-      std::fprintf(stderr, "\r[%s%s] %d/%d loss %.3f  %s left ",
-                   std::string(done, '#').c_str(),
-                   std::string(width - done, '.').c_str(), it + 1,
-                   o.iterations, sum_total / n_sum, Clock(left).c_str());
+      std::fprintf(stderr, "\r[%s%s] %d/%d loss %.3f  %s left ", std::string(done, '#').c_str(),
+                   std::string(width - done, '.').c_str(), it + 1, o.iterations, sum_total / n_sum,
+                   Clock(left).c_str());
       std::fflush(stderr);
     }
     const bool epoch_end = (it + 1) % epoch_len == 0 || it + 1 == o.iterations;
@@ -412,15 +403,14 @@ CnnTrainSummary TrainCnn(const CnnTrainOptions& o) {
       }
     }
     history.push_back(e);
-    WriteCheckpoint(CheckpointPath(o.out), net, optim, it + 1, options,
-                    history);
+    WriteCheckpoint(CheckpointPath(o.out), net, optim, it + 1, options, history);
     if (o.progress) std::fprintf(stderr, "\r%*s\r", 80, "");
     std::printf(
         "epoch %d/%d it %d/%d loss %.4f (heat %.4f box %.4f offsets %.4f obs "
         "%.4f) lr %.2e%s  %s elapsed, %s left\n",
-        epoch, epochs, it + 1, o.iterations, sum_total / n_sum,
-        sum_heat / n_sum, sum_box / n_sum, sum_off / n_sum, sum_obs / n_sum, lr,
-        val_text.c_str(), Clock(elapsed).c_str(), Clock(left).c_str());
+        epoch, epochs, it + 1, o.iterations, sum_total / n_sum, sum_heat / n_sum, sum_box / n_sum,
+        sum_off / n_sum, sum_obs / n_sum, lr, val_text.c_str(), Clock(elapsed).c_str(),
+        Clock(left).c_str());
     std::fflush(stdout);
     sum_total = sum_heat = sum_box = sum_off = sum_obs = 0;
     n_sum = 0;
@@ -432,15 +422,11 @@ CnnTrainSummary TrainCnn(const CnnTrainOptions& o) {
   if (annotated.size() < data.categories.size()) {
     net = PruneCategories(net, std::vector<int>(annotated.begin(), annotated.end()));
   }
-  net->config.training = {{"options", options},
-                          {"command", o.command},
-                          {"threads", o.threads},
-                          {"history", history}};
+  net->config.training = {
+      {"options", options}, {"command", o.command}, {"threads", o.threads}, {"history", history}};
   WriteCnnModel(o.out, net);
   summary.history = history;
-  summary.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
-          .count();
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return summary;
 }
 

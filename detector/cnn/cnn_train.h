@@ -55,8 +55,7 @@ struct CnnTrainOptions {
   std::string command;    // recorded in the model
   // Validation metrics of the val set's detections (JSON object of numbers,
   // printed per epoch), given by the caller (scoring lives in bench/).
-  std::function<Json(const std::filesystem::path& dir,
-                     const std::vector<Detection>& detections)>
+  std::function<Json(const std::filesystem::path& dir, const std::vector<Detection>& detections)>
       validate;
 };
 

@@ -17,24 +17,21 @@ namespace occ::internal {
 
 // e-var (with_kl false) and evar-kl (with_kl true): eq. 12 without or with
 // its divergence term.
-std::optional<Ellipsoid> RefineOffsets(const Track& track,
-                                       const Ellipsoid& init, bool with_kl,
-                                       const EstimatorOptions& options,
-                                       std::string* reason);
+std::optional<Ellipsoid> RefineOffsets(const Track& track, const Ellipsoid& init, bool with_kl,
+                                       const EstimatorOptions& options, std::string* reason);
 
 // The residuals RefineOffsets minimises, at e: per view the six offset
 // residuals (e_ij - tau_ij) / sigma_ij (theta rectified, eq. 3), then with_kl
 // the divergence residual kappa_ij / sigma_obs_ij (eq. 12 in full: half the
 // sum of their squares is the cost). nullopt when e does not project to an
 // ellipse in some view (lying across its principal plane).
-std::optional<std::vector<double>> OffsetResiduals(
-    const Track& track, const Ellipsoid& e, bool with_kl,
-    const EstimatorOptions& options, std::string* reason);
+std::optional<std::vector<double>> OffsetResiduals(const Track& track, const Ellipsoid& e,
+                                                   bool with_kl, const EstimatorOptions& options,
+                                                   std::string* reason);
 
 // bbox-plus: the four edges of the projected ellipse's box, clipped to the
 // image when its size is known, against the detected box (pixels).
 std::optional<Ellipsoid> RefineBoxes(const Track& track, const Ellipsoid& init,
-                                     const EstimatorOptions& options,
-                                     std::string* reason);
+                                     const EstimatorOptions& options, std::string* reason);
 
 }  // namespace occ::internal

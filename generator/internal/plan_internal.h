@@ -41,8 +41,8 @@ std::vector<Camera> DrawCameras(const PlanContext& ctx, int scene_id, int attemp
 // kAimedCamera or kRedrawnCamera, draw `index`): anywhere on the
 // trajectory's cap (for an orbit, the band of its elevation range) at a
 // radius of its range, aimed and jittered as the trajectory's own views.
-Camera RedrawnCamera(const PlanContext& ctx, int scene_id, int view, Stream stream,
-                     uint64_t index, const Eigen::Vector3d& target);
+Camera RedrawnCamera(const PlanContext& ctx, int scene_id, int view, Stream stream, uint64_t index,
+                     const Eigen::Vector3d& target);
 
 // Bad input (camera.radius_mm) when a camera lies inside an object's MVEE.
 void CheckCameras(const PlanContext& ctx, int scene_id, const std::vector<Camera>& cams,

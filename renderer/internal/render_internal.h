@@ -33,8 +33,7 @@ constexpr int kTile = 16;  // tile side in pixels, a multiple of kPacketSide
 // SSE4.2 paths and the incoherent flag do not). Occlusion packets therefore
 // take the incoherent (hybrid) traversal; primary rtcIntersect16 packets keep
 // RTC_INTERSECT_CONTEXT_FLAG_COHERENT.
-constexpr RTCIntersectContextFlags kOcclusionFlags =
-    RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+constexpr RTCIntersectContextFlags kOcclusionFlags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
 
 // A model as uploaded: its BVH and what shading reads.
 struct ModelData {
@@ -62,11 +61,9 @@ struct AppearanceTerms {
   Eigen::Matrix3f m_from_w = Eigen::Matrix3f::Identity();  // R_m2w^-1
   Eigen::Vector3f t_m2w = Eigen::Vector3f::Zero();
   AppearanceTerms() = default;
-  AppearanceTerms(const Appearance& a, const Eigen::Matrix3d& R_m2w,
-                  const Eigen::Vector3d& t_m2w);
+  AppearanceTerms(const Appearance& a, const Eigen::Matrix3d& R_m2w, const Eigen::Vector3d& t_m2w);
   // The albedo after the blend and the texture, at world point p_w.
-  Eigen::Vector3f Apply(const Eigen::Vector3f& albedo,
-                        const Eigen::Vector3f& p_w) const;
+  Eigen::Vector3f Apply(const Eigen::Vector3f& albedo, const Eigen::Vector3f& p_w) const;
 };
 
 // An instance of the current layout; its index is its geometry id (instID).
@@ -112,13 +109,12 @@ struct RayGen {
   // Fills lanes of a 4 x 4 packet at pixel (u0, v0) + (k % 4, k / 4) +
   // (off, off); valid[k] = -1 inside [0, w_lim) x [0, h_lim) relative to the
   // region origin (rx0, ry0), else 0. tnear 0, tfar infinity, mask ~0.
-  void Fill(int u0, int v0, float off_u, float off_v, int rx0, int ry0,
-            int w_lim, int h_lim, int* valid, RTCRay16* ray) const;
+  void Fill(int u0, int v0, float off_u, float off_v, int rx0, int ry0, int w_lim, int h_lim,
+            int* valid, RTCRay16* ray) const;
 
   // Fills every lane with the ray through pixel position (u[k], v[k]) (the
   // lanes valid[k] == 0 too, with whatever u[k], v[k] hold).
-  void FillPoints(const float* u, const float* v, const int* valid,
-                  RTCRay16* ray) const;
+  void FillPoints(const float* u, const float* v, const int* valid, RTCRay16* ray) const;
 };
 
 // Enables flush-to-zero and denormals-are-zero for the current thread while
@@ -144,15 +140,14 @@ struct PixelBox {
 
 // Traces the pixels of `region` (the whole image, or a part when
 // view.labelled_region_only; the rest is then background).
-void RenderVisiblePass(const SceneRef& scene, const ViewSpec& view,
-                       const RayGen& rays, const BackgroundShader& background,
-                       const PixelBox& region, int32_t* instance_scratch,
-                       Frame* frame);
+void RenderVisiblePass(const SceneRef& scene, const ViewSpec& view, const RayGen& rays,
+                       const BackgroundShader& background, const PixelBox& region,
+                       int32_t* instance_scratch, Frame* frame);
 
 // Amodal masks of every labelled instance into frame->amodal, after the
 // visible pass (visible pixels are merged into the masks).
-void RenderAmodalPass(const SceneRef& scene, const ViewSpec& view,
-                      const RayGen& rays, Frame* frame);
+void RenderAmodalPass(const SceneRef& scene, const ViewSpec& view, const RayGen& rays,
+                      Frame* frame);
 
 }  // namespace render
 }  // namespace occ

@@ -1,6 +1,8 @@
 // The occbench executable as a user runs it: exit statuses, --help for every
 // verb, `mvee` output, and every file under assimp-testmodels fed to `mvee`
 // (each must give 0 or 2, never a crash).
+#include "tests/common/cli.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,8 +14,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include "tests/common/cli.h"
 
 namespace {
 
@@ -27,15 +27,12 @@ const std::string kModels = OCC_MODELS_DIR;
 // longer (status 124) fails its test as a crash does.
 constexpr int kQuickTimeoutS = 120;
 
-RunResult Occbench(const std::string& args) {
-  return occ::test::Occbench(args, kQuickTimeoutS);
-}
+RunResult Occbench(const std::string& args) { return occ::test::Occbench(args, kQuickTimeoutS); }
 
 TEST(Cli, HelpForEveryVerb) {
   EXPECT_EQ(Occbench("--help").status, 0);
-  for (const char* verb :
-       {"generate", "detect", "estimate", "score", "sweep", "leaderboard",
-        "show", "verify", "demo", "mvee", "perf", "train-detector", "merge"}) {
+  for (const char* verb : {"generate", "detect", "estimate", "score", "sweep", "leaderboard",
+                           "show", "verify", "demo", "mvee", "perf", "train-detector", "merge"}) {
     SCOPED_TRACE(verb);
     const RunResult r = Occbench(std::string(verb) + " --help");
     EXPECT_EQ(r.status, 0) << r.out;
@@ -70,8 +67,7 @@ TEST(Cli, MveeJsonDescribesAnEnclosingEllipsoid) {
   EXPECT_GE(a, b);
   EXPECT_GE(b, c);
   EXPECT_GT(c, 0);
-  EXPECT_NEAR(j["volume"].get<double>(), 4.0 / 3.0 * M_PI * a * b * c,
-              1e-9 * a * b * c);
+  EXPECT_NEAR(j["volume"].get<double>(), 4.0 / 3.0 * M_PI * a * b * c, 1e-9 * a * b * c);
   // R is orthonormal with det +1 (row-major).
   std::array<std::array<double, 3>, 3> R;
   for (int i = 0; i < 9; ++i) R[i / 3][i % 3] = j["R"][i];
@@ -88,14 +84,11 @@ TEST(Cli, MveeJsonDescribesAnEnclosingEllipsoid) {
 TEST(Cli, KnownBrokenModelsExitTwoNamingTheFile) {
   for (const std::string rel :
        {"glTF2/IndexOutOfRange/IndexOutOfRange.gltf",
-        "glTF2/IndexOutOfRange/AllIndicesOutOfRange.gltf",
-        "glTF2/MissingBin/BoxTextured.gltf",
-        "glTF2/SchemaFailures/sceneWrongType.gltf",
-        "glTF2/wrongTypes/badArray.gltf", "glTF2/wrongTypes/badNumber.gltf",
-        "glTF2/wrongTypes/badObject.gltf", "glTF2/wrongTypes/badString.gltf",
-        "glTF2/wrongTypes/badUint.gltf",
-        "invalid/empty.obj", "invalid/malformed.obj", "invalid/empty.ply",
-        "OBJ/point_cloud.obj", "no/such/file.obj"}) {
+        "glTF2/IndexOutOfRange/AllIndicesOutOfRange.gltf", "glTF2/MissingBin/BoxTextured.gltf",
+        "glTF2/SchemaFailures/sceneWrongType.gltf", "glTF2/wrongTypes/badArray.gltf",
+        "glTF2/wrongTypes/badNumber.gltf", "glTF2/wrongTypes/badObject.gltf",
+        "glTF2/wrongTypes/badString.gltf", "glTF2/wrongTypes/badUint.gltf", "invalid/empty.obj",
+        "invalid/malformed.obj", "invalid/empty.ply", "OBJ/point_cloud.obj", "no/such/file.obj"}) {
     SCOPED_TRACE(rel);
     const std::string path = kModels + "/" + rel;
     const RunResult r = Occbench("mvee " + Quote(path));
@@ -108,8 +101,7 @@ TEST(Cli, NoModelFileCrashesMvee) {
   // Every file of assimp-testmodels: a model gives its MVEE (0), anything
   // assimp rejects or that has no volume gives a clear error (2).
   std::vector<std::string> files;
-  for (const auto& entry :
-       std::filesystem::recursive_directory_iterator(kModels)) {
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(kModels)) {
     if (entry.is_regular_file()) files.push_back(entry.path().string());
   }
   std::sort(files.begin(), files.end());
@@ -119,8 +111,7 @@ TEST(Cli, NoModelFileCrashesMvee) {
   std::vector<std::thread> workers;
   for (int w = 0; w < 2; ++w) {
     workers.emplace_back([&] {
-      for (size_t i; (i = next++) < files.size();)
-        runs[i] = Occbench("mvee " + Quote(files[i]));
+      for (size_t i; (i = next++) < files.size();) runs[i] = Occbench("mvee " + Quote(files[i]));
     });
   }
   for (auto& t : workers) t.join();
@@ -136,8 +127,7 @@ TEST(Cli, NoModelFileCrashesMvee) {
     }
   }
   EXPECT_GT(ok, 50);
-  std::printf("mvee over %zu files: %d ok, %d rejected\n", files.size(), ok,
-              bad);
+  std::printf("mvee over %zu files: %d ok, %d rejected\n", files.size(), ok, bad);
 }
 
 }  // namespace

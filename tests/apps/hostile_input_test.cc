@@ -43,9 +43,7 @@ void ExpectBadInput(const RunResult& r, const std::string& names) {
 // the tests that damage a dataset copy it into their folder first.
 class HostileInput : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    tmp_ = new TempFolder("occ_hostile_test");
-  }
+  static void SetUpTestSuite() { tmp_ = new TempFolder("occ_hostile_test"); }
   static void TearDownTestSuite() { delete tmp_; }
   fs::path Path(const std::string& name) const { return tmp_->path() / name; }
 
@@ -56,9 +54,8 @@ TempFolder* HostileInput::tmp_ = nullptr;
 
 TEST_F(HostileInput, DeepConfigsExitTwoNamingTheFileAndTheDepthLimit) {
   const std::string deep = Nested(100000);
-  for (const std::string& text :
-       {deep, "{\"preset\": \"tiny\", \"image\": " + deep + "}",
-        "{\"preset\": \"tiny\", \"objects\": [" + deep + "]}"}) {
+  for (const std::string& text : {deep, "{\"preset\": \"tiny\", \"image\": " + deep + "}",
+                                  "{\"preset\": \"tiny\", \"objects\": [" + deep + "]}"}) {
     const fs::path cfg = Path("deep.json");
     Save(cfg, text);
     const RunResult r = Occbench("generate --config " + Quote(cfg.string()) + " --out " +
@@ -88,8 +85,8 @@ TEST_F(HostileInput, DuplicateKeysInAConfigExitTwoNamingTheKey) {
 // 10 MB: a config over 16 MiB is refused for its size before any value is read.
 TEST_F(HostileInput, ALongValueIsQuotedShort) {
   const fs::path cfg = Path("long.json");
-  Save(cfg, "{\"preset\": \"tiny\", \"layout\": {\"kind\": \"" + std::string(10'000'000, 'k') +
-                "\"}}");
+  Save(cfg,
+       "{\"preset\": \"tiny\", \"layout\": {\"kind\": \"" + std::string(10'000'000, 'k') + "\"}}");
   const RunResult r = Occbench("generate --config " + Quote(cfg.string()) + " --out " +
                                Quote(Path("never").string()));
   ExpectBadInput(r, "layout.kind");
@@ -115,11 +112,11 @@ TEST_F(HostileInput, AbsurdBinWidthsAreRefusedNamingTheOption) {
   Save(Path("empty_dets.json"), R"({"format": "occbench-detections/1", "detections": []})");
   for (const char* w : {"1e-7", "0.0009", "1e-300"}) {
     SCOPED_TRACE(w);
-    const RunResult r = Occbench("score --data " + Quote(data_.string()) + " --detections " +
-                                     Quote(Path("empty_dets.json").string()) +
-                                     " --by visibility --bin-width " + w + " --out " +
-                                     Quote(Path("r.json").string()),
-                                 60);
+    const RunResult r =
+        Occbench("score --data " + Quote(data_.string()) + " --detections " +
+                     Quote(Path("empty_dets.json").string()) + " --by visibility --bin-width " + w +
+                     " --out " + Quote(Path("r.json").string()),
+                 60);
     ExpectBadInput(r, "--bin-width");
     EXPECT_NE(r.out.find("1000"), std::string::npos) << r.out;
   }
@@ -189,8 +186,7 @@ TEST_F(HostileInput, BadResultFilesMakeTheLeaderboardExitTwoNamingTheFile) {
 
 TEST_F(HostileInput, SymlinkLoopsUnderResultsExitTwoNamingThePath) {
   const fs::path res = Path("res_loop");
-  Save(res / "good.json",
-       ResultText(R"({"dataset_name": "duck"})", R"({"visibility": []})"));
+  Save(res / "good.json", ResultText(R"({"dataset_name": "duck"})", R"({"visibility": []})"));
   fs::create_symlink("loop.json", res / "loop.json");
   const RunResult r = Occbench("leaderboard --results " + Quote(res.string()) + " --out " +
                                Quote(Path("lb_loop").string()));
@@ -198,8 +194,8 @@ TEST_F(HostileInput, SymlinkLoopsUnderResultsExitTwoNamingThePath) {
 }
 
 // A copy of the tiny dataset with `link` -> `target` made inside it.
-fs::path DatasetWithLink(const fs::path& data, const fs::path& copy,
-                         const std::string& link, const std::string& target) {
+fs::path DatasetWithLink(const fs::path& data, const fs::path& copy, const std::string& link,
+                         const std::string& target) {
   fs::remove_all(copy);
   fs::copy(data, copy, fs::copy_options::recursive);
   fs::create_symlink(target, copy / link);
@@ -223,10 +219,8 @@ TEST_F(HostileInput, SymlinkLoopsInADatasetExitTwoNamingThePath) {
     SCOPED_TRACE(c.name);
     const fs::path copy = Path("loop_" + c.name);
     const fs::path link = DatasetWithLink(data_, copy, c.link, c.target);
-    if (!c.other_link.empty())
-      fs::create_symlink(c.other_target, copy / c.other_link);
-    const RunResult d = Occbench("detect --data " + Quote(copy.string()) +
-                                 " --method bbox --out " +
+    if (!c.other_link.empty()) fs::create_symlink(c.other_target, copy / c.other_link);
+    const RunResult d = Occbench("detect --data " + Quote(copy.string()) + " --method bbox --out " +
                                  Quote(Path("loop_dets.json").string()));
     if (c.name == "scenes") {
       ExpectBadInput(d, (copy / "test").string());
@@ -246,13 +240,11 @@ TEST_F(HostileInput, ALongSplitNameIsRefusedQuotedShort) {
   for (size_t n : {size_t{10'000'000}, size_t{300}}) {
     SCOPED_TRACE(n);
     const fs::path cfg = Path("split.json");
-    Save(cfg,
-         "{\"preset\": \"tiny\", \"split\": \"" + std::string(n, 's') + "\"}");
-    const RunResult r = Occbench("generate --config " + Quote(cfg.string()) +
-                                 " --out " + Quote(Path("never").string()));
+    Save(cfg, "{\"preset\": \"tiny\", \"split\": \"" + std::string(n, 's') + "\"}");
+    const RunResult r = Occbench("generate --config " + Quote(cfg.string()) + " --out " +
+                                 Quote(Path("never").string()));
     ExpectBadInput(r, "split");
-    EXPECT_NE(r.out.find("(" + std::to_string(n) + " bytes)"),
-              std::string::npos)
+    EXPECT_NE(r.out.find("(" + std::to_string(n) + " bytes)"), std::string::npos)
         << r.out.substr(0, 2000);
     EXPECT_FALSE(fs::exists(Path("never")));
     fs::remove(cfg);
@@ -264,15 +256,12 @@ TEST_F(HostileInput, ALongSplitNameIsRefusedQuotedShort) {
   std::string info = ReadText(copy / "dataset.json");
   const std::string key = "\"split\": \"test\"";
   ASSERT_NE(info.find(key), std::string::npos);
-  info.replace(info.find(key), key.size(),
-               "\"split\": \"" + std::string(50'000'000, 's') + "\"");
+  info.replace(info.find(key), key.size(), "\"split\": \"" + std::string(50'000'000, 's') + "\"");
   Save(copy / "dataset.json", info);
-  const RunResult d = Occbench("detect --data " + Quote(copy.string()) +
-                               " --method bbox --out " +
+  const RunResult d = Occbench("detect --data " + Quote(copy.string()) + " --method bbox --out " +
                                Quote(Path("split_dets.json").string()));
   ExpectBadInput(d, "config.split");
-  EXPECT_NE(d.out.find("(50000000 bytes)"), std::string::npos)
-      << d.out.substr(0, 2000);
+  EXPECT_NE(d.out.find("(50000000 bytes)"), std::string::npos) << d.out.substr(0, 2000);
   fs::remove_all(copy);
 }
 
@@ -281,10 +270,9 @@ TEST_F(HostileInput, ALongModelNameOrMeshPathIsQuotedShort) {
   for (const std::string& model :
        {std::string(10'000'000, 'm'), "/" + std::string(10'000'000, 'm')}) {
     const fs::path cfg = Path("model.json");
-    Save(cfg, R"({"preset": "tiny", "objects": [{"model": ")" + model +
-                  R"(", "count": 1}]})");
-    const RunResult r = Occbench("generate --config " + Quote(cfg.string()) +
-                                 " --out " + Quote(Path("never").string()));
+    Save(cfg, R"({"preset": "tiny", "objects": [{"model": ")" + model + R"(", "count": 1}]})");
+    const RunResult r = Occbench("generate --config " + Quote(cfg.string()) + " --out " +
+                                 Quote(Path("never").string()));
     ExpectBadInput(r, "(" + std::to_string(model.size()) + " bytes)");
     EXPECT_FALSE(fs::exists(Path("never")));
     fs::remove(cfg);
@@ -295,14 +283,13 @@ TEST_F(HostileInput, ALongModelNameOrMeshPathIsQuotedShort) {
 TEST_F(HostileInput, CountsPastIntAreRefusedNamingTheField) {
   for (const std::string& count :
        {std::string("4294967297"), std::string("[1, 4294967297]"),
-        std::string("[4294967297, 4294967297]"),
-        std::string("18446744073709551615"), std::string("-4294967295")}) {
+        std::string("[4294967297, 4294967297]"), std::string("18446744073709551615"),
+        std::string("-4294967295")}) {
     SCOPED_TRACE(count);
     const fs::path cfg = Path("count.json");
-    Save(cfg, R"({"preset": "tiny", "objects": [{"model": "duck", "count": )" +
-                  count + "}]}");
-    const RunResult r = Occbench("generate --config " + Quote(cfg.string()) +
-                                 " --out " + Quote(Path("never").string()));
+    Save(cfg, R"({"preset": "tiny", "objects": [{"model": "duck", "count": )" + count + "}]}");
+    const RunResult r = Occbench("generate --config " + Quote(cfg.string()) + " --out " +
+                                 Quote(Path("never").string()));
     ExpectBadInput(r, "objects[0].count");
     EXPECT_FALSE(fs::exists(Path("never")));
   }
@@ -311,42 +298,36 @@ TEST_F(HostileInput, CountsPastIntAreRefusedNamingTheField) {
 // --seed -5 was read as 2^64 - 5 (exit 0); 2^64 and hex likewise passed.
 // (oracle-noise detections carry inst_ids: estimate reads them as they are.)
 TEST_F(HostileInput, SeedsThatAreNotNonNegative64BitDecimalsAreRefused) {
-  for (const char* seed :
-       {"-5", "-0", "18446744073709551616", "0x10", "+5", "1.5", ""}) {
+  for (const char* seed : {"-5", "-0", "18446744073709551616", "0x10", "+5", "1.5", ""}) {
     SCOPED_TRACE(seed);
-    const RunResult g =
-        Occbench("generate --preset tiny --seed " + Quote(seed) + " --out " +
-                 Quote(Path("never").string()));
+    const RunResult g = Occbench("generate --preset tiny --seed " + Quote(seed) + " --out " +
+                                 Quote(Path("never").string()));
     ExpectBadInput(g, "--seed");
     EXPECT_FALSE(fs::exists(Path("never")));
-    const RunResult d =
-        Occbench("detect --data " + Quote(data_.string()) +
-                 " --method oracle-noise --noise 1 --seed " + Quote(seed) +
-                 " --out " + Quote(Path("never.json").string()));
+    const RunResult d = Occbench("detect --data " + Quote(data_.string()) +
+                                 " --method oracle-noise --noise 1 --seed " + Quote(seed) +
+                                 " --out " + Quote(Path("never.json").string()));
     ExpectBadInput(d, "--seed");
     EXPECT_FALSE(fs::exists(Path("never.json")));
   }
-  const RunResult ok =
-      Occbench("detect --data " + Quote(data_.string()) +
-               " --method oracle-noise --noise 1 --seed 18446744073709551615" +
-               " --out " + Quote(Path("max_seed.json").string()));
+  const RunResult ok = Occbench("detect --data " + Quote(data_.string()) +
+                                " --method oracle-noise --noise 1 --seed 18446744073709551615" +
+                                " --out " + Quote(Path("max_seed.json").string()));
   EXPECT_EQ(ok.status, 0) << ok.out;
   // estimate --view-seed -5 was taken as "no seed" (-1 meant none): exit 0.
   for (const char* seed : {"-5", "-1", "18446744073709551616"}) {
     SCOPED_TRACE(seed);
-    const RunResult e =
-        Occbench("estimate --data " + Quote(data_.string()) + " --detections " +
-                 Quote(Path("max_seed.json").string()) +
-                 " --method bbox-plus --view-ratio 0.5 --view-seed " +
-                 Quote(seed) + " --out " + Quote(Path("never.json").string()));
+    const RunResult e = Occbench("estimate --data " + Quote(data_.string()) + " --detections " +
+                                 Quote(Path("max_seed.json").string()) +
+                                 " --method bbox-plus --view-ratio 0.5 --view-seed " + Quote(seed) +
+                                 " --out " + Quote(Path("never.json").string()));
     ExpectBadInput(e, "--view-seed");
     EXPECT_FALSE(fs::exists(Path("never.json")));
   }
-  const RunResult e = Occbench(
-      "estimate --data " + Quote(data_.string()) + " --detections " +
-      Quote(Path("max_seed.json").string()) +
-      " --method bbox-plus --view-ratio 0.5 --view-seed " +
-      "18446744073709551615 --out " + Quote(Path("est.json").string()));
+  const RunResult e = Occbench("estimate --data " + Quote(data_.string()) + " --detections " +
+                               Quote(Path("max_seed.json").string()) +
+                               " --method bbox-plus --view-ratio 0.5 --view-seed " +
+                               "18446744073709551615 --out " + Quote(Path("est.json").string()));
   EXPECT_EQ(e.status, 0) << e.out;
 }
 

@@ -13,15 +13,13 @@
 namespace occ::test {
 namespace {
 
-std::string Manifest(const std::filesystem::path& dir) {
-  return ReadText(dir / "MANIFEST.sha256");
-}
+std::string Manifest(const std::filesystem::path& dir) { return ReadText(dir / "MANIFEST.sha256"); }
 
 TEST(Install, TheInstalledExecutableLoadsItsOwnModulesAndGivesTheSameBytes) {
   TempFolder tmp("occ_install");
   const std::filesystem::path prefix = tmp.path() / "prefix with space";
-  const RunResult inst = Shell(Quote(OCC_CMAKE) + " --install " +
-                               Quote(OCC_BUILD_DIR) + " --prefix " + Quote(prefix.string()));
+  const RunResult inst = Shell(Quote(OCC_CMAKE) + " --install " + Quote(OCC_BUILD_DIR) +
+                               " --prefix " + Quote(prefix.string()));
   ASSERT_EQ(inst.status, 0) << inst.out;
   const std::filesystem::path exe = prefix / "bin" / "occbench";
   const std::filesystem::path lib = prefix / "lib" / "occbench";
@@ -34,8 +32,8 @@ TEST(Install, TheInstalledExecutableLoadsItsOwnModulesAndGivesTheSameBytes) {
   const RunResult gen = Shell("cd / && LD_DEBUG=files " + Quote(exe.string()) +
                               " generate --preset tiny --out " + Quote(a.string()));
   ASSERT_EQ(gen.status, 0) << gen.out;
-  EXPECT_NE(gen.out.find("file=" + (lib / "libocc_image_oiio.so").string()),
-            std::string::npos) << gen.out.substr(0, 4000);
+  EXPECT_NE(gen.out.find("file=" + (lib / "libocc_image_oiio.so").string()), std::string::npos)
+      << gen.out.substr(0, 4000);
   const RunResult ref = Occbench("generate --preset tiny --out " + Quote(b.string()));
   ASSERT_EQ(ref.status, 0) << ref.out;
   EXPECT_EQ(Manifest(a), Manifest(b));
@@ -45,8 +43,8 @@ TEST(Install, TheInstalledExecutableLoadsItsOwnModulesAndGivesTheSameBytes) {
                               " detect --method ellipse-cnn --threads 1 --data " +
                               Quote(a.string()) + " --out " + Quote(da.string()));
   ASSERT_EQ(det.status, 0) << det.out;
-  EXPECT_NE(det.out.find("file=" + (lib / "libocc_cnn.so").string()),
-            std::string::npos) << det.out.substr(0, 4000);
+  EXPECT_NE(det.out.find("file=" + (lib / "libocc_cnn.so").string()), std::string::npos)
+      << det.out.substr(0, 4000);
   const RunResult det_ref = Occbench("detect --method ellipse-cnn --threads 1 --data " +
                                      Quote(a.string()) + " --out " + Quote(db.string()));
   ASSERT_EQ(det_ref.status, 0) << det_ref.out;
@@ -60,9 +58,9 @@ TEST(Install, TheInstalledExecutableLoadsItsOwnModulesAndGivesTheSameBytes) {
   std::filesystem::copy_file(exe, lonely);
   const RunResult ver = Shell(Quote(lonely.string()) + " --version");
   EXPECT_EQ(ver.status, 0) << ver.out;
-  const RunResult none = Shell("LD_DEBUG=files " + Quote(exe.string()) +
-                               " detect --method maskfit --data " + Quote(a.string()) +
-                               " --out " + Quote((tmp.path() / "m.json").string()));
+  const RunResult none =
+      Shell("LD_DEBUG=files " + Quote(exe.string()) + " detect --method maskfit --data " +
+            Quote(a.string()) + " --out " + Quote((tmp.path() / "m.json").string()));
   EXPECT_EQ(none.status, 0) << none.out;
   EXPECT_EQ(none.out.find("libocc_cnn.so"), std::string::npos) << none.out.substr(0, 4000);
   EXPECT_EQ(none.out.find("libtorch"), std::string::npos) << none.out.substr(0, 4000);

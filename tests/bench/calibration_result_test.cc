@@ -15,8 +15,7 @@ TEST(Calibration, SpearmanByHand) {
   // Ranks (1,2,3,4) against (1,3,2,4): 1 - 6 * 2 / (4 * 15) = 0.8.
   EXPECT_NEAR(SpearmanCorrelation({1, 2, 3, 4}, {10, 30, 20, 40}), 0.8, 1e-12);
   // Ties take average ranks: (1.5, 1.5, 3) against (1, 2, 3): 1.5 / sqrt(3).
-  EXPECT_NEAR(SpearmanCorrelation({5, 5, 7}, {1, 2, 3}), 1.5 / std::sqrt(3.0),
-              1e-12);
+  EXPECT_NEAR(SpearmanCorrelation({5, 5, 7}, {1, 2, 3}), 1.5 / std::sqrt(3.0), 1e-12);
   EXPECT_NEAR(SpearmanCorrelation({1, 2, 3}, {3, 2, 1}), -1, 1e-12);
   EXPECT_TRUE(std::isnan(SpearmanCorrelation({1}, {1})));
   EXPECT_TRUE(std::isnan(SpearmanCorrelation({1, 1}, {1, 2})));
@@ -128,8 +127,8 @@ TEST(ResultFile, RoundTripAndRefusals) {
 }
 
 TEST(ResultFile, ShellCommandQuotesWhatAShellWouldSplit) {
-  EXPECT_EQ(ShellCommand({"occbench", "score", "--data", "/tmp/a b", "--out",
-                          "it's.json", "--by", "visibility"}),
+  EXPECT_EQ(ShellCommand({"occbench", "score", "--data", "/tmp/a b", "--out", "it's.json", "--by",
+                          "visibility"}),
             "occbench score --data '/tmp/a b' --out 'it'\\''s.json' --by "
             "visibility");
   EXPECT_EQ(ShellCommand({"x", ""}), "x ''");

@@ -1,6 +1,8 @@
 // The leaderboard: grouping (never mixing dataset hashes), outside methods
 // beside bundled ones, Markdown and CSV, and index.html opened in headless
 // Chromium (tables, plots, sorting by clicking, a screenshot).
+#include "bench/leaderboard.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -8,7 +10,6 @@
 #include <string>
 #include <vector>
 
-#include "bench/leaderboard.h"
 #include "bench/leaderboard_model.h"
 #include "bench/result_file.h"
 #include "dataset/atomic_io.h"
@@ -22,14 +23,14 @@ using test::Quote;
 
 const std::string kDuck(64, 'a'), kCups(64, 'c');
 
-ResultFile Result2d(const std::string& dataset, const std::string& name,
-                    const std::string& method, double ap) {
+ResultFile Result2d(const std::string& dataset, const std::string& name, const std::string& method,
+                    double ap) {
   ResultFile r;
   r.task = "detection2d";
   r.method = method;
   r.dataset = dataset;
   r.params = {{"dataset_name", name}, {"detector", method}};
-  r.metrics = {{"AP_star", ap}, {"AP80", ap + 1}, {"MR_star", 100 - ap},
+  r.metrics = {{"AP_star", ap},   {"AP80", ap + 1},         {"MR_star", 100 - ap},
                {"MR80", 99 - ap}, {"APtheta_star", ap / 2}, {"gts", 40}};
   r.breakdowns["visibility"] = Json::array();
   for (int b = 0; b < 3; ++b) {
@@ -46,11 +47,12 @@ ResultFile Result3d(const std::string& method, int views, double ratio, double o
   r.task = "estimation3d";
   r.method = method;
   r.dataset = kDuck;
-  r.params = {{"dataset_name", "duck"}, {"estimator", method},
+  r.params = {{"dataset_name", "duck"},
+              {"estimator", method},
               {"view_count", views > 0 ? Json(views) : Json()},
               {"view_ratio", views > 0 ? Json() : Json(ratio)}};
-  r.metrics = {{"O3D", o3d}, {"angle_deg", 10.0}, {"position_mm", 3.0},
-               {"estimable", 5}, {"failed", 0}};
+  r.metrics = {
+      {"O3D", o3d}, {"angle_deg", 10.0}, {"position_mm", 3.0}, {"estimable", 5}, {"failed", 0}};
   r.command = "occbench estimate --method " + method;
   return r;
 }
@@ -66,9 +68,10 @@ fs::path MakeResults(const fs::path& dir) {
   fs::create_directories(res / "outside");
   WriteResult(res / "duck" / "detect-bbox.json", Result2d(kDuck, "duck", "bbox", 30));
   ResultFile unc = Result2d(kDuck, "duck", "ellipse-unc", 70);
-  unc.extra["calibration"] = {{"within_one_sigma", {{"dx", 0.6}, {"dy", 0.7}, {"da", 0.65},
-                                                     {"db", 0.7}, {"dtheta", 0.8}, {"ds", 0.5}}},
-                              {"spearman_sigma_obs_divergence", 0.4}};
+  unc.extra["calibration"] = {
+      {"within_one_sigma",
+       {{"dx", 0.6}, {"dy", 0.7}, {"da", 0.65}, {"db", 0.7}, {"dtheta", 0.8}, {"ds", 0.5}}},
+      {"spearman_sigma_obs_divergence", 0.4}};
   WriteResult(res / "duck" / "detect-ellipse-unc.json", unc);
   // An outside method's own `occbench score` output: no sweep parameters.
   ResultFile outside = Result2d(kDuck, "", "my-method", 50);
@@ -131,11 +134,9 @@ TEST(Leaderboard, MarkdownHasThePaperTablesAndCsvOneRowPerResult) {
   // O3D table: methods as rows, settings as columns, from all views down.
   EXPECT_NE(t.markdown.find("| method | 1 | 1/2 | 1/4 | K=4 | K=8 |"), std::string::npos)
       << t.markdown;
-  EXPECT_NE(t.markdown.find("| evar-kl | 75.0 | 70.0 | 67.5 | 44.0 | 48.0 |"),
-            std::string::npos)
+  EXPECT_NE(t.markdown.find("| evar-kl | 75.0 | 70.0 | 67.5 | 44.0 | 48.0 |"), std::string::npos)
       << t.markdown;
-  EXPECT_NE(t.markdown.find("| my-method | 50.0 | 51.0 | 50.0 | 49.0 | 25.0 |"),
-            std::string::npos)
+  EXPECT_NE(t.markdown.find("| my-method | 50.0 | 51.0 | 50.0 | 49.0 | 25.0 |"), std::string::npos)
       << t.markdown;
   EXPECT_NE(t.markdown.find("Failed cells"), std::string::npos);
   // CSV: a header and one line per result; the quoted command survives.
@@ -156,8 +157,9 @@ TEST(Leaderboard, MarkdownHasThePaperTablesAndCsvOneRowPerResult) {
   for (const std::string& l : lines) {
     if (l.find("my-method") != std::string::npos) {
       found = true;
-      EXPECT_NE(l.find(R"("occbench score --data duck --detections 'mine, ""v2"".json' --out x.json")"),
-                std::string::npos)
+      EXPECT_NE(
+          l.find(R"("occbench score --data duck --detections 'mine, ""v2"".json' --out x.json")"),
+          std::string::npos)
           << l;
     }
   }
@@ -185,10 +187,9 @@ TEST(Leaderboard, MalformedResultFileIsBadInputNamingIt) {
   test::TempFolder tmp("occ_lb_test");
   const fs::path res = tmp.path() / "r";
   fs::create_directories(res);
-  WriteFileAtomic(res / "broken.json",
-                  R"({"format": "occbench-result/1", "task": "detection9"})");
-  const test::RunResult r = test::Occbench("leaderboard --results " + Quote(res) + " --out " +
-                                           Quote(tmp.path() / "lb"));
+  WriteFileAtomic(res / "broken.json", R"({"format": "occbench-result/1", "task": "detection9"})");
+  const test::RunResult r =
+      test::Occbench("leaderboard --results " + Quote(res) + " --out " + Quote(tmp.path() / "lb"));
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("broken.json"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("task"), std::string::npos) << r.out;
@@ -199,8 +200,10 @@ TEST(Leaderboard, MalformedResultFileIsBadInputNamingIt) {
 std::string DumpDom(const fs::path& html, const std::string& fragment, const fs::path& profile) {
   const test::RunResult r = test::Shell(
       "chromium --headless --no-sandbox --disable-gpu --disable-dev-shm-usage "
-      "--user-data-dir=" + Quote(profile) + " --dump-dom " +
-      Quote("file://" + fs::absolute(html).string() + fragment) + " 2>/dev/null", 120);
+      "--user-data-dir=" +
+          Quote(profile) + " --dump-dom " +
+          Quote("file://" + fs::absolute(html).string() + fragment) + " 2>/dev/null",
+      120);
   EXPECT_EQ(r.status, 0) << r.out;
   return r.out;
 }
@@ -213,10 +216,12 @@ std::vector<std::vector<std::string>> Rows(const std::string& dom, const std::st
   const size_t body = dom.find("<tbody>", start), end = dom.find("</tbody>", start);
   const std::string tb = dom.substr(body, end - body);
   const std::regex tr("<tr[^>]*>(.*?)</tr>"), v("data-v=\"([^\"]*)\"");
-  for (auto it = std::sregex_iterator(tb.begin(), tb.end(), tr); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(tb.begin(), tb.end(), tr); it != std::sregex_iterator();
+       ++it) {
     const std::string cells = (*it)[1];
     std::vector<std::string> row;
-    for (auto c = std::sregex_iterator(cells.begin(), cells.end(), v); c != std::sregex_iterator(); ++c)
+    for (auto c = std::sregex_iterator(cells.begin(), cells.end(), v); c != std::sregex_iterator();
+         ++c)
       row.push_back((*c)[1]);
     rows.push_back(row);
   }
@@ -253,7 +258,7 @@ TEST(LeaderboardPage, ChromiumShowsTablesAndPlotsAndSortsByClick) {
   const size_t ratio = dom.find("id=\"t2-ratio\"");
   const std::string ratio_svg = dom.substr(ratio, dom.find("</figure>", ratio) - ratio);
   EXPECT_EQ(Count(ratio_svg, "<polyline class=\"series\""), 2);  // e-var, evar-kl
-  EXPECT_EQ(Count(ratio_svg, "<circle"), 6);                      // 2 methods x 3 ratios
+  EXPECT_EQ(Count(ratio_svg, "<circle"), 6);                     // 2 methods x 3 ratios
   // Every row links its reproduce command, which is on the page.
   EXPECT_EQ(Count(dom, "class=\"repro\""), 15);
   EXPECT_NE(dom.find("id=\"cmd-0\""), std::string::npos);
@@ -285,8 +290,9 @@ TEST(LeaderboardPage, ChromiumShowsTablesAndPlotsAndSortsByClick) {
   fs::remove(shot);
   const test::RunResult s = test::Shell(
       "chromium --headless --no-sandbox --disable-gpu --disable-dev-shm-usage --user-data-dir=" +
-      Quote(profile) + " --window-size=1280,2000 --screenshot=" + Quote(shot) + " " +
-      Quote("file://" + html.string()), 120);
+          Quote(profile) + " --window-size=1280,2000 --screenshot=" + Quote(shot) + " " +
+          Quote("file://" + html.string()),
+      120);
   ASSERT_EQ(s.status, 0) << s.out;
   ASSERT_TRUE(fs::is_regular_file(shot));
   EXPECT_EQ(ReadFileBytes(shot).substr(1, 3), "PNG");

@@ -15,10 +15,10 @@
 #include "dataset/layout.h"
 #include "dataset/manifest.h"
 #include "dataset/png_io.h"
-#include "util/error.h"
 #include "tests/common/cli.h"
 #include "tests/common/temp_folder.h"
 #include "tests/common/tiny_dataset.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
@@ -27,19 +27,14 @@ namespace fs = std::filesystem;
 
 // occbench ARGS: its exit status, its stderr into *err.
 int RunOccbench(const std::string& args, std::string* err = nullptr) {
-  const test::RunResult r =
-      test::Occbench(args, test::kTimeoutS, test::Stderr::kApart);
+  const test::RunResult r = test::Occbench(args, test::kTimeoutS, test::Stderr::kApart);
   if (err) *err = r.err;
   return r.status;
 }
 
 using Rgb = std::array<int, 3>;
-bool Green(const Rgb& c) {
-  return c[1] >= 140 && c[1] > c[0] + 60 && c[1] > c[2] + 60;
-}
-bool Red(const Rgb& c) {
-  return c[0] >= 140 && c[0] > c[1] + 50 && c[0] > c[2] + 50;
-}
+bool Green(const Rgb& c) { return c[1] >= 140 && c[1] > c[0] + 60 && c[1] > c[2] + 60; }
+bool Red(const Rgb& c) { return c[0] >= 140 && c[0] > c[1] + 50 && c[0] > c[2] + 50; }
 bool Cyan(const Rgb& c) { return c[2] >= 120 && c[1] >= 120 && c[0] < 110; }
 
 Rgb At(const ImageRgb8& img, int u, int v) {
@@ -54,8 +49,7 @@ class OverlayTiny : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new test::TempFolder();
     const std::string d = data().string();
-    ASSERT_EQ(RunOccbench("detect --data '" + d +
-                          "' --method oracle-noise --noise 0 --out '" +
+    ASSERT_EQ(RunOccbench("detect --data '" + d + "' --method oracle-noise --noise 0 --out '" +
                           detections().string() + "'"),
               0);
   }
@@ -69,8 +63,7 @@ class OverlayTiny : public ::testing::Test {
   // Over all views, the share of points along each GT ellipse (wholly inside
   // the image) with a pixel within one of them that passes `colour` (points
   // where the view has that colour already are left out).
-  static double ShareOnGtBoundaries(const OverlayInputs& in,
-                                    bool (*colour)(const Rgb&),
+  static double ShareOnGtBoundaries(const OverlayInputs& in, bool (*colour)(const Rgb&),
                                     bool labels = false) {
     int hits = 0, total = 0;
     for (const auto& [im, gts] : in.scene.gt_ellipse) {
@@ -81,8 +74,7 @@ class OverlayTiny : public ::testing::Test {
       for (const GtEllipse& g : gts) {
         if (!g.ellipse) continue;
         const Eigen::Vector4d b = BoundingBox(*g.ellipse);
-        if (b[0] < 2 || b[1] < 2 || b[0] + b[2] > rgb.width - 3 ||
-            b[1] + b[3] > rgb.height - 3)
+        if (b[0] < 2 || b[1] < 2 || b[0] + b[2] > rgb.width - 3 || b[1] + b[3] > rgb.height - 3)
           continue;
         for (int k = 0; k < 200; ++k) {
           const Eigen::Vector2d p = PointAt(*g.ellipse, 2 * kPi * k / 200);
@@ -147,12 +139,10 @@ TEST_F(OverlayTiny, GtEllipsoidsAsEstimatesProjectOntoTheGtEllipses) {
 TEST_F(OverlayTiny, ShowWritesAPngOfTheViewsSize) {
   const fs::path out = work_.path() / "show.png";
   std::string err;
-  ASSERT_EQ(
-      RunOccbench("show --data '" + data().string() +
-                      "' --scene 0 --image 3 --detections '" +
-                      detections().string() + "' --out '" + out.string() + "'",
-                  &err),
-      0)
+  ASSERT_EQ(RunOccbench("show --data '" + data().string() + "' --scene 0 --image 3 --detections '" +
+                            detections().string() + "' --out '" + out.string() + "'",
+                        &err),
+            0)
       << err;
   const std::string bytes = ReadFileBytes(out);
   ASSERT_GT(bytes.size(), 8u);
@@ -182,8 +172,7 @@ TEST_F(OverlayTiny, ContactSheetHasItsTiles) {
   const fs::path out = work_.path() / "grid.png";
   ASSERT_EQ(
       RunOccbench("show --data '" + data().string() +
-                  "' --scene 0 --grid --images 0-3 --tile-width 80 --out '" +
-                  out.string() + "'"),
+                  "' --scene 0 --grid --images 0-3 --tile-width 80 --out '" + out.string() + "'"),
       0);
   const ImageRgb8 png = ReadPngRgb8(out);
   EXPECT_EQ(png.width, 2 * 80 + 2);
@@ -208,21 +197,18 @@ TEST_F(OverlayTiny, DetectionsOfAnotherDatasetAreRefused) {
   }
   const fs::path out = work_.path() / "no.png";
   std::string err;
-  EXPECT_EQ(RunOccbench("show --data '" + data().string() +
-                            "' --scene 0 --image 0 --detections '" +
+  EXPECT_EQ(RunOccbench("show --data '" + data().string() + "' --scene 0 --image 0 --detections '" +
                             other.string() + "' --out '" + out.string() + "'",
                         &err),
             2);
   EXPECT_NE(err.find(other.string()), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(out));
-  EXPECT_EQ(test::Entries(work_.path()),
-            std::vector<std::string>{"other.json"});
+  EXPECT_EQ(test::Entries(work_.path()), std::vector<std::string>{"other.json"});
 }
 
 TEST_F(OverlayTiny, NoSuchSceneOrImageExitsTwo) {
   const fs::path out = work_.path() / "no.png";
-  const std::string d =
-      "show --data '" + data().string() + "' --out '" + out.string() + "' ";
+  const std::string d = "show --data '" + data().string() + "' --out '" + out.string() + "' ";
   std::string err;
   EXPECT_EQ(RunOccbench(d + "--scene 7 --image 0", &err), 2);
   EXPECT_NE(err.find("--scene"), std::string::npos) << err;
@@ -235,11 +221,10 @@ TEST_F(OverlayTiny, NoSuchSceneOrImageExitsTwo) {
                         &err),
             2);
   EXPECT_NE(err.find("missing.json"), std::string::npos) << err;
-  EXPECT_EQ(
-      RunOccbench("show --data '" + (work_.path() / "nodata").string() +
-                      "' --scene 0 --image 0 --out '" + out.string() + "'",
-                  &err),
-      2);
+  EXPECT_EQ(RunOccbench("show --data '" + (work_.path() / "nodata").string() +
+                            "' --scene 0 --image 0 --out '" + out.string() + "'",
+                        &err),
+            2);
   EXPECT_FALSE(fs::exists(out));
 }
 

@@ -17,8 +17,7 @@ GtItem Gt(int im, int obj, Ellipse e) {
   return g;
 }
 
-Detection Det(int im, int obj, const std::string& category, Ellipse e,
-              double score) {
+Detection Det(int im, int obj, const std::string& category, Ellipse e, double score) {
   Detection d;
   d.im_id = im;
   d.obj_id = obj;
@@ -28,8 +27,7 @@ Detection Det(int im, int obj, const std::string& category, Ellipse e,
   return d;
 }
 
-const Ellipse kA{50, 50, 20, 10, 0}, kB{200, 50, 20, 10, 0.5},
-    kC{120, 150, 15, 12, 1.0};
+const Ellipse kA{50, 50, 20, 10, 0}, kB{200, 50, 20, 10, 0.5}, kC{120, 150, 15, 12, 1.0};
 
 Metrics2d ByCategory(const ModelCategories& cats, std::vector<GtItem> gts,
                      std::vector<Detection> dets, int images) {
@@ -41,11 +39,10 @@ TEST(Score2dCategory, OneToOneEqualsObjId) {
   // Three objects, three categories; a mix of hits, a wrong class and a miss
   // over two images.
   const ModelCategories cats = {{1, "duck"}, {2, "cup"}, {3, "teapot"}};
-  const std::vector<GtItem> gts = {Gt(0, 1, kA), Gt(0, 2, kB), Gt(1, 3, kC),
-                                   Gt(1, 2, kA)};
-  const std::vector<Detection> by_obj = {
-      Det(0, 1, "", kA, 0.9), Det(0, 2, "", kB, 0.4), Det(0, 3, "", kC, 0.8),
-      Det(1, 3, "", kC, 0.7), Det(1, 2, "", kB, 0.6)};
+  const std::vector<GtItem> gts = {Gt(0, 1, kA), Gt(0, 2, kB), Gt(1, 3, kC), Gt(1, 2, kA)};
+  const std::vector<Detection> by_obj = {Det(0, 1, "", kA, 0.9), Det(0, 2, "", kB, 0.4),
+                                         Det(0, 3, "", kC, 0.8), Det(1, 3, "", kC, 0.7),
+                                         Det(1, 2, "", kB, 0.6)};
   std::vector<Detection> by_cat = by_obj;
   for (Detection& d : by_cat) {
     d.category = cats.at(d.obj_id);
@@ -72,23 +69,19 @@ TEST(Score2dCategory, TwoObjIdsOfOneCategoryAreOneClass) {
   const Metrics2d by_obj = Evaluate2d(gts, {Det(0, 2, "", kA, 0.9)}, 1, 0, 1);
   EXPECT_EQ(by_obj.classes, 2);
   EXPECT_DOUBLE_EQ(by_obj.AP_star, 0);
-  const Metrics2d by_cat =
-      ByCategory(cats, gts, {Det(0, 0, "cup", kA, 0.9)}, 1);
+  const Metrics2d by_cat = ByCategory(cats, gts, {Det(0, 0, "cup", kA, 0.9)}, 1);
   EXPECT_EQ(by_cat.classes, 1);
   EXPECT_EQ(by_cat.gts, 2);
   EXPECT_NEAR(by_cat.AP_star, 100.0 * 51 / 101, 1e-9);
   EXPECT_NEAR(by_cat.AP80, 100.0 * 51 / 101, 1e-9);
   // Both cups found: AP 100 over the one class.
   EXPECT_NEAR(
-      ByCategory(cats, gts,
-                 {Det(0, 0, "cup", kB, 0.9), Det(0, 0, "cup", kA, 0.8)}, 1)
-          .AP_star,
-      100, 1e-9);
+      ByCategory(cats, gts, {Det(0, 0, "cup", kB, 0.9), Det(0, 0, "cup", kA, 0.8)}, 1).AP_star, 100,
+      1e-9);
 }
 
 TEST(Score2dCategory, ClassesAreTheSortedCategories) {
-  const ModelCategories cats = {
-      {1, "teapot"}, {2, "cup"}, {5, "cup"}, {7, "duck"}};
+  const ModelCategories cats = {{1, "teapot"}, {2, "cup"}, {5, "cup"}, {7, "duck"}};
   std::vector<GtItem> gts = {Gt(0, 1, kA), Gt(0, 5, kB), Gt(0, 7, kC)};
   std::vector<Detection> dets = {Det(0, 0, "duck", kA, 1)};
   ToCategoryClasses(cats, &gts, &dets);

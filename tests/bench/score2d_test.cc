@@ -33,8 +33,7 @@ Detection Det(int im, int obj, Ellipse e, double score, int scene = 0) {
   return d;
 }
 
-const Ellipse kA{50, 50, 20, 10, 0}, kB{200, 50, 20, 10, 0.5},
-    kFar{400, 300, 15, 15, 0};
+const Ellipse kA{50, 50, 20, 10, 0}, kB{200, 50, 20, 10, 0.5}, kFar{400, 300, 15, 15, 0};
 
 TEST(Score2dHand, ApOfTpFpTp) {
   // Recall/precision after each detection: (1/2, 1), (1/2, 1/2), (1, 2/3).
@@ -53,21 +52,15 @@ TEST(Score2dHand, ApOfTpFpTp) {
 TEST(Score2dHand, TiesInScoreKeepFileOrder) {
   const std::vector<GtItem> gts = {Gt(0, 1, kA)};
   // FP first: precision (0, 1/2) -> monotone 1/2 everywhere: AP 50.
-  EXPECT_NEAR(
-      Evaluate2d(gts, {Det(0, 1, kFar, 0.5), Det(0, 1, kA, 0.5)}, 1, 0, 1)
-          .AP_star,
-      50, 1e-12);
+  EXPECT_NEAR(Evaluate2d(gts, {Det(0, 1, kFar, 0.5), Det(0, 1, kA, 0.5)}, 1, 0, 1).AP_star, 50,
+              1e-12);
   // TP first: recall 1 at precision 1: AP 100.
-  EXPECT_NEAR(
-      Evaluate2d(gts, {Det(0, 1, kA, 0.5), Det(0, 1, kFar, 0.5)}, 1, 0, 1)
-          .AP_star,
-      100, 1e-12);
+  EXPECT_NEAR(Evaluate2d(gts, {Det(0, 1, kA, 0.5), Det(0, 1, kFar, 0.5)}, 1, 0, 1).AP_star, 100,
+              1e-12);
   // Across images, ties go in image order.
   const std::vector<GtItem> two = {Gt(1, 1, kA)};
-  EXPECT_NEAR(
-      Evaluate2d(two, {Det(1, 1, kA, 0.5), Det(0, 1, kFar, 0.5)}, 2, 0, 1)
-          .AP_star,
-      50, 1e-12);
+  EXPECT_NEAR(Evaluate2d(two, {Det(1, 1, kA, 0.5), Det(0, 1, kFar, 0.5)}, 2, 0, 1).AP_star, 50,
+              1e-12);
 }
 
 TEST(Score2dHand, AveragedOverClassesAndDuplicatesAreFalsePositives) {
@@ -87,8 +80,7 @@ TEST(Score2dHand, GtOutsideBinIsIgnoredNotMissed) {
   poor.cx += 8;
   ASSERT_LT(EllipseIoU(poor, kB), 0.7);
   ASSERT_GT(EllipseIoU(poor, kB), 0);
-  std::vector<Detection> dets = {Det(0, 1, kB, 0.95), Det(0, 1, poor, 0.9),
-                                 Det(0, 1, kA, 0.8)};
+  std::vector<Detection> dets = {Det(0, 1, kB, 0.95), Det(0, 1, poor, 0.9), Det(0, 1, kA, 0.8)};
   // Bin [0.5, 1]: kB is ignored; the detection matched to it and the poor
   // one that overlaps it most are ignored too: AP 100 (as FPs: 1/3).
   const Metrics2d hi = Evaluate2d(gts, dets, 1, 0.5, 1.0);
@@ -110,21 +102,17 @@ TEST(Score2dHand, MissRateFromTheCurveStart) {
   // start (miss rate 1) is available, at 10^0 the miss rate is 0 -> 1e-10:
   // exp(log(1e-10) / 9) = 10^(-10/9).
   const std::vector<GtItem> gts = {Gt(0, 1, kA)};
-  const Metrics2d m =
-      Evaluate2d(gts, {Det(0, 1, kFar, 0.9), Det(0, 1, kA, 0.8)}, 1, 0, 1);
+  const Metrics2d m = Evaluate2d(gts, {Det(0, 1, kFar, 0.9), Det(0, 1, kA, 0.8)}, 1, 0, 1);
   EXPECT_NEAR(m.MR80, 100 * std::pow(10.0, -10.0 / 9), 1e-9);
   // TP then FP with two GTs: miss rate 1/2 from FPPI 0 on.
   const std::vector<GtItem> two = {Gt(0, 1, kA), Gt(0, 1, kB)};
-  EXPECT_NEAR(
-      Evaluate2d(two, {Det(0, 1, kA, 0.9), Det(0, 1, kFar, 0.8)}, 4, 0, 1)
-          .MR_star,
-      50, 1e-9);
+  EXPECT_NEAR(Evaluate2d(two, {Det(0, 1, kA, 0.9), Det(0, 1, kFar, 0.8)}, 4, 0, 1).MR_star, 50,
+              1e-9);
   // One TP over 100 images with 3 FPs first: FPPI 0.03 before the TP:
   // refs 10^-2 and 10^-1.75 (< 0.03) see miss rate 1; the others see 0.
-  std::vector<Detection> d = {Det(1, 1, kFar, 0.99), Det(2, 1, kFar, 0.98),
-                              Det(3, 1, kFar, 0.97), Det(0, 1, kA, 0.5)};
-  EXPECT_NEAR(Evaluate2d(gts, d, 100, 0, 1).MR80,
-              100 * std::exp(7 * std::log(1e-10) / 9), 1e-9);
+  std::vector<Detection> d = {Det(1, 1, kFar, 0.99), Det(2, 1, kFar, 0.98), Det(3, 1, kFar, 0.97),
+                              Det(0, 1, kA, 0.5)};
+  EXPECT_NEAR(Evaluate2d(gts, d, 100, 0, 1).MR80, 100 * std::exp(7 * std::log(1e-10) / 9), 1e-9);
 }
 
 TEST(Score2dHand, AngleThresholds) {
@@ -142,9 +130,7 @@ TEST(Score2dHand, AngleThresholds) {
   // Axis angles have period pi: 179 degrees is 1 degree away.
   Ellipse e = g;
   e.theta = WrapAxisAngle(179 * kPi / 180);
-  EXPECT_NEAR(
-      Evaluate2d({Gt(0, 1, g)}, {Det(0, 1, e, 1)}, 1, 0, 1).APtheta_star, 100,
-      1e-12);
+  EXPECT_NEAR(Evaluate2d({Gt(0, 1, g)}, {Det(0, 1, e, 1)}, 1, 0, 1).APtheta_star, 100, 1e-12);
 }
 
 // ---- Brute-force reference -------------------------------------------------
@@ -153,19 +139,16 @@ struct RefResult {
   double ap, mr;
 };
 
-RefResult Reference(const std::vector<GtItem>& gts,
-                    const std::vector<Detection>& dets, int images, double lo,
-                    double hi, double iou_t, double angle_t) {
+RefResult Reference(const std::vector<GtItem>& gts, const std::vector<Detection>& dets, int images,
+                    double lo, double hi, double iou_t, double angle_t) {
   auto counted = [&](const GtItem& g) {
-    return g.visib_fract >= lo &&
-           (g.visib_fract < hi || (hi >= 1 && g.visib_fract <= 1));
+    return g.visib_fract >= lo && (g.visib_fract < hi || (hi >= 1 && g.visib_fract <= 1));
   };
   auto passes = [&](const Detection& d, const GtItem& g) {
     if (d.im_id != g.im_id || d.obj_id != g.obj_id) return false;
     const double iou = EllipseIoU(*d.ellipse, g.ellipse);
     const double ang =
-        std::abs(RectifiedAngleDifference(g.ellipse.theta, d.ellipse->theta)) *
-        180 / kPi;
+        std::abs(RectifiedAngleDifference(g.ellipse.theta, d.ellipse->theta)) * 180 / kPi;
     return iou >= iou_t && ang <= angle_t;
   };
   std::vector<int> classes;
@@ -188,13 +171,10 @@ RefResult Reference(const std::vector<GtItem>& gts,
     std::vector<int> state;
     for (int i : order) {
       int pick = -1;
-      for (int pass = 0; pass < 2 && pick < 0;
-           ++pass) {  // counted, then ignored
+      for (int pass = 0; pass < 2 && pick < 0; ++pass) {  // counted, then ignored
         double best = -1;
         for (int j = 0; j < int(gts.size()); ++j) {
-          if (used[j] || counted(gts[j]) != (pass == 0) ||
-              !passes(dets[i], gts[j]))
-            continue;
+          if (used[j] || counted(gts[j]) != (pass == 0) || !passes(dets[i], gts[j])) continue;
           const double q = EllipseIoU(*dets[i].ellipse, gts[j].ellipse);
           if (q >= best) {
             best = q;
@@ -264,28 +244,25 @@ TEST(Score2dReference, AgreesOnRandomSets) {
     for (int im = 0; im < images; ++im) {
       const int n = 1 + int(U(rng) * 5);
       for (int k = 0; k < n; ++k) {
-        Ellipse e =
-            Canonical({100 + 400 * U(rng), 100 + 300 * U(rng), 10 + 30 * U(rng),
-                       6 + 20 * U(rng), kPi * (U(rng) - 0.5)});
+        Ellipse e = Canonical({100 + 400 * U(rng), 100 + 300 * U(rng), 10 + 30 * U(rng),
+                               6 + 20 * U(rng), kPi * (U(rng) - 0.5)});
         const int obj = 1 + int(U(rng) * 2);
         gts.push_back(Gt(im, obj, e, U(rng)));
         const int copies = int(U(rng) * 3);  // 0, 1 or 2 detections
         for (int c = 0; c < copies; ++c) {
           const double s = 0.03 + 0.1 * U(rng);
-          Ellipse d =
-              Canonical({e.cx + s * e.a * N(rng), e.cy + s * e.a * N(rng),
-                         e.a * std::exp(s * N(rng)), e.b * std::exp(s * N(rng)),
-                         e.theta + 2 * s * N(rng)});
+          Ellipse d = Canonical({e.cx + s * e.a * N(rng), e.cy + s * e.a * N(rng),
+                                 e.a * std::exp(s * N(rng)), e.b * std::exp(s * N(rng)),
+                                 e.theta + 2 * s * N(rng)});
           dets.push_back(Det(im, U(rng) < 0.9 ? obj : 3 - obj, d, U(rng)));
         }
       }
       for (int f = 0; f < 2; ++f) {
-        dets.push_back(Det(im, 1 + int(U(rng) * 2),
-                           {600 * U(rng), 450 * U(rng), 15, 10, 0}, U(rng)));
+        dets.push_back(
+            Det(im, 1 + int(U(rng) * 2), {600 * U(rng), 450 * U(rng), 15, 10, 0}, U(rng)));
       }
     }
-    for (auto [lo, hi] :
-         {std::pair<double, double>{0, 1}, {0.3, 0.6}, {0.6, 1}}) {
+    for (auto [lo, hi] : {std::pair<double, double>{0, 1}, {0.3, 0.6}, {0.6, 1}}) {
       const Metrics2d m = Evaluate2d(gts, dets, images, lo, hi);
       if (m.classes == 0) continue;
       const double ious[5] = {0.7, 0.75, 0.8, 0.85, 0.9};
@@ -296,8 +273,7 @@ TEST(Score2dReference, AgreesOnRandomSets) {
       }
       const double angles[5] = {45, 35, 25, 15, 5};
       for (int t = 0; t < 5; ++t) {
-        const RefResult r =
-            Reference(gts, dets, images, lo, hi, 0.7, angles[t]);
+        const RefResult r = Reference(gts, dets, images, lo, hi, 0.7, angles[t]);
         EXPECT_NEAR(m.ap_theta[t], r.ap, 1e-9) << trial << " " << t;
       }
     }

@@ -22,8 +22,7 @@ double LensIoU(double r, double d) {
 // but not estimated, inst 3 seen with visib >= 0.1 in only 2 views.
 std::map<int, SceneAnnotations> Scenes() {
   SceneAnnotations s;
-  const Eigen::Vector3d axes[4] = {
-      {kR, kR, kR}, {50, 20, 10}, {30, 20, 10}, {30, 20, 10}};
+  const Eigen::Vector3d axes[4] = {{kR, kR, kR}, {50, 20, 10}, {30, 20, 10}, {30, 20, 10}};
   for (int i = 0; i < 4; ++i) {
     InstanceEllipsoid e;
     e.inst_id = i;
@@ -63,8 +62,7 @@ EstimatesFile Estimates() {
   e.ellipsoid = gt[1].ellipsoid;
   // Major axis turned by 30 degrees and reversed (sign ignored).
   Eigen::Matrix3d R =
-      Eigen::AngleAxisd(30 * kPi / 180, Eigen::Vector3d::UnitZ())
-          .toRotationMatrix();
+      Eigen::AngleAxisd(30 * kPi / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   R.col(0) *= -1;
   R.col(1) *= -1;
   e.ellipsoid.R = R;

@@ -31,34 +31,28 @@ class ScoreCategoryCli : public ::testing::Test {
            {"model": ["cup", "fruit", "teapot"], "size_mm": 100, "count": 3,
             "role": "distractor", "vary_shape": false}]})"));
     const RunResult g =
-        Occbench("generate --config " + Quote(Path("one.json")) + " --out " +
-                 Quote(Data()));
+        Occbench("generate --config " + Quote(Path("one.json")) + " --out " + Quote(Data()));
     ASSERT_EQ(g.status, 0) << g.out;
-    const RunResult d =
-        Occbench("detect --data " + Quote(Data()) + " --method maskfit --out " +
-                 Quote(Path("obj.json")));
+    const RunResult d = Occbench("detect --data " + Quote(Data()) + " --method maskfit --out " +
+                                 Quote(Path("obj.json")));
     ASSERT_EQ(d.status, 0) << d.out;
   }
   static void TearDownTestSuite() { delete dir_; }
   static std::string Data() { return Path("data"); }
-  static std::string Path(const std::string& name) {
-    return (dir_->path() / name).string();
-  }
+  static std::string Path(const std::string& name) { return (dir_->path() / name).string(); }
   // The obj_id detections with each obj_id replaced by its category.
   static json ByCategory() {
     const json info = Load(fs::path(Data()) / "models" / "models_info.json");
     json d = Load(Path("obj.json"));
     for (json& x : d["detections"]) {
-      x["category"] =
-          info.at(std::to_string(x["obj_id"].get<int>())).at("category");
+      x["category"] = info.at(std::to_string(x["obj_id"].get<int>())).at("category");
       x.erase("obj_id");
     }
     return d;
   }
-  static RunResult Score(const std::string& dets,
-                               const std::string& out) {
-    return Occbench("score --data " + Quote(Data()) + " --detections " +
-                    Quote(dets) + " --out " + Quote(out));
+  static RunResult Score(const std::string& dets, const std::string& out) {
+    return Occbench("score --data " + Quote(Data()) + " --detections " + Quote(dets) + " --out " +
+                    Quote(out));
   }
   static TempFolder* dir_;
 };
@@ -105,8 +99,7 @@ TEST_F(ScoreCategoryCli, RefusesMalformedCategoryFiles) {
   json mixed_other = ByCategory();
   mixed_other["detections"][1]["obj_id"] = 1;
   mixed_other["detections"][1].erase("category");
-  cases.push_back(
-      {"mixed, category first", "detections[1].obj_id", mixed_other});
+  cases.push_back({"mixed, category first", "detections[1].obj_id", mixed_other});
   for (const Case& c : cases) {
     SCOPED_TRACE(c.what);
     const std::string path = Path("bad.json"), out = Path("r_bad.json");

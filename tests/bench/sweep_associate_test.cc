@@ -35,9 +35,7 @@ TEST(SweepAssociate, EstimateStepsPassAssociateGt) {
       ++estimates;
       EXPECT_TRUE(HasAssociateGt(step.argv)) << id;
     } else {
-      EXPECT_EQ(std::count(step.argv.begin(), step.argv.end(), "--associate"),
-                0)
-          << id;
+      EXPECT_EQ(std::count(step.argv.begin(), step.argv.end(), "--associate"), 0) << id;
     }
   }
   EXPECT_EQ(estimates, 4);
@@ -49,8 +47,7 @@ TEST(SweepAssociate, EstimateStepsPassAssociateGt) {
 }
 
 TEST(SweepAssociate, AbsentMeansByInstIdAndOtherValuesAreRefused) {
-  const SweepPlan plan =
-      PlanSweep(ParseSweepConfig(Config(), "s.json", "."), "o");
+  const SweepPlan plan = PlanSweep(ParseSweepConfig(Config(), "s.json", "."), "o");
   for (const auto& [id, step] : plan.steps) {
     EXPECT_FALSE(HasAssociateGt(step.argv)) << id;
   }
@@ -87,10 +84,10 @@ TEST(SweepAssociate, EstimateFromSeveralDetectorsAndEllipseCnnAssociatesByGt) {
     const bool from_cnn = id.find("/ellipse-cnn/") != std::string::npos;
     cnn += from_cnn;
     EXPECT_EQ(HasAssociateGt(step.argv), from_cnn) << id;
-    EXPECT_NE(std::find(step.argv.begin(), step.argv.end(),
-                        (from_cnn ? "o/detections/t/ellipse-cnn.json"
-                                  : "o/detections/t/maskfit.json")),
-              step.argv.end())
+    EXPECT_NE(
+        std::find(step.argv.begin(), step.argv.end(),
+                  (from_cnn ? "o/detections/t/ellipse-cnn.json" : "o/detections/t/maskfit.json")),
+        step.argv.end())
         << id;
   }
   EXPECT_EQ(cnn, 4);
@@ -100,8 +97,7 @@ TEST(SweepAssociate, EstimateFromSeveralDetectorsAndEllipseCnnAssociatesByGt) {
     ++cells3d;
     const bool from_cnn = c.params["detector"] == "ellipse-cnn";
     EXPECT_EQ(c.params.contains("associate"), from_cnn) << c.id;
-    EXPECT_EQ(c.result.filename().string().rfind("estimate-ellipse-cnn-", 0) == 0,
-              from_cnn)
+    EXPECT_EQ(c.result.filename().string().rfind("estimate-ellipse-cnn-", 0) == 0, from_cnn)
         << c.id;
   }
   EXPECT_EQ(cells3d, 8);

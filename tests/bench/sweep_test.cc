@@ -2,6 +2,8 @@
 // nothing; a changed input reruns exactly the affected cells), the result
 // files' contents (dataset hash, command that reproduces the cell), failed
 // cells, bad configs.
+#include "bench/sweep.h"
+
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -13,7 +15,6 @@
 #include <string>
 
 #include "bench/result_file.h"
-#include "bench/sweep.h"
 #include "dataset/atomic_io.h"
 #include "dataset/json_util.h"
 #include "dataset/sha256.h"
@@ -77,8 +78,8 @@ class SweepCli : public ::testing::Test {
   fs::path out_ = tmp_.path() / "out";
 
   RunResult Sweep(const std::string& extra = "") {
-    return Occbench("sweep --config " + Quote(config_) + " --out " + Quote(out_) +
-                    " --threads 2 " + extra);
+    return Occbench("sweep --config " + Quote(config_) + " --out " + Quote(out_) + " --threads 2 " +
+                    extra);
   }
 };
 
@@ -122,7 +123,8 @@ TEST_F(SweepCli, ChangedInputRerunsExactlyTheAffectedCells) {
   const RunResult r = Sweep();
   ASSERT_EQ(r.status, 0) << r.out;
   const std::set<std::string> ran = Ran(r.out);
-  EXPECT_EQ(ran.size(), 1u + 2 + 2 + 2 + 2) << r.out;  // generate, detect x2, score x2, (estimate, score) x2
+  EXPECT_EQ(ran.size(), 1u + 2 + 2 + 2 + 2)
+      << r.out;  // generate, detect x2, score x2, (estimate, score) x2
   for (const std::string& id : ran) EXPECT_NE(id.find("/b"), std::string::npos) << id;
   const auto after = Results(out_);
   for (const auto& [f, bytes] : before) {
@@ -139,10 +141,9 @@ TEST_F(SweepCli, ChangedInputRerunsExactlyTheAffectedCells) {
   const RunResult r2 = Sweep();
   ASSERT_EQ(r2.status, 0) << r2.out;
   EXPECT_EQ(Ran(r2.out),
-            (std::set<std::string>{"estimate/a/ellipse-plus/ratio-0.25",
-                                   "score/a/estimate/ellipse-plus/ratio-0.25",
-                                   "estimate/b/ellipse-plus/ratio-0.25",
-                                   "score/b/estimate/ellipse-plus/ratio-0.25"}));
+            (std::set<std::string>{
+                "estimate/a/ellipse-plus/ratio-0.25", "score/a/estimate/ellipse-plus/ratio-0.25",
+                "estimate/b/ellipse-plus/ratio-0.25", "score/b/estimate/ellipse-plus/ratio-0.25"}));
   EXPECT_EQ(Results(out_).size(), 10u);
 
   // A changed input file (a detections file edited by hand): the cells that
@@ -225,21 +226,21 @@ TEST_F(SweepCli, BadConfigsExitTwoNamingTheField) {
     const char* patch;
     const char* field;
   };
-  for (const Case& k : {Case{R"({"detectors": ["yolo"]})", "detectors[0]"},
-                        Case{R"({"view_ratios": [0]})", "view_ratios[0]"},
-                        Case{R"({"views": ["some"]})", "views[0]"},
-                        Case{R"({"format": "occbench-sweep/2"})", "format"},
-                        Case{R"({"colour": 1})", "colour"},
-                        // The generator configs of the datasets, checked
-                        // before the sweep starts (each entry once, its
-                        // seeds not repeated in the message).
-                        Case{R"({"datasets": [{"name": "a", "preset": "tiny"},
+  for (const Case& k :
+       {Case{R"({"detectors": ["yolo"]})", "detectors[0]"},
+        Case{R"({"view_ratios": [0]})", "view_ratios[0]"},
+        Case{R"({"views": ["some"]})", "views[0]"},
+        Case{R"({"format": "occbench-sweep/2"})", "format"}, Case{R"({"colour": 1})", "colour"},
+        // The generator configs of the datasets, checked
+        // before the sweep starts (each entry once, its
+        // seeds not repeated in the message).
+        Case{R"({"datasets": [{"name": "a", "preset": "tiny"},
                                               {"name": "b", "preset": "huge"}]})",
-                             "datasets[1].preset"},
-                        Case{R"({"datasets": [{"name": "a", "preset": "tiny", "seeds": [1, 2]},
+             "datasets[1].preset"},
+        Case{R"({"datasets": [{"name": "a", "preset": "tiny", "seeds": [1, 2]},
                                               {"name": "b", "preset": "tiny",
                                                "override": {"image": {"width": -5}}}]})",
-                             "datasets[1].override.image.width"}}) {
+             "datasets[1].override.image.width"}}) {
     Json c = TinySweep();
     c.merge_patch(Json::parse(k.patch));
     WriteJson(config_, c);

@@ -8,11 +8,10 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "cluster/slurm.h"
-#include <nlohmann/json.hpp>
-
 #include "tests/common/cli.h"
 #include "tests/common/temp_folder.h"
 #include "util/error.h"
@@ -53,7 +52,8 @@ TEST(LauncherScript, ArrayRangeLogsMarkersAndOptions) {
   EXPECT_TRUE(Has(s, "status_dir=/shared/work/status\n")) << s;
   EXPECT_TRUE(Has(s, "\"$status_dir/task-$task.started\"")) << s;
   EXPECT_TRUE(Has(s, "\"$status_dir/task-$task.exit\"")) << s;
-  for (int i = 0; i < 4; ++i) EXPECT_TRUE(Has(s, "  " + std::to_string(i) + ") (\n    " + job.commands[i]));
+  for (int i = 0; i < 4; ++i)
+    EXPECT_TRUE(Has(s, "  " + std::to_string(i) + ") (\n    " + job.commands[i]));
   EXPECT_EQ(occ::cluster::LogPath(job, 2), fs::path("/shared/work/logs/task-2.log"));
   EXPECT_EQ(occ::cluster::ExitMarkerPath(job, 2), fs::path("/shared/work/status/task-2.exit"));
 
@@ -107,8 +107,10 @@ using occ::test::RunResult;
 TEST(LauncherScript, GenerateDryRunPrintsTheScriptAndWritesNothing) {
   const fs::path out = fs::path(::testing::TempDir()) / "occ_dry_run";
   fs::remove_all(out);
-  const RunResult r = Occbench("generate --preset tiny --seed 3 --launcher slurm --shards 4 "
-                               "--partition short --time 20 --dry-run --out " + out.string());
+  const RunResult r = Occbench(
+      "generate --preset tiny --seed 3 --launcher slurm --shards 4 "
+      "--partition short --time 20 --dry-run --out " +
+      out.string());
   ASSERT_EQ(r.status, 0) << r.out;
   const std::string shards = out.string() + ".shards";
   EXPECT_TRUE(Has(r.out, "#SBATCH --array=0-3\n")) << r.out;
@@ -129,18 +131,30 @@ TEST(LauncherScript, GenerateDryRunPrintsTheScriptAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out));
   EXPECT_FALSE(fs::exists(shards));
   // --threads reaches each task and its --cpus-per-task.
-  const RunResult t = Occbench("generate --preset tiny --launcher slurm --shards 2 --threads 3 "
-                               "--dry-run --out " + out.string());
+  const RunResult t = Occbench(
+      "generate --preset tiny --launcher slurm --shards 2 --threads 3 "
+      "--dry-run --out " +
+      out.string());
   ASSERT_EQ(t.status, 0) << t.out;
   EXPECT_TRUE(Has(t.out, "#SBATCH --cpus-per-task=3\n")) << t.out;
   EXPECT_TRUE(Has(t.out, "--shard 1/2 --threads 3 --force")) << t.out;
   // --shard and --launcher together, or --launcher without --shards: usage.
-  EXPECT_EQ(Occbench("generate --preset tiny --launcher slurm --shards 2 --shard 0/2 --dry-run --out " +
-                     out.string()).status, 2);
-  EXPECT_EQ(Occbench("generate --preset tiny --launcher slurm --dry-run --out " + out.string()).status, 2);
-  EXPECT_EQ(Occbench("generate --preset tiny --launcher pbs --shards 2 --out " + out.string()).status, 2);
-  EXPECT_EQ(Occbench("generate --preset tiny --launcher slurm --shards 2 --time 'one hour' --dry-run "
-                     "--out " + out.string()).status, 2);
+  EXPECT_EQ(
+      Occbench("generate --preset tiny --launcher slurm --shards 2 --shard 0/2 --dry-run --out " +
+               out.string())
+          .status,
+      2);
+  EXPECT_EQ(
+      Occbench("generate --preset tiny --launcher slurm --dry-run --out " + out.string()).status,
+      2);
+  EXPECT_EQ(
+      Occbench("generate --preset tiny --launcher pbs --shards 2 --out " + out.string()).status, 2);
+  EXPECT_EQ(
+      Occbench("generate --preset tiny --launcher slurm --shards 2 --time 'one hour' --dry-run "
+               "--out " +
+               out.string())
+          .status,
+      2);
 }
 
 // A launch writes the resolved config into OUT.shards before it submits:
@@ -154,19 +168,25 @@ TEST(LauncherScript, LaunchWritesTheResolvedConfigTheTasksRun) {
   fs::create_directories(bin);
   for (const char* prog : {"sbatch", "squeue"}) {
     const fs::path p = bin / prog;
-    { std::FILE* f = std::fopen(p.c_str(), "w"); std::fputs("#!/bin/sh\nexit 1\n", f); std::fclose(f); }
+    {
+      std::FILE* f = std::fopen(p.c_str(), "w");
+      std::fputs("#!/bin/sh\nexit 1\n", f);
+      std::fclose(f);
+    }
     fs::permissions(p, fs::perms::owner_all);
   }
   const fs::path out = tmp.path() / "ds";
   const RunResult r = occ::test::Shell("PATH='" + bin.string() + ":'\"$PATH\" '" + OCC_BINARY +
                                        "' generate --preset tiny --seed 5 --visibility 0.2:0.9 "
-                                       "--launcher slurm --shards 2 --out '" + out.string() + "' 2>&1");
+                                       "--launcher slurm --shards 2 --out '" +
+                                       out.string() + "' 2>&1");
   EXPECT_EQ(r.status, 1) << r.out;  // sbatch failed
   const std::string written = occ::test::ReadText(out.string() + ".shards/config.json");
   ASSERT_FALSE(written.empty()) << r.out;
   const fs::path one = tmp.path() / "one";
-  ASSERT_EQ(Occbench("generate --preset tiny --seed 5 --visibility 0.2:0.9 --out " + one.string())
-                .status, 0);
+  ASSERT_EQ(
+      Occbench("generate --preset tiny --seed 5 --visibility 0.2:0.9 --out " + one.string()).status,
+      0);
   const nlohmann::json config = nlohmann::json::parse(written);
   EXPECT_EQ(config, nlohmann::json::parse(occ::test::ReadText(one / "dataset.json")).at("config"));
   EXPECT_EQ(config.at("seed"), 5);

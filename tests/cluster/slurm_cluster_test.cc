@@ -15,11 +15,10 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <thread>
-
-#include <nlohmann/json.hpp>
 
 #include "cluster/slurm.h"
 #include "tests/common/cli.h"
@@ -66,8 +65,7 @@ class SlurmCluster : public ::testing::Test {
     if (geteuid() != 0) GTEST_SKIP() << "the test cluster runs as root";
     for (const char* prog : {"/usr/sbin/munged", "/usr/sbin/slurmctld", "/usr/sbin/slurmd"})
       if (!fs::exists(prog)) GTEST_SKIP() << prog << " not installed (make deps: slurm-wlm, munge)";
-    state_ = fs::path(::testing::TempDir()) /
-             ("occ_slurm_state_" + std::to_string(getpid()));
+    state_ = fs::path(::testing::TempDir()) / ("occ_slurm_state_" + std::to_string(getpid()));
     fs::remove_all(state_);
     const RunResult r = Shell(std::string("'") + OCC_SLURM_CLUSTER_SCRIPT + "' start '" +
                               state_.string() + "' " + std::to_string(getpid()));
@@ -89,8 +87,10 @@ class SlurmCluster : public ::testing::Test {
   void ExpectShardedIsOneProcess(const std::string& source, const std::string& name) {
     const fs::path one = Temp("occ_slurm_" + name + "_one"), out = Temp("occ_slurm_" + name);
     ASSERT_EQ(Occbench("generate " + source + " --seed 11 --out " + one.string()).status, 0);
-    const RunResult r = Occbench("generate " + source + " --seed 11 --launcher slurm --shards 4 "
-                                 "--poll 0.2 --out " + out.string());
+    const RunResult r = Occbench("generate " + source +
+                                 " --seed 11 --launcher slurm --shards 4 "
+                                 "--poll 0.2 --out " +
+                                 out.string());
     ASSERT_EQ(r.status, 0) << r.out;
     EXPECT_TRUE(Has(r.out, "4 tasks done")) << r.out;
     const std::string manifest = ReadText(one / "MANIFEST.sha256");
@@ -163,7 +163,8 @@ TEST_F(SlurmCluster, KilledTaskIsNamedMergeRefusesResumeCompletes) {
 
   // merge refuses, naming shard 1.
   std::string all;
-  for (int i = 0; i < 4; ++i) all += " " + (shards / ("shard-" + std::to_string(i) + "-of-4")).string();
+  for (int i = 0; i < 4; ++i)
+    all += " " + (shards / ("shard-" + std::to_string(i) + "-of-4")).string();
   const fs::path merged = Temp("occ_slurm_kill_merged");
   const RunResult m = Occbench("merge --out " + merged.string() + all);
   EXPECT_EQ(m.status, 2) << m.out;
@@ -172,22 +173,24 @@ TEST_F(SlurmCluster, KilledTaskIsNamedMergeRefusesResumeCompletes) {
   EXPECT_FALSE(fs::exists(merged));
 
   // --resume resubmits shard 1 only and completes the dataset.
-  const RunResult r = Occbench("generate --config " + cfg.string() +
-                               " --launcher slurm --shards 4 --poll 0.2 --resume --out " + out.string());
+  const RunResult r =
+      Occbench("generate --config " + cfg.string() +
+               " --launcher slurm --shards 4 --poll 0.2 --resume --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_TRUE(Has(r.out, "1 of 4 shard tasks")) << r.out;
   EXPECT_TRUE(Has(r.out, "shard 1/4: missing")) << r.out;
   EXPECT_EQ(ReadText(out / "MANIFEST.sha256"), ReadText(one / "MANIFEST.sha256"));
   // A second --resume finds nothing to do (and --force replaces the output).
-  const RunResult again = Occbench("generate --config " + cfg.string() +
-                                   " --launcher slurm --shards 4 --resume --force --out " + out.string());
+  const RunResult again =
+      Occbench("generate --config " + cfg.string() +
+               " --launcher slurm --shards 4 --resume --force --out " + out.string());
   ASSERT_EQ(again.status, 0) << again.out;
   EXPECT_TRUE(Has(again.out, "nothing to submit")) << again.out;
   EXPECT_EQ(ReadText(out / "MANIFEST.sha256"), ReadText(one / "MANIFEST.sha256"));
   // Without --resume or --force an earlier run's shards are refused.
   fs::remove_all(out);
-  const RunResult refused =
-      Occbench("generate --config " + cfg.string() + " --launcher slurm --shards 4 --out " + out.string());
+  const RunResult refused = Occbench("generate --config " + cfg.string() +
+                                     " --launcher slurm --shards 4 --out " + out.string());
   EXPECT_EQ(refused.status, 2) << refused.out;
   EXPECT_TRUE(Has(refused.out, "--resume")) << refused.out;
   for (const auto& p : {one, out, shards, merged}) fs::remove_all(p);
@@ -247,8 +250,8 @@ TEST_F(SlurmCluster, SweepAsArrayJobMatchesALocalSweep) {
   EXPECT_TRUE(Has(r.out, "6 cells, 6 ok, 0 failed, 0 missing")) << r.out;
   for (int i = 0; i < 2; ++i)
     EXPECT_EQ(ReadText(on_slurm / ("slurm/status/task-" + std::to_string(i) + ".exit")), "0\n");
-  const RunResult l = Occbench("sweep --config " + config.string() + " --out " + local.string() +
-                               " --threads 2");
+  const RunResult l =
+      Occbench("sweep --config " + config.string() + " --out " + local.string() + " --threads 2");
   ASSERT_EQ(l.status, 0) << l.out;
   std::map<std::string, std::string> first;
   for (const char* f : {"a/detect-ellipse-unc.json", "a/estimate-e-var-all.json",
@@ -267,7 +270,8 @@ TEST_F(SlurmCluster, SweepAsArrayJobMatchesALocalSweep) {
                                    on_slurm.string() + " --launcher slurm --poll 0.2");
   ASSERT_EQ(again.status, 0) << again.out;
   for (const auto& [f, bytes] : first) EXPECT_EQ(ReadText(on_slurm / "results" / f), bytes) << f;
-  EXPECT_TRUE(Has(ReadText(on_slurm / "slurm/logs/task-0.log"), "0 ran")) << ReadText(on_slurm / "slurm/logs/task-0.log");
+  EXPECT_TRUE(Has(ReadText(on_slurm / "slurm/logs/task-0.log"), "0 ran"))
+      << ReadText(on_slurm / "slurm/logs/task-0.log");
   fs::remove_all(dir);
 }
 

@@ -57,26 +57,21 @@ inline RunResult Shell(const std::string& command, int timeout_s = kTimeoutS,
   RunResult r;
   std::string err_file;
   if (stderr_to == Stderr::kApart) {
-    std::string templ =
-        (std::filesystem::temp_directory_path() / "occ_stderr_XXXXXX").string();
+    std::string templ = (std::filesystem::temp_directory_path() / "occ_stderr_XXXXXX").string();
     const int fd = ::mkstemp(templ.data());
     if (fd < 0) return r;
     ::close(fd);
     err_file = templ;
   }
-  const std::string cmd =
-      "timeout " + std::to_string(timeout_s) + " sh -c " + Quote(command) +
-      (err_file.empty() ? " 2>&1" : " 2>" + Quote(err_file));
+  const std::string cmd = "timeout " + std::to_string(timeout_s) + " sh -c " + Quote(command) +
+                          (err_file.empty() ? " 2>&1" : " 2>" + Quote(err_file));
   FILE* p = popen(cmd.c_str(), "r");
   if (p != nullptr) {
     std::array<char, 4096> buf;
     size_t n;
-    while ((n = fread(buf.data(), 1, buf.size(), p)) > 0)
-      r.out.append(buf.data(), n);
+    while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
     const int st = pclose(p);
-    r.status = WIFEXITED(st)     ? WEXITSTATUS(st)
-               : WIFSIGNALED(st) ? 128 + WTERMSIG(st)
-                                 : -1;
+    r.status = WIFEXITED(st) ? WEXITSTATUS(st) : WIFSIGNALED(st) ? 128 + WTERMSIG(st) : -1;
   }
   if (!err_file.empty()) {
     r.err = ReadText(err_file);

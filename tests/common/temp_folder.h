@@ -17,9 +17,7 @@ namespace occ::test {
 class TempFolder {
  public:
   explicit TempFolder(const std::string& prefix = "occ_test") {
-    std::string templ =
-        (std::filesystem::temp_directory_path() / (prefix + "_XXXXXX"))
-            .string();
+    std::string templ = (std::filesystem::temp_directory_path() / (prefix + "_XXXXXX")).string();
     std::vector<char> buf(templ.begin(), templ.end());
     buf.push_back('\0');
     path_ = ::mkdtemp(buf.data());

@@ -33,8 +33,8 @@ namespace occ::test {
 inline std::filesystem::path TinyDataset() {
   const std::filesystem::path dir = OCC_TINY_DATASET;
   if (!std::filesystem::exists(dir)) {
-    const RunResult r = Shell("sh " + Quote(OCC_TINY_DATASET_SCRIPT) + " " +
-                              Quote(OCC_BINARY) + " " + Quote(dir.string()));
+    const RunResult r = Shell("sh " + Quote(OCC_TINY_DATASET_SCRIPT) + " " + Quote(OCC_BINARY) +
+                              " " + Quote(dir.string()));
     EXPECT_EQ(r.status, 0) << r.out;
   }
   return dir;

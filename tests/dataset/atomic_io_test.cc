@@ -5,8 +5,8 @@
 
 #include <stdexcept>
 
-#include "util/error.h"
 #include "tests/common/temp_folder.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {

@@ -11,8 +11,8 @@
 #include <string>
 
 #include "dataset/atomic_io.h"
-#include "util/error.h"
 #include "tests/common/temp_folder.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
@@ -78,10 +78,8 @@ TEST(DatasetCameraJson, BadFieldsAreNamed) {
   EXPECT_EQ(BadField(with("fy", "-4")), "fy");
   EXPECT_EQ(BadField(with("cx", "null")), "cx");
   EXPECT_EQ(BadField(with("depth_scale", "0")), "depth_scale");
-  EXPECT_EQ(
-      BadField(
-          R"({"cx": 1, "cy": 2, "fx": 3, "fy": 4, "height": 5, "width": 6})"),
-      "depth_scale");
+  EXPECT_EQ(BadField(R"({"cx": 1, "cy": 2, "fx": 3, "fy": 4, "height": 5, "width": 6})"),
+            "depth_scale");
 }
 
 GtInfo Visible(double visib_fract) {
@@ -106,12 +104,10 @@ TEST(DatasetTestTargets, CountsGtsAtLeastTenPercentVisiblePerObject) {
   // dict in insertion order): 5 first (its first GT comes first), then 2;
   // obj 4's first GT is not visible enough, its second is, so 4 comes last.
   gt[3] = {{4}, {5}, {2}, {5}, {4}};
-  info[3] = {Visible(0.05), Visible(0.9), Visible(0.4), Visible(0.2),
-             Visible(0.6)};
+  info[3] = {Visible(0.05), Visible(0.9), Visible(0.4), Visible(0.2), Visible(0.6)};
   const std::vector<TestTarget> t = SceneTestTargets(7, gt, info);
-  const std::vector<TestTarget> want = {{7, 0, 1, 2}, {7, 0, 3, 1},
-                                        {7, 2, 2, 1}, {7, 3, 5, 2},
-                                        {7, 3, 2, 1}, {7, 3, 4, 1}};
+  const std::vector<TestTarget> want = {{7, 0, 1, 2}, {7, 0, 3, 1}, {7, 2, 2, 1},
+                                        {7, 3, 5, 2}, {7, 3, 2, 1}, {7, 3, 4, 1}};
   EXPECT_EQ(t, want);
 
   // Disagreeing files are refused.
@@ -122,8 +118,8 @@ TEST(DatasetTestTargets, CountsGtsAtLeastTenPercentVisiblePerObject) {
 // By scene and image; an image's objects keep the order given (bop_toolkit's,
 // from SceneTestTargets), not sorted by obj_id.
 TEST(DatasetTestTargets, SortedByImageOneElementPerLine) {
-  const std::string text = EncodeTestTargets(
-      {{1, 0, 2, 1}, {0, 3, 4, 1}, {0, 3, 1, 2}, {0, 10, 1, 1}, {0, 2, 5, 3}});
+  const std::string text =
+      EncodeTestTargets({{1, 0, 2, 1}, {0, 3, 4, 1}, {0, 3, 1, 2}, {0, 10, 1, 1}, {0, 2, 5, 3}});
   EXPECT_EQ(text,
             "[\n"
             "  {\"im_id\":2,\"inst_count\":3,\"obj_id\":5,\"scene_id\":0},\n"
@@ -137,13 +133,10 @@ TEST(DatasetTestTargets, SortedByImageOneElementPerLine) {
   EXPECT_EQ(back[2], (TestTarget{0, 3, 1, 2}));
   EXPECT_EQ(EncodeTestTargets({}), "[\n]\n");
   EXPECT_THROW(EncodeTestTargets({{0, 1, 1, 1}, {0, 1, 1, 2}}), Error);
-  EXPECT_THROW(EncodeTestTargets({{0, 1, 1, 1}, {0, 1, 2, 1}, {0, 1, 1, 2}}),
-               Error);
+  EXPECT_THROW(EncodeTestTargets({{0, 1, 1, 1}, {0, 1, 2, 1}, {0, 1, 1, 2}}), Error);
   EXPECT_THROW(EncodeTestTargets({{0, 1, 1, 0}}), Error);
   try {
-    DecodeTestTargets(
-        R"([{"im_id": 0, "inst_count": 0, "obj_id": 1, "scene_id": 0}])",
-        "t.json");
+    DecodeTestTargets(R"([{"im_id": 0, "inst_count": 0, "obj_id": 1, "scene_id": 0}])", "t.json");
     FAIL();
   } catch (const Error& e) {
     EXPECT_EQ(e.field(), "[0].inst_count");
@@ -168,12 +161,11 @@ TEST(DatasetLinkOrCopyFile, CopiesAcrossFileSystems) {
   // hard link can be made.
   test::TempFolder dir;
   struct stat a, b;
-  if (::stat(dir.path().c_str(), &a) != 0 || ::stat("/dev/shm", &b) != 0 ||
-      a.st_dev == b.st_dev || ::access("/dev/shm", W_OK) != 0) {
+  if (::stat(dir.path().c_str(), &a) != 0 || ::stat("/dev/shm", &b) != 0 || a.st_dev == b.st_dev ||
+      ::access("/dev/shm", W_OK) != 0) {
     GTEST_SKIP() << "no second writable file system at /dev/shm";
   }
-  const fs::path from =
-      fs::path("/dev/shm") / ("occ_link_test_" + std::to_string(::getpid()));
+  const fs::path from = fs::path("/dev/shm") / ("occ_link_test_" + std::to_string(::getpid()));
   WriteFile(from, "bytes");
   const fs::path to = dir.path() / "copy";
   LinkOrCopyFile(from, to);

@@ -55,8 +55,7 @@ TEST(CocoRle, MultiCharGroups) {
 TEST(CocoRle, EmptyAndFullMasks) {
   std::vector<uint8_t> zeros(12, 0), ones(12, 7);
   EXPECT_EQ(EncodeRle(zeros.data(), 3, 4).counts, std::vector<uint32_t>{12});
-  EXPECT_EQ(EncodeRle(ones.data(), 3, 4).counts,
-            (std::vector<uint32_t>{0, 12}));
+  EXPECT_EQ(EncodeRle(ones.data(), 3, 4).counts, (std::vector<uint32_t>{0, 12}));
   EXPECT_EQ(RleArea(EncodeRle(ones.data(), 3, 4)), 12);
 }
 
@@ -122,8 +121,7 @@ TEST(Coco, InstancesStructure) {
   a.ellipse = Ellipse{1.5, 1, 2, 1, 0.25};
   a.visib_fract = 0.5;
   a.inst_id = 3;
-  const Json j = BuildCocoInstances({im}, {a}, {{4, "duck", "object"}},
-                                    {{"description", "test"}});
+  const Json j = BuildCocoInstances({im}, {a}, {{4, "duck", "object"}}, {{"description", "test"}});
   EXPECT_EQ(im.id, 2000005);
   EXPECT_EQ(j["images"][0]["file_name"], "train/000002/rgb/000005.png");
   EXPECT_EQ(j["images"][0]["im_id"], 5);
@@ -141,8 +139,7 @@ TEST(Coco, InstancesStructure) {
   EXPECT_EQ(j["categories"][0]["name"], "duck");
   EXPECT_EQ(j["info"]["description"], "test");
   a.ellipse.reset();
-  EXPECT_TRUE(
-      BuildCocoInstances({im}, {a}, {})["annotations"][0]["ellipse"].is_null());
+  EXPECT_TRUE(BuildCocoInstances({im}, {a}, {})["annotations"][0]["ellipse"].is_null());
 }
 
 }  // namespace

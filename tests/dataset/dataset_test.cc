@@ -13,9 +13,9 @@
 #include "dataset/models.h"
 #include "dataset/png_io.h"
 #include "dataset/scene_io.h"
-#include "util/error.h"
 #include "tests/common/cli.h"
 #include "tests/common/temp_folder.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
@@ -61,8 +61,7 @@ void WriteTinyDataset(const fs::path& root) {
     const ImageGray8 mask = MaskImage(kW, kH, bits.data());
     WritePng(MaskPath(scene, im, 0), mask);
     WritePng(MaskVisibPath(scene, im, 0), mask);
-    WritePng(RgbPath(scene, im),
-             ImageRgb8{kW, kH, std::vector<uint8_t>(3 * kW * kH, 90)});
+    WritePng(RgbPath(scene, im), ImageRgb8{kW, kH, std::vector<uint8_t>(3 * kW * kH, 90)});
     std::vector<float> depth(kW * kH, 480.f);
     WritePng(DepthPath(scene, im), QuantiseDepth(kW, kH, depth.data()));
     GtInfo gi;
@@ -76,12 +75,8 @@ void WriteTinyDataset(const fs::path& root) {
     ge.s = ge.q->l / 10;
     ge.visib_fract = 1;
     a.gt_ellipse[im] = {ge};
-    CocoImage ci{CocoImageId(0, im),
-                 RgbPath(SceneDir("", "test", 0), im).generic_string(),
-                 kW,
-                 kH,
-                 0,
-                 im};
+    CocoImage ci{
+        CocoImageId(0, im), RgbPath(SceneDir("", "test", 0), im).generic_string(), kW, kH, 0, im};
     images.push_back(ci);
     CocoAnnotation ca;
     ca.id = im + 1;
@@ -94,9 +89,8 @@ void WriteTinyDataset(const fs::path& root) {
   }
   WriteSceneAnnotations(scene, a);
   fs::create_directories(root / kCocoDirName);
-  WriteFile(
-      CocoInstancesPath(root, "test"),
-      BuildCocoInstances(images, annotations, {{1, "duck", "object"}}).dump());
+  WriteFile(CocoInstancesPath(root, "test"),
+            BuildCocoInstances(images, annotations, {{1, "duck", "object"}}).dump());
   WriteManifest(root);
 }
 
@@ -111,13 +105,11 @@ TEST(Dataset, StagedWriteCommitVerifyAndReadBack) {
   EXPECT_EQ(test::Entries(dir.path()), std::vector<std::string>{"ds"});
   EXPECT_TRUE(VerifyManifest(out).ok());
   const std::string cd = "cd '" + out.string() + "' && ";
-  const test::RunResult sum =
-      test::Shell(cd + "sha256sum -c --quiet --strict " + kManifestName);
+  const test::RunResult sum = test::Shell(cd + "sha256sum -c --quiet --strict " + kManifestName);
   EXPECT_EQ(sum.status, 0) << sum.out;
   const SceneAnnotations a = ReadSceneAnnotations(SceneDir(out, "test", 0));
   EXPECT_EQ(a.gt_info.at(1)[0].px_count_visib, 25);
-  const ImageGray8 m =
-      ReadPngGray8(MaskVisibPath(SceneDir(out, "test", 0), 1, 0));
+  const ImageGray8 m = ReadPngGray8(MaskVisibPath(SceneDir(out, "test", 0), 1, 0));
   int64_t count = 0;
   for (uint8_t v : m.data) count += v == 255;
   EXPECT_EQ(count, 25);
@@ -184,8 +176,8 @@ with open(os.path.join(root, 'models/obj_000001.ply'), 'rb') as f:
 print('ok')
 )PY";
   WriteFile(dir.path() / "check.py", script);
-  const std::string cmd = "python3 '" + (dir.path() / "check.py").string() +
-                          "' '" + dir.path().string() + "'";
+  const std::string cmd =
+      "python3 '" + (dir.path() / "check.py").string() + "' '" + dir.path().string() + "'";
   const test::RunResult r = test::Shell(cmd);
   EXPECT_EQ(r.status, 0) << r.out;
 }

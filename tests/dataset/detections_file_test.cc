@@ -57,11 +57,9 @@ std::string FailField(const std::string& text) {
   return "";
 }
 
-std::string Wrap(const std::string& entries,
-                 const std::string& format = kDetectionsFormat) {
+std::string Wrap(const std::string& entries, const std::string& format = kDetectionsFormat) {
   return "{\"format\": \"" + format +
-         "\", \"method\": \"m\", \"dataset\": \"h\", \"detections\": [" +
-         entries + "]}";
+         "\", \"method\": \"m\", \"dataset\": \"h\", \"detections\": [" + entries + "]}";
 }
 
 const char kOk[] =
@@ -82,8 +80,8 @@ TEST(DetectionsFile, RoundTripKeepsEveryField) {
   EXPECT_EQ(d.sigma->at(5), 0.06);
   EXPECT_EQ(*d.sigma_obs, 0.125);
   EXPECT_EQ(g.params["k"], 1);
-  EXPECT_FALSE(g.detections[1].ellipse || g.detections[1].offsets ||
-               g.detections[1].inst_id || g.detections[1].sigma_obs);
+  EXPECT_FALSE(g.detections[1].ellipse || g.detections[1].offsets || g.detections[1].inst_id ||
+               g.detections[1].sigma_obs);
   // One entry per line.
   EXPECT_NE(text.find("\n    {"), std::string::npos);
 }
@@ -103,10 +101,8 @@ TEST(DetectionsFile, WrongFormatTag) {
 }
 
 TEST(DetectionsFile, MissingFieldNamesEntry) {
-  const std::string no_bbox =
-      "{\"scene_id\": 0, \"im_id\": 0, \"obj_id\": 1, \"score\": 1}";
-  EXPECT_EQ(FailField(Wrap(std::string(kOk) + ", " + no_bbox)),
-            "detections[1].bbox");
+  const std::string no_bbox = "{\"scene_id\": 0, \"im_id\": 0, \"obj_id\": 1, \"score\": 1}";
+  EXPECT_EQ(FailField(Wrap(std::string(kOk) + ", " + no_bbox)), "detections[1].bbox");
   const std::string no_score =
       "{\"scene_id\": 0, \"im_id\": 0, \"obj_id\": 1, \"bbox\": [0,0,1,1]}";
   EXPECT_EQ(FailField(Wrap(no_score)), "detections[0].score");
@@ -287,17 +283,13 @@ TEST(DetectionsFile, ExactlyOneOfObjIdAndCategoryInOneFile) {
   const std::string zero =
       "{\"scene_id\": 0, \"im_id\": 0, \"obj_id\": 0, \"score\": 1, "
       "\"bbox\": [0, 0, 4, 4]}";
-  EXPECT_EQ(DecodeDetections(Wrap(cat + ", " + cat), "x").detections.size(),
-            2u);
-  EXPECT_EQ(FailField(Wrap(std::string(kOk) + ", " + both)),
-            "detections[1].category");
-  EXPECT_EQ(FailField(Wrap(std::string(kOk) + ", " + neither)),
-            "detections[1].obj_id");
+  EXPECT_EQ(DecodeDetections(Wrap(cat + ", " + cat), "x").detections.size(), 2u);
+  EXPECT_EQ(FailField(Wrap(std::string(kOk) + ", " + both)), "detections[1].category");
+  EXPECT_EQ(FailField(Wrap(std::string(kOk) + ", " + neither)), "detections[1].obj_id");
   EXPECT_EQ(FailField(Wrap(empty)), "detections[0].category");
   EXPECT_EQ(FailField(Wrap(zero)), "detections[0].obj_id");
   // Mixed: the first entry that differs from detections[0].
-  EXPECT_EQ(FailField(Wrap(std::string(kOk) + ", " + kOk + ", " + cat)),
-            "detections[2].category");
+  EXPECT_EQ(FailField(Wrap(std::string(kOk) + ", " + kOk + ", " + cat)), "detections[2].category");
   EXPECT_EQ(FailField(Wrap(cat + ", " + kOk)), "detections[1].obj_id");
 }
 

@@ -7,8 +7,8 @@
 #include <Eigen/Geometry>
 #include <functional>
 
-#include "util/error.h"
 #include "tests/common/temp_folder.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
@@ -28,8 +28,7 @@ EstimatesFile Sample() {
   e.obj_id = 2;
   e.ellipsoid.center = Eigen::Vector3d(1.25, -3.5, 812.0625);
   e.ellipsoid.axes = Eigen::Vector3d(60.1, 40.7, 20.3);
-  e.ellipsoid.R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())
-                      .toRotationMatrix();
+  e.ellipsoid.R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   e.views_used = {0, 2, 4};
   f.estimates.push_back(e);
   e.inst_id = 0;
@@ -93,8 +92,7 @@ TEST(EstimatesFile, EmptyListsRoundTrip) {
 }
 
 // Each edit of a valid file must be refused naming this field.
-void ExpectBad(const std::function<void(Json&)>& edit,
-               const std::string& field) {
+void ExpectBad(const std::function<void(Json&)>& edit, const std::string& field) {
   Json j = Json::parse(EncodeEstimates(Sample()));
   edit(j);
   try {
@@ -112,43 +110,21 @@ TEST(EstimatesFile, StrictReading) {
   ExpectBad([](Json& j) { j["dataset"] = "abc"; }, "dataset");
   ExpectBad([](Json& j) { j.erase("estimates"); }, "estimates");
   ExpectBad([](Json& j) { j["extra"] = 1; }, "extra");
-  ExpectBad(
-      [](Json& j) {
-        j["estimates"][1]["axes"] = {1, 2, 3};
-      },
-      "estimates[1].axes");
-  ExpectBad(
-      [](Json& j) {
-        j["estimates"][0]["axes"] = {3, 2, 0};
-      },
-      "estimates[0].axes");
-  ExpectBad([](Json& j) { j["estimates"][0]["axes"][0] = nullptr; },
-            "estimates[0].axes[0]");
+  ExpectBad([](Json& j) { j["estimates"][1]["axes"] = {1, 2, 3}; }, "estimates[1].axes");
+  ExpectBad([](Json& j) { j["estimates"][0]["axes"] = {3, 2, 0}; }, "estimates[0].axes");
+  ExpectBad([](Json& j) { j["estimates"][0]["axes"][0] = nullptr; }, "estimates[0].axes[0]");
   ExpectBad([](Json& j) { j["estimates"][0]["R"][0] = 2.0; }, "estimates[0].R");
-  ExpectBad(
-      [](Json& j) {
-        j["estimates"][0]["center"] = {1, 2};
-      },
-      "estimates[0].center");
-  ExpectBad([](Json& j) { j["estimates"][0].erase("inst_id"); },
-            "estimates[0].inst_id");
-  ExpectBad([](Json& j) { j["estimates"][0]["inst_id"] = -1; },
-            "estimates[0].inst_id");
-  ExpectBad([](Json& j) { j["estimates"][0]["score"] = 1; },
-            "estimates[0].score");
-  ExpectBad(
-      [](Json& j) {
-        j["estimates"][0]["views_used"] = {2, 1};
-      },
-      "estimates[0].views_used");
+  ExpectBad([](Json& j) { j["estimates"][0]["center"] = {1, 2}; }, "estimates[0].center");
+  ExpectBad([](Json& j) { j["estimates"][0].erase("inst_id"); }, "estimates[0].inst_id");
+  ExpectBad([](Json& j) { j["estimates"][0]["inst_id"] = -1; }, "estimates[0].inst_id");
+  ExpectBad([](Json& j) { j["estimates"][0]["score"] = 1; }, "estimates[0].score");
+  ExpectBad([](Json& j) { j["estimates"][0]["views_used"] = {2, 1}; }, "estimates[0].views_used");
   ExpectBad([](Json& j) { j["estimates"][1]["inst_id"] = 1; },
             "estimates[1].inst_id");  // duplicate instance
   ExpectBad([](Json& j) { j["failed"][0]["scene_id"] = 0; },
             "failed[0].inst_id");  // same instance as estimates[1]
-  ExpectBad([](Json& j) { j["views"][1]["scene_id"] = 0; },
-            "views[1].scene_id");
-  ExpectBad([](Json& j) { j["failed"][0].erase("reason"); },
-            "failed[0].reason");
+  ExpectBad([](Json& j) { j["views"][1]["scene_id"] = 0; }, "views[1].scene_id");
+  ExpectBad([](Json& j) { j["failed"][0].erase("reason"); }, "failed[0].reason");
 }
 
 TEST(EstimatesFile, NonCanonicalIsRefusedWhenWriting) {
@@ -167,8 +143,7 @@ TEST(EstimatesFile, NearlyRotationIsReadAsTheNearestRotation) {
   j["estimates"][0]["R"][0] = j["estimates"][0]["R"][0].get<double>() + 5e-6;
   const EstimatesFile g = DecodeEstimates(j.dump(), "near.json");
   const Eigen::Matrix3d& R = g.estimates[0].ellipsoid.R;
-  EXPECT_LT((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(),
-            1e-12);
+  EXPECT_LT((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_NEAR((R - f.estimates[0].ellipsoid.R).cwiseAbs().maxCoeff(), 0, 1e-5);
   EXPECT_EQ(g.estimates[1].ellipsoid.R, f.estimates[1].ellipsoid.R);
   const EstimatesFile h = DecodeEstimates(EncodeEstimates(g), "again.json");
@@ -188,8 +163,7 @@ SceneAnnotations TwoInstanceScene() {
 }
 
 TEST(EstimatesFile, ChecksAgainstTheDataset) {
-  std::map<int, SceneAnnotations> scenes{{0, TwoInstanceScene()},
-                                         {3, TwoInstanceScene()}};
+  std::map<int, SceneAnnotations> scenes{{0, TwoInstanceScene()}, {3, TwoInstanceScene()}};
   EstimatesFile f = Sample();
   EXPECT_NO_THROW(CheckEstimatesMatch(f, "e.json", kHash, scenes));
   auto expect_field = [&](const EstimatesFile& g, const std::string& field) {

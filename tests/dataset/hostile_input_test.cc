@@ -14,8 +14,8 @@
 #include "dataset/atomic_io.h"
 #include "dataset/json_util.h"
 #include "dataset/strict_json.h"
-#include "util/error.h"
 #include "tests/common/temp_folder.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
@@ -72,22 +72,21 @@ TEST(JsonDepth, LoadJsonFileRefusesADeepFile) {
 }
 
 TEST(JsonDuplicateKeys, AKeyGivenTwiceIsBadInputNamingItsPath) {
-  const Error e = BadInputOf([] {
-    ParseJson(R"({"image": {"width": 10, "height": 5, "width": 20}})", "c.json");
-  });
+  const Error e = BadInputOf(
+      [] { ParseJson(R"({"image": {"width": 10, "height": 5, "width": 20}})", "c.json"); });
   EXPECT_EQ(e.file(), "c.json");
   EXPECT_EQ(e.field(), "image.width");
   EXPECT_NE(e.message().find("duplicate key"), std::string::npos);
   const Error top = BadInputOf([] { ParseJson(R"({"a": 1, "a": 1})", "t.json"); });
   EXPECT_EQ(top.field(), "a");
-  const Error in_list = BadInputOf(
-      [] { ParseJson(R"({"objects": [{"m": 1}, {"m": 2, "m": 3}]})", "l.json"); });
+  const Error in_list =
+      BadInputOf([] { ParseJson(R"({"objects": [{"m": 1}, {"m": 2, "m": 3}]})", "l.json"); });
   EXPECT_EQ(in_list.field(), "objects[1].m");
 }
 
 TEST(JsonDuplicateKeys, TheSameKeyInSiblingObjectsIsFine) {
-  const Json j = ParseJson(R"({"a": {"x": 1}, "b": {"x": 2}, "c": [{"x": 1}, {"x": 2}]})",
-                           "ok.json");
+  const Json j =
+      ParseJson(R"({"a": {"x": 1}, "b": {"x": 2}, "c": [{"x": 1}, {"x": 2}]})", "ok.json");
   EXPECT_EQ(j["b"]["x"], 2);
 }
 
@@ -162,8 +161,7 @@ TEST(ShortValue, StrictReaderMessagesQuoteAtMostAShortValue) {
   const std::string big(50'000'000, 'q');
   const Json j = {{"kind", big}, {"n", big}};
   JsonReader r(j, "c.json");
-  const Error choice =
-      BadInputOf([&] { r.Choice("kind", "table", {"table", "pile"}); });
+  const Error choice = BadInputOf([&] { r.Choice("kind", "table", {"table", "pile"}); });
   EXPECT_LT(std::string(choice.what()).size(), 300u);
   EXPECT_NE(choice.message().find("(50000000 bytes)"), std::string::npos);
   const Error number = BadInputOf([&] { r.Number("n"); });
@@ -179,10 +177,10 @@ TEST(Utf8, ValidAndInvalidSequences) {
   EXPECT_TRUE(IsUtf8("plain/path.json"));
   EXPECT_TRUE(IsUtf8("caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x98\x80"));
   EXPECT_FALSE(IsUtf8("\xff"));
-  EXPECT_FALSE(IsUtf8("caf\xe9"));          // Latin-1
-  EXPECT_FALSE(IsUtf8("\xc3"));             // cut short
-  EXPECT_FALSE(IsUtf8("\xc0\xaf"));         // overlong '/'
-  EXPECT_FALSE(IsUtf8("\xed\xa0\x80"));     // a surrogate
+  EXPECT_FALSE(IsUtf8("caf\xe9"));           // Latin-1
+  EXPECT_FALSE(IsUtf8("\xc3"));              // cut short
+  EXPECT_FALSE(IsUtf8("\xc0\xaf"));          // overlong '/'
+  EXPECT_FALSE(IsUtf8("\xed\xa0\x80"));      // a surrogate
   EXPECT_FALSE(IsUtf8("\xf4\x90\x80\x80"));  // past U+10FFFF
 }
 

@@ -6,9 +6,9 @@
 #include "dataset/atomic_io.h"
 #include "dataset/layout.h"
 #include "dataset/sha256.h"
-#include "util/error.h"
 #include "tests/common/cli.h"
 #include "tests/common/temp_folder.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
@@ -34,11 +34,11 @@ TEST(Manifest, SortedListingWithoutTheManifestItself) {
   test::TempFolder dir;
   MakeTree(dir.path());
   WriteFile(dir.path() / kManifestName, "stale");
-  EXPECT_EQ(ListDatasetFiles(dir.path()),
-            (std::vector<std::string>{
-                "dataset.json", "models/models_info.json", "train/000000/B.txt",
-                "train/000000/a.txt", "train/000000/rgb/000009.png",
-                "train/000000/rgb/000010.png"}));
+  EXPECT_EQ(
+      ListDatasetFiles(dir.path()),
+      (std::vector<std::string>{"dataset.json", "models/models_info.json", "train/000000/B.txt",
+                                "train/000000/a.txt", "train/000000/rgb/000009.png",
+                                "train/000000/rgb/000010.png"}));
 }
 
 TEST(Manifest, Sha256sumCheckPassesAndFormatMatchesSha256sum) {
@@ -53,8 +53,8 @@ TEST(Manifest, Sha256sumCheckPassesAndFormatMatchesSha256sum) {
                   "| LC_ALL=C sort | xargs sha256sum > ../gnu_manifest_" +
                   dir.path().filename().string()),
             0);
-  const fs::path gnu = dir.path().parent_path() /
-                       ("gnu_manifest_" + dir.path().filename().string());
+  const fs::path gnu =
+      dir.path().parent_path() / ("gnu_manifest_" + dir.path().filename().string());
   const std::string gnu_bytes = ReadFileBytes(gnu);
   fs::remove(gnu);
   EXPECT_EQ(ReadFileBytes(dir.path() / kManifestName), gnu_bytes);
@@ -80,13 +80,10 @@ TEST(Manifest, TamperingIsDetected) {
   WriteFile(dir.path() / "train/000000/rgb/000011.png", "eleven");
   const ManifestCheck check = VerifyManifest(dir.path());
   EXPECT_FALSE(check.ok());
-  EXPECT_EQ(check.mismatched,
-            std::vector<std::string>{"train/000000/rgb/000009.png"});
+  EXPECT_EQ(check.mismatched, std::vector<std::string>{"train/000000/rgb/000009.png"});
   EXPECT_EQ(check.missing, std::vector<std::string>{"train/000000/B.txt"});
-  EXPECT_EQ(check.extra,
-            std::vector<std::string>{"train/000000/rgb/000011.png"});
-  EXPECT_NE(check.Summary().find("mismatched: train/000000/rgb/000009.png"),
-            std::string::npos);
+  EXPECT_EQ(check.extra, std::vector<std::string>{"train/000000/rgb/000011.png"});
+  EXPECT_NE(check.Summary().find("mismatched: train/000000/rgb/000009.png"), std::string::npos);
   try {
     CheckManifest(dir.path());
     FAIL();
@@ -103,11 +100,10 @@ TEST(Manifest, TamperingIsDetected) {
 
 TEST(Manifest, MalformedManifestNamesTheLine) {
   const std::string good(64, 'a');
-  EXPECT_EQ(ParseManifest(good + "  x/y.png\n" + good + " *z\n", "M").size(),
-            2u);
+  EXPECT_EQ(ParseManifest(good + "  x/y.png\n" + good + " *z\n", "M").size(), 2u);
   for (const std::string& bad :
-       {good + " x\n", std::string(63, 'a') + "  x\n", good + "  /etc/passwd\n",
-        good + "  ../up\n", std::string(64, 'g') + "  x\n"}) {
+       {good + " x\n", std::string(63, 'a') + "  x\n", good + "  /etc/passwd\n", good + "  ../up\n",
+        std::string(64, 'g') + "  x\n"}) {
     try {
       ParseManifest(good + "  ok\n" + bad, "M");
       FAIL() << bad;

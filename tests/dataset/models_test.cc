@@ -63,9 +63,7 @@ TEST(ModelsInfo, CategoryRoundTripAndStrictReading) {
     m.mvee.axes = {3, 2, 1};
   }
   const std::string text = EncodeModelsInfo(models);
-  EXPECT_NE(text.find("\"2\": {\"category\":\"cup\",\"diameter\""),
-            std::string::npos)
-      << text;
+  EXPECT_NE(text.find("\"2\": {\"category\":\"cup\",\"diameter\""), std::string::npos) << text;
   const ModelsInfo back = DecodeModelsInfo(text, "m.json");
   EXPECT_EQ(back.at(1).category, "duck");
   EXPECT_EQ(back.at(3).category, "cup");
@@ -167,8 +165,7 @@ BopPly ReadLikeBop(const std::string& bytes) {
   for (size_t i = 0; i < n_faces; ++i) {
     EXPECT_EQ(read(ply.face_props[0]), 3);
     std::array<int, 3> f;
-    for (int k = 0; k < 3; ++k)
-      f[k] = static_cast<int>(read(ply.face_props[1]));
+    for (int k = 0; k < 3; ++k) f[k] = static_cast<int>(read(ply.face_props[1]));
     ply.faces.push_back(f);
   }
   EXPECT_TRUE(in.good());
@@ -189,9 +186,8 @@ TEST(Ply, ReadableTheWayBopToolkitReadsIt) {
   EXPECT_EQ(ply.texture_file, "obj_000001.png");
   std::vector<std::string> names;
   for (const auto& p : ply.vertex_props) names.push_back(p.first);
-  EXPECT_EQ(names, (std::vector<std::string>{"x", "y", "z", "nx", "ny", "nz",
-                                             "red", "green", "blue",
-                                             "texture_u", "texture_v"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"x", "y", "z", "nx", "ny", "nz", "red", "green",
+                                             "blue", "texture_u", "texture_v"}));
   ASSERT_EQ(ply.vertices.size(), 4u);
   EXPECT_EQ(ply.vertices[1][0], 10.5);
   EXPECT_EQ(ply.vertices[2][1], 20.25);
@@ -248,22 +244,16 @@ TEST(Layout, BopPaths) {
   const std::filesystem::path root = "/data/ds";
   const auto scene = SceneDir(root, "train", 3);
   EXPECT_EQ(scene.generic_string(), "/data/ds/train/000003");
-  EXPECT_EQ(RgbPath(scene, 12).generic_string(),
-            "/data/ds/train/000003/rgb/000012.png");
-  EXPECT_EQ(DepthPath(scene, 0).generic_string(),
-            "/data/ds/train/000003/depth/000000.png");
+  EXPECT_EQ(RgbPath(scene, 12).generic_string(), "/data/ds/train/000003/rgb/000012.png");
+  EXPECT_EQ(DepthPath(scene, 0).generic_string(), "/data/ds/train/000003/depth/000000.png");
   EXPECT_EQ(MaskPath(scene, 12, 4).generic_string(),
             "/data/ds/train/000003/mask/000012_000004.png");
   EXPECT_EQ(MaskVisibPath(scene, 12, 4).generic_string(),
             "/data/ds/train/000003/mask_visib/000012_000004.png");
-  EXPECT_EQ(ModelPlyPath(root, 7).generic_string(),
-            "/data/ds/models/obj_000007.ply");
-  EXPECT_EQ(ModelsInfoPath(root).generic_string(),
-            "/data/ds/models/models_info.json");
-  EXPECT_EQ(CocoInstancesPath(root, "test").generic_string(),
-            "/data/ds/coco/instances_test.json");
-  EXPECT_EQ(RgbPath(SceneDir("", "test", 1), 2).generic_string(),
-            "test/000001/rgb/000002.png");
+  EXPECT_EQ(ModelPlyPath(root, 7).generic_string(), "/data/ds/models/obj_000007.ply");
+  EXPECT_EQ(ModelsInfoPath(root).generic_string(), "/data/ds/models/models_info.json");
+  EXPECT_EQ(CocoInstancesPath(root, "test").generic_string(), "/data/ds/coco/instances_test.json");
+  EXPECT_EQ(RgbPath(SceneDir("", "test", 1), 2).generic_string(), "test/000001/rgb/000002.png");
   EXPECT_EQ(Pad6(1234567), "1234567");
 }
 

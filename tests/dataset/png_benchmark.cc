@@ -36,23 +36,20 @@ occ::ImageRgb8 SyntheticRender(float noise_sigma) {
     for (int x = 0; x < kW; ++x) {
       float c[3];
       const bool check = ((x / 40) + (y / 40)) % 2 == 0;
-      for (int k = 0; k < 3; ++k)
-        c[k] = (check ? 0.55f : 0.45f) - 0.2f * y / kH;
+      for (int k = 0; k < 3; ++k) c[k] = (check ? 0.55f : 0.45f) - 0.2f * y / kH;
       for (const Blob& b : blobs) {
         const float dx = (x - b.cx) / b.r, dy = (y - b.cy) / b.r;
         const float d2 = dx * dx + dy * dy;
         if (d2 < 1) {
           const float nz = std::sqrt(1 - d2);
           const float shade =
-              0.25f +
-              0.75f * std::max(0.f, 0.5f * nz - 0.4f * dx - 0.3f * dy + 0.3f);
+              0.25f + 0.75f * std::max(0.f, 0.5f * nz - 0.4f * dx - 0.3f * dy + 0.3f);
           for (int k = 0; k < 3; ++k) c[k] = b.col[k] * shade;
         }
       }
       for (int k = 0; k < 3; ++k) {
         const float v = 255 * c[k] + noise_sigma * noise(rng);
-        im.data[3 * (y * kW + x) + k] =
-            static_cast<uint8_t>(std::clamp(v, 0.f, 255.f));
+        im.data[3 * (y * kW + x) + k] = static_cast<uint8_t>(std::clamp(v, 0.f, 255.f));
       }
     }
   }
@@ -64,8 +61,7 @@ bool Photo(const std::string& path, occ::ImageRgb8* out) {
   if (!in) return false;
   const OIIO::ImageSpec spec = in->spec();
   std::vector<uint8_t> px(static_cast<size_t>(spec.width) * spec.height * 3);
-  if (!in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data()))
-    return false;
+  if (!in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data())) return false;
   *out = occ::ImageRgb8{kW, kH, std::vector<uint8_t>(3 * kW * kH)};
   for (int y = 0; y < kH; ++y) {
     for (int x = 0; x < kW; ++x) {
@@ -84,8 +80,7 @@ occ::ImageGray16 Depth() {
     for (int x = 0; x < kW; ++x) {
       const float dx = (x - 320) / 150.f, dy = (y - 260) / 150.f;
       const float d2 = dx * dx + dy * dy;
-      mm[y * kW + x] = d2 < 1 ? 600 - 80 * std::sqrt(1 - d2)
-                              : (y > 300 ? 700 + (480 - y) : 0);
+      mm[y * kW + x] = d2 < 1 ? 600 - 80 * std::sqrt(1 - d2) : (y > 300 ? 700 + (480 - y) : 0);
     }
   }
   return occ::QuantiseDepth(kW, kH, mm.data(), occ::kDefaultDepthScale);
@@ -116,8 +111,7 @@ void Measure(const char* name, const Image& im) {
       ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
     }
     std::sort(ms.begin(), ms.end());
-    std::printf("%-22s %-28s %8.2f ms  %9zu bytes\n", name, labels[c],
-                ms[ms.size() / 2], bytes);
+    std::printf("%-22s %-28s %8.2f ms  %9zu bytes\n", name, labels[c], ms[ms.size() / 2], bytes);
   }
 }
 
@@ -126,8 +120,7 @@ void Measure(const char* name, const Image& im) {
 int main(int argc, char** argv) {
   const std::string photo_path =
       argc > 1 ? argv[1]
-               : std::string(OCC_MODELS_DIR) +
-                     "/LWO/LWO2/MappingModes/earthSpherical.jpg";
+               : std::string(OCC_MODELS_DIR) + "/LWO/LWO2/MappingModes/earthSpherical.jpg";
   std::printf("640x480, median of 15 encodes, one thread\n");
   Measure("rgb render, clean", SyntheticRender(0));
   Measure("rgb render, noise 1.5", SyntheticRender(1.5f));

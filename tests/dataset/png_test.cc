@@ -2,16 +2,16 @@
 // independently of libpng's reader path used by png_io.
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <cmath>
 #include <random>
-#include <sys/resource.h>
 
 #include "dataset/atomic_io.h"
 #include "dataset/png_io.h"
-#include "util/error.h"
 #include "tests/common/temp_folder.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
@@ -34,8 +34,7 @@ ImageRgb8 TestRgb(int w, int h, uint32_t seed) {
 
 ImageGray16 TestDepth(int w, int h) {
   ImageGray16 im{w, h, std::vector<uint16_t>(w * h)};
-  for (int i = 0; i < w * h; ++i)
-    im.data[i] = static_cast<uint16_t>(i * 37 + 1);
+  for (int i = 0; i < w * h; ++i) im.data[i] = static_cast<uint16_t>(i * 37 + 1);
   im.data[0] = 0;
   im.data[1] = 65535;
   im.data[2] = 0x0102;  // byte order shows
@@ -53,8 +52,7 @@ std::vector<T> ReadWithOiio(const fs::path& path, int* w, int* h, int* ch) {
   *h = spec.height;
   *ch = spec.nchannels;
   std::vector<T> out(static_cast<size_t>(*w) * *h * *ch);
-  const auto type =
-      sizeof(T) == 1 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16;
+  const auto type = sizeof(T) == 1 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16;
   EXPECT_TRUE(in->read_image(0, 0, 0, *ch, type, out.data()));
   in->close();
   return out;
@@ -139,8 +137,7 @@ TEST(Png, WrongKindNamesTheFileAndWhatWasExpected) {
 
 TEST(Png, TruncatedAndForeignFilesAreBadInput) {
   const std::string bytes = EncodePng(TestRgb(32, 32, 4));
-  for (size_t n : {size_t{0}, size_t{7}, size_t{40}, bytes.size() / 2,
-                   bytes.size() - 13}) {
+  for (size_t n : {size_t{0}, size_t{7}, size_t{40}, bytes.size() / 2, bytes.size() - 13}) {
     try {
       DecodePngRgb8(bytes.substr(0, n), "cut.png");
       FAIL() << n;

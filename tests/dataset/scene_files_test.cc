@@ -11,17 +11,15 @@
 #include "dataset/ellipse_gt.h"
 #include "dataset/layout.h"
 #include "dataset/scene_io.h"
-#include "util/error.h"
 #include "tests/common/temp_folder.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
 
 Eigen::Matrix3d RandomRotation(std::mt19937_64& rng) {
   std::normal_distribution<double> N(0, 1);
-  return Eigen::Quaterniond(N(rng), N(rng), N(rng), N(rng))
-      .normalized()
-      .toRotationMatrix();
+  return Eigen::Quaterniond(N(rng), N(rng), N(rng), N(rng)).normalized().toRotationMatrix();
 }
 
 // A scene with 12 images (so that "10" and "11" test numeric key order),
@@ -130,11 +128,9 @@ TEST(SceneFiles, RoundTripIsExactAndBytesAreStable) {
   // Writing what was read gives the same bytes.
   test::TempFolder again;
   WriteSceneAnnotations(again.path(), back);
-  for (const char* name : {kSceneCameraName, kSceneGtName, kSceneGtInfoName,
-                           kSceneGtEllipseName, kSceneGtEllipsoidName}) {
-    EXPECT_EQ(ReadFileBytes(dir.path() / name),
-              ReadFileBytes(again.path() / name))
-        << name;
+  for (const char* name : {kSceneCameraName, kSceneGtName, kSceneGtInfoName, kSceneGtEllipseName,
+                           kSceneGtEllipsoidName}) {
+    EXPECT_EQ(ReadFileBytes(dir.path() / name), ReadFileBytes(again.path() / name)) << name;
   }
 }
 
@@ -154,8 +150,7 @@ TEST(SceneFiles, ImageKeysAreInNumericOrderOnePerLine) {
 
 TEST(SceneFiles, BopLayoutOfOneGtEntry) {
   SceneGt gt;
-  gt[7] = {
-      GtPose{3, Eigen::Matrix3d::Identity(), Eigen::Vector3d(1, -2.5, 300)}};
+  gt[7] = {GtPose{3, Eigen::Matrix3d::Identity(), Eigen::Vector3d(1, -2.5, 300)}};
   EXPECT_EQ(EncodeSceneGt(gt),
             "{\n  \"7\": [{\"cam_R_m2c\":[1.0,0.0,0.0,0.0,1.0,0.0,0.0,0.0,1.0],"
             "\"cam_t_m2c\":[1.0,-2.5,300.0],\"obj_id\":3}]\n}\n");
@@ -172,14 +167,12 @@ TEST(SceneFiles, RowMajorMatricesAndMillimetres) {
   c.camera.K << 1, 2, 3, 0, 5, 6, 0, 0, 1;
   SceneCamera cams{{0, c}};
   const std::string text = EncodeSceneCamera(cams);
-  EXPECT_NE(text.find("\"cam_K\":[1.0,2.0,3.0,0.0,5.0,6.0,0.0,0.0,1.0]"),
-            std::string::npos);
+  EXPECT_NE(text.find("\"cam_K\":[1.0,2.0,3.0,0.0,5.0,6.0,0.0,0.0,1.0]"), std::string::npos);
   EXPECT_EQ(DecodeSceneCamera(text, "c.json").at(0).camera.K, c.camera.K);
 }
 
 // Expects BadInput naming the file and a field containing `field`.
-void ExpectBad(const std::function<void()>& f, const std::string& file,
-               const std::string& field) {
+void ExpectBad(const std::function<void()>& f, const std::string& file, const std::string& field) {
   try {
     f();
     ADD_FAILURE() << "no error; expected one about " << field;
@@ -199,13 +192,10 @@ const char kGoodGt[] =
 TEST(SceneFiles, BadInputNamesFileAndField) {
   const std::string f = "/data/train/000000/scene_gt.json";
   EXPECT_NO_THROW(DecodeSceneGt(kGoodGt, f));
-  auto gt = [&](const std::string& text) {
-    return [text, f] { DecodeSceneGt(text, f); };
-  };
+  auto gt = [&](const std::string& text) { return [text, f] { DecodeSceneGt(text, f); }; };
   // Missing field.
-  ExpectBad(
-      gt("{\"0\": [{\"cam_R_m2c\": [1,0,0,0,1,0,0,0,1], \"obj_id\": 1}]}"), f,
-      "0[0].cam_t_m2c");
+  ExpectBad(gt("{\"0\": [{\"cam_R_m2c\": [1,0,0,0,1,0,0,0,1], \"obj_id\": 1}]}"), f,
+            "0[0].cam_t_m2c");
   // Wrong type and wrong length.
   ExpectBad(gt("{\"0\": [{\"cam_R_m2c\": [1,0,0,0,1,0,0,0,1], "
                "\"cam_t_m2c\": \"far\", \"obj_id\": 1}]}"),
@@ -321,16 +311,16 @@ TEST(SceneFiles, CrossFileInconsistencyIsReported) {
   SceneGtEllipse ell = s.gt_ellipse;
   ell[4].pop_back();
   WriteFile(dir.path() / kSceneGtEllipseName, EncodeSceneGtEllipse(ell));
-  ExpectBad([&] { ReadSceneAnnotations(dir.path()); },
-            (dir.path() / kSceneGtEllipseName).string(), "4");
+  ExpectBad([&] { ReadSceneAnnotations(dir.path()); }, (dir.path() / kSceneGtEllipseName).string(),
+            "4");
   // An inst_id whose obj_id disagrees with scene_gt.
   ell = s.gt_ellipse;
   const int obj = s.gt.at(2)[0].obj_id;
   ell[2][0].inst_id = s.ellipsoids[0].obj_id != obj ? 0 : 1;
   ASSERT_NE(s.ellipsoids[ell[2][0].inst_id].obj_id, obj);
   WriteFile(dir.path() / kSceneGtEllipseName, EncodeSceneGtEllipse(ell));
-  ExpectBad([&] { ReadSceneAnnotations(dir.path()); },
-            (dir.path() / kSceneGtEllipseName).string(), "2[0].inst_id");
+  ExpectBad([&] { ReadSceneAnnotations(dir.path()); }, (dir.path() / kSceneGtEllipseName).string(),
+            "2[0].inst_id");
   // Writing inconsistent annotations is refused before any file is written.
   test::TempFolder empty;
   s.gt_info.erase(5);
@@ -340,8 +330,7 @@ TEST(SceneFiles, CrossFileInconsistencyIsReported) {
 
 TEST(SceneFiles, WritersRefuseNonFiniteValues) {
   SceneGt gt;
-  gt[0] = {GtPose{1, Eigen::Matrix3d::Identity(),
-                  Eigen::Vector3d(0, std::nan(""), 1)}};
+  gt[0] = {GtPose{1, Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, std::nan(""), 1)}};
   try {
     EncodeSceneGt(gt);
     FAIL();
@@ -350,8 +339,7 @@ TEST(SceneFiles, WritersRefuseNonFiniteValues) {
     EXPECT_EQ(e.field(), "0[0].cam_t_m2c");
   }
   SceneGtEllipse ell;
-  ell[0] = {
-      GtEllipse{0, std::nullopt, std::nullopt, std::nullopt, std::nan("")}};
+  ell[0] = {GtEllipse{0, std::nullopt, std::nullopt, std::nullopt, std::nan("")}};
   EXPECT_THROW(EncodeSceneGtEllipse(ell), Error);
 }
 

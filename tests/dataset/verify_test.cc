@@ -29,8 +29,8 @@ namespace fs = std::filesystem;
 
 // occbench verify --data DATA, stdout and stderr apart.
 test::RunResult RunVerify(const fs::path& data) {
-  return test::Occbench("verify --data " + test::Quote(data.string()),
-                        test::kTimeoutS, test::Stderr::kApart);
+  return test::Occbench("verify --data " + test::Quote(data.string()), test::kTimeoutS,
+                        test::Stderr::kApart);
 }
 
 class VerifyTiny : public ::testing::Test {
@@ -46,12 +46,10 @@ class VerifyTiny : public ::testing::Test {
 
   // True when some problem names `file` (and, if given, a field or message
   // containing `what`).
-  static bool Names(const VerifyReport& r, const fs::path& file,
-                    const std::string& what = "") {
+  static bool Names(const VerifyReport& r, const fs::path& file, const std::string& what = "") {
     return std::any_of(r.problems.begin(), r.problems.end(), [&](auto& p) {
-      return fs::path(p.file) == file &&
-             (what.empty() || p.field.find(what) != std::string::npos ||
-              p.message.find(what) != std::string::npos);
+      return fs::path(p.file) == file && (what.empty() || p.field.find(what) != std::string::npos ||
+                                          p.message.find(what) != std::string::npos);
     });
   }
   std::string Dump(const VerifyReport& r) { return r.Summary(1000); }
@@ -171,8 +169,7 @@ TEST_F(VerifyTiny, CocoIgnoreAndAmodalBoxAreChecked) {
   Json& a = j["annotations"][0];
   a["ignore"] = 1 - a["ignore"].get<int>();
   Json& b = j["annotations"][1];
-  b["bbox_obj"][2] =
-      b["bbox_obj"][2].get<int>() + 200;  // past the 160-pixel image
+  b["bbox_obj"][2] = b["bbox_obj"][2].get<int>() + 200;  // past the 160-pixel image
   j["annotations"][2]["iscrowd"] = 1;
   WriteFile(file, j.dump());
   const VerifyReport r = VerifyDataset(data_);
@@ -212,8 +209,7 @@ TEST_F(VerifyTiny, UnsortedManifestIsReported) {
   std::string text = ReadFileBytes(file);
   const size_t first = text.find('\n') + 1;
   const size_t second = text.find('\n', first) + 1;
-  text = text.substr(first, second - first) + text.substr(0, first) +
-         text.substr(second);
+  text = text.substr(first, second - first) + text.substr(0, first) + text.substr(second);
   WriteFile(file, text);
   const VerifyReport r = VerifyDataset(data_);
   EXPECT_TRUE(Names(r, file, "sorted")) << Dump(r);
@@ -227,15 +223,13 @@ TEST_F(VerifyTiny, MissingManifestIsReported) {
 }
 
 TEST_F(VerifyTiny, LongListsAreCapped) {
-  for (const auto& e : fs::directory_iterator(scene_ / "mask_visib"))
-    fs::remove(e.path());
+  for (const auto& e : fs::directory_iterator(scene_ / "mask_visib")) fs::remove(e.path());
   const VerifyReport r = VerifyDataset(data_);
   ASSERT_GT(r.problems.size(), 40u);
   const std::string s = r.Summary(20);
   EXPECT_EQ(std::count(s.begin(), s.end(), '\n'), 22) << s;
-  EXPECT_NE(
-      s.find("... and " + std::to_string(r.problems.size() - 20) + " more"),
-      std::string::npos)
+  EXPECT_NE(s.find("... and " + std::to_string(r.problems.size() - 20) + " more"),
+            std::string::npos)
       << s;
   const test::RunResult v = RunVerify(data_);
   EXPECT_EQ(v.status, 2);
@@ -316,8 +310,7 @@ TEST_F(VerifyTiny, TestTargetsChangedAreReported) {
   ExpectCliNames(file);
   // An entry for an object the image does not show enough of.
   j = LoadJsonFile(Pristine() / "test_targets_bop19.json");
-  j.push_back(
-      {{"im_id", 0}, {"inst_count", 1}, {"obj_id", 99}, {"scene_id", 0}});
+  j.push_back({{"im_id", 0}, {"inst_count", 1}, {"obj_id", 99}, {"scene_id", 0}});
   WriteFile(file, j.dump());
   r = VerifyDataset(data_);
   EXPECT_TRUE(Names(r, file, "obj_id 99")) << Dump(r);
@@ -357,8 +350,7 @@ TEST_F(VerifyTiny, DatasetWithoutTheBopFilesIsToldToRegenerate) {
 TEST_F(VerifyTiny, ModelsWithoutCategoriesAreToldToRegenerate) {
   // A dataset from before categories: no "category" in models_info.json
   // (models_eval/ has the same bytes, as generate writes it).
-  for (const fs::path& file : {ModelsInfoPath(data_),
-                               data_ / "models_eval" / kModelsInfoName}) {
+  for (const fs::path& file : {ModelsInfoPath(data_), data_ / "models_eval" / kModelsInfoName}) {
     const Json j = LoadJsonFile(file);
     std::vector<std::pair<std::string, Json>> members;
     for (size_t id = 1; j.contains(std::to_string(id)); ++id) {

@@ -36,8 +36,7 @@ constexpr double kCupsFloor = 82;   // measured 92.4 (the 5000-iteration model)
 constexpr double kFruitFloor = 85;  // measured 95.4
 
 // A small network: the tiny preset's 160x120 images at scale 1.
-const char kSmall[] =
-    " --input-long 160 --crop 128 --width 16 --head 32 --batch 8 --threads 1";
+const char kSmall[] = " --input-long 160 --crop 128 --width 16 --head 32 --batch 8 --threads 1";
 
 // The shared tiny dataset (tests/common/tiny_dataset.h); models and
 // outputs in a folder of the suite's own.
@@ -48,9 +47,9 @@ class CnnCli : public ::testing::Test {
   // its own, so only the test that needs it pays for it).
   static const RunResult& Fit() {
     if (!fit_) {
-      fit_ = new RunResult(Occbench(
-          "train-detector --method ellipse-cnn --data " + Quote(Data()) + " --val " +
-          Quote(Data()) + " --out " + Quote(Model()) + " --iterations 800" + kSmall));
+      fit_ = new RunResult(Occbench("train-detector --method ellipse-cnn --data " + Quote(Data()) +
+                                    " --val " + Quote(Data()) + " --out " + Quote(Model()) +
+                                    " --iterations 800" + kSmall));
     }
     return *fit_;
   }
@@ -61,9 +60,7 @@ class CnnCli : public ::testing::Test {
   }
   static std::string Data() { return TinyDataset().string(); }
   static std::string Model() { return (root_->path() / "fit.pt").string(); }
-  static std::string Path(const std::string& name) {
-    return (root_->path() / name).string();
-  }
+  static std::string Path(const std::string& name) { return (root_->path() / name).string(); }
   static TempFolder* root_;
   static RunResult* fit_;
 };
@@ -76,8 +73,7 @@ TEST_F(CnnCli, AFreshModelFitsItsSmallTrainingSet) {
   // ellipse IoU 0.5, every category of tiny: duck, cup, fruit, teapot).
   const std::regex line("val AP50 ([0-9.]+)");
   double last = -1;
-  for (std::sregex_iterator it(fit_->out.begin(), fit_->out.end(), line), end;
-       it != end; ++it)
+  for (std::sregex_iterator it(fit_->out.begin(), fit_->out.end(), line), end; it != end; ++it)
     last = std::stod((*it)[1]);
   EXPECT_GE(last, 90.0) << fit_->out;
   // One line per epoch (not a terminal: no progress bar).
@@ -91,13 +87,12 @@ TEST_F(CnnCli, AKilledAndResumedTrainingEndsWithTheSameModel) {
   // The same command in two folders (a relative --out, so that the recorded
   // command is the same too): one runs through, one is killed after its
   // first checkpoint and resumed.
-  const std::string train = "train-detector --method ellipse-cnn --data " +
-                            Quote(Data()) + " --out model.pt --iterations 75" +
-                            std::string(kSmall);
+  const std::string train = "train-detector --method ellipse-cnn --data " + Quote(Data()) +
+                            " --out model.pt --iterations 75" + std::string(kSmall);
   fs::create_directories(Path("through"));
   fs::create_directories(Path("killed"));
-  const RunResult a = Shell("cd " + Quote(Path("through")) + " && " +
-                            Quote(OCC_BINARY) + " " + train);
+  const RunResult a =
+      Shell("cd " + Quote(Path("through")) + " && " + Quote(OCC_BINARY) + " " + train);
   ASSERT_EQ(a.status, 0) << a.out;
 
   const pid_t pid = fork();
@@ -111,8 +106,7 @@ TEST_F(CnnCli, AKilledAndResumedTrainingEndsWithTheSameModel) {
   }
   const fs::path ckpt = Path("killed") + "/model.pt.checkpoint";
   const auto t0 = std::chrono::steady_clock::now();
-  while (!fs::exists(ckpt) &&
-         std::chrono::steady_clock::now() - t0 < std::chrono::seconds(300)) {
+  while (!fs::exists(ckpt) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(300)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   kill(pid, SIGKILL);
@@ -121,18 +115,17 @@ TEST_F(CnnCli, AKilledAndResumedTrainingEndsWithTheSameModel) {
   ASSERT_TRUE(fs::exists(ckpt));
   ASSERT_TRUE(WIFSIGNALED(st)) << "finished before it was killed";
   EXPECT_FALSE(fs::exists(Path("killed") + "/model.pt"));
-  const RunResult b = Shell("cd " + Quote(Path("killed")) + " && " + Quote(OCC_BINARY) +
-                            " " + train + " --resume model.pt.checkpoint");
+  const RunResult b = Shell("cd " + Quote(Path("killed")) + " && " + Quote(OCC_BINARY) + " " +
+                            train + " --resume model.pt.checkpoint");
   ASSERT_EQ(b.status, 0) << b.out;
   EXPECT_NE(b.out.find("(from 25)"), std::string::npos) << b.out;
   EXPECT_EQ(ReadText(Path("through") + "/model.pt"), ReadText(Path("killed") + "/model.pt"));
 
   // A checkpoint of other options is refused, naming the option.
-  const RunResult c =
-      Shell("cd " + Quote(Path("killed")) + " && " + Quote(OCC_BINARY) +
-            " train-detector --method ellipse-cnn --data " + Quote(Data()) +
-            " --out other.pt --iterations 80" + std::string(kSmall) +
-            " --resume model.pt.checkpoint");
+  const RunResult c = Shell("cd " + Quote(Path("killed")) + " && " + Quote(OCC_BINARY) +
+                            " train-detector --method ellipse-cnn --data " + Quote(Data()) +
+                            " --out other.pt --iterations 80" + std::string(kSmall) +
+                            " --resume model.pt.checkpoint");
   EXPECT_EQ(c.status, 2) << c.out;
   EXPECT_NE(c.out.find("model.pt.checkpoint"), std::string::npos) << c.out;
   EXPECT_NE(c.out.find("options.iterations"), std::string::npos) << c.out;
@@ -141,8 +134,8 @@ TEST_F(CnnCli, AKilledAndResumedTrainingEndsWithTheSameModel) {
 TEST_F(CnnCli, DetectionReadsTheRgbImagesAloneAndIsReproducible) {
   // The bundled model (compiled in: no --model).
   const std::string det = " --method ellipse-cnn --threads 2";
-  const RunResult a = Occbench("detect --data " + Quote(Data()) + det + " --out " +
-                               Quote(Path("a.json")));
+  const RunResult a =
+      Occbench("detect --data " + Quote(Data()) + det + " --out " + Quote(Path("a.json")));
   ASSERT_EQ(a.status, 0) << a.out;
   // A copy without masks, depth and every GT file.
   const fs::path copy = Path("rgb-only");
@@ -154,8 +147,8 @@ TEST_F(CnnCli, DetectionReadsTheRgbImagesAloneAndIsReproducible) {
       fs::remove(scene.path() / f);
   }
   fs::remove_all(copy / "coco");
-  const RunResult b = Occbench("detect --data " + Quote(copy.string()) + det + " --out " +
-                               Quote(Path("b.json")));
+  const RunResult b =
+      Occbench("detect --data " + Quote(copy.string()) + det + " --out " + Quote(Path("b.json")));
   ASSERT_EQ(b.status, 0) << b.out;
   const std::string bytes = ReadText(Path("a.json"));
   EXPECT_EQ(bytes, ReadText(Path("b.json")));
@@ -165,8 +158,7 @@ TEST_F(CnnCli, DetectionReadsTheRgbImagesAloneAndIsReproducible) {
   // Same input, same bytes, whatever the thread count (images run in
   // parallel, each on one thread).
   const RunResult c = Occbench("detect --data " + Quote(Data()) +
-                               " --method ellipse-cnn --threads 1 --out " +
-                               Quote(Path("c.json")));
+                               " --method ellipse-cnn --threads 1 --out " + Quote(Path("c.json")));
   ASSERT_EQ(c.status, 0) << c.out;
   EXPECT_EQ(bytes, ReadText(Path("c.json")));
   // Scored by category, with sigmas (calibration).
@@ -177,9 +169,9 @@ TEST_F(CnnCli, DetectionReadsTheRgbImagesAloneAndIsReproducible) {
 
 TEST_F(CnnCli, BadModelsAndDatasetsExitTwoNamingTheFile) {
   const std::string out = " --out " + Quote(Path("x.json"));
-  const RunResult missing = Occbench("detect --data " + Quote(Data()) +
-                                     " --method ellipse-cnn --model " +
-                                     Quote(Path("none.pt")) + out);
+  const RunResult missing =
+      Occbench("detect --data " + Quote(Data()) + " --method ellipse-cnn --model " +
+               Quote(Path("none.pt")) + out);
   EXPECT_EQ(missing.status, 2) << missing.out;
   EXPECT_NE(missing.out.find("none.pt"), std::string::npos) << missing.out;
 
@@ -187,17 +179,16 @@ TEST_F(CnnCli, BadModelsAndDatasetsExitTwoNamingTheFile) {
     std::ofstream f(Path("corrupt.pt"), std::ios::binary);
     f << "PK\x03\x04 this is not a model";
   }
-  const RunResult corrupt = Occbench("detect --data " + Quote(Data()) +
-                                     " --method ellipse-cnn --model " +
-                                     Quote(Path("corrupt.pt")) + out);
+  const RunResult corrupt =
+      Occbench("detect --data " + Quote(Data()) + " --method ellipse-cnn --model " +
+               Quote(Path("corrupt.pt")) + out);
   EXPECT_EQ(corrupt.status, 2) << corrupt.out;
   EXPECT_NE(corrupt.out.find("corrupt.pt"), std::string::npos) << corrupt.out;
 
   // An ellipse-unc model (JSON) given to ellipse-cnn.
-  const RunResult unc = Occbench("detect --data " + Quote(Data()) +
-                                 " --method ellipse-cnn --model " +
-                                 Quote(std::string(OCC_SOURCE_DIR) +
-                                       "/detector/models/ellipse_unc_default.json") + out);
+  const RunResult unc = Occbench(
+      "detect --data " + Quote(Data()) + " --method ellipse-cnn --model " +
+      Quote(std::string(OCC_SOURCE_DIR) + "/detector/models/ellipse_unc_default.json") + out);
   EXPECT_EQ(unc.status, 2) << unc.out;
   EXPECT_NE(unc.out.find("ellipse_unc_default.json"), std::string::npos) << unc.out;
 
@@ -205,8 +196,8 @@ TEST_F(CnnCli, BadModelsAndDatasetsExitTwoNamingTheFile) {
   const fs::path copy = Path("no-rgb");
   fs::copy(Data(), copy, fs::copy_options::recursive);
   fs::remove_all(copy / "test" / "000000" / "rgb");
-  const RunResult norgb = Occbench("detect --data " + Quote(copy.string()) +
-                                   " --method ellipse-cnn" + out);
+  const RunResult norgb =
+      Occbench("detect --data " + Quote(copy.string()) + " --method ellipse-cnn" + out);
   EXPECT_EQ(norgb.status, 2) << norgb.out;
   EXPECT_NE(norgb.out.find("rgb/000000.png"), std::string::npos) << norgb.out;
   EXPECT_FALSE(fs::exists(Path("x.json")));
@@ -215,16 +206,14 @@ TEST_F(CnnCli, BadModelsAndDatasetsExitTwoNamingTheFile) {
 TEST_F(CnnCli, RecalibrationScalesSigmasPerCategoryToCoverItsValidationSet) {
   // calibrate-detector on tiny (a validation set here) at coverage 0.68.
   const std::string cal = Path("cal.pt");
-  const RunResult c = Occbench("calibrate-detector --method ellipse-cnn --data " +
-                               Quote(Data()) + " --coverage 0.68 --threads 2 --out " +
-                               Quote(cal));
+  const RunResult c = Occbench("calibrate-detector --method ellipse-cnn --data " + Quote(Data()) +
+                               " --coverage 0.68 --threads 2 --out " + Quote(cal));
   ASSERT_EQ(c.status, 0) << c.out;
-  const RunResult raw = Occbench("detect --method ellipse-cnn --threads 2 --data " +
-                                 Quote(Data()) + " --out " + Quote(Path("raw.json")));
+  const RunResult raw = Occbench("detect --method ellipse-cnn --threads 2 --data " + Quote(Data()) +
+                                 " --out " + Quote(Path("raw.json")));
   ASSERT_EQ(raw.status, 0) << raw.out;
-  const RunResult rec = Occbench("detect --method ellipse-cnn --threads 2 --data " +
-                                 Quote(Data()) + " --model " + Quote(cal) + " --out " +
-                                 Quote(Path("rec.json")));
+  const RunResult rec = Occbench("detect --method ellipse-cnn --threads 2 --data " + Quote(Data()) +
+                                 " --model " + Quote(cal) + " --out " + Quote(Path("rec.json")));
   ASSERT_EQ(rec.status, 0) << rec.out;
   const DetectionsFile a = ReadDetections(Path("raw.json"));
   const DetectionsFile b = ReadDetections(Path("rec.json"));
@@ -270,10 +259,9 @@ TEST_F(CnnCli, RecalibrationScalesSigmasPerCategoryToCoverItsValidationSet) {
   }
   // Recalibrating the recalibrated model fits on the network's own sigmas
   // again: the same factors.
-  const RunResult again = Occbench("calibrate-detector --method ellipse-cnn --data " +
-                                   Quote(Data()) + " --model " + Quote(cal) +
-                                   " --coverage 0.68 --threads 1 --out " +
-                                   Quote(Path("cal2.pt")));
+  const RunResult again =
+      Occbench("calibrate-detector --method ellipse-cnn --data " + Quote(Data()) + " --model " +
+               Quote(cal) + " --coverage 0.68 --threads 1 --out " + Quote(Path("cal2.pt")));
   ASSERT_EQ(again.status, 0) << again.out;
   EXPECT_EQ(again.out.substr(again.out.find('\n')), c.out.substr(c.out.find('\n')));
 
@@ -282,9 +270,9 @@ TEST_F(CnnCli, RecalibrationScalesSigmasPerCategoryToCoverItsValidationSet) {
                                     Quote(Data()) + " --out " + Quote(Path("bad.pt")));
   EXPECT_EQ(method.status, 2) << method.out;
   EXPECT_NE(method.out.find("--method"), std::string::npos) << method.out;
-  const RunResult coverage = Occbench("calibrate-detector --method ellipse-cnn --data " +
-                                      Quote(Data()) + " --coverage 1.5 --out " +
-                                      Quote(Path("bad.pt")));
+  const RunResult coverage =
+      Occbench("calibrate-detector --method ellipse-cnn --data " + Quote(Data()) +
+               " --coverage 1.5 --out " + Quote(Path("bad.pt")));
   EXPECT_EQ(coverage.status, 2) << coverage.out;
   EXPECT_NE(coverage.out.find("--coverage"), std::string::npos) << coverage.out;
   EXPECT_FALSE(fs::exists(Path("bad.pt")));
@@ -314,8 +302,8 @@ TEST_F(CnnCli, TheBundledModelFindsHeldOutCupsAndFruit) {
       f << config;
     }
     const std::string data = Path("held-" + name);
-    const RunResult g = Occbench("generate --config " + Quote(Path(name + ".json")) +
-                                 " --out " + Quote(data) + " --threads 2");
+    const RunResult g = Occbench("generate --config " + Quote(Path(name + ".json")) + " --out " +
+                                 Quote(data) + " --threads 2");
     ASSERT_EQ(g.status, 0) << g.out;
     const std::string out = Path("held-" + name + ".json");
     const RunResult d = Occbench("detect --data " + Quote(data) +

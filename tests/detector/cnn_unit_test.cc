@@ -11,8 +11,8 @@
 #include "detector/cnn/cnn_loss.h"
 #include "detector/cnn/cnn_net.h"
 #include "geometry/ellipse.h"
-#include "util/error.h"
 #include "geometry/offsets.h"
+#include "util/error.h"
 #include "util/random.h"
 
 namespace occ::cnn {
@@ -48,10 +48,9 @@ TEST(CnnLoss, DivergenceEqualsTheDoublePrecisionEq8) {
     const Ellipse g = RandomEllipse(rng), p = RandomEllipse(rng);
     const Square q = RandomSquare(rng, g);
     const double expected = NormalisedDivergence(g, p, q);
-    const double got =
-        cnn::NormalisedDivergence(ToTensor(OffsetsFromEllipse(g, q)),
-                                  ToTensor(OffsetsFromEllipse(p, q)), 1e-9)
-            .item<double>();
+    const double got = cnn::NormalisedDivergence(ToTensor(OffsetsFromEllipse(g, q)),
+                                                 ToTensor(OffsetsFromEllipse(p, q)), 1e-9)
+                           .item<double>();
     EXPECT_NEAR(got, expected, 1e-9 * std::max(1.0, expected)) << i;
   }
 }
@@ -67,8 +66,7 @@ TEST(CnnLoss, DivergenceIsZeroForEqualEllipsesAndGrowsWithError) {
   for (double shift : {1.0, 3.0, 9.0}) {
     p.cx = g.cx + shift;
     const double v =
-        cnn::NormalisedDivergence(d, ToTensor(OffsetsFromEllipse(p, q)))
-            .item<double>();
+        cnn::NormalisedDivergence(d, ToTensor(OffsetsFromEllipse(p, q))).item<double>();
     EXPECT_GT(v, last);
     last = v;
   }
@@ -80,21 +78,20 @@ TEST(CnnLoss, RectifiedThetaMatchesEq3) {
     const double g = rng.Uniform(-0.5, 0.5), p = rng.Uniform(-0.5, 0.5);
     const torch::Tensor tg = torch::full({1}, g, torch::kDouble);
     const torch::Tensor tp = torch::full({1}, p, torch::kDouble);
-    EXPECT_NEAR(RectifiedThetaDiff(tg, tp).item<double>(),
-                RectifiedThetaOffsetDifference(g, p), 1e-12);
+    EXPECT_NEAR(RectifiedThetaDiff(tg, tp).item<double>(), RectifiedThetaOffsetDifference(g, p),
+                1e-12);
   }
   // The critical angles: pi/2 against -pi/2 + 0.01 rad is 0.01 rad apart.
   const double g = 0.5, p = -0.5 + 0.01 / kPi;
-  EXPECT_NEAR(RectifiedThetaDiff(torch::full({1}, g, torch::kDouble),
-                                 torch::full({1}, p, torch::kDouble))
-                  .item<double>(),
-              -0.01 / kPi, 1e-12);
+  EXPECT_NEAR(
+      RectifiedThetaDiff(torch::full({1}, g, torch::kDouble), torch::full({1}, p, torch::kDouble))
+          .item<double>(),
+      -0.01 / kPi, 1e-12);
 }
 
 TEST(CnnLoss, OffsetAndObservationLossesAreEq7AndEq9) {
   auto f = [](double d, double a) {
-    return OffsetKLLoss(torch::full({1}, d, torch::kDouble),
-                        torch::full({1}, a, torch::kDouble))
+    return OffsetKLLoss(torch::full({1}, d, torch::kDouble), torch::full({1}, a, torch::kDouble))
         .item<double>();
   };
   // |d| <= 1: exp(-a) d^2 / 2 + a / 2; |d| > 1: exp(-a)(|d| - 1/2) + a / 2.
@@ -105,9 +102,9 @@ TEST(CnnLoss, OffsetAndObservationLossesAreEq7AndEq9) {
   const double L = 0.125, best = std::log(2 * L);
   EXPECT_LT(f(0.5, best), f(0.5, best + 0.1));
   EXPECT_LT(f(0.5, best), f(0.5, best - 0.1));
-  const double obs = ObservationLoss(torch::full({1}, 2.0, torch::kDouble),
-                                     torch::full({1}, 1.0, torch::kDouble))
-                         .item<double>();
+  const double obs =
+      ObservationLoss(torch::full({1}, 2.0, torch::kDouble), torch::full({1}, 1.0, torch::kDouble))
+          .item<double>();
   EXPECT_NEAR(obs, std::exp(-1.0) * 1.5 + 0.5, 1e-12);
 }
 
@@ -117,8 +114,7 @@ TEST(CnnLoss, FocalLossIsCenterNets) {
   torch::Tensor logits = torch::zeros({1, 1, 1, 2});
   torch::Tensor target = torch::zeros({1, 1, 1, 2});
   target[0][0][0][0] = 1;
-  EXPECT_NEAR(FocalLoss(logits, target).item<double>(), -0.5 * std::log(0.5),
-              1e-6);
+  EXPECT_NEAR(FocalLoss(logits, target).item<double>(), -0.5 * std::log(0.5), 1e-6);
 }
 
 TEST(CnnLoss, FocalLossTakesNoNegativesOfUnannotatedChannels) {
@@ -133,8 +129,7 @@ TEST(CnnLoss, FocalLossTakesNoNegativesOfUnannotatedChannels) {
   EXPECT_NEAR(FocalLoss(logits, target, only0).item<double>(), 2 * one, 1e-5);
   EXPECT_NEAR(FocalLoss(logits, target, only1).item<double>(), 2 * one, 1e-5);
   EXPECT_NEAR(FocalLoss(logits, target).item<double>(), 4 * one, 1e-5);
-  EXPECT_NEAR(FocalLoss(logits, target, torch::zeros({1, 2})).item<double>(), 0,
-              1e-9);
+  EXPECT_NEAR(FocalLoss(logits, target, torch::zeros({1, 2})).item<double>(), 0, 1e-9);
 }
 
 TEST(CnnData, TransformEllipseMapsEveryPointOntoTheImageEllipse) {
@@ -144,7 +139,7 @@ TEST(CnnData, TransformEllipseMapsEveryPointOntoTheImageEllipse) {
     Affine m;
     const double s = rng.Uniform(0.5, 2), r = rng.Uniform(-1, 1);
     m.L << s * std::cos(r), -s * std::sin(r), s * std::sin(r), s * std::cos(r);
-    if (i % 2) m.L.col(0) *= -1;  // a flip
+    if (i % 2) m.L.col(0) *= -1;          // a flip
     m.L(1, 0) += rng.Uniform(-0.2, 0.2);  // and a shear: any affine map
     m.t << rng.Uniform(-50, 50), rng.Uniform(-50, 50);
     const Ellipse t = TransformEllipse(e, m);
@@ -153,8 +148,7 @@ TEST(CnnData, TransformEllipseMapsEveryPointOntoTheImageEllipse) {
       const Eigen::Vector2d p = m(PointAt(e, 2 * kPi * k / 16));
       EXPECT_NEAR(ImplicitValue(t, p), 0, 1e-9) << i << " " << k;
     }
-    EXPECT_NEAR(t.area(), e.area() * std::abs(m.L.determinant()),
-                1e-9 * t.area());
+    EXPECT_NEAR(t.area(), e.area() * std::abs(m.L.determinant()), 1e-9 * t.area());
   }
 }
 
@@ -190,8 +184,7 @@ TEST(CnnData, LabelsAreTheBoxOfTheTransformedPixelsInsideTheCrop) {
     int n = 0;
     for (const Eigen::Vector2i& p : pixels) {
       const Eigen::Vector2d q = m(p.cast<double>());
-      if (q.x() < -0.5 || q.x() > S - 0.5 || q.y() < -0.5 || q.y() > S - 0.5)
-        continue;
+      if (q.x() < -0.5 || q.x() > S - 0.5 || q.y() < -0.5 || q.y() > S - 0.5) continue;
       ++n;
       x0 = std::min(x0, q.x());
       y0 = std::min(y0, q.y());
@@ -323,8 +316,7 @@ TEST(CnnModel, RecalibrationFactorsRoundTripAndBadOnesAreRefused) {
   torch::manual_seed(3);
   CnnConfig config = SmallConfig();
   const std::string cat = config.categories[0];
-  config.calibration = {{"coverage", 0.68},
-                        {"sigma_scale", {{cat, {1.5, 2, 1, 1, 0.5, 3}}}}};
+  config.calibration = {{"coverage", 0.68}, {"sigma_scale", {{cat, {1.5, 2, 1, 1, 0.5, 3}}}}};
   EllipseNet net(config);
   EllipseNet back = LoadCnnModelBytes(SaveCnnModelBytes(net), "m.pt");
   ASSERT_EQ(back->config.sigma_scale.count(cat), 1u);
@@ -333,8 +325,7 @@ TEST(CnnModel, RecalibrationFactorsRoundTripAndBadOnesAreRefused) {
   EXPECT_EQ(back->config.calibration, config.calibration);
   // A model without recalibration has none (sigmas as predicted).
   EllipseNet plain(SmallConfig());
-  EXPECT_TRUE(
-      LoadCnnModelBytes(SaveCnnModelBytes(plain), "m.pt")->config.sigma_scale.empty());
+  EXPECT_TRUE(LoadCnnModelBytes(SaveCnnModelBytes(plain), "m.pt")->config.sigma_scale.empty());
   const auto refused = [&](const Json& calibration, const std::string& field) {
     try {
       ParseSigmaScale(calibration, config.categories, "m.pt");
@@ -347,8 +338,7 @@ TEST(CnnModel, RecalibrationFactorsRoundTripAndBadOnesAreRefused) {
   };
   const std::string f = "config.calibration.sigma_scale";
   refused({{"coverage", 0.68}}, f);
-  refused({{"sigma_scale", {{"teapot-nobody-has", {1, 1, 1, 1, 1, 1}}}}},
-          f + ".teapot-nobody-has");
+  refused({{"sigma_scale", {{"teapot-nobody-has", {1, 1, 1, 1, 1, 1}}}}}, f + ".teapot-nobody-has");
   refused({{"sigma_scale", {{cat, {1, 1, 1}}}}}, f + "." + cat);
   refused({{"sigma_scale", {{cat, {1, 1, 1, 1, 1, 0}}}}}, f + "." + cat);
   refused({{"sigma_scale", {{cat, {1, 1, 1, 1, 1, -2}}}}}, f + "." + cat);

@@ -27,18 +27,14 @@ namespace fs = std::filesystem;
 // folder of the suite's own.
 class DetectCli : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    root_ = new TempFolder("occ_detect_test");
-  }
+  static void SetUpTestSuite() { root_ = new TempFolder("occ_detect_test"); }
   static void TearDownTestSuite() { delete root_; }
   static std::string Data() { return TinyDataset().string(); }
-  static std::string Path(const std::string& name) {
-    return (root_->path() / name).string();
-  }
+  static std::string Path(const std::string& name) { return (root_->path() / name).string(); }
   static RunResult Detect(const std::string& method, const std::string& out,
                           const std::string& extra = "") {
-    return Occbench("detect --data " + Quote(Data()) + " --method " + method +
-                    " --out " + Quote(Path(out)) + " " + extra);
+    return Occbench("detect --data " + Quote(Data()) + " --method " + method + " --out " +
+                    Quote(Path(out)) + " " + extra);
   }
   static TempFolder* root_;
 };
@@ -72,8 +68,7 @@ TEST_F(DetectCli, BboxAndMaskfitScoresRankSoTheFileOrderDoesNotMatter) {
     Json j = LoadJsonFile(Path(m + "_fwd.json"));
     EXPECT_TRUE(j["params"].contains("score")) << "the score's definition";
     std::set<double> scores;
-    for (const Json& d : j["detections"])
-      scores.insert(d["score"].get<double>());
+    for (const Json& d : j["detections"]) scores.insert(d["score"].get<double>());
     EXPECT_GT(scores.size(), j["detections"].size() / 2) << "few ties";
     for (double x : scores) {
       EXPECT_GT(x, 0);
@@ -85,14 +80,12 @@ TEST_F(DetectCli, BboxAndMaskfitScoresRankSoTheFileOrderDoesNotMatter) {
     for (int k = 0; k < 2; ++k) {
       const std::string in = Path(m + (k ? "_rev.json" : "_fwd.json"));
       const std::string out = Path(m + (k ? "_rev_r.json" : "_fwd_r.json"));
-      const RunResult r =
-          Occbench("score --data " + Quote(Data()) + " --detections " +
-                   Quote(in) + " --out " + Quote(out));
+      const RunResult r = Occbench("score --data " + Quote(Data()) + " --detections " + Quote(in) +
+                                   " --out " + Quote(out));
       ASSERT_EQ(r.status, 0) << r.out;
       metrics[k] = LoadJsonFile(out)["metrics"];
     }
-    for (const char* key :
-         {"AP_star", "AP80", "MR_star", "MR80", "APtheta_star"})
+    for (const char* key : {"AP_star", "AP80", "MR_star", "MR80", "APtheta_star"})
       EXPECT_EQ(metrics[0][key], metrics[1][key]) << key;
   }
 }
@@ -100,8 +93,7 @@ TEST_F(DetectCli, BboxAndMaskfitScoresRankSoTheFileOrderDoesNotMatter) {
 TEST_F(DetectCli, OracleAtNoiseZeroIsTheGtAndScoresPerfectly) {
   ASSERT_EQ(Detect("oracle-noise", "oracle0.json", "--noise 0").status, 0);
   const DetectionsFile f = ReadDetections(Path("oracle0.json"));
-  const SceneAnnotations s =
-      ReadSceneAnnotations(fs::path(Data()) / "test" / "000000");
+  const SceneAnnotations s = ReadSceneAnnotations(fs::path(Data()) / "test" / "000000");
   size_t k = 0;
   for (const auto& [im, ells] : s.gt_ellipse) {
     for (size_t g = 0; g < ells.size(); ++g) {
@@ -117,9 +109,8 @@ TEST_F(DetectCli, OracleAtNoiseZeroIsTheGtAndScoresPerfectly) {
   }
   EXPECT_EQ(k, f.detections.size());
   const RunResult r =
-      Occbench("score --data " + Quote(Data()) + " --detections " +
-               Quote(Path("oracle0.json")) + " --by visibility --out " +
-               Quote(Path("oracle0_result.json")));
+      Occbench("score --data " + Quote(Data()) + " --detections " + Quote(Path("oracle0.json")) +
+               " --by visibility --out " + Quote(Path("oracle0_result.json")));
   ASSERT_EQ(r.status, 0) << r.out;
   const Json j = LoadJsonFile(Path("oracle0_result.json"));
   EXPECT_EQ(j["format"], "occbench-result/1");
@@ -128,8 +119,7 @@ TEST_F(DetectCli, OracleAtNoiseZeroIsTheGtAndScoresPerfectly) {
   EXPECT_DOUBLE_EQ(j["metrics"]["APtheta_star"].get<double>(), 100);
   EXPECT_LT(j["metrics"]["MR_star"].get<double>(), 1e-6);
   EXPECT_EQ(j["breakdowns"]["visibility"].size(), 10u);
-  EXPECT_NE(j["command"].get<std::string>().find("--by visibility"),
-            std::string::npos);
+  EXPECT_NE(j["command"].get<std::string>().find("--by visibility"), std::string::npos);
 }
 
 TEST_F(DetectCli, OutsideMasksInTheSameNaming) {
@@ -141,8 +131,7 @@ TEST_F(DetectCli, OutsideMasksInTheSameNaming) {
     fs::copy_file(MaskVisibPath(fs::path(Data()) / "test" / "000000", 0, g),
                   MaskVisibPath(masks / "test" / "000000", 0, g));
   }
-  const RunResult r =
-      Detect("maskfit", "outside.json", "--masks " + Quote(masks.string()));
+  const RunResult r = Detect("maskfit", "outside.json", "--masks " + Quote(masks.string()));
   ASSERT_EQ(r.status, 0) << r.out;
   const DetectionsFile f = ReadDetections(Path("outside.json"));
   ASSERT_FALSE(f.detections.empty());
@@ -170,11 +159,9 @@ TEST_F(DetectCli, BrokenDetectionsFilesExitTwoNamingEntryAndField) {
     return t.replace(at, from.size(), to);
   };
   std::vector<std::pair<std::string, std::string>> cases = {
-      {std::string(good).replace(good.find("occbench-detections/1"), 21,
-                                 "occbench-detections/0"),
+      {std::string(good).replace(good.find("occbench-detections/1"), 21, "occbench-detections/0"),
        "format"},
-      {std::string(good).replace(good.find("\"dataset\": \"") + 12, 4, "ffff"),
-       "dataset"},
+      {std::string(good).replace(good.find("\"dataset\": \"") + 12, 4, "ffff"), "dataset"},
       {edit_entry("\"im_id\":", "\"im_id\":9"), "detections[1].im_id"},
       {edit_entry("\"ellipse\":[", "\"ellipse\":[NaN,"), "detections[1]"},
       {edit_entry("\"score\":", "\"scor\":"), "detections[1].scor"},
@@ -193,9 +180,8 @@ TEST_F(DetectCli, BrokenDetectionsFilesExitTwoNamingEntryAndField) {
     SCOPED_TRACE(cases[i].second);
     const std::string file = Path("bad" + std::to_string(i) + ".json");
     WriteFileAtomic(file, cases[i].first);
-    const RunResult r =
-        Occbench("score --data " + Quote(Data()) + " --detections " +
-                 Quote(file) + " --out " + Quote(Path("bad_result.json")));
+    const RunResult r = Occbench("score --data " + Quote(Data()) + " --detections " + Quote(file) +
+                                 " --out " + Quote(Path("bad_result.json")));
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_NE(r.out.find(cases[i].second), std::string::npos) << r.out;
     EXPECT_NE(r.out.find(file), std::string::npos) << r.out;
@@ -204,30 +190,26 @@ TEST_F(DetectCli, BrokenDetectionsFilesExitTwoNamingEntryAndField) {
 }
 
 TEST_F(DetectCli, TrainDetectorWritesAModelThatDetectUses) {
-  const RunResult t = Occbench("train-detector --data " + Quote(Data()) +
-                               " --out " + Quote(Path("model.json")));
+  const RunResult t =
+      Occbench("train-detector --data " + Quote(Data()) + " --out " + Quote(Path("model.json")));
   ASSERT_EQ(t.status, 0) << t.out;
   // Training is deterministic, whatever the thread count.
-  const RunResult t1 =
-      Occbench("train-detector --threads 1 --data " + Quote(Data()) +
-               " --out " + Quote(Path("model1.json")));
+  const RunResult t1 = Occbench("train-detector --threads 1 --data " + Quote(Data()) + " --out " +
+                                Quote(Path("model1.json")));
   ASSERT_EQ(t1.status, 0) << t1.out;
   Json m2 = LoadJsonFile(Path("model.json"));
   Json m1 = LoadJsonFile(Path("model1.json"));
   m2["training"].erase("command");  // names its own --out
   m1["training"].erase("command");
   EXPECT_EQ(m1.dump(), m2.dump());
-  const RunResult d =
-      Detect("ellipse-unc", "unc.json", "--model " + Quote(Path("model.json")));
+  const RunResult d = Detect("ellipse-unc", "unc.json", "--model " + Quote(Path("model.json")));
   ASSERT_EQ(d.status, 0) << d.out;
   const DetectionsFile f = ReadDetections(Path("unc.json"));
   for (const Detection& x : f.detections) {
     ASSERT_TRUE(x.sigma && x.sigma_obs);
     for (double s : *x.sigma) EXPECT_GT(s, 0);
   }
-  EXPECT_EQ(
-      Detect("bbox", "x.json", "--model " + Quote(Path("model.json"))).status,
-      2);
+  EXPECT_EQ(Detect("bbox", "x.json", "--model " + Quote(Path("model.json"))).status, 2);
   EXPECT_EQ(Detect("nonsense", "x.json").status, 2);
 }
 

@@ -18,8 +18,7 @@ int main(int argc, char** argv) {
   }
   occ::DetectOptions o;
   o.threads = argc > 2 ? std::atoi(argv[2]) : 2;
-  for (occ::Method m :
-       {occ::Method::kBbox, occ::Method::kMaskfit, occ::Method::kEllipseUnc}) {
+  for (occ::Method m : {occ::Method::kBbox, occ::Method::kMaskfit, occ::Method::kEllipseUnc}) {
     o.method = m;
     std::vector<double> rates;
     occ::DetectSummary s;

@@ -13,8 +13,8 @@
 #include "detector/oracle.h"
 #include "detector/silhouette.h"
 #include "detector/unc_model.h"
-#include "util/error.h"
 #include "geometry/iou.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
@@ -22,8 +22,7 @@ namespace {
 // An image with the ellipse e as instance 0 at depth 500 mm, a nearer
 // rectangle [rx0, rx1) x [ry0, ry1) as instance 1 at 300 mm, background
 // without depth.
-ImageInput Render(const Ellipse& e, int rx0, int rx1, int ry0, int ry1,
-                  int W = 200, int H = 150) {
+ImageInput Render(const Ellipse& e, int rx0, int rx1, int ry0, int ry1, int W = 200, int H = 150) {
   ImageInput in;
   in.width = W;
   in.height = H;
@@ -70,8 +69,7 @@ TEST(Silhouette, SplitsFreeOccludedAndBorderEdges) {
   ASSERT_GT(s.free.size(), 50u);
   ASSERT_GT(s.occluded.size(), 20u);
   EXPECT_TRUE(s.border.empty());
-  for (const auto& p : s.free)
-    EXPECT_LT(std::abs(RadialDistance(kTruth, p)), 1.0);
+  for (const auto& p : s.free) EXPECT_LT(std::abs(RadialDistance(kTruth, p)), 1.0);
   for (const auto& p : s.occluded) EXPECT_NEAR(p.x(), 99.5, 1e-12);
   EXPECT_DOUBLE_EQ(s.median_depth_mm, 500);
   // The occluder's own boundary against the farther ellipse is free.
@@ -127,15 +125,12 @@ TEST(EllipseFit, RecoversTheOccludedEllipseAndCoversTheMask) {
       EXPECT_GT(iou_fit, iou_mvee + 0.05) << cut;
     }
     std::printf("cut %d: IoU fit %.4f mvee %.4f\n", cut, iou_fit, iou_mvee);
-    for (const auto& c : s.region_points)
-      EXPECT_LE(ImplicitValue(f.ellipse, c), 0);
-    for (const auto& c : s.region_points)
-      EXPECT_LE(ImplicitValue(f.mvee, c), 0);
+    for (const auto& c : s.region_points) EXPECT_LE(ImplicitValue(f.ellipse, c), 0);
+    for (const auto& c : s.region_points) EXPECT_LE(ImplicitValue(f.mvee, c), 0);
   }
   // Unoccluded: the fit and the truth agree to the half pixel that covering
   // the edge midpoints costs (IoU 45 * 25 / (45.5 * 25.5) = 0.97).
-  const EllipseFit full =
-      FitVisibleEllipse(AnalyseSilhouette(Render(kTruth, 0, 0, 0, 0), 0));
+  const EllipseFit full = FitVisibleEllipse(AnalyseSilhouette(Render(kTruth, 0, 0, 0, 0), 0));
   EXPECT_GT(EllipseIoU(full.ellipse, kTruth), 0.96);
 }
 
@@ -150,19 +145,14 @@ TEST(KlLoss, MinimisersAndDerivatives) {
   // Smooth L1 part: e^-alpha (|e| - 1/2) + alpha / 2, minimised at
   // alpha = log(2 |e| - 1); continuous at |e| = 1.
   EXPECT_NEAR(OffsetKlLoss(3, std::log(5.0)).d_alpha, 0, 1e-12);
-  EXPECT_NEAR(OffsetKlLoss(1 + 1e-12, 0.3).value, OffsetKlLoss(1, 0.3).value,
-              1e-9);
+  EXPECT_NEAR(OffsetKlLoss(1 + 1e-12, 0.3).value, OffsetKlLoss(1, 0.3).value, 1e-9);
   // Derivatives against central differences.
   for (double e : {-2.0, -0.4, 0.2, 1.7}) {
     const double a = 0.7, h = 1e-6;
-    EXPECT_NEAR(
-        OffsetKlLoss(e, a).d_e,
-        (OffsetKlLoss(e + h, a).value - OffsetKlLoss(e - h, a).value) / (2 * h),
-        1e-6);
-    EXPECT_NEAR(
-        OffsetKlLoss(e, a).d_alpha,
-        (OffsetKlLoss(e, a + h).value - OffsetKlLoss(e, a - h).value) / (2 * h),
-        1e-6);
+    EXPECT_NEAR(OffsetKlLoss(e, a).d_e,
+                (OffsetKlLoss(e + h, a).value - OffsetKlLoss(e - h, a).value) / (2 * h), 1e-6);
+    EXPECT_NEAR(OffsetKlLoss(e, a).d_alpha,
+                (OffsetKlLoss(e, a + h).value - OffsetKlLoss(e, a - h).value) / (2 * h), 1e-6);
     EXPECT_NEAR(ObservationKlLoss(std::abs(e), a).d_alpha,
                 (ObservationKlLoss(std::abs(e), a + h).value -
                  ObservationKlLoss(std::abs(e), a - h).value) /
@@ -186,8 +176,7 @@ TEST(Training, RecoversAKnownHeteroscedasticNoiseModel) {
     t.gt_ellipse = Ellipse{100, 100, 40, 30, 0.1};
     t.gt = OffsetsFromEllipse(t.gt_ellipse, t.q);
     for (int j = 0; j < 6; ++j) {
-      t.fit[j] = t.gt[j] - (0.01 * t.features[2] +
-                            0.02 * std::exp(0.5 * t.features[1]) * N(rng));
+      t.fit[j] = t.gt[j] - (0.01 * t.features[2] + 0.02 * std::exp(0.5 * t.features[1]) * N(rng));
     }
   }
   const UncModel m = TrainUncModel(samples);
@@ -202,9 +191,8 @@ TEST(Training, RecoversAKnownHeteroscedasticNoiseModel) {
       for (int k = 3; k < kNumFeatures; ++k) f[k] = m.mean[k];
       const UncPrediction p = PredictUnc(m, f, Offsets{});
       for (int j = 0; j < 4; ++j) {  // dtheta and ds are wrapped or clamped
-        worst_sigma = std::max(
-            worst_sigma,
-            std::abs(std::log(p.sigma[j] / (0.02 * std::exp(0.5 * f1)))));
+        worst_sigma =
+            std::max(worst_sigma, std::abs(std::log(p.sigma[j] / (0.02 * std::exp(0.5 * f1)))));
         worst_corr = std::max(worst_corr, std::abs(p.offsets[j] - 0.01 * f2));
       }
     }
@@ -265,8 +253,7 @@ TEST(Oracle, NoiseZeroIsExactAndNoiseIsSeededAndGrowsAsVisibilityFalls) {
   EXPECT_EQ(*exact[0].sigma_obs, 0);
   for (double v : *exact[0].sigma) EXPECT_EQ(v, 0);
   EXPECT_EQ(*exact[0].inst_id, 0);
-  const auto a = OracleDetections(s, 0, 0, 1, 7),
-             b = OracleDetections(s, 0, 0, 1, 7),
+  const auto a = OracleDetections(s, 0, 0, 1, 7), b = OracleDetections(s, 0, 0, 1, 7),
              c = OracleDetections(s, 0, 0, 1, 8);
   EXPECT_EQ(a[0].ellipse->cx, b[0].ellipse->cx);
   EXPECT_NE(a[0].ellipse->cx, c[0].ellipse->cx);
@@ -277,8 +264,7 @@ TEST(Oracle, NoiseZeroIsExactAndNoiseIsSeededAndGrowsAsVisibilityFalls) {
   // that standard deviation (within 5%).
   double sum2 = 0;
   const int n = 2000;
-  const Offsets gt =
-      OffsetsFromEllipse(*s.gt_ellipse.at(0)[0].ellipse, *a[0].q);
+  const Offsets gt = OffsetsFromEllipse(*s.gt_ellipse.at(0)[0].ellipse, *a[0].q);
   for (int seed = 0; seed < n; ++seed) {
     const Detection d = OracleDetections(s, 0, 0, 1, seed)[0];
     const double e = (*d.offsets)[kDx] - gt[kDx];

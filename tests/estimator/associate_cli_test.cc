@@ -29,17 +29,15 @@ class AssociateCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempFolder("occ_associate_cli");
-    const RunResult d =
-        Occbench("detect --data " + Quote(Data()) + " --method maskfit --out " +
-                 Quote(Path("mf.json")));
+    const RunResult d = Occbench("detect --data " + Quote(Data()) + " --method maskfit --out " +
+                                 Quote(Path("mf.json")));
     ASSERT_EQ(d.status, 0) << d.out;
-    const RunResult o = Occbench(
-        "detect --data " + Quote(Data()) +
-        " --method oracle-noise --noise 0 --out " + Quote(Path("or.json")));
+    const RunResult o =
+        Occbench("detect --data " + Quote(Data()) + " --method oracle-noise --noise 0 --out " +
+                 Quote(Path("or.json")));
     ASSERT_EQ(o.status, 0) << o.out;
     // The maskfit detections of GTs with visib_fract >= 0.5.
-    const json gt_ell =
-        Load(fs::path(Data()) / "test" / "000000" / "scene_gt_ellipse.json");
+    const json gt_ell = Load(fs::path(Data()) / "test" / "000000" / "scene_gt_ellipse.json");
     const json all = Load(Path("mf.json"));
     json visible = all;
     visible["detections"] = json::array();
@@ -59,16 +57,11 @@ class AssociateCli : public ::testing::Test {
   }
   static void TearDownTestSuite() { delete dir_; }
   static std::string Data() { return TinyDataset().string(); }
-  static std::string Path(const std::string& name) {
-    return (dir_->path() / name).string();
-  }
-  static RunResult Estimate(const std::string& dets,
-                                  const std::string& method,
-                                  const std::string& out,
-                                  const std::string& extra = "") {
-    return Occbench("estimate --data " + Quote(Data()) + " --detections " +
-                    Quote(dets) + " --method " + method + " --out " +
-                    Quote(out) + extra);
+  static std::string Path(const std::string& name) { return (dir_->path() / name).string(); }
+  static RunResult Estimate(const std::string& dets, const std::string& method,
+                            const std::string& out, const std::string& extra = "") {
+    return Occbench("estimate --data " + Quote(Data()) + " --detections " + Quote(dets) +
+                    " --method " + method + " --out " + Quote(out) + extra);
   }
   static TempFolder* dir_;
 };
@@ -76,8 +69,7 @@ class AssociateCli : public ::testing::Test {
 TempFolder* AssociateCli::dir_ = nullptr;
 
 TEST_F(AssociateCli, DetectionsWithoutInstIdAreRefusedWithoutAnAssociation) {
-  const RunResult r =
-      Estimate(Path("mf_noinst.json"), "ellipse-plus", Path("refused.json"));
+  const RunResult r = Estimate(Path("mf_noinst.json"), "ellipse-plus", Path("refused.json"));
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find(Path("mf_noinst.json")), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("'detections[0].inst_id'"), std::string::npos) << r.out;
@@ -94,11 +86,9 @@ TEST_F(AssociateCli, OracleAssociationGivesTheInstIdEstimates) {
     const std::string by_gt = Path(std::string("gt_") + m + ".json");
     const RunResult a = Estimate(Path("mfv.json"), m, by_id);
     ASSERT_EQ(a.status, 0) << a.out;
-    const RunResult b =
-        Estimate(Path("mfv_noinst.json"), m, by_gt, " --associate gt");
+    const RunResult b = Estimate(Path("mfv_noinst.json"), m, by_gt, " --associate gt");
     ASSERT_EQ(b.status, 0) << b.out;
-    EXPECT_NE(b.out.find(std::to_string(n) +
-                         " detections matched to GT instances, 0 unmatched"),
+    EXPECT_NE(b.out.find(std::to_string(n) + " detections matched to GT instances, 0 unmatched"),
               std::string::npos)
         << b.out;
     const json ea = Load(by_id), eb = Load(by_gt);
@@ -115,43 +105,39 @@ TEST_F(AssociateCli, OracleAssociationGivesTheInstIdEstimates) {
 
 TEST_F(AssociateCli, EveryMaskfitDetectionIsMatchedOrCounted) {
   const size_t n = Load(Path("mf.json"))["detections"].size();
-  const RunResult r = Estimate(Path("mf_noinst.json"), "ellipse-plus",
-                                     Path("all.json"), " --associate gt");
+  const RunResult r =
+      Estimate(Path("mf_noinst.json"), "ellipse-plus", Path("all.json"), " --associate gt");
   ASSERT_EQ(r.status, 0) << r.out;
   const json p = Load(Path("all.json"))["params"];
-  EXPECT_EQ(p["associated_detections"].get<size_t>() +
-                p["unmatched_detections"].get<size_t>(),
-            n);
+  EXPECT_EQ(p["associated_detections"].get<size_t>() + p["unmatched_detections"].get<size_t>(), n);
   EXPECT_GT(p["associated_detections"].get<size_t>(), n / 2);
 }
 
 TEST_F(AssociateCli, AssociateGtIgnoresTheFilesInstIds) {
   // The same association with or without the file's inst_ids.
-  const RunResult a = Estimate(Path("mf.json"), "ellipse-plus",
-                                     Path("with.json"), " --associate gt");
+  const RunResult a =
+      Estimate(Path("mf.json"), "ellipse-plus", Path("with.json"), " --associate gt");
   ASSERT_EQ(a.status, 0) << a.out;
-  const RunResult b = Estimate(Path("mf_noinst.json"), "ellipse-plus",
-                                     Path("without.json"), " --associate gt");
+  const RunResult b =
+      Estimate(Path("mf_noinst.json"), "ellipse-plus", Path("without.json"), " --associate gt");
   ASSERT_EQ(b.status, 0) << b.out;
   const json ea = Load(Path("with.json")), eb = Load(Path("without.json"));
   EXPECT_EQ(ea["estimates"], eb["estimates"]);
-  EXPECT_EQ(ea["params"]["ignored_inst_ids"],
-            Load(Path("mf.json"))["detections"].size());
+  EXPECT_EQ(ea["params"]["ignored_inst_ids"], Load(Path("mf.json"))["detections"].size());
   EXPECT_EQ(eb["params"]["ignored_inst_ids"], 0);
-  const RunResult u = Estimate(Path("mf_noinst.json"), "ellipse-plus",
-                                     Path("x.json"), " --associate nearest");
+  const RunResult u =
+      Estimate(Path("mf_noinst.json"), "ellipse-plus", Path("x.json"), " --associate nearest");
   EXPECT_EQ(u.status, 2) << u.out;
   EXPECT_NE(u.out.find("--associate"), std::string::npos) << u.out;
 }
 
 TEST_F(AssociateCli, EstimateSweepTakesTheAssociation) {
   // Exact oracle detections (sigmas for e-var and evar-kl), no inst_id.
-  const std::string base = "estimate-sweep --data " + Quote(Data()) +
-                           " --detections " + Quote(Path("or_noinst.json"));
+  const std::string base =
+      "estimate-sweep --data " + Quote(Data()) + " --detections " + Quote(Path("or_noinst.json"));
   const RunResult refused = Occbench(base);
   EXPECT_EQ(refused.status, 2) << refused.out;
-  const RunResult r =
-      Occbench(base + " --associate gt --out " + Quote(Path("sweep")));
+  const RunResult r = Occbench(base + " --associate gt --out " + Quote(Path("sweep")));
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("Average O3D"), std::string::npos) << r.out;
   // Named after the dataset's folder, tiny.

@@ -59,8 +59,8 @@ TEST(AssociateGt, TwoGtsThreeDetections) {
   const std::vector<Detection> dets = {Det(Circle(50, 50, 12), "cup"),
                                        Det(Circle(50, 50, 10), "cup"),
                                        Det(Circle(150, 50, 15), "cup")};
-  const Association a = AssociateDetections(dets, Scenes(), kCategories,
-                                            AssociationMode::kGt, "d.json");
+  const Association a =
+      AssociateDetections(dets, Scenes(), kCategories, AssociationMode::kGt, "d.json");
   EXPECT_EQ(a.matched, 1);
   EXPECT_EQ(a.unmatched, 2);
   ASSERT_EQ(a.detections.size(), 1u);
@@ -76,8 +76,8 @@ TEST(AssociateGt, OneToOneAcrossObjIdsOfOneCategory) {
   // category cup at instance 1 (obj 2) takes it: same category, other obj_id.
   const std::vector<Detection> dets = {Det(Circle(50, 50, 12), "cup"),
                                        Det(Circle(150, 50, 11), "cup")};
-  const Association a = AssociateDetections(dets, Scenes(), kCategories,
-                                            AssociationMode::kGt, "d.json");
+  const Association a =
+      AssociateDetections(dets, Scenes(), kCategories, AssociationMode::kGt, "d.json");
   ASSERT_EQ(a.detections.size(), 2u);
   EXPECT_EQ(a.detections[0].inst_id, 0);
   EXPECT_EQ(a.detections[1].inst_id, 1);
@@ -90,8 +90,8 @@ TEST(AssociateGt, TiesGoToTheEarlierDetection) {
   Detection second = first;
   first.score = 0.1;  // the score does not decide
   second.score = 0.9;
-  const Association a = AssociateDetections(
-      {first, second}, Scenes(), kCategories, AssociationMode::kGt, "d.json");
+  const Association a =
+      AssociateDetections({first, second}, Scenes(), kCategories, AssociationMode::kGt, "d.json");
   ASSERT_EQ(a.detections.size(), 1u);
   EXPECT_DOUBLE_EQ(a.detections[0].score, 0.1);
   EXPECT_EQ(a.unmatched, 1);
@@ -101,14 +101,12 @@ TEST(AssociateGt, ObjIdDetectionsMatchTheirObjIdOnly) {
   // obj 2 sits at instance 1, not instance 0: the exact circle on instance 0
   // claiming obj 2 finds nothing; claiming obj 1 it finds instance 0 (the
   // invisible instance 2 on the same spot is never a candidate).
-  const Association wrong =
-      AssociateDetections({Det(Circle(50, 50, 10), "", 2)}, Scenes(),
-                          kCategories, AssociationMode::kGt, "d.json");
+  const Association wrong = AssociateDetections({Det(Circle(50, 50, 10), "", 2)}, Scenes(),
+                                                kCategories, AssociationMode::kGt, "d.json");
   EXPECT_EQ(wrong.matched, 0);
   EXPECT_EQ(wrong.unmatched, 1);
-  const Association right =
-      AssociateDetections({Det(Circle(50, 50, 10), "", 1)}, Scenes(),
-                          kCategories, AssociationMode::kGt, "d.json");
+  const Association right = AssociateDetections({Det(Circle(50, 50, 10), "", 1)}, Scenes(),
+                                                kCategories, AssociationMode::kGt, "d.json");
   ASSERT_EQ(right.detections.size(), 1u);
   EXPECT_EQ(right.detections[0].inst_id, 0);
 }
@@ -118,19 +116,18 @@ TEST(AssociateGt, BoxOnlyDetectionsUseTheInscribedEllipse) {
   // IoU (10 / 10.5)^2 = 0.907 with instance 1.
   Detection d = Det(Circle(150, 50, 10), "cup");
   d.ellipse.reset();
-  const Association a = AssociateDetections({d}, Scenes(), kCategories,
-                                            AssociationMode::kGt, "d.json");
+  const Association a =
+      AssociateDetections({d}, Scenes(), kCategories, AssociationMode::kGt, "d.json");
   ASSERT_EQ(a.detections.size(), 1u);
   EXPECT_EQ(a.detections[0].inst_id, 1);
 }
 
 TEST(AssociateGt, IgnoresTheInstIdsOfTheFile) {
   // A wrong inst_id (1 on instance 0's circle) is replaced, and counted.
-  std::vector<Detection> dets = {Det(Circle(50, 50, 10), "cup"),
-                                 Det(Circle(150, 50, 10), "cup")};
+  std::vector<Detection> dets = {Det(Circle(50, 50, 10), "cup"), Det(Circle(150, 50, 10), "cup")};
   dets[0].inst_id = 1;
-  const Association a = AssociateDetections(dets, Scenes(), kCategories,
-                                            AssociationMode::kGt, "d.json");
+  const Association a =
+      AssociateDetections(dets, Scenes(), kCategories, AssociationMode::kGt, "d.json");
   ASSERT_EQ(a.detections.size(), 2u);
   EXPECT_EQ(a.detections[0].inst_id, 0);
   EXPECT_EQ(a.detections[1].inst_id, 1);
@@ -138,33 +135,29 @@ TEST(AssociateGt, IgnoresTheInstIdsOfTheFile) {
 }
 
 TEST(AssociateInstId, RefusesDetectionsWithoutInstIdPointingAtGt) {
-  std::vector<Detection> dets = {Det(Circle(50, 50, 10), "", 1),
-                                 Det(Circle(150, 50, 10), "", 2)};
+  std::vector<Detection> dets = {Det(Circle(50, 50, 10), "", 1), Det(Circle(150, 50, 10), "", 2)};
   dets[0].inst_id = 0;
   try {
-    AssociateDetections(dets, Scenes(), kCategories, AssociationMode::kInstId,
-                        "d.json");
+    AssociateDetections(dets, Scenes(), kCategories, AssociationMode::kInstId, "d.json");
     FAIL();
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
     EXPECT_EQ(e.field(), "detections[1].inst_id");
-    EXPECT_NE(e.message().find("--associate gt"), std::string::npos)
-        << e.message();
+    EXPECT_NE(e.message().find("--associate gt"), std::string::npos) << e.message();
   }
 }
 
 TEST(AssociateInstId, CategoryDetectionsGetTheirInstancesObjId) {
   Detection d = Det(Circle(150, 50, 10), "cup");
   d.inst_id = 1;
-  const Association a = AssociateDetections({d}, Scenes(), kCategories,
-                                            AssociationMode::kInstId, "d.json");
+  const Association a =
+      AssociateDetections({d}, Scenes(), kCategories, AssociationMode::kInstId, "d.json");
   ASSERT_EQ(a.detections.size(), 1u);
   EXPECT_EQ(a.detections[0].obj_id, 2);
   EXPECT_TRUE(a.detections[0].category.empty());
   d.category = "duck";
   try {
-    AssociateDetections({d}, Scenes(), kCategories, AssociationMode::kInstId,
-                        "d.json");
+    AssociateDetections({d}, Scenes(), kCategories, AssociationMode::kInstId, "d.json");
     FAIL();
   } catch (const Error& e) {
     EXPECT_EQ(e.field(), "detections[0].category");

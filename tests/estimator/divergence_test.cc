@@ -30,9 +30,7 @@ Camera AxisCamera() {
 // A sphere of radius r at depth z on the optical axis subtends a cone of
 // half-angle asin(r / z): its image is the circle about the principal point
 // of radius f tan(asin(r / z)) = f r / sqrt(z^2 - r^2).
-double SphereImageRadius(double r, double z) {
-  return kF * r / std::sqrt(z * z - r * r);
-}
+double SphereImageRadius(double r, double z) { return kF * r / std::sqrt(z * z - r * r); }
 
 // D_KL(N(m, rho^2 I) || N(c, S_e)) for the ellipse e = (c, a, b, theta): the
 // trace, Mahalanobis and log-determinant terms in e's own axes.
@@ -41,8 +39,7 @@ double KlCircleToEllipse(double mx, double my, double rho, const Ellipse& e) {
   const double along = du * std::cos(e.theta) + dv * std::sin(e.theta);
   const double across = -du * std::sin(e.theta) + dv * std::cos(e.theta);
   const double trace = rho * rho * (1 / (e.a * e.a) + 1 / (e.b * e.b));
-  const double maha =
-      along * along / (e.a * e.a) + across * across / (e.b * e.b);
+  const double maha = along * along / (e.a * e.a) + across * across / (e.b * e.b);
   const double log_det = std::log(e.a * e.a * e.b * e.b / std::pow(rho, 4));
   return 0.5 * (trace + maha) - 1 + 0.5 * log_det;
 }
@@ -77,12 +74,10 @@ TEST(Divergence, SphereOnTheAxisAgainstTheClosedForm) {
   EXPECT_NEAR(s.s11, rho * rho, 1e-7);
   EXPECT_NEAR(s.s01, 0, 1e-9);
   for (const Ellipse& det :
-       {Ellipse{kCx + 3, kCy - 2, 40, 25, 0.3},
-        Ellipse{kCx - 7, kCy + 1, 26, 24, -1.2}, Ellipse{kCx, kCy, 60, 8, 1.5},
-        Ellipse{kCx, kCy, rho, rho, 0}}) {
+       {Ellipse{kCx + 3, kCy - 2, 40, 25, 0.3}, Ellipse{kCx - 7, kCy + 1, 26, 24, -1.2},
+        Ellipse{kCx, kCy, 60, 8, 1.5}, Ellipse{kCx, kCy, rho, rho, 0}}) {
     const double want = KlCircleToEllipse(kCx, kCy, rho, det);
-    const double got =
-        internal::KlToDetection(s, internal::GaussianOfEllipse(det));
+    const double got = internal::KlToDetection(s, internal::GaussianOfEllipse(det));
     EXPECT_NEAR(got, want, 1e-9 * (1 + want)) << det.a << " " << det.b;
     EXPECT_GE(got, -1e-12);
   }
@@ -91,11 +86,11 @@ TEST(Divergence, SphereOnTheAxisAgainstTheClosedForm) {
   // size gives 0.5 (2 / 4) - 1 + ln 4 = ln 4 - 0.75, its reverse (the
   // detection half the size) 0.5 (2 * 4) - 1 - ln 4 = 3 - ln 4.
   const Ellipse twice{kCx, kCy, 2 * rho, 2 * rho, 0};
-  EXPECT_NEAR(internal::KlToDetection(s, internal::GaussianOfEllipse(twice)),
-              std::log(4.0) - 0.75, 1e-9);
+  EXPECT_NEAR(internal::KlToDetection(s, internal::GaussianOfEllipse(twice)), std::log(4.0) - 0.75,
+              1e-9);
   const Ellipse half{kCx, kCy, rho / 2, rho / 2, 0};
-  EXPECT_NEAR(internal::KlToDetection(s, internal::GaussianOfEllipse(half)),
-              3 - std::log(4.0), 1e-9);
+  EXPECT_NEAR(internal::KlToDetection(s, internal::GaussianOfEllipse(half)), 3 - std::log(4.0),
+              1e-9);
 }
 
 // Eq. 9 computes kappa on ellipses normalised by Q (eq. 4); KL divergence is
@@ -109,12 +104,11 @@ TEST(Divergence, SameForEveryQ) {
   const Ellipse model{kCx, kCy, rho, rho, 0};
   const Ellipse det{kCx + 4, kCy + 3, 1.2 * rho, 0.7 * rho, 0.6};
   const double want = KlCircleToEllipse(kCx, kCy, rho, det);
-  for (const Square& q : {Square{kCx, kCy, 10}, Square{kCx - 30, kCy + 12, 35},
-                          Square{0, 0, 400}}) {
+  for (const Square& q :
+       {Square{kCx, kCy, 10}, Square{kCx - 30, kCy + 12, 35}, Square{0, 0, 400}}) {
     EXPECT_NEAR(NormalisedDivergence(model, det, q), want, 1e-9 * want);
   }
-  EXPECT_NEAR(internal::KlToDetection(s, internal::GaussianOfEllipse(det)),
-              want, 1e-9 * want);
+  EXPECT_NEAR(internal::KlToDetection(s, internal::GaussianOfEllipse(det)), want, 1e-9 * want);
 }
 
 // The residuals evar-kl minimises: (e - tau) / sigma per offset and
@@ -132,8 +126,7 @@ TEST(Divergence, ResidualsOfEq12) {
     Observation o;
     o.im_id = i;
     o.camera = AxisCamera();
-    const Ellipse det{kCx + 2 + i, kCy - 1, 1.1 * rho, 0.8 * rho,
-                      0.2 + 0.5 * i};
+    const Ellipse det{kCx + 2 + i, kCy - 1, 1.1 * rho, 0.8 * rho, 0.2 + 0.5 * i};
     o.ellipse = det;
     o.q = Square{kCx + 5, kCy - 4, 1.5 * rho};
     o.offsets = OffsetsFromEllipse(det, *o.q);
@@ -192,8 +185,7 @@ TEST(Divergence, EachRefinementMinimisesItsObjective) {
       EXPECT_TRUE(r) << reason;
       return r ? HalfSquares(*r) : 0.0;
     };
-    EXPECT_LE(cost(kl.ellipsoid, true), cost(ev.ellipsoid, true) * (1 + 1e-6))
-        << "trial " << trial;
+    EXPECT_LE(cost(kl.ellipsoid, true), cost(ev.ellipsoid, true) * (1 + 1e-6)) << "trial " << trial;
     EXPECT_LE(cost(ev.ellipsoid, false), cost(kl.ellipsoid, false) * (1 + 1e-6))
         << "trial " << trial;
     EXPECT_GE(100 * EllipsoidIoU(gt, kl.ellipsoid), 85) << "trial " << trial;
@@ -233,8 +225,7 @@ TEST(Divergence, EvarKlUsesAnInformativeSigmaObs) {
       o.ellipse = *EllipseFromOffsets(*o.offsets, *o.q);
       double sum2 = 0;
       for (int k = 0; k < 64; ++k) {
-        const double div = NormalisedDivergence(
-            truth, *EllipseFromOffsets(draw(q), *o.q), *o.q);
+        const double div = NormalisedDivergence(truth, *EllipseFromOffsets(draw(q), *o.q), *o.q);
         sum2 += div * div;
       }
       o.sigma_obs = std::sqrt(sum2 / 64);

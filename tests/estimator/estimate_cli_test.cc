@@ -32,16 +32,13 @@ class EstimateCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempFolder("occ_estimate_cli");
-    const RunResult d =
-        Occbench("detect --data " + Quote(Data()) +
-                 " --method oracle-noise --noise 0 --out " + Path("det.json"));
+    const RunResult d = Occbench("detect --data " + Quote(Data()) +
+                                 " --method oracle-noise --noise 0 --out " + Path("det.json"));
     ASSERT_EQ(d.status, 0) << d.out;
   }
   static void TearDownTestSuite() { delete dir_; }
   static std::string Data() { return TinyDataset().string(); }
-  static std::string Path(const std::string& name) {
-    return (dir_->path() / name).string();
-  }
+  static std::string Path(const std::string& name) { return (dir_->path() / name).string(); }
   static TempFolder* dir_;
 };
 
@@ -51,13 +48,11 @@ TEST_F(EstimateCli, ExactDetectionsGiveTheGtEllipsoids) {
   for (const char* m : {"ellipse-plus", "e-var", "evar-kl"}) {
     SCOPED_TRACE(m);
     const std::string est = Path(std::string(m) + ".json");
-    const RunResult e =
-        Occbench("estimate --data " + Quote(Data()) + " --detections " +
-                 Path("det.json") + " --method " + m + " --out " + est);
+    const RunResult e = Occbench("estimate --data " + Quote(Data()) + " --detections " +
+                                 Path("det.json") + " --method " + m + " --out " + est);
     ASSERT_EQ(e.status, 0) << e.out;
-    const RunResult s =
-        Occbench("score --data " + Quote(Data()) + " --estimates " + est +
-                 " --out " + Path("r.json"));
+    const RunResult s = Occbench("score --data " + Quote(Data()) + " --estimates " + est +
+                                 " --out " + Path("r.json"));
     ASSERT_EQ(s.status, 0) << s.out;
     const json r = Load(Path("r.json"));
     EXPECT_EQ(r["task"], "estimation3d");
@@ -70,15 +65,12 @@ TEST_F(EstimateCli, ExactDetectionsGiveTheGtEllipsoids) {
         EXPECT_GE(i["O3D"].get<double>(), 99.5) << i.dump();
       }
     }
-    const json gt =
-        Load(fs::path(Data()) / "test" / "000000" / "scene_gt_ellipsoid.json");
+    const json gt = Load(fs::path(Data()) / "test" / "000000" / "scene_gt_ellipsoid.json");
     for (const json& x : Load(est)["estimates"]) {
       const json& g = gt[x["inst_id"].get<int>()];
       for (int k = 0; k < 3; ++k) {
-        EXPECT_NEAR(x["center"][k].get<double>(), g["center"][k].get<double>(),
-                    0.05);
-        EXPECT_NEAR(x["axes"][k].get<double>(), g["axes"][k].get<double>(),
-                    0.05);
+        EXPECT_NEAR(x["center"][k].get<double>(), g["center"][k].get<double>(), 0.05);
+        EXPECT_NEAR(x["axes"][k].get<double>(), g["axes"][k].get<double>(), 0.05);
       }
     }
   }
@@ -86,9 +78,8 @@ TEST_F(EstimateCli, ExactDetectionsGiveTheGtEllipsoids) {
 
 TEST_F(EstimateCli, ViewSelectionIsRecordedAndShared) {
   for (const char* m : {"bbox-plus", "evar-kl"}) {
-    const RunResult e = Occbench("estimate --data " + Quote(Data()) +
-                                 " --detections " + Path("det.json") +
-                                 " --method " + m + " --view-ratio 0.5 --out " +
+    const RunResult e = Occbench("estimate --data " + Quote(Data()) + " --detections " +
+                                 Path("det.json") + " --method " + m + " --view-ratio 0.5 --out " +
                                  Path(std::string("half_") + m + ".json"));
     ASSERT_EQ(e.status, 0) << e.out;
   }
@@ -103,18 +94,13 @@ TEST_F(EstimateCli, ViewSelectionIsRecordedAndShared) {
 }
 
 TEST_F(EstimateCli, BadInputExitsTwoNamingTheEntry) {
-  const std::string base = "estimate --data " + Quote(Data()) + " --out " +
-                           Path("bad_out.json") + " --detections ";
+  const std::string base =
+      "estimate --data " + Quote(Data()) + " --out " + Path("bad_out.json") + " --detections ";
   // Usage.
   EXPECT_EQ(Occbench(base + Path("det.json") + " --method evar").status, 2);
-  EXPECT_EQ(Occbench(base + Path("det.json") +
-                     " --method e-var --views 3 --view-ratio 0.5")
-                .status,
+  EXPECT_EQ(Occbench(base + Path("det.json") + " --method e-var --views 3 --view-ratio 0.5").status,
             2);
-  EXPECT_EQ(
-      Occbench(base + Path("det.json") + " --method e-var --view-ratio 1.5")
-          .status,
-      2);
+  EXPECT_EQ(Occbench(base + Path("det.json") + " --method e-var --view-ratio 1.5").status, 2);
   // A detection of an instance the image does not show.
   json d = Load(Path("det.json"));
   d["detections"][3]["inst_id"] = 77;
@@ -130,29 +116,27 @@ TEST_F(EstimateCli, BadInputExitsTwoNamingTheEntry) {
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("detections[5].sigma"), std::string::npos) << r.out;
   // Estimates that do not match the dataset.
-  ASSERT_EQ(Occbench(base + Path("det.json") + " --method ellipse-plus").status,
-            0);
+  ASSERT_EQ(Occbench(base + Path("det.json") + " --method ellipse-plus").status, 0);
   json e = Load(Path("bad_out.json"));
   e["estimates"][1]["obj_id"] = 999;
   Save(Path("bad_est.json"), e);
-  r = Occbench("score --data " + Quote(Data()) + " --estimates " +
-               Path("bad_est.json") + " --out " + Path("r2.json"));
+  r = Occbench("score --data " + Quote(Data()) + " --estimates " + Path("bad_est.json") +
+               " --out " + Path("r2.json"));
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("estimates[1].obj_id"), std::string::npos) << r.out;
   e = Load(Path("bad_out.json"));
   e["dataset"] = std::string(64, '0');
   Save(Path("bad_est.json"), e);
-  r = Occbench("score --data " + Quote(Data()) + " --estimates " +
-               Path("bad_est.json") + " --out " + Path("r2.json"));
+  r = Occbench("score --data " + Quote(Data()) + " --estimates " + Path("bad_est.json") +
+               " --out " + Path("r2.json"));
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("dataset"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(Path("r2.json")));
 }
 
 TEST_F(EstimateCli, SweepPrintsBothTables) {
-  const RunResult r =
-      Occbench("estimate-sweep --data " + Quote(Data()) + " --detections " +
-               Path("det.json") + " --views 5 --out " + Path("sweep"));
+  const RunResult r = Occbench("estimate-sweep --data " + Quote(Data()) + " --detections " +
+                               Path("det.json") + " --views 5 --out " + Path("sweep"));
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("Average O3D"), std::string::npos);
   EXPECT_NE(r.out.find("axis-angle"), std::string::npos);

@@ -59,18 +59,11 @@ void Scene(benchmark::State& state, EstimationMethod m) {
   }
 }
 
-#define OCC_METHOD_BENCH(name, method)                                    \
-  void BM_OneObject_##name(benchmark::State& s) { OneObject(s, method); } \
-  BENCHMARK(BM_OneObject_##name)                                          \
-      ->Arg(100)                                                          \
-      ->Arg(25)                                                           \
-      ->Unit(benchmark::kMillisecond);                                    \
-  void BM_CupsScene_##name(benchmark::State& s) { Scene(s, method); }     \
-  BENCHMARK(BM_CupsScene_##name)                                          \
-      ->Arg(2)                                                            \
-      ->Arg(1)                                                            \
-      ->Unit(benchmark::kMillisecond)                                     \
-      ->UseRealTime();
+#define OCC_METHOD_BENCH(name, method)                                              \
+  void BM_OneObject_##name(benchmark::State& s) { OneObject(s, method); }           \
+  BENCHMARK(BM_OneObject_##name)->Arg(100)->Arg(25)->Unit(benchmark::kMillisecond); \
+  void BM_CupsScene_##name(benchmark::State& s) { Scene(s, method); }               \
+  BENCHMARK(BM_CupsScene_##name)->Arg(2)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 OCC_METHOD_BENCH(EvarKl, EstimationMethod::kEVarKl)
 OCC_METHOD_BENCH(EVar, EstimationMethod::kEVar)

@@ -24,8 +24,7 @@ static double Cost(const Track& t, const Ellipsoid& e, bool kl, int part) {
   const int n = kl ? 7 : 6;
   for (size_t i = 0; i < r->size(); ++i) {
     const bool is_kl = kl && (i % n == 6);
-    if (part == 0 || (part == 1 && !is_kl) || (part == 2 && is_kl))
-      s += (*r)[i] * (*r)[i];
+    if (part == 0 || (part == 1 && !is_kl) || (part == 2 && is_kl)) s += (*r)[i] * (*r)[i];
   }
   return s / 2;
 }
@@ -41,8 +40,7 @@ int main(int argc, char** argv) {
   DetectionsFile f = ReadDetections(det);
   ViewSelection sel;
   sel.view_ratio = ratio;
-  TrackSet ts = BuildTracks(f.detections, scenes, sel,
-                            EstimationMethod::kEVarKl, w, h, det);
+  TrackSet ts = BuildTracks(f.detections, scenes, sel, EstimationMethod::kEVarKl, w, h, det);
   double s_ev = 0, s_kl = 0, s_kl2 = 0;
   int n = 0;
   std::printf(
@@ -55,13 +53,11 @@ int main(int argc, char** argv) {
         if (g.inst_id == t.inst_id && g.ellipse && g.visib_fract >= 0.1) ++good;
     }
     if (good < 3) continue;
-    const Ellipsoid gt =
-        scenes.at(t.scene_id).ellipsoids.at(t.inst_id).ellipsoid;
+    const Ellipsoid gt = scenes.at(t.scene_id).ellipsoids.at(t.inst_id).ellipsoid;
     EstimateOutcome ev = Estimate(EstimationMethod::kEVar, t);
     EstimateOutcome kl = Estimate(EstimationMethod::kEVarKl, t);
     std::string why;
-    auto kl2 = ev.ok ? internal::RefineOffsets(t, ev.ellipsoid, true, {}, &why)
-                     : std::nullopt;
+    auto kl2 = ev.ok ? internal::RefineOffsets(t, ev.ellipsoid, true, {}, &why) : std::nullopt;
     double o_ev = ev.ok ? 100 * EllipsoidIoU(gt, ev.ellipsoid) : 0;
     double o_kl = kl.ok ? 100 * EllipsoidIoU(gt, kl.ellipsoid) : 0;
     double o_kl2 = kl2 ? 100 * EllipsoidIoU(gt, *kl2) : 0;
@@ -72,15 +68,12 @@ int main(int argc, char** argv) {
     std::printf(
         "%d %3d %3zu  %6.1f %6.1f %6.1f | %9.1f %9.1f %9.1f | %7.1f %7.1f "
         "%7.1f | %9.1f %9.1f %9.1f\n",
-        t.scene_id, t.inst_id, t.views.size(), o_ev, o_kl, o_kl2,
-        Cost(t, gt, true, 0), ev.ok ? Cost(t, ev.ellipsoid, true, 0) : NAN,
-        kl.ok ? Cost(t, kl.ellipsoid, true, 0) : NAN, Cost(t, gt, false, 0),
-        ev.ok ? Cost(t, ev.ellipsoid, false, 0) : NAN,
+        t.scene_id, t.inst_id, t.views.size(), o_ev, o_kl, o_kl2, Cost(t, gt, true, 0),
+        ev.ok ? Cost(t, ev.ellipsoid, true, 0) : NAN, kl.ok ? Cost(t, kl.ellipsoid, true, 0) : NAN,
+        Cost(t, gt, false, 0), ev.ok ? Cost(t, ev.ellipsoid, false, 0) : NAN,
         kl.ok ? Cost(t, kl.ellipsoid, false, 0) : NAN, Cost(t, gt, true, 2),
-        ev.ok ? Cost(t, ev.ellipsoid, true, 2) : NAN,
-        kl.ok ? Cost(t, kl.ellipsoid, true, 2) : NAN);
+        ev.ok ? Cost(t, ev.ellipsoid, true, 2) : NAN, kl.ok ? Cost(t, kl.ellipsoid, true, 2) : NAN);
   }
-  std::printf(
-      "mean O3D over %d: e-var %.2f evar-kl %.2f evar-kl from e-var %.2f\n", n,
-      s_ev / n, s_kl / n, s_kl2 / n);
+  std::printf("mean O3D over %d: e-var %.2f evar-kl %.2f evar-kl from e-var %.2f\n", n, s_ev / n,
+              s_kl / n, s_kl2 / n);
 }

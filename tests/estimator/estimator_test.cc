@@ -7,17 +7,15 @@
 
 #include <cmath>
 
-#include "estimator/linear_solvers.h"
 #include "estimator/internal/refine.h"
+#include "estimator/linear_solvers.h"
 #include "geometry/iou.h"
 #include "tests/estimator/synthetic.h"
 
 namespace occ {
 namespace {
 
-double O3d(const Ellipsoid& a, const Ellipsoid& b) {
-  return 100 * EllipsoidIoU(a, b);
-}
+double O3d(const Ellipsoid& a, const Ellipsoid& b) { return 100 * EllipsoidIoU(a, b); }
 
 class ExactTracks : public ::testing::TestWithParam<EstimationMethod> {};
 
@@ -28,8 +26,7 @@ TEST_P(ExactTracks, RecoverTheEllipsoid) {
     const int n = 3 + trial * 4;
     const Track t = test::RingTrack(gt, n, rng);
     const EstimateOutcome out = Estimate(GetParam(), t);
-    ASSERT_TRUE(out.ok) << ToString(GetParam()) << " trial " << trial << ": "
-                        << out.reason;
+    ASSERT_TRUE(out.ok) << ToString(GetParam()) << " trial " << trial << ": " << out.reason;
     EXPECT_GE(O3d(gt, out.ellipsoid), 99.5)
         << ToString(GetParam()) << " trial " << trial << " views " << n;
     EXPECT_LT((out.ellipsoid.center - gt.center).norm(), 0.5);
@@ -38,10 +35,8 @@ TEST_P(ExactTracks, RecoverTheEllipsoid) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, ExactTracks,
-                         ::testing::Values(EstimationMethod::kEllipsePlus,
-                                           EstimationMethod::kEVar,
-                                           EstimationMethod::kEVarKl,
-                                           EstimationMethod::kBboxPlus),
+                         ::testing::Values(EstimationMethod::kEllipsePlus, EstimationMethod::kEVar,
+                                           EstimationMethod::kEVarKl, EstimationMethod::kBboxPlus),
                          [](const auto& info) {
                            std::string s = ToString(info.param);
                            for (char& c : s) c = c == '-' ? '_' : c;
@@ -58,8 +53,7 @@ TEST(Refine, ConvergeFromPerturbedStart) {
     start.center += Eigen::Vector3d(6, -5, 4);
     start.axes = gt.axes.cwiseProduct(Eigen::Vector3d(1.15, 0.9, 1.1));
     start.R =
-        gt.R * Eigen::AngleAxisd(0.15, Eigen::Vector3d(1, 2, 3).normalized())
-                   .toRotationMatrix();
+        gt.R * Eigen::AngleAxisd(0.15, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
     std::string reason;
     for (bool kl : {false, true}) {
       const auto e = internal::RefineOffsets(t, start, kl, {}, &reason);
@@ -85,8 +79,7 @@ TEST(ClosedForm, ExactInAnyFrame) {
     P.push_back(o.camera.P());
     ellipses.push_back(*o.ellipse);
   }
-  const Eigen::Vector3d offsets[] = {Eigen::Vector3d::Zero(),
-                                     Eigen::Vector3d(300, -200, 150),
+  const Eigen::Vector3d offsets[] = {Eigen::Vector3d::Zero(), Eigen::Vector3d(300, -200, 150),
                                      Eigen::Vector3d(-40, 25, -30)};
   for (const Eigen::Vector3d& off : offsets) {
     for (double scale : {30.0, 100.0}) {
@@ -124,10 +117,8 @@ TEST(ClosedForm, PlanesExactInAnyFrame) {
   std::vector<Eigen::Vector4d> planes;
   for (const Observation& o : t.views) {
     const Eigen::Vector4d b = BoundingBox(*o.ellipse);
-    const Eigen::Vector3d lines[4] = {{1, 0, -b(0)},
-                                      {0, 1, -b(1)},
-                                      {1, 0, -(b(0) + b(2))},
-                                      {0, 1, -(b(1) + b(3))}};
+    const Eigen::Vector3d lines[4] = {
+        {1, 0, -b(0)}, {0, 1, -b(1)}, {1, 0, -(b(0) + b(2))}, {0, 1, -(b(1) + b(3))}};
     for (const auto& l : lines) planes.push_back(o.camera.P().transpose() * l);
   }
   ConditioningFrame f;
@@ -163,8 +154,7 @@ TEST(Failures, OneCameraCentreIsDegenerate) {
   const Eigen::Vector3d eye = gt.center + Eigen::Vector3d(400, 0, 200);
   for (size_t i = 0; i < t.views.size(); ++i) {
     Observation& o = t.views[i];
-    o.camera = test::LookAt(
-        eye, gt.center + Eigen::Vector3d(0, 8.0 * i - 20, 5.0 * i - 10));
+    o.camera = test::LookAt(eye, gt.center + Eigen::Vector3d(0, 8.0 * i - 20, 5.0 * i - 10));
     o.ellipse = test::ExactEllipse(gt, o.camera);
     o.bbox = test::BopBox(BoundingBox(*o.ellipse));
     o.offsets = OffsetsFromEllipse(*o.ellipse, *o.q);
@@ -186,14 +176,12 @@ TEST(Failures, PhantomEllipseBehindACamera) {
   Observation& o = t.views[2];
   const Eigen::Vector3d eye = gt.center + Eigen::Vector3d(0, 300, 100);
   o.camera = test::LookAt(eye, eye + (eye - gt.center));  // facing away
-  ASSERT_EQ(ProjectEllipsoid(gt, o.camera).status,
-            ProjectionStatus::kBehindCamera);
+  ASSERT_EQ(ProjectEllipsoid(gt, o.camera).status, ProjectionStatus::kBehindCamera);
   o.ellipse = test::ExactEllipse(gt, o.camera);  // the phantom
   o.offsets = OffsetsFromEllipse(*o.ellipse, *o.q);
   const EstimateOutcome out = Estimate(EstimationMethod::kEllipsePlus, t);
   EXPECT_FALSE(out.ok);
-  EXPECT_NE(out.reason.find("not in front of view 2"), std::string::npos)
-      << out.reason;
+  EXPECT_NE(out.reason.find("not in front of view 2"), std::string::npos) << out.reason;
 }
 
 // Truncated boxes: one box cut by the image border; the truncation-aware

@@ -25,15 +25,14 @@ inline Ellipsoid RandomObject(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> U(0, 1);
   Ellipsoid e;
   e.center = Eigen::Vector3d(U(rng) - 0.5, U(rng) - 0.5, U(rng)) * 100;
-  e.axes =
-      Eigen::Vector3d(20 + 40 * U(rng), 15 + 30 * U(rng), 10 + 20 * U(rng));
+  e.axes = Eigen::Vector3d(20 + 40 * U(rng), 15 + 30 * U(rng), 10 + 20 * U(rng));
   e.R = RandomRotation(rng);
   return Canonical(e);
 }
 
 // A camera at `eye` looking at `target` (OpenCV: z forward, y down).
-inline Camera LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
-                     double f = 600, double cx = 320, double cy = 240) {
+inline Camera LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, double f = 600,
+                     double cx = 320, double cy = 240) {
   const Eigen::Vector3d z = (target - eye).normalized();
   Eigen::Vector3d x = z.cross(Eigen::Vector3d(0, 0, 1));
   if (x.norm() < 1e-6) x = Eigen::Vector3d(1, 0, 0);
@@ -54,8 +53,7 @@ inline Ellipse ExactEllipse(const Ellipsoid& e, const Camera& cam) {
   Eigen::Matrix4d Z = Eigen::Matrix4d::Identity();
   Z.topLeftCorner<3, 3>() = e.R;
   Z.topRightCorner<3, 1>() = e.center;
-  const Eigen::Vector4d d(e.axes(0) * e.axes(0), e.axes(1) * e.axes(1),
-                          e.axes(2) * e.axes(2), -1);
+  const Eigen::Vector4d d(e.axes(0) * e.axes(0), e.axes(1) * e.axes(1), e.axes(2) * e.axes(2), -1);
   const Eigen::Matrix4d Qs = Z * d.asDiagonal() * Z.transpose();
   Eigen::Matrix3d C = cam.P() * Qs * cam.P().transpose();
   C /= -C(2, 2);
@@ -82,8 +80,8 @@ inline Eigen::Vector4d BopBox(const Eigen::Vector4d& c) {
 // points jittered around it. Each view: the exact ellipse, its box, and a Q
 // from a box shrunk towards one corner (as if partly occluded), offsets
 // exact on that Q, sigmas and sigma_obs varying with the view.
-inline Track RingTrack(const Ellipsoid& gt, int n, std::mt19937_64& rng,
-                       double r = 450, double h = 250, double arc = 2 * kPi) {
+inline Track RingTrack(const Ellipsoid& gt, int n, std::mt19937_64& rng, double r = 450,
+                       double h = 250, double arc = 2 * kPi) {
   std::uniform_real_distribution<double> U(0, 1);
   Track t;
   t.width = 640;
@@ -91,10 +89,8 @@ inline Track RingTrack(const Ellipsoid& gt, int n, std::mt19937_64& rng,
   for (int i = 0; i < n; ++i) {
     const double phi = arc * i / n + 0.1 * U(rng);
     const Eigen::Vector3d eye =
-        gt.center + Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi),
-                                    h * (0.6 + 0.8 * U(rng)));
-    const Eigen::Vector3d target =
-        gt.center + Eigen::Vector3d(U(rng) - 0.5, U(rng) - 0.5, 0) * 60;
+        gt.center + Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), h * (0.6 + 0.8 * U(rng)));
+    const Eigen::Vector3d target = gt.center + Eigen::Vector3d(U(rng) - 0.5, U(rng) - 0.5, 0) * 60;
     Observation o;
     o.im_id = i;
     o.camera = LookAt(eye, target);

@@ -37,8 +37,7 @@ TEST(ViewSelection, KViewsSpreadEvenly) {
   ViewSelection s;
   s.views = 7;
   // floor(j * 10 / 7) for j = 0..6.
-  EXPECT_EQ(SelectViews(Ids(10), s, 0),
-            (std::vector<int>{0, 1, 2, 4, 5, 7, 8}));
+  EXPECT_EQ(SelectViews(Ids(10), s, 0), (std::vector<int>{0, 1, 2, 4, 5, 7, 8}));
   s.views = 50;  // more than there are
   EXPECT_EQ(SelectViews(Ids(10), s, 0), Ids(10));
   ViewSelection tiny;

@@ -16,8 +16,8 @@
 #include <jpeglib.h>
 
 #include <cmath>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -29,10 +29,10 @@
 #include "dataset/ply_read.h"
 #include "dataset/png_io.h"
 #include "dataset/scene_io.h"
-#include "util/error.h"
 #include "tests/common/cli.h"
 #include "tests/common/temp_folder.h"
 #include "tests/common/tiny_dataset.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
@@ -44,9 +44,7 @@ using test::RunResult;
 
 constexpr double kMm = 1e-6, kPx = 1e-6;
 
-void WriteJson(const fs::path& p, const Json& j) {
-  std::ofstream(p) << j.dump() << "\n";
-}
+void WriteJson(const fs::path& p, const Json& j) { std::ofstream(p) << j.dump() << "\n"; }
 Json ReadJson(const fs::path& p) { return Json::parse(test::ReadText(p)); }
 
 // Every file's path and hash: the source must be unchanged by annotate.
@@ -244,17 +242,18 @@ TEST_F(AnnotateBop, SweepAnnotatesABopEntryOnceAndScoresIt) {
                   {"estimators", {"e-var"}},
                   {"view_ratios", {1}}});
   const fs::path out = tmp_.path() / "sweep";
-  const RunResult r = Occbench("sweep --config " + Quote(cfg.string()) + " --out " +
-                               Quote(out.string()));
+  const RunResult r =
+      Occbench("sweep --config " + Quote(cfg.string()) + " --out " + Quote(out.string()));
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_TRUE(fs::is_regular_file(out / "data" / "real" / "MANIFEST.sha256"));
   const SceneAnnotations got = ReadSceneAnnotations(Scene(out / "data" / "real"));
   ExpectSameEllipses(ReadSceneAnnotations(Scene(Generated())), got);
   int results = 0;
-  for (const auto& e : fs::directory_iterator(out / "results" / "real")) results += e.is_regular_file();
+  for (const auto& e : fs::directory_iterator(out / "results" / "real"))
+    results += e.is_regular_file();
   EXPECT_EQ(results, 2);  // the 2D cell and the 3D cell
-  const RunResult again = Occbench("sweep --config " + Quote(cfg.string()) + " --out " +
-                                   Quote(out.string()));
+  const RunResult again =
+      Occbench("sweep --config " + Quote(cfg.string()) + " --out " + Quote(out.string()));
   ASSERT_EQ(again.status, 0) << again.out;
   EXPECT_EQ(again.out.find("ran     generate/real"), std::string::npos) << again.out;
 }
@@ -313,9 +312,9 @@ TEST_F(AnnotateBop, AMovingObjectMarksTheSceneNotStaticAndEstimateSaysSo) {
                      Quote(det.string()))
                 .status,
             0);
-  const RunResult e = Occbench("estimate --data " + Quote(Out().string()) + " --detections " +
-                               Quote(det.string()) + " --method e-var --out " +
-                               Quote((tmp_.path() / "est.json").string()));
+  const RunResult e =
+      Occbench("estimate --data " + Quote(Out().string()) + " --detections " + Quote(det.string()) +
+               " --method e-var --out " + Quote((tmp_.path() / "est.json").string()));
   EXPECT_EQ(e.status, 0) << e.out;
   EXPECT_NE(e.out.find("scene 0"), std::string::npos) << e.out;
   EXPECT_NE(e.out.find("not static"), std::string::npos) << e.out;
@@ -390,8 +389,11 @@ TEST_F(AnnotateBop, AnImageLookingAwayHasNoEllipsesAndBboxVisibMinusOne) {
     t = Ry * t;
     for (int i = 0; i < 9; ++i) p["cam_R_m2c"][i] = R(i / 3, i % 3);
     for (int i = 0; i < 3; ++i) p["cam_t_m2c"][i] = t[i];
-    info["3"][g] = {{"bbox_obj", {-1, -1, -1, -1}}, {"bbox_visib", {-1, -1, -1, -1}},
-                    {"px_count_all", 0}, {"px_count_valid", 0}, {"px_count_visib", 0},
+    info["3"][g] = {{"bbox_obj", {-1, -1, -1, -1}},
+                    {"bbox_visib", {-1, -1, -1, -1}},
+                    {"px_count_all", 0},
+                    {"px_count_valid", 0},
+                    {"px_count_visib", 0},
                     {"visib_fract", 0.0}};
     const ImageGray8 empty{160, 120, std::vector<uint8_t>(160 * 120, 0)};
     WritePng(MaskPath(Scene(bop), 3, int(g)), empty);
@@ -433,7 +435,8 @@ TEST_F(AnnotateBop, WithoutSceneGtInfoVisibilityComesFromTheMasks) {
       EXPECT_EQ(o.px_count_visib, w.px_count_visib);
       // Silhouettes inside the image: mask/ counts them whole.
       const bool inside = w.bbox_obj[0] >= 0 && w.bbox_obj[1] >= 0 &&
-                          w.bbox_obj[0] + w.bbox_obj[2] < 160 && w.bbox_obj[1] + w.bbox_obj[3] < 120;
+                          w.bbox_obj[0] + w.bbox_obj[2] < 160 &&
+                          w.bbox_obj[1] + w.bbox_obj[3] < 120;
       if (!inside) continue;
       EXPECT_NEAR(o.visib_fract, w.visib_fract, 1e-12) << "image " << im << " GT " << g;
       ++compared;

@@ -23,8 +23,7 @@ namespace fs = std::filesystem;
 
 fs::path Generated(GeneratorConfig c, const std::string& tag) {
   const fs::path dir =
-      fs::path(::testing::TempDir()) /
-      ("occ_categories_" + tag + "_" + std::to_string(::getpid()));
+      fs::path(::testing::TempDir()) / ("occ_categories_" + tag + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   c.scenes = 1;
   c.camera.views = 2;
@@ -59,8 +58,7 @@ TEST(GeneratedCategories, CupVariantsHaveTheirOwnObjIdsAndOneCategory) {
   EXPECT_EQ(coco.size(), info.size());
   for (const auto& [obj_id, super] : coco) EXPECT_EQ(super, "cup") << obj_id;
   const VerifyReport r = VerifyDataset(dir, 2);
-  EXPECT_TRUE(r.problems.empty())
-      << r.problems.front().field << ": " << r.problems.front().message;
+  EXPECT_TRUE(r.problems.empty()) << r.problems.front().field << ": " << r.problems.front().message;
   fs::remove_all(dir);
 }
 
@@ -82,8 +80,7 @@ TEST(GeneratedCategories, ModelsOfOneGroupKeepTheirOwnCategories) {
   }
   EXPECT_TRUE(seen.count("duck"));
   for (const std::string& c : seen) {
-    EXPECT_TRUE(c == "duck" || c == "cup" || c == "fruit" || c == "teapot")
-        << c;
+    EXPECT_TRUE(c == "duck" || c == "cup" || c == "fruit" || c == "teapot") << c;
   }
   fs::remove_all(dir);
 }

@@ -7,9 +7,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "dataset/png_io.h"
 #include "tests/common/cli.h"
@@ -44,7 +43,8 @@ TEST(Generate, SameManifestWithOneAndTwoThreads) {
 std::string TinyWith(const std::string& objects, const std::string& extra = "") {
   return R"({"name": "t", "scenes": 1, "seed": 3,
     "image": {"width": 96, "height": 72, "hfov_deg": 60, "rgb_samples": 1},
-    "objects": )" + objects + R"(,
+    "objects": )" +
+         objects + R"(,
     "layout": {"kind": "table", "radius_mm": 160},
     "camera": {"trajectory": "orbit", "views": 4, "radius_mm": 450, "elevation_deg": 30})" +
          extra + "}";
@@ -64,20 +64,25 @@ TEST(Generate, BadConfigsExitTwoNamingFileAndFieldAndLeaveNothing) {
   const std::string models = OCC_MODELS_DIR;
   const std::vector<BadCase> cases = {
       {"unknown_key", TinyWith(kGoodObjects, R"(, "colour": 3)"), "colour"},
-      {"unknown_nested_key", TinyWith(kGoodObjects, R"(, "visibility": {"mode": "none", "rnage": [0, 1]})"),
+      {"unknown_nested_key",
+       TinyWith(kGoodObjects, R"(, "visibility": {"mode": "none", "rnage": [0, 1]})"),
        "visibility.rnage"},
       {"wrong_type", TinyWith(R"([{"model": "duck", "size_mm": "big"}])"), "objects[0].size_mm"},
-      {"missing_mesh", TinyWith(R"([{"model": "/no/such/mesh.obj", "size_mm": 50}])"), "objects[0].model"},
-      {"rejected_mesh", TinyWith(R"([{"model": ")" + models +
-                                 R"(/glTF2/MissingBin/BoxTextured.gltf", "size_mm": 50}])"),
+      {"missing_mesh", TinyWith(R"([{"model": "/no/such/mesh.obj", "size_mm": 50}])"),
+       "objects[0].model"},
+      {"rejected_mesh",
+       TinyWith(R"([{"model": ")" + models +
+                R"(/glTF2/MissingBin/BoxTextured.gltf", "size_mm": 50}])"),
        "objects[0].model"},
       {"camera_inside", R"({"scenes": 1, "image": {"width": 64, "height": 48},
          "objects": [{"model": "cup", "size_mm": 300}],
          "layout": {"kind": "table", "radius_mm": 400},
          "camera": {"trajectory": "orbit", "views": 4, "radius_mm": 20, "elevation_deg": 10}})",
        "camera.radius_mm"},
-      {"impossible_visibility", TinyWith(kGoodObjects,
-          R"(, "visibility": {"mode": "sequence", "range": [0.0, 0.001], "max_layouts": 2, "candidates_factor": 2})"),
+      {"impossible_visibility",
+       TinyWith(
+           kGoodObjects,
+           R"(, "visibility": {"mode": "sequence", "range": [0.0, 0.001], "max_layouts": 2, "candidates_factor": 2})"),
        "visibility.range"},
       {"not_json", "{\"scenes\": 1,", ""},
   };
@@ -129,9 +134,11 @@ TEST(Generate, PerViewReachesANarrowBin) {
       "visibility": {"mode": "per-view", "range": [0.45, 0.5], "max_tries": 10}})";
   }
   const fs::path a = tmp.path() / "occ_pv_1", b = tmp.path() / "occ_pv_2";
-  const RunResult r = Occbench("generate --config " + cfg.string() + " --threads 1 --out " + a.string());
+  const RunResult r =
+      Occbench("generate --config " + cfg.string() + " --threads 1 --out " + a.string());
   ASSERT_EQ(r.status, 0) << r.out;
-  ASSERT_EQ(Occbench("generate --config " + cfg.string() + " --threads 2 --out " + b.string()).status, 0);
+  ASSERT_EQ(
+      Occbench("generate --config " + cfg.string() + " --threads 2 --out " + b.string()).status, 0);
   EXPECT_EQ(ReadText(a / "MANIFEST.sha256"), ReadText(b / "MANIFEST.sha256"));
   int images = 0;
   for (const char* scene : {"000000", "000001"}) {

@@ -6,9 +6,8 @@
 
 #include <filesystem>
 #include <fstream>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "tests/common/cli.h"
 #include "tests/common/temp_folder.h"
@@ -49,7 +48,8 @@ TEST(Generate, BadVisibilityOptionIsNamedAsTheOption) {
   }
   // Out of [0, 1]: the config's own check of visibility.range, named as
   // the option that set it.
-  const RunResult range = Occbench("generate --preset duck --visibility 0:1.5 --out " + out.string());
+  const RunResult range =
+      Occbench("generate --preset duck --visibility 0:1.5 --out " + out.string());
   EXPECT_NE(range.out.find("(visibility.range)"), std::string::npos) << range.out;
   // A range the planner cannot meet: the planner's error, named as the
   // option (the config file's own range was met before).
@@ -58,8 +58,8 @@ TEST(Generate, BadVisibilityOptionIsNamedAsTheOption) {
       "range": [0, 1], "max_layouts": 2, "candidates_factor": 2})");
   ASSERT_EQ(Occbench("generate --config " + cfg.string() + " --out " + out.string()).status, 0);
   fs::remove_all(out);
-  const RunResult r = Occbench("generate --config " + cfg.string() + " --visibility 0:0.001 --out " +
-                               out.string());
+  const RunResult r =
+      Occbench("generate --config " + cfg.string() + " --visibility 0:0.001 --out " + out.string());
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("field '--visibility': '0:0.001' (visibility.range): scene 0"),
             std::string::npos)

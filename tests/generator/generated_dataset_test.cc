@@ -4,6 +4,7 @@
 // the world ellipsoids, and the dataset-level BOP files (camera.json,
 // models_eval/, test_targets_bop19.json) against the files they summarise.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -17,15 +18,13 @@
 #include <string>
 #include <tuple>
 
-#include <unistd.h>
-
 #include "dataset/atomic_io.h"
 #include "dataset/layout.h"
 #include "dataset/manifest.h"
-#include "dataset/verify.h"
 #include "dataset/models.h"
 #include "dataset/png_io.h"
 #include "dataset/scene_io.h"
+#include "dataset/verify.h"
 #include "generator/config.h"
 #include "generator/generator.h"
 #include "renderer/renderer.h"
@@ -202,7 +201,10 @@ TEST_F(GeneratedTiny, GtEllipseIsTheSilhouetteOfTheMveeRenderedAsGeometry) {
       const Frame f = r.Render(spec);
       const Ellipse& e = *ellipses[g].ellipse;
       Ellipse inner = e, outer = e;
-      inner.a -= 1; inner.b -= 1; outer.a += 1; outer.b += 1;
+      inner.a -= 1;
+      inner.b -= 1;
+      outer.a += 1;
+      outer.b += 1;
       for (int v = 0; v < f.height; ++v)
         for (int u = 0; u < f.width; ++u) {
           const bool in = f.visible_label[v * f.width + u] == 0;
@@ -221,9 +223,8 @@ TEST_F(GeneratedTiny, GtEllipseIsTheSilhouetteOfTheMveeRenderedAsGeometry) {
 }
 
 // Möller-Trumbore: distance along the ray to the triangle, or -1.
-double RayTriangle(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-                   const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                   const Eigen::Vector3d& c) {
+double RayTriangle(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& a,
+                   const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   const Eigen::Vector3d e1 = b - a, e2 = c - a, p = d.cross(e2);
   const double det = e1.dot(p);
   if (std::abs(det) < 1e-14) return -1;
@@ -288,8 +289,8 @@ std::set<std::string> Keys(const nlohmann::json& j) {
 
 TEST_F(GeneratedTiny, CameraJsonIsEveryImagesCamera) {
   const nlohmann::json c = RawJson(*dir_ / "camera.json");
-  EXPECT_EQ(Keys(c), (std::set<std::string>{"cx", "cy", "depth_scale", "fx", "fy",
-                                            "height", "width"}));
+  EXPECT_EQ(Keys(c),
+            (std::set<std::string>{"cx", "cy", "depth_scale", "fx", "fy", "height", "width"}));
   // Types as in BOP's camera.json files: the size integers, the rest floats.
   EXPECT_TRUE(c["width"].is_number_integer());
   EXPECT_TRUE(c["height"].is_number_integer());
@@ -305,9 +306,15 @@ TEST_F(GeneratedTiny, CameraJsonIsEveryImagesCamera) {
   EXPECT_DOUBLE_EQ(c["cx"].get<double>(), 0.5 * (config_->width - 1));
   EXPECT_DOUBLE_EQ(c["cy"].get<double>(), 0.5 * (config_->height - 1));
   // Every image of every scene: the same K and depth scale.
-  const std::vector<double> K = {c["fx"].get<double>(), 0, c["cx"].get<double>(),
-                                 0, c["fy"].get<double>(), c["cy"].get<double>(),
-                                 0, 0, 1};
+  const std::vector<double> K = {c["fx"].get<double>(),
+                                 0,
+                                 c["cx"].get<double>(),
+                                 0,
+                                 c["fy"].get<double>(),
+                                 c["cy"].get<double>(),
+                                 0,
+                                 0,
+                                 1};
   int images = 0;
   for (const auto& scene : fs::directory_iterator(*dir_ / config_->split)) {
     const nlohmann::json sc = RawJson(scene.path() / "scene_camera.json");
@@ -349,28 +356,25 @@ TEST_F(GeneratedTiny, ModelsEvalIsModelsByteForByte) {
 // files: scenes and images ascending, within an image the obj_ids as a Python
 // dict's keys come (first GT of that object with visib_fract >= 0.1 in
 // scene_gt.json order).
-std::vector<std::tuple<int, int, int>> BopToolkitTargetOrder(
-    const fs::path& dir, const std::string& split) {
+std::vector<std::tuple<int, int, int>> BopToolkitTargetOrder(const fs::path& dir,
+                                                             const std::string& split) {
   std::vector<std::tuple<int, int, int>> out;
   std::vector<fs::path> scenes;
-  for (const auto& e : fs::directory_iterator(dir / split))
-    scenes.push_back(e.path());
+  for (const auto& e : fs::directory_iterator(dir / split)) scenes.push_back(e.path());
   std::sort(scenes.begin(), scenes.end());
   for (const fs::path& scene : scenes) {
     const int scene_id = std::stoi(scene.filename().string());
     const nlohmann::json gt = RawJson(scene / "scene_gt.json");
     const nlohmann::json info = RawJson(scene / "scene_gt_info.json");
     std::vector<int> ims;
-    for (auto it = gt.begin(); it != gt.end(); ++it)
-      ims.push_back(std::stoi(it.key()));
+    for (auto it = gt.begin(); it != gt.end(); ++it) ims.push_back(std::stoi(it.key()));
     std::sort(ims.begin(), ims.end());
     for (int im : ims) {
       std::vector<int> objs;
       const nlohmann::json& g = gt.at(std::to_string(im));
       for (size_t k = 0; k < g.size(); ++k) {
         const int obj = g[k]["obj_id"].get<int>();
-        if (info.at(std::to_string(im))[k]["visib_fract"].get<double>() >=
-                0.1 &&
+        if (info.at(std::to_string(im))[k]["visib_fract"].get<double>() >= 0.1 &&
             std::find(objs.begin(), objs.end(), obj) == objs.end())
           objs.push_back(obj);
       }
@@ -392,12 +396,10 @@ struct CocoCheck {
 // image (scene_gt_info's bbox_obj), where the two amodal boxes differ.
 CocoCheck CheckCocoAgainstMasks(const fs::path& dir, const std::string& split) {
   CocoCheck c;
-  const nlohmann::json coco =
-      RawJson(dir / "coco" / ("instances_" + split + ".json"));
+  const nlohmann::json coco = RawJson(dir / "coco" / ("instances_" + split + ".json"));
   std::map<int64_t, std::pair<int, int>> images;
   for (const nlohmann::json& im : coco["images"])
-    images[im["id"].get<int64_t>()] = {im["scene_id"].get<int>(),
-                                       im["im_id"].get<int>()};
+    images[im["id"].get<int64_t>()] = {im["scene_id"].get<int>(), im["im_id"].get<int>()};
   std::map<int, SceneAnnotations> scenes;
   for (const nlohmann::json& a : coco["annotations"]) {
     ++c.annotations;
@@ -410,8 +412,8 @@ CocoCheck CheckCocoAgainstMasks(const fs::path& dir, const std::string& split) {
     while (g < ells.size() && ells[g].inst_id != a["inst_id"].get<int>()) ++g;
     EXPECT_LT(g, ells.size());
     if (g == ells.size()) continue;
-    SCOPED_TRACE("scene " + std::to_string(scene_id) + " image " +
-                 std::to_string(im) + " GT " + std::to_string(g));
+    SCOPED_TRACE("scene " + std::to_string(scene_id) + " image " + std::to_string(im) + " GT " +
+                 std::to_string(g));
     auto box_of = [](const ImageGray8& m) {
       int x0 = m.width, y0 = m.height, x1 = -1, y1 = -1;
       for (int v = 0; v < m.height; ++v)
@@ -433,8 +435,7 @@ CocoCheck CheckCocoAgainstMasks(const fs::path& dir, const std::string& split) {
       ++c.truncated;
     const bool ignore = info.visib_fract < 0.1;
     c.ignored += ignore;
-    EXPECT_EQ(a["ignore"].get<int>(), ignore ? 1 : 0)
-        << "visib_fract " << info.visib_fract;
+    EXPECT_EQ(a["ignore"].get<int>(), ignore ? 1 : 0) << "visib_fract " << info.visib_fract;
     EXPECT_EQ(a["iscrowd"].get<int>(), 0);
   }
   return c;
@@ -452,12 +453,11 @@ TEST_F(GeneratedTiny, CocoIgnoreAndBoxesAreBopToolkits) {
 // obj_ids come unsorted in scene_gt.json (8, 8, 2, 10), so the test targets'
 // order is bop_toolkit's and not a sort.
 TEST(GeneratedTruncated, CocoAmodalBoxesAndTargetOrderAreBopToolkits) {
-  const fs::path dir = fs::path(::testing::TempDir()) /
-                       ("occ_gen_trunc_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::path(::testing::TempDir()) / ("occ_gen_trunc_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   const fs::path cfg = dir.string() + ".json";
-  std::ofstream(cfg)
-      << R"({"preset": "tiny", "camera": {"radius_mm": [250, 250]},
+  std::ofstream(cfg) << R"({"preset": "tiny", "camera": {"radius_mm": [250, 250]},
       "layout": {"targets_first": false},
       "objects": [{"model": ["cup", "fruit", "teapot"], "role": "distractor", "count": [3, 3]},
                   {"model": "duck", "role": "target", "count": [1, 1], "size_mm": 110}]})";
@@ -468,15 +468,12 @@ TEST(GeneratedTruncated, CocoAmodalBoxesAndTargetOrderAreBopToolkits) {
   Generate(config, o);
   const CocoCheck c = CheckCocoAgainstMasks(dir, config.split);
   EXPECT_GT(c.truncated, 0);
-  const std::vector<std::tuple<int, int, int>> want =
-      BopToolkitTargetOrder(dir, config.split);
+  const std::vector<std::tuple<int, int, int>> want = BopToolkitTargetOrder(dir, config.split);
   ASSERT_FALSE(want.empty());
-  EXPECT_FALSE(
-      std::is_sorted(want.begin(), want.end()));  // the case is exercised
+  EXPECT_FALSE(std::is_sorted(want.begin(), want.end()));  // the case is exercised
   std::vector<std::tuple<int, int, int>> order;
   for (const nlohmann::json& e : RawJson(dir / "test_targets_bop19.json"))
-    order.emplace_back(e["scene_id"].get<int>(), e["im_id"].get<int>(),
-                       e["obj_id"].get<int>());
+    order.emplace_back(e["scene_id"].get<int>(), e["im_id"].get<int>(), e["obj_id"].get<int>());
   EXPECT_EQ(order, want);
   const VerifyReport r = VerifyDataset(dir, 2);
   EXPECT_TRUE(r.ok()) << r.Summary(100);
@@ -512,8 +509,8 @@ TEST_F(GeneratedTiny, TestTargetsAreTheGtsTenPercentVisible) {
   std::map<std::tuple<int, int, int>, int> found;
   for (const nlohmann::json& e : t) {
     EXPECT_EQ(Keys(e), (std::set<std::string>{"im_id", "inst_count", "obj_id", "scene_id"}));
-    const auto key = std::make_tuple(e["scene_id"].get<int>(), e["im_id"].get<int>(),
-                                     e["obj_id"].get<int>());
+    const auto key =
+        std::make_tuple(e["scene_id"].get<int>(), e["im_id"].get<int>(), e["obj_id"].get<int>());
     order.push_back(key);
     found[key] = e["inst_count"].get<int>();
   }
@@ -526,8 +523,8 @@ TEST_F(GeneratedTiny, TestTargetsAreTheGtsTenPercentVisible) {
 }
 
 TEST(GeneratedTrain, NoTestTargetsForTheTrainSplit) {
-  const fs::path dir = fs::path(::testing::TempDir()) /
-                       ("occ_gen_train_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::path(::testing::TempDir()) / ("occ_gen_train_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   GeneratorConfig c = LoadPreset("tiny");
   c.split = "train";

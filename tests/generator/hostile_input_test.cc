@@ -4,8 +4,6 @@
 // models of several materials as targets (label used twice), absurd config
 // numbers (reported as another field), and staging folders of killed runs.
 #include <gtest/gtest.h>
-
-#include <map>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -13,10 +11,10 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
-
-#include <nlohmann/json.hpp>
 
 #include "dataset/atomic_io.h"
 #include "tests/common/cli.h"
@@ -46,7 +44,9 @@ std::string TinyTarget(const std::string& model) {
   return j.dump();
 }
 
-void Write(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
+void Write(const fs::path& p, const std::string& text) {
+  std::ofstream(p, std::ios::binary) << text;
+}
 
 // generate with `config`, at most timeout_s seconds and 3 GB of memory.
 RunResult Generate(const TempFolder& tmp, const std::string& name, const std::string& config,
@@ -63,7 +63,8 @@ TEST(HostileMesh, ManyComponentMeshesGenerateAsTargets) {
   for (const char* m : {"PLY/Wuson.ply", "STL/3DSMaxExport.STL"}) {
     SCOPED_TRACE(m);
     const auto t0 = std::chrono::steady_clock::now();
-    const RunResult r = Generate(tmp, fs::path(m).stem().string(), TinyTarget(kModels + "/" + m), 120);
+    const RunResult r =
+        Generate(tmp, fs::path(m).stem().string(), TinyTarget(kModels + "/" + m), 120);
     EXPECT_EQ(r.status, 0) << r.out;  // 124: the 300 s hang of issue 14
     EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 120);
   }
@@ -107,8 +108,9 @@ TEST(HostileMesh, DeclaredCountsTheFileCannotHoldAreRefusedUnread) {
   const std::string header =
       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
       "property float z\nelement face ";
-  Write(tmp.path() / "huge.ply", header + "1000000000\nproperty list uchar int vertex_indices\n"
-                                          "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  Write(tmp.path() / "huge.ply", header +
+                                     "1000000000\nproperty list uchar int vertex_indices\n"
+                                     "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
   const RunResult p = Occbench("mvee " + Quote((tmp.path() / "huge.ply").string()), 60);
   EXPECT_EQ(p.status, 2) << p.out;
   EXPECT_NE(p.out.find("huge.ply"), std::string::npos) << p.out;
@@ -120,8 +122,9 @@ TEST(HostileMesh, DeclaredCountsTheFileCannotHoldAreRefusedUnread) {
   Write(tmp.path() / "ok.ply", tetra);
   const RunResult ok = Occbench("mvee " + Quote((tmp.path() / "ok.ply").string()), 60);
   EXPECT_EQ(ok.status, 0) << ok.out;
-  Write(tmp.path() / "ok.off", "OFF\n# a comment\n4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
-                               "3 0 1 2\n3 0 1 3\n3 0 2 3\n3 1 2 3\n");
+  Write(tmp.path() / "ok.off",
+        "OFF\n# a comment\n4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
+        "3 0 1 2\n3 0 1 3\n3 0 2 3\n3 1 2 3\n");
   const RunResult off = Occbench("mvee " + Quote((tmp.path() / "ok.off").string()), 60);
   EXPECT_EQ(off.status, 0) << off.out;
   Write(tmp.path() / "short.off", "OFF\n40000 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
@@ -146,9 +149,8 @@ TEST(HostileMesh, EveryValidOffAndPlyTestModelPassesTheHeaderCheck) {
     for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     if (!e.is_regular_file() || (ext != ".ply" && ext != ".off")) continue;
     if (e.path().filename() == "OutOfMemory.off") continue;
-    const RunResult r = Shell("ulimit -v 3000000; " + Quote(OCC_BINARY) + " mvee " +
-                                  Quote(e.path().string()),
-                              60);
+    const RunResult r =
+        Shell("ulimit -v 3000000; " + Quote(OCC_BINARY) + " mvee " + Quote(e.path().string()), 60);
     ++checked;
     const auto known = refused.find(e.path().filename().string());
     if (known != refused.end()) {

@@ -24,7 +24,8 @@ namespace fs = std::filesystem;
 std::map<std::string, std::string> Files(const fs::path& dir) {
   std::map<std::string, std::string> out;
   for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (e.is_regular_file()) out[e.path().lexically_relative(dir).generic_string()] = ReadText(e.path());
+    if (e.is_regular_file())
+      out[e.path().lexically_relative(dir).generic_string()] = ReadText(e.path());
   return out;
 }
 
@@ -59,7 +60,8 @@ fs::path WriteConfig(const fs::path& p, const std::string& text) {
 
 std::string ShardArgs(const fs::path& base, int n) {
   std::string s;
-  for (int i = 0; i < n; ++i) s += " " + (base / ("shard-" + std::to_string(i) + "-of-" + std::to_string(n))).string();
+  for (int i = 0; i < n; ++i)
+    s += " " + (base / ("shard-" + std::to_string(i) + "-of-" + std::to_string(n))).string();
   return s;
 }
 
@@ -70,8 +72,9 @@ TEST(ShardMerge, TinyAsThreeShardsIsTheOneProcessDataset) {
                  merged = tmp.path() / "occ_sm_tiny_merged";
   ASSERT_EQ(Occbench("generate --preset tiny --seed 5 --out " + one.string()).status, 0);
   for (int i = 0; i < 3; ++i) {
-    const RunResult r = Occbench("generate --preset tiny --seed 5 --shard " + std::to_string(i) +
-                                 "/3 --out " + (base / ("shard-" + std::to_string(i) + "-of-3")).string());
+    const RunResult r =
+        Occbench("generate --preset tiny --seed 5 --shard " + std::to_string(i) + "/3 --out " +
+                 (base / ("shard-" + std::to_string(i) + "-of-3")).string());
     ASSERT_EQ(r.status, 0) << r.out;
   }
   const RunResult m = Occbench("merge --out " + merged.string() + ShardArgs(base, 3));
@@ -86,11 +89,13 @@ TEST(ShardMerge, FiveScenesAsThreeShardsAndEveryRefusal) {
   const fs::path cfg = WriteConfig(tmp.path() / "occ_sm_tiny5.json", kTiny5);
   const fs::path one = tmp.path() / "occ_sm5_one", base = tmp.path() / "occ_sm5_shards",
                  merged = tmp.path() / "occ_sm5_merged";
-  ASSERT_EQ(Occbench("generate --config " + cfg.string() + " --threads 2 --out " + one.string()).status, 0);
+  ASSERT_EQ(
+      Occbench("generate --config " + cfg.string() + " --threads 2 --out " + one.string()).status,
+      0);
   for (int i = 0; i < 3; ++i) {
-    const RunResult r = Occbench("generate --config " + cfg.string() + " --threads 1 --shard " +
-                                 std::to_string(i) + "/3 --out " +
-                                 (base / ("shard-" + std::to_string(i) + "-of-3")).string());
+    const RunResult r =
+        Occbench("generate --config " + cfg.string() + " --threads 1 --shard " + std::to_string(i) +
+                 "/3 --out " + (base / ("shard-" + std::to_string(i) + "-of-3")).string());
     ASSERT_EQ(r.status, 0) << r.out;
   }
   // A shard's own files are the one-process run's (shard 1: scenes 1 and 4).
@@ -112,7 +117,8 @@ TEST(ShardMerge, FiveScenesAsThreeShardsAndEveryRefusal) {
   ASSERT_EQ(m.status, 0) << m.out;
   ExpectSameTree(one, merged);
   // `sha256sum -c` accepts the merged manifest.
-  EXPECT_EQ(Shell("cd '" + merged.string() + "' && sha256sum --quiet -c MANIFEST.sha256").status, 0);
+  EXPECT_EQ(Shell("cd '" + merged.string() + "' && sha256sum --quiet -c MANIFEST.sha256").status,
+            0);
 
   const fs::path out = tmp.path() / "occ_sm5_refused";
   auto refused = [&](const std::string& shards, const std::string& named, const std::string& why) {
@@ -122,7 +128,8 @@ TEST(ShardMerge, FiveScenesAsThreeShardsAndEveryRefusal) {
     EXPECT_NE(r.out.find(why), std::string::npos) << "expected '" << why << "' in: " << r.out;
     EXPECT_FALSE(fs::exists(out));
     for (const auto& e : fs::directory_iterator(out.parent_path()))
-      EXPECT_EQ(e.path().filename().string().find(out.filename().string() + ".tmp"), std::string::npos)
+      EXPECT_EQ(e.path().filename().string().find(out.filename().string() + ".tmp"),
+                std::string::npos)
           << "staging folder left: " << e.path();
   };
   const std::string s0 = (base / "shard-0-of-3").string(), s2 = (base / "shard-2-of-3").string();
@@ -136,7 +143,8 @@ TEST(ShardMerge, FiveScenesAsThreeShardsAndEveryRefusal) {
   fs::remove_all(broken);
   fs::copy(s1, broken, fs::copy_options::recursive);
   fs::remove(broken / "test/000004/rgb/000003.png");
-  refused(s0 + " " + broken.string() + " " + s2, broken.string(), "1 missing (test/000004/rgb/000003.png)");
+  refused(s0 + " " + broken.string() + " " + s2, broken.string(),
+          "1 missing (test/000004/rgb/000003.png)");
   // A file changed after the shard was written.
   fs::remove_all(broken);
   fs::copy(s1, broken, fs::copy_options::recursive);
@@ -145,11 +153,15 @@ TEST(ShardMerge, FiveScenesAsThreeShardsAndEveryRefusal) {
   // Another seed.
   const fs::path other = tmp.path() / "occ_sm5_seed9";
   ASSERT_EQ(Occbench("generate --config " + cfg.string() + " --seed 9 --shard 1/3 --out " +
-                     other.string()).status, 0);
+                     other.string())
+                .status,
+            0);
   refused(s0 + " " + other.string() + " " + s2, other.string(), "another seed: 9");
   // Another shard count, and the same shard twice.
   const fs::path four = tmp.path() / "occ_sm5_of4";
-  ASSERT_EQ(Occbench("generate --config " + cfg.string() + " --shard 1/4 --out " + four.string()).status, 0);
+  ASSERT_EQ(
+      Occbench("generate --config " + cfg.string() + " --shard 1/4 --out " + four.string()).status,
+      0);
   refused(s0 + " " + four.string() + " " + s2, four.string(), "one of 4 shards");
   refused(s0 + " " + s1.string() + " " + s1.string() + " " + s2, s1.string(), "given twice");
   // A whole dataset is not a shard.
@@ -163,7 +175,8 @@ TEST(ShardMerge, BadShardSpecsExitTwo) {
   const TempFolder tmp("occ_shard_merge");
   const fs::path out = tmp.path() / "occ_sm_bad_spec";
   for (const char* spec : {"3/3", "1", "-1/3", "a/b", "0/0", "1/2/3"}) {
-    const RunResult r = Occbench(std::string("generate --preset tiny --shard ") + spec + " --out " + out.string());
+    const RunResult r =
+        Occbench(std::string("generate --preset tiny --shard ") + spec + " --out " + out.string());
     EXPECT_EQ(r.status, 2) << spec << ": " << r.out;
     EXPECT_NE(r.out.find("--shard"), std::string::npos) << r.out;
     EXPECT_FALSE(fs::exists(out));

@@ -3,6 +3,8 @@
 // different sequences, and a stream's draws do not depend on another's,
 // neither in isolation nor in a generated dataset (the light drawn from
 // other ranges changes the images and not one camera or pose).
+#include "generator/streams.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,10 +16,9 @@
 
 #include "generator/config.h"
 #include "generator/generator.h"
-#include "generator/streams.h"
-#include "util/error.h"
 #include "tests/common/cli.h"
 #include "tests/common/temp_folder.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
@@ -69,8 +70,10 @@ TEST(Streams, TwoStreamsOrTwoIndicesGiveDifferentSequences) {
   // kAimedOccluderModels' first).
   EXPECT_NE(First(StreamRng(seed, 0, 0, Stream::kOccluderDraw, 0), 8),
             First(StreamRng(seed, 0, 0, Stream::kOccluderDraw, 1), 8));
-  EXPECT_NE(First(StreamRng(seed, 0, 0, Stream::kOccluderDraw, KeysOf(Stream::kOccluderDraw).count - 1), 8),
-            First(StreamRng(seed, 0, 0, Stream::kAimedOccluderModels, 0), 8));
+  EXPECT_NE(
+      First(StreamRng(seed, 0, 0, Stream::kOccluderDraw, KeysOf(Stream::kOccluderDraw).count - 1),
+            8),
+      First(StreamRng(seed, 0, 0, Stream::kAimedOccluderModels, 0), 8));
   // The scene and the view are part of the key.
   EXPECT_NE(First(StreamRng(seed, 0, 0, Stream::kLight), 8),
             First(StreamRng(seed, 1, 0, Stream::kLight), 8));
@@ -118,8 +121,8 @@ TEST(Streams, MoreLightDrawsLeaveCamerasAndPosesAlone) {
   Generate(b, o);
   for (const char* scene : {"000000", "000001"}) {
     const fs::path da = tmp.path() / "a" / "test" / scene, db = tmp.path() / "b" / "test" / scene;
-    for (const char* f : {"scene_camera.json", "scene_gt.json", "scene_gt_info.json",
-                          "scene_gt_ellipsoid.json"}) {
+    for (const char* f :
+         {"scene_camera.json", "scene_gt.json", "scene_gt_info.json", "scene_gt_ellipsoid.json"}) {
       const std::string ta = occ::test::ReadText(da / f);
       ASSERT_FALSE(ta.empty()) << scene << "/" << f;
       EXPECT_EQ(ta, occ::test::ReadText(db / f)) << scene << "/" << f;

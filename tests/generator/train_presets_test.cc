@@ -20,8 +20,8 @@
 #include "dataset/verify.h"
 #include "generator/config.h"
 #include "generator/generator.h"
-#include "util/error.h"
 #include "tests/common/cli.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
@@ -30,14 +30,12 @@ namespace fs = std::filesystem;
 using occ::test::ReadText;
 
 fs::path Temp(const std::string& name) {
-  const fs::path p = fs::path(::testing::TempDir()) /
-                     (name + "_" + std::to_string(::getpid()));
+  const fs::path p = fs::path(::testing::TempDir()) / (name + "_" + std::to_string(::getpid()));
   fs::remove_all(p);
   return p;
 }
 
-fs::path Gen(const GeneratorConfig& c, const std::string& name,
-             int threads = 2) {
+fs::path Gen(const GeneratorConfig& c, const std::string& name, int threads = 2) {
   const fs::path dir = Temp(name);
   GenerateOptions o;
   o.out = dir.string();
@@ -53,20 +51,16 @@ GeneratorConfig Parse(const std::string& text) {
 // Every GT of every image of `dir`: visib_fract from the masks (visible
 // pixels over px_count_all, which also counts the silhouette outside the
 // image) and from the file; returns the number of GTs seen.
-int CheckVisibilityInRange(const fs::path& dir, const GeneratorConfig& c,
-                           double lo, double hi) {
+int CheckVisibilityInRange(const fs::path& dir, const GeneratorConfig& c, double lo, double hi) {
   int seen = 0;
   for (int s = 0; s < c.scenes; ++s) {
     const fs::path scene = SceneDir(dir, c.split, s);
-    const nlohmann::json info =
-        nlohmann::json::parse(ReadText(scene / "scene_gt_info.json"));
+    const nlohmann::json info = nlohmann::json::parse(ReadText(scene / "scene_gt_info.json"));
     EXPECT_EQ(static_cast<int>(info.size()), c.camera.views) << scene;
     for (const auto& [im, entries] : info.items()) {
       for (size_t k = 0; k < entries.size(); ++k) {
         int visib = 0;
-        for (uint8_t p :
-             ReadPngGray8(MaskVisibPath(scene, std::stoi(im), k)).data)
-          visib += p != 0;
+        for (uint8_t p : ReadPngGray8(MaskVisibPath(scene, std::stoi(im), k)).data) visib += p != 0;
         const double px_all = entries[k]["px_count_all"];
         EXPECT_GT(px_all, 0) << scene << " " << im << " " << k;
         if (!(px_all > 0)) continue;
@@ -84,8 +78,7 @@ int CheckVisibilityInRange(const fs::path& dir, const GeneratorConfig& c,
 
 TEST(TrainPresets, TrainSplitsWithSeedsOfTheirOwn) {
   std::set<uint64_t> test_seeds = {101};
-  for (const char* t : {"tiny", "duck", "cups", "fruit"})
-    test_seeds.insert(LoadPreset(t).seed);
+  for (const char* t : {"tiny", "duck", "cups", "fruit"}) test_seeds.insert(LoadPreset(t).seed);
   std::set<uint64_t> train_seeds;
   for (const char* name : {"duck-train", "cups-train", "fruit-train"}) {
     const GeneratorConfig c = LoadPreset(name);
@@ -148,20 +141,18 @@ std::string LookConfig(const std::string& cup_extra, const std::string& light,
     "light": )" +
          light + R"(, "background": )" + background + "}";
 }
-const char* kAmbientOnly =
-    R"({"intensity": 0, "ambient": 1, "color_jitter": 0})";
+const char* kAmbientOnly = R"({"intensity": 0, "ambient": 1, "color_jitter": 0})";
 const char* kSolid = R"({"kind": "solid"})";
 
 using Rgb = std::array<int, 3>;
 
 // The colours of each GT's visible pixels: [scene][image][gt] -> colours.
-std::vector<std::vector<std::vector<std::set<Rgb>>>> InstanceColours(
-    const fs::path& dir, const GeneratorConfig& c) {
+std::vector<std::vector<std::vector<std::set<Rgb>>>> InstanceColours(const fs::path& dir,
+                                                                     const GeneratorConfig& c) {
   std::vector<std::vector<std::vector<std::set<Rgb>>>> out(c.scenes);
   for (int s = 0; s < c.scenes; ++s) {
     const fs::path scene = SceneDir(dir, c.split, s);
-    const nlohmann::json gt =
-        nlohmann::json::parse(ReadText(scene / "scene_gt.json"));
+    const nlohmann::json gt = nlohmann::json::parse(ReadText(scene / "scene_gt.json"));
     for (int im = 0; im < c.camera.views; ++im) {
       const ImageRgb8 rgb = ReadPngRgb8(RgbPath(scene, im));
       std::vector<std::set<Rgb>> per_gt(gt[std::to_string(im)].size());
@@ -169,8 +160,7 @@ std::vector<std::vector<std::vector<std::set<Rgb>>>> InstanceColours(
         const ImageGray8 m = ReadPngGray8(MaskVisibPath(scene, im, k));
         for (size_t p = 0; p < m.data.size(); ++p)
           if (m.data[p] != 0)
-            per_gt[k].insert(
-                {rgb.data[3 * p], rgb.data[3 * p + 1], rgb.data[3 * p + 2]});
+            per_gt[k].insert({rgb.data[3 * p], rgb.data[3 * p + 1], rgb.data[3 * p + 2]});
       }
       out[s].push_back(per_gt);
     }
@@ -180,10 +170,9 @@ std::vector<std::vector<std::vector<std::set<Rgb>>>> InstanceColours(
 
 TEST(Appearance, ColourMixGivesEachDistractorItsOwnColourInEveryScene) {
   const GeneratorConfig plain = Parse(LookConfig("", kAmbientOnly, kSolid));
-  const GeneratorConfig mixed = Parse(LookConfig(
-      R"(, "appearance": {"color_mix": [1, 1]})", kAmbientOnly, kSolid));
-  const fs::path a = Gen(plain, "occ_look_plain"),
-                 b = Gen(mixed, "occ_look_mixed");
+  const GeneratorConfig mixed =
+      Parse(LookConfig(R"(, "appearance": {"color_mix": [1, 1]})", kAmbientOnly, kSolid));
+  const fs::path a = Gen(plain, "occ_look_plain"), b = Gen(mixed, "occ_look_mixed");
   const auto ca = InstanceColours(a, plain), cb = InstanceColours(b, mixed);
   std::set<Rgb> plain_cups, fruit_a, fruit_b;
   std::vector<std::set<Rgb>> cups_by_scene(2);
@@ -212,16 +201,15 @@ TEST(Appearance, ColourMixGivesEachDistractorItsOwnColourInEveryScene) {
     EXPECT_LE(cups_by_scene[s].size(), 3u) << s;
     for (const Rgb& x : cups_by_scene[s]) EXPECT_EQ(plain_cups.count(x), 0u);
   }
-  for (const Rgb& x : cups_by_scene[0])
-    EXPECT_EQ(cups_by_scene[1].count(x), 0u);
+  for (const Rgb& x : cups_by_scene[0]) EXPECT_EQ(cups_by_scene[1].count(x), 0u);
   fs::remove_all(a);
   fs::remove_all(b);
 }
 
 TEST(Appearance, TextureVariesTheColourInsideEachInstanceAndOnlyDarkens) {
   const GeneratorConfig plain = Parse(LookConfig("", kAmbientOnly, kSolid));
-  const GeneratorConfig textured = Parse(LookConfig(
-      R"(, "appearance": {"texture": [0.6, 0.6]})", kAmbientOnly, kSolid));
+  const GeneratorConfig textured =
+      Parse(LookConfig(R"(, "appearance": {"texture": [0.6, 0.6]})", kAmbientOnly, kSolid));
   const fs::path a = Gen(plain, "occ_tex_plain"), b = Gen(textured, "occ_tex");
   const auto ca = InstanceColours(a, plain), cb = InstanceColours(b, textured);
   const Rgb own = *ca[0][0][1].begin();
@@ -229,8 +217,7 @@ TEST(Appearance, TextureVariesTheColourInsideEachInstanceAndOnlyDarkens) {
   for (int s = 0; s < 2; ++s) {
     for (int im = 0; im < 2; ++im) {
       for (int k = 1; k < 4; ++k) {
-        if (cb[s][im][k].size() > 20)
-          ++patterned;  // stripes and checks: many shades
+        if (cb[s][im][k].size() > 20) ++patterned;  // stripes and checks: many shades
         for (const Rgb& x : cb[s][im][k])
           for (int i = 0; i < 3; ++i) EXPECT_LE(x[i], own[i]);
       }
@@ -242,8 +229,7 @@ TEST(Appearance, TextureVariesTheColourInsideEachInstanceAndOnlyDarkens) {
 }
 
 // Background pixels: where depth is 0 (no ground plane here).
-std::vector<Rgb> BackgroundColours(const fs::path& dir,
-                                   const GeneratorConfig& c) {
+std::vector<Rgb> BackgroundColours(const fs::path& dir, const GeneratorConfig& c) {
   std::vector<Rgb> out;
   for (int s = 0; s < c.scenes; ++s) {
     const fs::path scene = SceneDir(dir, c.split, s);
@@ -253,8 +239,7 @@ std::vector<Rgb> BackgroundColours(const fs::path& dir,
       const ImageGray16 depth = ReadPngGray16(DepthPath(scene, im));
       for (size_t p = 0; p < depth.data.size(); ++p)
         if (depth.data[p] == 0)
-          seen.insert(
-              {rgb.data[3 * p], rgb.data[3 * p + 1], rgb.data[3 * p + 2]});
+          seen.insert({rgb.data[3 * p], rgb.data[3 * p + 1], rgb.data[3 * p + 2]});
     }
     EXPECT_EQ(seen.size(), 1u) << "a solid background, one per static scene";
     if (!seen.empty()) out.push_back(*seen.begin());
@@ -264,12 +249,10 @@ std::vector<Rgb> BackgroundColours(const fs::path& dir,
 
 TEST(Appearance, RandomBackgroundColoursAreMoreThanAGreyShift) {
   const GeneratorConfig plain = Parse(LookConfig("", kAmbientOnly, kSolid));
-  const GeneratorConfig random = Parse(LookConfig(
-      "", kAmbientOnly, R"({"kind": "solid", "random_color": true})"));
-  const fs::path a = Gen(plain, "occ_bg_plain"),
-                 b = Gen(random, "occ_bg_random");
-  const std::vector<Rgb> pa = BackgroundColours(a, plain),
-                         pb = BackgroundColours(b, random);
+  const GeneratorConfig random =
+      Parse(LookConfig("", kAmbientOnly, R"({"kind": "solid", "random_color": true})"));
+  const fs::path a = Gen(plain, "occ_bg_plain"), b = Gen(random, "occ_bg_random");
+  const std::vector<Rgb> pa = BackgroundColours(a, plain), pb = BackgroundColours(b, random);
   ASSERT_EQ(pa.size(), 2u);
   ASSERT_EQ(pb.size(), 2u);
   auto tint_change = [](const Rgb& x, const Rgb& y) {
@@ -285,9 +268,8 @@ TEST(Appearance, RandomBackgroundColoursAreMoreThanAGreyShift) {
 }
 
 TEST(Appearance, AnAmbientRangeIsDrawnPerLight) {
-  const GeneratorConfig c = Parse(LookConfig(
-      "", R"({"intensity": 0, "ambient": [0.2, 1], "color_jitter": 0})",
-      kSolid));
+  const GeneratorConfig c =
+      Parse(LookConfig("", R"({"intensity": 0, "ambient": [0.2, 1], "color_jitter": 0})", kSolid));
   const fs::path dir = Gen(c, "occ_ambient");
   const auto colours = InstanceColours(dir, c);
   // The fruit is one colour in a scene (one light a static scene), another
@@ -295,10 +277,8 @@ TEST(Appearance, AnAmbientRangeIsDrawnPerLight) {
   ASSERT_EQ(colours[0][0][0].size(), 1u);
   ASSERT_EQ(colours[1][0][0].size(), 1u);
   EXPECT_NE(*colours[0][0][0].begin(), *colours[1][0][0].begin());
-  const nlohmann::json resolved =
-      nlohmann::json::parse(ReadText(dir / "dataset.json"));
-  EXPECT_EQ(resolved["config"]["light"]["ambient"],
-            nlohmann::json::array({0.2, 1}));
+  const nlohmann::json resolved = nlohmann::json::parse(ReadText(dir / "dataset.json"));
+  EXPECT_EQ(resolved["config"]["light"]["ambient"], nlohmann::json::array({0.2, 1}));
   fs::remove_all(dir);
 }
 
@@ -318,17 +298,14 @@ TEST(Appearance, DefaultsChangeNoByte) {
     "visibility": {"camera_redraws": 0},
     "light": {"intensity": 0, "ambient": [1, 1], "color_jitter": 0},
     "background": {"kind": "solid", "color_jitter": 0.08, "random_color": false}})";
-  const fs::path a = Gen(without, "occ_def_a"),
-                 b = Gen(Parse(spelt), "occ_def_b");
+  const fs::path a = Gen(without, "occ_def_a"), b = Gen(Parse(spelt), "occ_def_b");
   EXPECT_EQ(ReadText(a / "MANIFEST.sha256"), ReadText(b / "MANIFEST.sha256"));
   EXPECT_EQ(ReadText(a / "dataset.json"), ReadText(b / "dataset.json"));
   for (const char* name : {"tiny", "duck", "cups", "fruit", "duck-train"}) {
     const std::string j = ToJson(LoadPreset(name)).dump();
     for (const char* key : {"appearance", "camera_redraws", "random_color"})
       EXPECT_EQ(j.find(key), std::string::npos) << name << " " << key;
-    EXPECT_EQ(j.find("\"color_jitter\"", j.find("\"background\"")),
-              std::string::npos)
-        << name;
+    EXPECT_EQ(j.find("\"color_jitter\"", j.find("\"background\"")), std::string::npos) << name;
   }
   fs::remove_all(a);
   fs::remove_all(b);
@@ -343,14 +320,11 @@ TEST(Appearance, BadValuesNameTheField) {
     }
     return "(accepted)";
   };
-  EXPECT_EQ(field_of(LookConfig(R"(, "appearance": {"color_mix": [0, 2]})",
-                                kAmbientOnly, kSolid)),
+  EXPECT_EQ(field_of(LookConfig(R"(, "appearance": {"color_mix": [0, 2]})", kAmbientOnly, kSolid)),
             "objects[1].appearance.color_mix");
-  EXPECT_EQ(field_of(LookConfig(R"(, "appearance": {"hue": 1})", kAmbientOnly,
-                                kSolid)),
+  EXPECT_EQ(field_of(LookConfig(R"(, "appearance": {"hue": 1})", kAmbientOnly, kSolid)),
             "objects[1].appearance.hue");
-  EXPECT_EQ(field_of(LookConfig("", R"({"ambient": [0.5, 1.5]})", kSolid)),
-            "light.ambient");
+  EXPECT_EQ(field_of(LookConfig("", R"({"ambient": [0.5, 1.5]})", kSolid)), "light.ambient");
   EXPECT_EQ(field_of(LookConfig("", kAmbientOnly, R"({"color_jitter": -1})")),
             "background.color_jitter");
 }

@@ -1,12 +1,13 @@
 // Conversions ellipse <-> conic <-> dual conic and ellipsoid <-> quadric <->
 // dual quadric: round trips, incidence of boundary points, duality, canonical
 // forms.
+#include "geometry/ellipse.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 #include <cmath>
 
-#include "geometry/ellipse.h"
 #include "geometry/ellipsoid.h"
 #include "tests/geometry/test_util.h"
 
@@ -155,21 +156,19 @@ TEST(Ellipsoid, RoundTripsThroughQuadricAndDualQuadric) {
     // Surface points on the quadric.
     std::normal_distribution<double> N(0, 1);
     for (int k = 0; k < 10; ++k) {
-      const Eigen::Vector3d u =
-          Eigen::Vector3d(N(rng), N(rng), N(rng)).normalized();
+      const Eigen::Vector3d u = Eigen::Vector3d(N(rng), N(rng), N(rng)).normalized();
       const Eigen::Vector3d p = test::SurfacePoint(e, u);
       EXPECT_NEAR(NormalisedRadiusSquared(e, p), 1, 1e-12);
       const Eigen::Vector4d x(p.x(), p.y(), p.z(), 1);
       EXPECT_NEAR(x.dot(Q * x), 0, 1e-9);
     }
-    for (const auto& back : {EllipsoidFromQuadric(scale * Q),
-                             EllipsoidFromDualQuadric(scale * D)}) {
+    for (const auto& back :
+         {EllipsoidFromQuadric(scale * Q), EllipsoidFromDualQuadric(scale * D)}) {
       ASSERT_TRUE(back.has_value());
       EXPECT_TRUE(IsCanonical(*back));
       EXPECT_LT((back->center - e.center).norm(), 1e-9 * e.axes.x());
       EXPECT_LT((back->axes - e.axes).norm(), 1e-9 * e.axes.x());
-      EXPECT_LT((back->ShapeMatrix() - e.ShapeMatrix()).norm(),
-                1e-9 * e.ShapeMatrix().norm());
+      EXPECT_LT((back->ShapeMatrix() - e.ShapeMatrix()).norm(), 1e-9 * e.ShapeMatrix().norm());
     }
   }
 }
@@ -179,15 +178,12 @@ TEST(Ellipsoid, NonEllipsoidsAreRejected) {
   EXPECT_FALSE(EllipsoidFromQuadric(Eigen::Vector4d(1, 1, -1, -1).asDiagonal()));
   EXPECT_FALSE(EllipsoidFromQuadric(Eigen::Vector4d(1, 1, 1, 1).asDiagonal()));
   EXPECT_FALSE(EllipsoidFromQuadric(Eigen::Vector4d(1, 0, 0, -1).asDiagonal()));
-  EXPECT_FALSE(
-      EllipsoidFromDualQuadric(Eigen::Vector4d(1, 1, -1, -1).asDiagonal()));
-  EXPECT_FALSE(
-      EllipsoidFromDualQuadric(Eigen::Vector4d(1, 1, 1, 0).asDiagonal()));
+  EXPECT_FALSE(EllipsoidFromDualQuadric(Eigen::Vector4d(1, 1, -1, -1).asDiagonal()));
+  EXPECT_FALSE(EllipsoidFromDualQuadric(Eigen::Vector4d(1, 1, 1, 0).asDiagonal()));
   Eigen::Matrix4d nan = Eigen::Matrix4d::Identity();
   nan(3, 3) = NAN;
   EXPECT_FALSE(EllipsoidFromDualQuadric(nan));
-  EXPECT_FALSE(EllipsoidFromShape(Eigen::Vector3d::Zero(),
-                                  Eigen::Vector3d(1, 1, -1).asDiagonal()));
+  EXPECT_FALSE(EllipsoidFromShape(Eigen::Vector3d::Zero(), Eigen::Vector3d(1, 1, -1).asDiagonal()));
 }
 
 TEST(Ellipsoid, MajorAxisAngleIgnoresSign) {

@@ -18,9 +18,7 @@ namespace {
 // distributions).
 double Uniform(std::mt19937_64& rng) { return (rng() >> 11) * 0x1.0p-53; }
 
-double IoUFrom(double inter, double v1, double v2) {
-  return inter / (v1 + v2 - inter);
-}
+double IoUFrom(double inter, double v1, double v2) { return inter / (v1 + v2 - inter); }
 
 // Two ellipses of varied sizes, aspects and angles, the centre of the
 // second inside the first (each draw in its own statement: the order in
@@ -46,8 +44,7 @@ std::pair<Ellipse, Ellipse> RandomPair(std::mt19937_64& rng) {
 double LensArea(double r1, double r2, double d) {
   const double a1 = std::acos((d * d + r1 * r1 - r2 * r2) / (2 * d * r1));
   const double a2 = std::acos((d * d + r2 * r2 - r1 * r1) / (2 * d * r2));
-  return r1 * r1 * (a1 - 0.5 * std::sin(2 * a1)) +
-         r2 * r2 * (a2 - 0.5 * std::sin(2 * a2));
+  return r1 * r1 * (a1 - 0.5 * std::sin(2 * a1)) + r2 * r2 * (a2 - 0.5 * std::sin(2 * a2));
 }
 
 double HalfWidth(const Ellipse& e) {  // half the bounding box width
@@ -132,9 +129,7 @@ TEST(EllipseIoU, ConcentricIdenticalDisjointNested) {
   const Ellipse e1{0, 0, 10, 2, 0.3};
   EXPECT_EQ(EllipseIoU(e1, Ellipse{0, 30, 10, 2, 0.3}), 0);
   // Overlapping bounding boxes, yet disjoint: parallel thin ellipses.
-  EXPECT_EQ(
-      EllipseIoU(Ellipse{0, 0, 10, 1, kPi / 4}, Ellipse{3, -3, 10, 1, kPi / 4}),
-      0);
+  EXPECT_EQ(EllipseIoU(Ellipse{0, 0, 10, 1, kPi / 4}, Ellipse{3, -3, 10, 1, kPi / 4}), 0);
   // Nested: points of the inner one lie within |(0.3, 0.1)| + 1.5 < 2 = b of
   // e1's centre.
   const Ellipse inner{0.3, 0.1, 1.5, 0.5, -1.0};
@@ -157,8 +152,7 @@ TEST(EllipseIoU, CoaxialSwappedAxes) {
       const double cx = 100 * std::cos(turn), cy = 100 * std::sin(turn);
       const Ellipse e1{cx, cy, a, b, turn}, e2{cx, cy, a, b, turn + kPi / 2};
       EXPECT_NEAR(EllipseIntersectionArea(e1, e2), inter, 1e-11 * a * a);
-      EXPECT_NEAR(EllipseIoU(e1, e2), IoUFrom(inter, kPi * a * b, kPi * a * b),
-                  1e-12);
+      EXPECT_NEAR(EllipseIoU(e1, e2), IoUFrom(inter, kPi * a * b, kPi * a * b), 1e-12);
     }
   }
 }
@@ -166,8 +160,7 @@ TEST(EllipseIoU, CoaxialSwappedAxes) {
 TEST(EllipseIoU, CircleLensAndTangency) {
   const double r1 = 2, r2 = 3;
   for (const double d : {1.01, 1.5, 2.0, 4.0, 4.9, 4.999}) {
-    const Ellipse c1{1, 2, r1, r1, 0.2},
-        c2{1 + d * 0.6, 2 - d * 0.8, r2, r2, 1.1};
+    const Ellipse c1{1, 2, r1, r1, 0.2}, c2{1 + d * 0.6, 2 - d * 0.8, r2, r2, 1.1};
     EXPECT_NEAR(EllipseIntersectionArea(c1, c2), LensArea(r1, r2, d), 1e-11);
   }
   const Ellipse c1{0, 0, r1, r1, 0};
@@ -186,8 +179,7 @@ TEST(EllipseIoU, CircleLensAndTangency) {
   for (const double sign : {-1.0, 1.0}) {
     const double k = a + sign * r;
     const Ellipse c{3 + k * std::cos(th), 4 + k * std::sin(th), r, r, 0};
-    EXPECT_NEAR(EllipseIntersectionArea(e, c), sign < 0 ? kPi * r * r : 0,
-                1e-12);
+    EXPECT_NEAR(EllipseIntersectionArea(e, c), sign < 0 ? kPi * r * r : 0, 1e-12);
   }
 }
 
@@ -202,8 +194,7 @@ TEST(EllipseIoU, AffineImagesOfCircles) {
              {1, 1}, {1, 1e-3}, {3e3, 0.7}, {1e-4, 2}, {1e5, 1e5}}) {
       const double px = sx * d * 0.28, py = sy * d * 0.96;  // A (centre 2)
       const Ellipse e1{640, 480, r1 * sx, r1 * sy, phi};
-      const Ellipse e2{640 + c * px - s * py, 480 + s * px + c * py, r2 * sx,
-                       r2 * sy, phi};
+      const Ellipse e2{640 + c * px - s * py, 480 + s * px + c * py, r2 * sx, r2 * sy, phi};
       EXPECT_NEAR(EllipseIoU(e1, e2), iou, 1e-9) << d << " " << sx << " " << sy;
     }
   }
@@ -218,8 +209,8 @@ TEST(EllipseIoU, RigidMotionScaleAndSymmetry) {
     const double phi = 2 * kPi * Uniform(rng), k = 0.1 + 10 * Uniform(rng);
     const double c = std::cos(phi), s = std::sin(phi);
     auto move = [&](const Ellipse& e) {
-      return Ellipse{k * (c * e.cx - s * e.cy) - 7, k * (s * e.cx + c * e.cy),
-                     k * e.a, k * e.b, e.theta + phi};
+      return Ellipse{k * (c * e.cx - s * e.cy) - 7, k * (s * e.cx + c * e.cy), k * e.a, k * e.b,
+                     e.theta + phi};
     };
     EXPECT_NEAR(EllipseIoU(move(e1), move(e2)), iou, 1e-11);
   }
@@ -277,8 +268,8 @@ TEST(EllipseIoU, RandomPairsAgainstMonteCarlo) {
 
 // Braced lists evaluate the draws in order.
 Eigen::Matrix3d RandomRotation(std::mt19937_64& rng) {
-  const Eigen::Vector4d q{Uniform(rng) - 0.5, Uniform(rng) - 0.5,
-                          Uniform(rng) - 0.5, Uniform(rng) - 0.5};
+  const Eigen::Vector4d q{Uniform(rng) - 0.5, Uniform(rng) - 0.5, Uniform(rng) - 0.5,
+                          Uniform(rng) - 0.5};
   return Eigen::Quaterniond(q).normalized().toRotationMatrix();
 }
 
@@ -288,8 +279,7 @@ double BallVolume(double r) { return 4 * kPi / 3 * r * r * r; }
 // the sum of two spherical caps.
 double SphereLens(double R, double r, double d) {
   return kPi * std::pow(R + r - d, 2) *
-         (d * d + 2 * d * r - 3 * r * r + 2 * d * R + 6 * r * R - 3 * R * R) /
-         (12 * d);
+         (d * d + 2 * d * r - 3 * r * r + 2 * d * R + 6 * r * R - 3 * R * R) / (12 * d);
 }
 
 TEST(EllipsoidIoU, ConcentricIdenticalDisjointNested) {
@@ -305,8 +295,7 @@ TEST(EllipsoidIoU, ConcentricIdenticalDisjointNested) {
   EXPECT_EQ(EllipsoidIoU(e, side), 0);
   // Nested: points of the inner one lie within 1 + 0.8 < 2 (e's shortest
   // axis) of e's centre.
-  const Ellipsoid inner{c + e.R.col(0), Eigen::Vector3d(0.8, 0.5, 0.3),
-                        RandomRotation(rng)};
+  const Ellipsoid inner{c + e.R.col(0), Eigen::Vector3d(0.8, 0.5, 0.3), RandomRotation(rng)};
   const double ratio = (0.8 * 0.5 * 0.3) / (40 * 10 * 2.0);
   EXPECT_NEAR(EllipsoidIoU(e, inner), ratio, 1e-15);
   EXPECT_NEAR(EllipsoidIoU(inner, e), ratio, 1e-15);
@@ -331,11 +320,9 @@ TEST(EllipsoidIoU, AffineImagesOfSpheres) {
   std::mt19937_64 rng(7);
   const double R = 3, r = 2;
   for (const double d : {1.2, 2.5, 4.0, 4.9}) {
-    const double iou =
-        IoUFrom(SphereLens(R, r, d), BallVolume(R), BallVolume(r));
+    const double iou = IoUFrom(SphereLens(R, r, d), BallVolume(R), BallVolume(r));
     for (const Eigen::Vector3d& s :
-         {Eigen::Vector3d(1, 1, 1), Eigen::Vector3d(10, 2, 0.5),
-          Eigen::Vector3d(300, 1, 0.9)}) {
+         {Eigen::Vector3d(1, 1, 1), Eigen::Vector3d(10, 2, 0.5), Eigen::Vector3d(300, 1, 0.9)}) {
       const Eigen::Matrix3d Q = RandomRotation(rng);
       const Eigen::Vector3d t(100, -50, 20), c2(0.36 * d, 0.48 * d, 0.8 * d);
       const Ellipsoid e1{t, R * s, Q};
@@ -348,21 +335,17 @@ TEST(EllipsoidIoU, AffineImagesOfSpheres) {
 TEST(EllipsoidIoU, RandomPairsAgainstMonteCarlo) {
   std::mt19937_64 rng(9);
   auto random = [&](const Eigen::Vector3d& c) {
-    Eigen::Vector3d axes =
-        Eigen::Vector3d{Uniform(rng), Uniform(rng), Uniform(rng)} * 60 +
-        Eigen::Vector3d::Constant(5);
+    Eigen::Vector3d axes = Eigen::Vector3d{Uniform(rng), Uniform(rng), Uniform(rng)} * 60 +
+                           Eigen::Vector3d::Constant(5);
     std::sort(axes.data(), axes.data() + 3, std::greater<double>());
     return Ellipsoid{c, axes, RandomRotation(rng)};
   };
   auto inside = [](const Ellipsoid& e, const Eigen::Vector3d& x) {
-    return (e.R.transpose() * (x - e.center))
-               .cwiseQuotient(e.axes)
-               .squaredNorm() <= 1;
+    return (e.R.transpose() * (x - e.center)).cwiseQuotient(e.axes).squaredNorm() <= 1;
   };
   for (int i = 0; i < 3; ++i) {
     const Ellipsoid e1 = random(Eigen::Vector3d::Zero());
-    const Ellipsoid e2 =
-        random(30 * Eigen::Vector3d{Uniform(rng), Uniform(rng), Uniform(rng)});
+    const Ellipsoid e2 = random(30 * Eigen::Vector3d{Uniform(rng), Uniform(rng), Uniform(rng)});
     // The intersection of the bounding boxes.
     const Eigen::Vector3d h1 = (e1.R * e1.axes.asDiagonal()).rowwise().norm();
     const Eigen::Vector3d h2 = (e2.R * e2.axes.asDiagonal()).rowwise().norm();

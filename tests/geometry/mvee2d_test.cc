@@ -82,8 +82,7 @@ TEST(Mvee2d, RandomCloudsAreEnclosedAndLocallyMinimal) {
 }
 
 TEST(Mvee2d, HullDropsInteriorCollinearAndDuplicatePoints) {
-  std::vector<V> pts = {{0, 0}, {2, 0}, {4, 0}, {4, 4},
-                        {0, 4}, {2, 2}, {0, 0}, {4, 2}};
+  std::vector<V> pts = {{0, 0}, {2, 0}, {4, 0}, {4, 4}, {0, 4}, {2, 2}, {0, 0}, {4, 2}};
   const std::vector<int> hull = ConvexHull2d(pts);
   EXPECT_EQ(hull.size(), 4u);
   for (int i : hull) EXPECT_TRUE(i == 0 || i == 2 || i == 3 || i == 4);

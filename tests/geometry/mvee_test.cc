@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "util/error.h"
 #include "scenes/bundled_models.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
@@ -24,9 +24,7 @@ const double kUnitBallVolume = 4.0 / 3.0 * std::acos(-1.0);
 
 Eigen::Matrix3d RandomRotation(std::mt19937_64& rng) {
   std::normal_distribution<double> n(0, 1);
-  return Eigen::Quaterniond(n(rng), n(rng), n(rng), n(rng))
-      .normalized()
-      .toRotationMatrix();
+  return Eigen::Quaterniond(n(rng), n(rng), n(rng), n(rng)).normalized().toRotationMatrix();
 }
 
 Eigen::Vector3d RandomUnit(std::mt19937_64& rng) {
@@ -61,8 +59,7 @@ Reference PlainKhachiyan(const Points& raw, double gap_tol) {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const Eigen::Vector3d& p : raw) mean += p / n;
   double scale = 0;
-  for (const Eigen::Vector3d& p : raw)
-    scale = std::max(scale, (p - mean).norm());
+  for (const Eigen::Vector3d& p : raw) scale = std::max(scale, (p - mean).norm());
   Eigen::Matrix4Xd q(4, n);
   for (int i = 0; i < n; ++i) q.col(i) << (raw[i] - mean) / scale, 1.0;
   Eigen::VectorXd u = Eigen::VectorXd::Constant(n, 1.0 / n);
@@ -87,15 +84,13 @@ Reference PlainKhachiyan(const Points& raw, double gap_tol) {
   }
   const Eigen::Matrix3Xd x = q.topRows<3>();
   const Eigen::Vector3d c = x * u;
-  const Eigen::Matrix3d s =
-      x * u.asDiagonal() * x.transpose() - c * c.transpose();
+  const Eigen::Matrix3d s = x * u.asDiagonal() * x.transpose() - c * c.transpose();
   const Eigen::Matrix3d s_inv = s.inverse();
   double r2 = 0;
   for (int i = 0; i < n; ++i) {
     r2 = std::max(r2, (x.col(i) - c).dot(s_inv * (x.col(i) - c)));
   }
-  const double unit =
-      kUnitBallVolume * std::pow(scale, 3) * std::sqrt(s.determinant());
+  const double unit = kUnitBallVolume * std::pow(scale, 3) * std::sqrt(s.determinant());
   return {unit * std::pow(r2, 1.5), unit * std::pow(3.0, 1.5)};
 }
 
@@ -137,10 +132,8 @@ void ExpectRecovers(const Ellipsoid& truth, const Points& points) {
   EXPECT_GE(r.ellipsoid.volume(), truth.volume() * (1 - 1e-12));
   // The reported gap is an honest bound against the true minimum, up to the
   // rounding of the sample points (relative to the smallest axis).
-  const double rounding =
-      1e-15 * (truth.center.norm() + truth.axes(0)) / truth.axes(2);
-  EXPECT_LE(r.ellipsoid.volume() / truth.volume() - 1,
-            r.volume_gap + 1e-12 + 3 * rounding);
+  const double rounding = 1e-15 * (truth.center.norm() + truth.axes(0)) / truth.axes(2);
+  EXPECT_LE(r.ellipsoid.volume() / truth.volume() - 1, r.volume_gap + 1e-12 + 3 * rounding);
   EXPECT_LE(MaxRadiusSquared(r.ellipsoid, points), 1.0);
 }
 
@@ -188,9 +181,7 @@ TEST(Mvee, CubeCornersGiveTheCircumscribedSphere) {
     const MveeResult r = ComputeMvee(points);
     EXPECT_EQ(r.hull_vertices, 8);
     EXPECT_LE(r.ellipsoid.center.norm(), 1e-9);
-    EXPECT_LE(
-        (r.ellipsoid.ShapeMatrix() - 3 * Eigen::Matrix3d::Identity()).norm(),
-        3e-5);
+    EXPECT_LE((r.ellipsoid.ShapeMatrix() - 3 * Eigen::Matrix3d::Identity()).norm(), 3e-5);
     EXPECT_NEAR(r.ellipsoid.volume(), kUnitBallVolume * std::pow(3, 1.5),
                 1e-5 * r.ellipsoid.volume());
     EXPECT_LE(MaxRadiusSquared(r.ellipsoid, points), 1.0);
@@ -219,8 +210,7 @@ TEST(Mvee, RegularTetrahedronAndItsAffineImages) {
     const Eigen::Matrix3d shape = 3 * a * a.transpose();
     EXPECT_LE((r.ellipsoid.center - b).norm(), 1e-6 * std::sqrt(shape.norm()));
     EXPECT_LE((r.ellipsoid.ShapeMatrix() - shape).norm(), 1e-5 * shape.norm());
-    const double volume =
-        kUnitBallVolume * std::pow(3, 1.5) * std::abs(a.determinant());
+    const double volume = kUnitBallVolume * std::pow(3, 1.5) * std::abs(a.determinant());
     EXPECT_NEAR(r.ellipsoid.volume() / volume, 1, 1e-5);
     EXPECT_LE(MaxRadiusSquared(r.ellipsoid, points), 1.0);
   }
@@ -231,9 +221,8 @@ TEST(Mvee, CommutesWithAffineMaps) {
   std::normal_distribution<double> n(0, 1);
   Points points(300);
   for (Eigen::Vector3d& p : points) p = Eigen::Vector3d(n(rng), n(rng), n(rng));
-  const Eigen::Matrix3d a = RandomRotation(rng) *
-                            Eigen::Vector3d(7, 1.5, 0.3).asDiagonal() *
-                            RandomRotation(rng);
+  const Eigen::Matrix3d a =
+      RandomRotation(rng) * Eigen::Vector3d(7, 1.5, 0.3).asDiagonal() * RandomRotation(rng);
   const Eigen::Vector3d b(250, -40, 12);
   Points mapped;
   for (const Eigen::Vector3d& p : points) mapped.push_back(a * p + b);
@@ -254,8 +243,7 @@ TEST(Mvee, DeterministicAndIndependentOfOrder) {
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(-1, 1);
   Points points(500);
-  for (Eigen::Vector3d& p : points)
-    p = Eigen::Vector3d(u(rng), 2 * u(rng), u(rng));
+  for (Eigen::Vector3d& p : points) p = Eigen::Vector3d(u(rng), 2 * u(rng), u(rng));
   const MveeResult a = ComputeMvee(points), b = ComputeMvee(points);
   EXPECT_EQ(a.ellipsoid.center, b.ellipsoid.center);
   EXPECT_EQ(a.ellipsoid.axes, b.ellipsoid.axes);
@@ -271,9 +259,8 @@ TEST(ConvexHull, VerticesOfPointsOnAnEllipsoidWithInteriorAndDuplicates) {
   std::mt19937_64 rng(13);
   std::uniform_real_distribution<double> inner(0, 0.9);
   std::uniform_int_distribution<int> kind(0, 3);
-  const Eigen::Matrix3d a = RandomRotation(rng) *
-                            Eigen::Vector3d(300, 20, 1).asDiagonal() *
-                            RandomRotation(rng);
+  const Eigen::Matrix3d a =
+      RandomRotation(rng) * Eigen::Vector3d(300, 20, 1).asDiagonal() * RandomRotation(rng);
   const Eigen::Vector3d b(1e5, -2e4, 7e3);
   Points points;
   std::vector<int> expected;
@@ -315,8 +302,7 @@ TEST(Mvee, DegenerateInputIsBadInput) {
   const Eigen::Vector3d e2 = e1.cross(RandomUnit(rng)).normalized();
   Points plane, line, thin;
   for (int i = 0; i < 10; ++i) {
-    plane.push_back(origin + u(rng) * e1 +
-                    u(rng) * e2);  // coplanar to rounding
+    plane.push_back(origin + u(rng) * e1 + u(rng) * e2);  // coplanar to rounding
     line.push_back(origin + u(rng) * e1);
   }
   ExpectBadInput(plane);
@@ -325,13 +311,12 @@ TEST(Mvee, DegenerateInputIsBadInput) {
   thin.push_back(origin + 1e-12 * e1.cross(e2));
   ExpectBadInput(thin);
   Points three;
-  for (int i = 0; i < 4; ++i)
-    three.insert(three.end(), {{0, 0, 0}, {1, 2, 3}, {-1, 5, 2}});
+  for (int i = 0; i < 4; ++i) three.insert(three.end(), {{0, 0, 0}, {1, 2, 3}, {-1, 5, 2}});
   ExpectBadInput(three);
   Points cube;
   for (int i = 0; i < 8; ++i) cube.emplace_back(i & 1, i & 2, i & 4);
-  for (double bad : {std::numeric_limits<double>::quiet_NaN(),
-                     std::numeric_limits<double>::infinity()}) {
+  for (double bad :
+       {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
     Points p = cube;
     p[5].y() = bad;
     ExpectBadInput(p);
@@ -341,8 +326,7 @@ TEST(Mvee, DegenerateInputIsBadInput) {
 TEST(Mvee, BadOptions) {
   Points cube;
   for (int i = 0; i < 8; ++i) cube.emplace_back(i & 1, i & 2, i & 4);
-  for (double tol :
-       {0.0, -1.0, 2.0, std::numeric_limits<double>::quiet_NaN()}) {
+  for (double tol : {0.0, -1.0, 2.0, std::numeric_limits<double>::quiet_NaN()}) {
     MveeOptions o;
     o.volume_tol = tol;
     try {
@@ -372,8 +356,7 @@ TEST(Mvee, BadOptions) {
 class MveeModel : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(MveeModel, ContainsEveryVertexAndMatchesPlainKhachiyan) {
-  const Points points =
-      LoadBundledModel(GetParam(), OCC_MODELS_DIR).AllVertices();
+  const Points points = LoadBundledModel(GetParam(), OCC_MODELS_DIR).AllVertices();
   ASSERT_GT(points.size(), 500u);
   const MveeResult r = ComputeMvee(points);
   EXPECT_TRUE(IsCanonical(r.ellipsoid));
@@ -392,8 +375,7 @@ TEST_P(MveeModel, ContainsEveryVertexAndMatchesPlainKhachiyan) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AssimpModels, MveeModel,
-                         ::testing::Values("duck", "spider", "teapot",
-                                           "wuson"));
+                         ::testing::Values("duck", "spider", "teapot", "wuson"));
 
 }  // namespace
 }  // namespace occ

@@ -1,10 +1,11 @@
 // Paper eq. 1 offsets, eq. 3 rectification, eq. 4 normalised ellipses and
 // the eq. 8 Gaussian KL divergence.
+#include "geometry/offsets.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "geometry/offsets.h"
 #include "tests/geometry/test_util.h"
 
 namespace occ {
@@ -45,8 +46,7 @@ TEST(Offsets, RoundTripForRandomEllipsesAndSquaresDownToTinyS) {
     const double El = 2 * std::hypot(e.a, e.b);
     // s from 1 down to 1e-9, log-uniformly.
     const double s = std::pow(10.0, -9 * U(rng) * U(rng));
-    const Square q{e.cx + (U(rng) - 0.5) * e.a, e.cy + (U(rng) - 0.5) * e.b,
-                   s * El};
+    const Square q{e.cx + (U(rng) - 0.5) * e.a, e.cy + (U(rng) - 0.5) * e.b, s * El};
     const Offsets d = OffsetsFromEllipse(e, q);
     for (double v : d) EXPECT_TRUE(std::isfinite(v));
     // Bounded magnitudes as s -> 0 (the point of eq. 1).
@@ -77,10 +77,8 @@ TEST(Offsets, InvalidOffsetsGiveNoEllipse) {
 TEST(Offsets, AngleRectificationWrapsIntoHalfOpenRange) {
   const double eps = 1e-3;
   // pi/2 - eps and -pi/2 + eps are axis directions 2 eps apart.
-  EXPECT_NEAR(RectifiedAngleDifference(kPi / 2 - eps, -kPi / 2 + eps),
-              -2 * eps, 1e-12);
-  EXPECT_NEAR(RectifiedAngleDifference(-kPi / 2 + eps, kPi / 2 - eps),
-              2 * eps, 1e-12);
+  EXPECT_NEAR(RectifiedAngleDifference(kPi / 2 - eps, -kPi / 2 + eps), -2 * eps, 1e-12);
+  EXPECT_NEAR(RectifiedAngleDifference(-kPi / 2 + eps, kPi / 2 - eps), 2 * eps, 1e-12);
   EXPECT_NEAR(RectifiedAngleDifference(0.3, 0.1), 0.2, 1e-15);
   EXPECT_NEAR(RectifiedAngleDifference(kPi / 2, -kPi / 2), 0, 1e-15);
   // Exactly perpendicular: +pi/2 (the range is (-pi/2, pi/2]).
@@ -95,8 +93,7 @@ TEST(Offsets, AngleRectificationWrapsIntoHalfOpenRange) {
     EXPECT_LE(r, kPi / 2);
     // r equals a - b modulo pi.
     EXPECT_NEAR(std::sin(r - (a - b)), 0, 1e-9);
-    EXPECT_NEAR(RectifiedThetaOffsetDifference(a / kPi, b / kPi), r / kPi,
-                1e-13);
+    EXPECT_NEAR(RectifiedThetaOffsetDifference(a / kPi, b / kPi), r / kPi, 1e-13);
   }
 }
 
@@ -128,20 +125,17 @@ TEST(Offsets, KLDivergenceClosedForms) {
   EXPECT_NEAR(GaussianKL({0, 0, rg, rg, 0}, {0, 0, rp, rp, 0}),
               rg * rg / (rp * rp) - 1 + 2 * std::log(rp / rg), 1e-14);
   EXPECT_NEAR(GaussianKL({0, 0, rg, rg, 0}, {dshift, 0, rp, rp, 0}),
-              rg * rg / (rp * rp) - 1 + 2 * std::log(rp / rg) +
-                  dshift * dshift / (2 * rp * rp),
+              rg * rg / (rp * rp) - 1 + 2 * std::log(rp / rg) + dshift * dshift / (2 * rp * rp),
               1e-14);
   // Axis-aligned ellipses: sum over axes of the 1D terms.
   const double ag = 4, bg = 1, ap = 2, bp = 3;
-  const double expect = 0.5 * (ag * ag / (ap * ap) + bg * bg / (bp * bp)) -
-                        1 + std::log(ap * bp / (ag * bg));
+  const double expect =
+      0.5 * (ag * ag / (ap * ap) + bg * bg / (bp * bp)) - 1 + std::log(ap * bp / (ag * bg));
   EXPECT_NEAR(GaussianKL({0, 0, ag, bg, 0}, {0, 0, ap, bp, 0}), expect, 1e-14);
   // Rotating both by the same angle changes nothing; a quarter turn of one
   // axis is the same as swapping its semi-axes.
-  EXPECT_NEAR(GaussianKL({0, 0, ag, bg, 0.7}, {0, 0, ap, bp, 0.7}), expect,
-              1e-13);
-  EXPECT_NEAR(GaussianKL({0, 0, ag, bg, 0}, {0, 0, bp, ap, kPi / 2}), expect,
-              1e-13);
+  EXPECT_NEAR(GaussianKL({0, 0, ag, bg, 0.7}, {0, 0, ap, bp, 0.7}), expect, 1e-13);
+  EXPECT_NEAR(GaussianKL({0, 0, ag, bg, 0}, {0, 0, bp, ap, kPi / 2}), expect, 1e-13);
   // Non-negative and asymmetric in general.
   std::mt19937_64 rng(25);
   for (int i = 0; i < 200; ++i) {
@@ -160,8 +154,8 @@ TEST(Offsets, NormalisedDivergenceIsScaleInvariant) {
   for (double k : {0.01, 0.5, 3.0, 100.0}) {
     const Ellipse gk{g.cx * k, g.cy * k, g.a * k, g.b * k, g.theta};
     const Ellipse pk{p.cx * k, p.cy * k, p.a * k, p.b * k, p.theta};
-    EXPECT_NEAR(NormalisedDivergence(gk, pk, {q.x * k, q.y * k, q.l * k}),
-                base, 1e-12 * base + 1e-15);
+    EXPECT_NEAR(NormalisedDivergence(gk, pk, {q.x * k, q.y * k, q.l * k}), base,
+                1e-12 * base + 1e-15);
   }
 }
 

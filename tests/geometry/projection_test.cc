@@ -1,12 +1,13 @@
 // Projection of ellipsoids: the projected ellipse against independently
 // computed outlines, and the visibility cases where no ellipse exists.
+#include "geometry/projection.h"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 
-#include "geometry/projection.h"
 #include "tests/geometry/test_util.h"
 
 namespace occ {
@@ -33,8 +34,7 @@ std::vector<Eigen::Vector2d> Hull(std::vector<Eigen::Vector2d> p) {
   std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
   });
-  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a,
-                  const Eigen::Vector2d& b) {
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
   };
   std::vector<Eigen::Vector2d> h(2 * p.size());
@@ -57,8 +57,7 @@ TEST(Projection, OutlineEqualsHullOfProjectedSurfacePoints) {
   for (int trial = 0; trial < 30; ++trial) {
     const Ellipsoid e = test::RandomEllipsoid(rng);
     const Eigen::Vector3d eye =
-        e.center + Eigen::Vector3d(N(rng), N(rng), N(rng)).normalized() *
-                       (3 * e.axes.x() + 200);
+        e.center + Eigen::Vector3d(N(rng), N(rng), N(rng)).normalized() * (3 * e.axes.x() + 200);
     const Camera cam = LookAt(eye, e.center);
     const Projection proj = ProjectEllipsoid(e, cam);
     ASSERT_EQ(proj.status, ProjectionStatus::kEllipse);
@@ -68,8 +67,8 @@ TEST(Projection, OutlineEqualsHullOfProjectedSurfacePoints) {
     for (int i = 0; i <= n; ++i) {
       for (int j = 0; j < 2 * n; ++j) {
         const double th = kPi * i / n, ph = kPi * j / n;
-        const Eigen::Vector3d u(std::sin(th) * std::cos(ph),
-                                std::sin(th) * std::sin(ph), std::cos(th));
+        const Eigen::Vector3d u(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph),
+                                std::cos(th));
         pts.push_back(cam.Project(test::SurfacePoint(e, u)));
       }
     }
@@ -93,14 +92,12 @@ TEST(Projection, ExactContourGeneratorLiesOnTheEllipse) {
   for (int trial = 0; trial < 200; ++trial) {
     const Ellipsoid e = test::RandomEllipsoid(rng);
     const Eigen::Vector3d eye =
-        e.center + Eigen::Vector3d(N(rng), N(rng), N(rng)).normalized() *
-                       (1.5 * e.axes.x() + 50);
+        e.center + Eigen::Vector3d(N(rng), N(rng), N(rng)).normalized() * (1.5 * e.axes.x() + 50);
     // Look somewhat off-centre so the ellipse is not centred in the image.
     const Camera cam = LookAt(eye, e.center + Eigen::Vector3d(N(rng), N(rng), N(rng)) * 5);
     const Projection proj = ProjectEllipsoid(e, cam);
     if (proj.status != ProjectionStatus::kEllipse) continue;
-    const Eigen::Vector3d c =
-        (e.R.transpose() * (eye - e.center)).cwiseQuotient(e.axes);
+    const Eigen::Vector3d c = (e.R.transpose() * (eye - e.center)).cwiseQuotient(e.axes);
     ASSERT_GT(c.norm(), 1);
     const Eigen::Vector3d n = c.normalized();
     const Eigen::Vector3d u = n.unitOrthogonal(), v = n.cross(u);
@@ -145,8 +142,8 @@ TEST(Projection, NoPhantomEllipseBehindTheCamera) {
   e.axes = Eigen::Vector3d(50, 40, 30);
   e.center = Eigen::Vector3d(30, -20, -800);
   // The algebra alone yields a valid-looking ellipse for it...
-  const auto phantom = EllipseFromDualConic(
-      ProjectDualQuadric(DualQuadricFromEllipsoid(e), cam.P()));
+  const auto phantom =
+      EllipseFromDualConic(ProjectDualQuadric(DualQuadricFromEllipsoid(e), cam.P()));
   EXPECT_TRUE(phantom.has_value());
   // ...but the projection reports it behind the camera.
   const Projection p = ProjectEllipsoid(e, cam);

@@ -36,8 +36,7 @@ inline Ellipsoid RandomEllipsoid(std::mt19937_64& rng) {
 }
 
 // Surface point of an ellipsoid from a direction on the unit sphere.
-inline Eigen::Vector3d SurfacePoint(const Ellipsoid& e,
-                                    const Eigen::Vector3d& unit) {
+inline Eigen::Vector3d SurfacePoint(const Ellipsoid& e, const Eigen::Vector3d& unit) {
   return e.center + e.R * e.axes.cwiseProduct(unit);
 }
 

@@ -11,14 +11,12 @@ namespace occ {
 namespace {
 
 Frame RenderWithThreads(int threads) {
-  tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
-                            threads);
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
   Renderer r;
   const int sphere = r.AddModel(test::MakeSphere(40, 48, 96));
   TriangleMesh box_mesh = test::MakeBox({25, 15, 35});
   box_mesh.colors.resize(8);
-  for (int i = 0; i < 8; ++i)
-    box_mesh.colors[i] = Eigen::Vector3f(0.1f * i, 1 - 0.1f * i, 0.5f);
+  for (int i = 0; i < 8; ++i) box_mesh.colors[i] = Eigen::Vector3f(0.1f * i, 1 - 0.1f * i, 0.5f);
   const int box = r.AddModel(box_mesh);
   const int plane = r.AddModel(test::MakePlane(2000));
   std::vector<RenderInstance> layout;
@@ -26,10 +24,8 @@ Frame RenderWithThreads(int threads) {
     RenderInstance inst;
     inst.model = i % 2 == 0 ? sphere : box;
     inst.R_m2w =
-        Eigen::AngleAxisd(0.7 * i, Eigen::Vector3d(1, 1, 2).normalized())
-            .toRotationMatrix();
-    inst.t_m2w = Eigen::Vector3d(60 * std::cos(1.1 * i), 60 * std::sin(1.1 * i),
-                                 45 + 5 * i);
+        Eigen::AngleAxisd(0.7 * i, Eigen::Vector3d(1, 1, 2).normalized()).toRotationMatrix();
+    inst.t_m2w = Eigen::Vector3d(60 * std::cos(1.1 * i), 60 * std::sin(1.1 * i), 45 + 5 * i);
     inst.label = 10 + i;
     inst.bound = test::Sphere(inst.t_m2w, i % 2 == 0 ? 40 : 46);
     layout.push_back(inst);
@@ -41,8 +37,7 @@ Frame RenderWithThreads(int threads) {
   ViewSpec view;
   view.width = 203;  // not a multiple of the tile size
   view.height = 151;
-  view.camera =
-      test::LookAt({250, -380, 260}, {0, 0, 40}, {0, 0, 1}, 260, 101.5, 75);
+  view.camera = test::LookAt({250, -380, 260}, {0, 0, 40}, {0, 0, 1}, 260, 101.5, 75);
   view.rgb_samples = 2;
   view.light.direction_w = {-0.4, 0.3, -1};
   view.light.cast_shadows = true;

@@ -4,9 +4,9 @@
 
 #include <Eigen/Geometry>
 
-#include "util/error.h"
 #include "renderer/renderer.h"
 #include "tests/renderer/render_test_util.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
@@ -31,8 +31,7 @@ struct Models {
     RenderInstance i;
     i.model = box;
     i.t_m2w = c;
-    i.R_m2w = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized())
-                  .toRotationMatrix();
+    i.R_m2w = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
     i.label = label;
     i.bound = test::Sphere(c, 30 * std::sqrt(3.0) + 1e-6);
     return i;
@@ -40,8 +39,7 @@ struct Models {
   RenderInstance Wall() const {  // unlabelled, behind everything
     RenderInstance i;
     i.model = plane;
-    i.R_m2w =
-        Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    i.R_m2w = Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
     i.t_m2w = {0, 300, 0};
     return i;
   }
@@ -70,17 +68,14 @@ TEST(Occlusion, VisibleLabelsHonourDepthOrder) {
   int occluded = 0, wall = 0;
   for (size_t p = 0; p < all.visible_label.size(); ++p) {
     // The box lies wholly in front of the sphere.
-    const int expected = box.visible_label[p] == 1      ? 1
-                         : sphere.visible_label[p] == 0 ? 0
-                                                        : -1;
+    const int expected = box.visible_label[p] == 1 ? 1 : sphere.visible_label[p] == 0 ? 0 : -1;
     EXPECT_EQ(all.visible_label[p], expected) << p;
     occluded += box.visible_label[p] == 1 && sphere.visible_label[p] == 0;
     if (expected == -1) {
       EXPECT_GT(all.depth[p], 700.0f);  // the unlabelled wall, still in depth
       ++wall;
     } else {
-      EXPECT_FLOAT_EQ(all.depth[p],
-                      expected == 1 ? box.depth[p] : sphere.depth[p]);
+      EXPECT_FLOAT_EQ(all.depth[p], expected == 1 ? box.depth[p] : sphere.depth[p]);
     }
   }
   EXPECT_GT(occluded, 500);
@@ -118,8 +113,8 @@ TEST(Amodal, MaskVisibIsInsideMask) {
   Models m;
   ViewSpec view = View(240, 180, 300, 120, 90);
   view.want_amodal = true;
-  m.renderer.SetLayout({m.Sphere(kSphereAt, 0), m.Box(kBoxAt, 1),
-                        m.Box({-40, -120, -10}, 2), m.Wall()});
+  m.renderer.SetLayout(
+      {m.Sphere(kSphereAt, 0), m.Box(kBoxAt, 1), m.Box({-40, -120, -10}, 2), m.Wall()});
   const Frame f = m.renderer.Render(view);
   ASSERT_EQ(f.amodal.size(), 3u);
   for (const AmodalMask& mask : f.amodal) {
@@ -183,8 +178,7 @@ TEST(Amodal, ExtendsBeyondTheImageBorder) {
   const int margin = 70;
   ViewSpec small = View(200, 150, 300, 100, 75);
   small.want_amodal = true;
-  ViewSpec big =
-      View(200 + 2 * margin, 150 + 2 * margin, 300, 100 + margin, 75 + margin);
+  ViewSpec big = View(200 + 2 * margin, 150 + 2 * margin, 300, 100 + margin, 75 + margin);
   big.want_amodal = true;
   const Eigen::Vector3d c(170, 0, 0);
   m.renderer.SetLayout({m.Sphere(c, 3)});
@@ -215,8 +209,7 @@ TEST(Amodal, BoundsNotInFrontOfTheCamera) {
   view.want_amodal = true;
   // Behind the camera (at y = -500): nothing to see, a complete empty mask.
   // Around the camera: the mask covers the image only and is incomplete.
-  m.renderer.SetLayout(
-      {m.Sphere({0, -900, 80}, 1), m.Sphere({0, -480, 80}, 2)});
+  m.renderer.SetLayout({m.Sphere({0, -900, 80}, 1), m.Sphere({0, -480, 80}, 2)});
   const Frame f = m.renderer.Render(view);
   ASSERT_EQ(f.amodal.size(), 2u);
   EXPECT_TRUE(f.amodal[0].complete);
@@ -235,8 +228,7 @@ TEST(Renderer, RejectsBadInput) {
   RenderInstance unknown;
   unknown.model = 99;
   EXPECT_THROW(m.renderer.SetLayout({unknown}), Error);
-  EXPECT_THROW(m.renderer.SetLayout({m.Sphere(kSphereAt, 1), m.Box(kBoxAt, 1)}),
-               Error);
+  EXPECT_THROW(m.renderer.SetLayout({m.Sphere(kSphereAt, 1), m.Box(kBoxAt, 1)}), Error);
   ViewSpec view = View(64, 48, 100, 32, 24);
   view.camera.K(2, 2) = 2;
   EXPECT_THROW(m.renderer.Render(view), Error);

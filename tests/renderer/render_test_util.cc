@@ -17,16 +17,13 @@ TriangleMesh MakeSphere(double radius, int rings, int segments) {
     const double th = pi * i / rings;
     for (int j = 0; j < segments; ++j) {
       const double ph = 2 * pi * j / segments;
-      m.positions.push_back(
-          radius * Eigen::Vector3d(std::sin(th) * std::cos(ph),
-                                   std::sin(th) * std::sin(ph), std::cos(th)));
+      m.positions.push_back(radius * Eigen::Vector3d(std::sin(th) * std::cos(ph),
+                                                     std::sin(th) * std::sin(ph), std::cos(th)));
     }
   }
   m.positions.push_back({0, 0, -radius});
   const int south = static_cast<int>(m.positions.size()) - 1;
-  auto ring = [segments](int i, int j) {
-    return 1 + (i - 1) * segments + (j % segments);
-  };
+  auto ring = [segments](int i, int j) { return 1 + (i - 1) * segments + (j % segments); };
   for (int j = 0; j < segments; ++j) {
     m.triangles.push_back({0, ring(1, j), ring(1, j + 1)});
     m.triangles.push_back({south, ring(rings - 1, j + 1), ring(rings - 1, j)});
@@ -37,16 +34,15 @@ TriangleMesh MakeSphere(double radius, int rings, int segments) {
       m.triangles.push_back({ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)});
     }
   }
-  for (const Eigen::Vector3d& p : m.positions)
-    m.normals.push_back((p / radius).cast<float>());
+  for (const Eigen::Vector3d& p : m.positions) m.normals.push_back((p / radius).cast<float>());
   return m;
 }
 
 TriangleMesh MakeBox(const Eigen::Vector3d& h) {
   TriangleMesh m;
   for (int i = 0; i < 8; ++i)
-    m.positions.push_back({(i & 1) ? h.x() : -h.x(), (i & 2) ? h.y() : -h.y(),
-                           (i & 4) ? h.z() : -h.z()});
+    m.positions.push_back(
+        {(i & 1) ? h.x() : -h.x(), (i & 2) ? h.y() : -h.y(), (i & 4) ? h.z() : -h.z()});
   const int faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
                            {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   for (const auto& f : faces) {
@@ -64,8 +60,8 @@ TriangleMesh MakePlane(double s) {
   return m;
 }
 
-Camera LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
-              const Eigen::Vector3d& up, double f, double cx, double cy) {
+Camera LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Vector3d& up,
+              double f, double cx, double cy) {
   const Eigen::Vector3d z = (target - eye).normalized();
   const Eigen::Vector3d x = z.cross(up).normalized();  // right
   const Eigen::Vector3d y = z.cross(x);                // down
@@ -85,8 +81,8 @@ Ellipsoid Sphere(const Eigen::Vector3d& center, double radius) {
   return e;
 }
 
-double RaySphereDepth(const Camera& camera, double u, double v,
-                      const Eigen::Vector3d& center, double radius) {
+double RaySphereDepth(const Camera& camera, double u, double v, const Eigen::Vector3d& center,
+                      double radius) {
   // Direction with z_c = 1, so the ray parameter is the depth.
   const Eigen::Vector3d d_c = camera.K.inverse() * Eigen::Vector3d(u, v, 1);
   const Eigen::Vector3d d = camera.R_w2c.transpose() * (d_c / d_c.z());
@@ -99,18 +95,15 @@ double RaySphereDepth(const Camera& camera, double u, double v,
 
 int SrgbByte(double linear) {
   const double c = std::min(1.0, std::max(0.0, linear));
-  const double s =
-      c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055;
+  const double s = c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055;
   return static_cast<int>(std::lround(255 * s));
 }
 
-void WriteRgbImage(const std::string& path, int width, int height,
-                   const uint8_t* rgb) {
+void WriteRgbImage(const std::string& path, int width, int height, const uint8_t* rgb) {
   auto out = OIIO::ImageOutput::create(path);
   if (!out) throw std::runtime_error("cannot create " + path);
   OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
-  if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgb) ||
-      !out->close())
+  if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgb) || !out->close())
     throw std::runtime_error("cannot write " + path);
 }
 

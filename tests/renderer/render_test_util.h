@@ -24,20 +24,19 @@ TriangleMesh MakeBox(const Eigen::Vector3d& h);
 TriangleMesh MakePlane(double s);
 
 // OpenCV camera at eye looking at target (image v down along -up).
-Camera LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
-              const Eigen::Vector3d& up, double f, double cx, double cy);
+Camera LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Vector3d& up,
+              double f, double cx, double cy);
 
 Ellipsoid Sphere(const Eigen::Vector3d& center, double radius);
 
 // Nearest z_c of the ray through pixel (u, v) with the sphere, or -1.
-double RaySphereDepth(const Camera& camera, double u, double v,
-                      const Eigen::Vector3d& center, double radius);
+double RaySphereDepth(const Camera& camera, double u, double v, const Eigen::Vector3d& center,
+                      double radius);
 
 // sRGB encoding of a linear value in [0, 1] to 8 bits (IEC 61966-2-1).
 int SrgbByte(double linear);
 
 // Writes an 8-bit RGB image (row 0 on top) for texture and background tests.
-void WriteRgbImage(const std::string& path, int width, int height,
-                   const uint8_t* rgb);
+void WriteRgbImage(const std::string& path, int width, int height, const uint8_t* rgb);
 
 }  // namespace occ::test

@@ -18,11 +18,10 @@ std::array<int, 3> Pixel(const Frame& f, int u, int v) {
   return {f.rgb[p], f.rgb[p + 1], f.rgb[p + 2]};
 }
 
-void ExpectRgbNear(const std::array<int, 3>& got, const Eigen::Vector3d& linear,
-                   int tol, const std::string& where) {
+void ExpectRgbNear(const std::array<int, 3>& got, const Eigen::Vector3d& linear, int tol,
+                   const std::string& where) {
   for (int k = 0; k < 3; ++k)
-    EXPECT_NEAR(got[k], test::SrgbByte(linear[k]), tol)
-        << where << " channel " << k;
+    EXPECT_NEAR(got[k], test::SrgbByte(linear[k]), tol) << where << " channel " << k;
 }
 
 ViewSpec Oblique(int w, int h) {
@@ -30,8 +29,7 @@ ViewSpec Oblique(int w, int h) {
   v.width = w;
   v.height = h;
   v.want_amodal = false;
-  v.camera =
-      test::LookAt({0, -300, 400}, {0, 0, 0}, {0, 0, 1}, 300, w / 2.0, h / 2.0);
+  v.camera = test::LookAt({0, -300, 400}, {0, 0, 0}, {0, 0, 1}, 300, w / 2.0, h / 2.0);
   return v;
 }
 
@@ -44,20 +42,16 @@ TEST(Shading, LambertPlaneEqualsAmbientPlusDiffuse) {
   inst.model = model;
   inst.label = 0;
   r.SetLayout({inst});
-  const Eigen::Vector3d albedo(0.6, 0.4, 0.2), ambient(0.2, 0.25, 0.3),
-      color(0.9, 0.8, 0.7);
-  for (const Eigen::Vector3d& dir :
-       {Eigen::Vector3d(0.3, 0.2, -1), Eigen::Vector3d(0, 0, 1)}) {
+  const Eigen::Vector3d albedo(0.6, 0.4, 0.2), ambient(0.2, 0.25, 0.3), color(0.9, 0.8, 0.7);
+  for (const Eigen::Vector3d& dir : {Eigen::Vector3d(0.3, 0.2, -1), Eigen::Vector3d(0, 0, 1)}) {
     ViewSpec view = Oblique(160, 120);
     view.light.direction_w = dir;
     view.light.ambient = ambient.cast<float>();
     view.light.color = color.cast<float>();
     view.background.color = {0.05f, 0.9f, 0.05f};
     const Frame f = r.Render(view);
-    const double n_dot_l =
-        std::max(0.0, Eigen::Vector3d::UnitZ().dot(-dir.normalized()));
-    const Eigen::Vector3d expected =
-        albedo.cwiseProduct(ambient + color * n_dot_l);
+    const double n_dot_l = std::max(0.0, Eigen::Vector3d::UnitZ().dot(-dir.normalized()));
+    const Eigen::Vector3d expected = albedo.cwiseProduct(ambient + color * n_dot_l);
     int plane_px = 0, bg_px = 0;
     for (int v = 0; v < f.height; ++v) {
       for (int u = 0; u < f.width; ++u) {
@@ -142,14 +136,12 @@ TEST(Shading, ShadowRaysDarkenWhatTheLightCannotSee) {
                 Eigen::Vector3d::Constant(0.5), 1, "lit");
   view.light.cast_shadows = false;
   const Frame g = r.Render(view);
-  ExpectRgbNear(Pixel(g, 80, 60), Eigen::Vector3d::Constant(0.5), 1,
-                "no shadows");
+  ExpectRgbNear(Pixel(g, 80, 60), Eigen::Vector3d::Constant(0.5), 1, "no shadows");
 }
 
 TEST(Shading, TextureIsSampledAtTheInterpolatedUv) {
   // 2 x 2 texture, row 0 on top: red, green / blue, white.
-  const uint8_t texels[12] = {200, 30, 30,  30,  200, 30,
-                              30,  30, 200, 220, 220, 220};
+  const uint8_t texels[12] = {200, 30, 30, 30, 200, 30, 30, 30, 200, 220, 220, 220};
   const test::TempFolder tmp("occ_render_test");
   const std::string path = (tmp.path() / "texture.png").string();
   test::WriteRgbImage(path, 2, 2, texels);
@@ -202,10 +194,8 @@ TEST(Background, PatternIsAPureFunctionOfTheSeed) {
     lo[p % 3] = std::min<int>(lo[p % 3], a.rgb[p]);
     hi[p % 3] = std::max<int>(hi[p % 3], a.rgb[p]);
   }
-  const std::array<int, 3> c1{test::SrgbByte(0.8), test::SrgbByte(0.2),
-                              test::SrgbByte(0.1)};
-  const std::array<int, 3> c2{test::SrgbByte(0.1), test::SrgbByte(0.3),
-                              test::SrgbByte(0.9)};
+  const std::array<int, 3> c1{test::SrgbByte(0.8), test::SrgbByte(0.2), test::SrgbByte(0.1)};
+  const std::array<int, 3> c2{test::SrgbByte(0.1), test::SrgbByte(0.3), test::SrgbByte(0.9)};
   for (int k = 0; k < 3; ++k) {
     EXPECT_GE(lo[k], std::min(c1[k], c2[k]) - 1);
     EXPECT_LE(hi[k], std::max(c1[k], c2[k]) + 1);

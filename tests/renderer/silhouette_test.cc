@@ -33,10 +33,8 @@ struct SphereScene {
     view.height = 240;
     // 29 degrees off the axis, so that the sphere's image is a proper
     // ellipse (around u = 260, v = 170).
-    view.camera =
-        test::LookAt({0, -400, 0}, {0, 0, 0}, {0, 0, 1}, 200, 160, 120);
-    const Projection p =
-        ProjectEllipsoid(test::Sphere(center, kRadius), view.camera);
+    view.camera = test::LookAt({0, -400, 0}, {0, 0, 0}, {0, 0, 1}, 200, 160, 120);
+    const Projection p = ProjectEllipsoid(test::Sphere(center, kRadius), view.camera);
     EXPECT_EQ(p.status, ProjectionStatus::kEllipse);
     ellipse = *p.ellipse;
   }
@@ -90,8 +88,7 @@ TEST(Silhouette, MatchesProjectedEllipseWithinOnePixel) {
     }
   }
   EXPECT_EQ(count, m.px_count_all);
-  EXPECT_NEAR(static_cast<double>(m.px_count_all), s.ellipse.area(),
-              2 * kPi * s.ellipse.a);
+  EXPECT_NEAR(static_cast<double>(m.px_count_all), s.ellipse.area(), 2 * kPi * s.ellipse.a);
 }
 
 TEST(Depth, EqualsAnalyticRaySphereZ) {
@@ -109,16 +106,14 @@ TEST(Depth, EqualsAnalyticRaySphereZ) {
         continue;
       }
       if (value > -0.2) continue;  // grazing rays near the silhouette
-      const double z =
-          test::RaySphereDepth(s.view.camera, u, v, s.center, kRadius);
+      const double z = test::RaySphereDepth(s.view.camera, u, v, s.center, kRadius);
       ASSERT_GT(z, 0);
       // The inscribed mesh lies within 0.01 mm inside the sphere, so the
       // ray meets it at most 0.01 / cos(incidence) behind the sphere.
       EXPECT_GE(depth - z, -0.002) << u << "," << v;
       EXPECT_LE(depth - z, 0.03) << u << "," << v;
       // z along the optical axis, not the ray length.
-      const double length =
-          z * Eigen::Vector3d((u - 160.0) / 200, (v - 120.0) / 200, 1).norm();
+      const double length = z * Eigen::Vector3d((u - 160.0) / 200, (v - 120.0) / 200, 1).norm();
       max_gap = std::max(max_gap, length - depth);
       ++checked;
     }

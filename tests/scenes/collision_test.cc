@@ -6,9 +6,9 @@
 #include <Eigen/Dense>
 #include <cmath>
 
-#include "util/random.h"
 #include "scenes/layout.h"
 #include "tests/scenes/separation.h"
+#include "util/random.h"
 
 namespace occ {
 namespace {
@@ -19,10 +19,8 @@ TEST(Collision, EllipsoidOverlapAgreesWithTheAlgebraicCondition) {
   for (int trial = 0; trial < 3000; ++trial) {
     Ellipsoid e[2];
     for (Ellipsoid& x : e) {
-      x.center = Eigen::Vector3d(rng.Uniform(-3, 3), rng.Uniform(-3, 3),
-                                 rng.Uniform(-3, 3));
-      x.axes = Eigen::Vector3d(rng.Uniform(0.1, 3), rng.Uniform(0.1, 3),
-                               rng.Uniform(0.1, 3));
+      x.center = Eigen::Vector3d(rng.Uniform(-3, 3), rng.Uniform(-3, 3), rng.Uniform(-3, 3));
+      x.axes = Eigen::Vector3d(rng.Uniform(0.1, 3), rng.Uniform(0.1, 3), rng.Uniform(0.1, 3));
       x.R = RandomRotation(&rng);
       x = Canonical(x);
     }
@@ -55,15 +53,13 @@ TEST(Collision, TriangleEllipsoidAgreesWithDenseSampling) {
     e.R = RandomRotation(&rng);
     Eigen::Vector3d p[3];
     for (Eigen::Vector3d& x : p)
-      x = Eigen::Vector3d(rng.Uniform(-3, 3), rng.Uniform(-3, 3),
-                          rng.Uniform(-3, 3));
+      x = Eigen::Vector3d(rng.Uniform(-3, 3), rng.Uniform(-3, 3), rng.Uniform(-3, 3));
     double inside = INFINITY;
     const int n = 200;
     for (int a = 0; a <= n; ++a)
       for (int b = 0; a + b <= n; ++b)
         inside = std::min(
-            inside, NormalisedRadiusSquared(
-                        e, (a * p[0] + b * p[1] + (n - a - b) * p[2]) / n));
+            inside, NormalisedRadiusSquared(e, (a * p[0] + b * p[1] + (n - a - b) * p[2]) / n));
     if (std::abs(inside - 1) < 0.05) continue;  // sampling too coarse to tell
     EXPECT_EQ(TriangleMeetsEllipsoid(e, p[0], p[1], p[2]), inside < 1) << trial;
   }

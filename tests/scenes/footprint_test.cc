@@ -103,7 +103,8 @@ TEST(Footprint, ManyComponentsAreBoundedAndCovered) {
   EXPECT_LT(s, 10.0);  // the plain merge: hours
   ASSERT_GE(pieces.size(), 1u);
   EXPECT_LE(pieces.size(), 6u);
-  for (const Eigen::Vector3d& v : m.positions) ASSERT_TRUE(Covered(pieces, v.head<2>())) << v.transpose();
+  for (const Eigen::Vector3d& v : m.positions)
+    ASSERT_TRUE(Covered(pieces, v.head<2>())) << v.transpose();
 }
 
 TEST(Footprint, WusonPlyIsBounded) {
@@ -112,7 +113,8 @@ TEST(Footprint, WusonPlyIsBounded) {
   for (const TriangleMesh& p : model.parts) {
     const int b = static_cast<int>(all.positions.size());
     all.positions.insert(all.positions.end(), p.positions.begin(), p.positions.end());
-    for (const Eigen::Vector3i& t : p.triangles) all.triangles.push_back(t + Eigen::Vector3i::Constant(b));
+    for (const Eigen::Vector3i& t : p.triangles)
+      all.triangles.push_back(t + Eigen::Vector3i::Constant(b));
   }
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<Polygon> pieces = FootprintPieces(all, 6);

@@ -10,16 +10,15 @@
 #include <Eigen/Dense>
 #include <cmath>
 
-#include "util/error.h"
 #include "scenes/collision.h"
 #include "scenes/model_library.h"
 #include "tests/scenes/separation.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
 
-std::vector<Eigen::Vector3d> WorldVertices(const Layout& l,
-                                           const PlacedObject& o) {
+std::vector<Eigen::Vector3d> WorldVertices(const Layout& l, const PlacedObject& o) {
   std::vector<Eigen::Vector3d> out;
   for (const Eigen::Vector3d& v : l.models[o.model]->mesh.positions)
     out.push_back(o.R_m2w * v + o.t_m2w);
@@ -28,8 +27,7 @@ std::vector<Eigen::Vector3d> WorldVertices(const Layout& l,
 
 // Largest gap between the x, y projections of two vertex sets over 7200
 // directions (a lower bound on their distance when positive).
-double BestLineGap(const std::vector<Eigen::Vector3d>& p,
-                   const std::vector<Eigen::Vector3d>& q) {
+double BestLineGap(const std::vector<Eigen::Vector3d>& p, const std::vector<Eigen::Vector3d>& q) {
   double best = -INFINITY;
   for (int k = 0; k < 7200; ++k) {
     const double a = 2 * 3.14159265358979 * k / 7200;
@@ -44,8 +42,7 @@ double BestLineGap(const std::vector<Eigen::Vector3d>& p,
 
 // The vertices of each connected component of the object's triangles (a
 // component lies in the convex hull of its vertices).
-std::vector<std::vector<Eigen::Vector3d>> Components(const Layout& l,
-                                                     const PlacedObject& o) {
+std::vector<std::vector<Eigen::Vector3d>> Components(const Layout& l, const PlacedObject& o) {
   const TriangleMesh& m = l.models[o.model]->mesh;
   std::vector<int> label(m.positions.size(), -1);
   std::vector<std::vector<int>> adj(m.positions.size());
@@ -76,8 +73,8 @@ std::vector<std::vector<Eigen::Vector3d>> Components(const Layout& l,
 
 // The smallest separating-line gap over the pairs of components of two
 // objects that could be within `near` of each other (bounding circles).
-double SmallestComponentGap(const Layout& l, const PlacedObject& a,
-                            const PlacedObject& b, double near) {
+double SmallestComponentGap(const Layout& l, const PlacedObject& a, const PlacedObject& b,
+                            double near) {
   double worst = INFINITY;
   for (const auto& ca : Components(l, a)) {
     for (const auto& cb : Components(l, b)) {
@@ -100,8 +97,7 @@ class Layouts : public ::testing::Test {
     static ModelLibrary lib;
     return lib;
   }
-  static const LibraryModel* Get(const char* name, double size,
-                                 uint64_t v = 0) {
+  static const LibraryModel* Get(const char* name, double size, uint64_t v = 0) {
     return Lib().Get({name, size, v, ""}).get();
   }
 };
@@ -118,8 +114,7 @@ void ExpectBitwiseEqual(const Layout& a, const Layout& b) {
 TEST_F(Layouts, TableOfNineteenCupsIsTightRestsOnZeroAndNeverOverlaps) {
   std::vector<LayoutItem> items;
   items.push_back({Get("cup", 95, 1), 1, Role::kTarget});
-  for (uint64_t v = 2; v <= 7; ++v)
-    items.push_back({Get("cup", 95, v), 3, Role::kDistractor});
+  for (uint64_t v = 2; v <= 7; ++v) items.push_back({Get("cup", 95, v), 3, Role::kDistractor});
   LayoutParams p;
   p.kind = LayoutKind::kTable;
   p.table.radius_mm = 300;
@@ -156,10 +151,9 @@ TEST_F(Layouts, TableOfNineteenCupsIsTightRestsOnZeroAndNeverOverlaps) {
 }
 
 TEST_F(Layouts, UniformTableAndDucksAmongDistractors) {
-  const std::vector<LayoutItem> items = {
-      {Get("duck", 90), 1, Role::kTarget},
-      {Get("teapot", 120), 2, Role::kDistractor},
-      {Get("wuson", 100), 2, Role::kDistractor}};
+  const std::vector<LayoutItem> items = {{Get("duck", 90), 1, Role::kTarget},
+                                         {Get("teapot", 120), 2, Role::kDistractor},
+                                         {Get("wuson", 100), 2, Role::kDistractor}};
   LayoutParams p;
   p.table.compact = false;
   p.table.radius_mm = 260;
@@ -172,9 +166,8 @@ TEST_F(Layouts, UniformTableAndDucksAmongDistractors) {
 }
 
 TEST_F(Layouts, PileStacksWithoutOverlapAboveThePlane) {
-  const std::vector<LayoutItem> items = {
-      {Get("duck", 60), 4, Role::kTarget},
-      {Get("fruit", 50, 3), 6, Role::kDistractor}};
+  const std::vector<LayoutItem> items = {{Get("duck", 60), 4, Role::kTarget},
+                                         {Get("fruit", 50, 3), 6, Role::kDistractor}};
   LayoutParams p;
   p.kind = LayoutKind::kPile;
   p.pile.radius_mm = 40;
@@ -197,15 +190,13 @@ TEST_F(Layouts, PileStacksWithoutOverlapAboveThePlane) {
   EXPECT_GT(top, 30);  // a pile, not a single layer
   for (size_t i = 0; i < l.objects.size(); ++i)
     for (size_t j = i + 1; j < l.objects.size(); ++j)
-      EXPECT_TRUE(
-          AlgebraicallySeparated(l.objects[i].mvee_w, l.objects[j].mvee_w))
+      EXPECT_TRUE(AlgebraicallySeparated(l.objects[i].mvee_w, l.objects[j].mvee_w))
           << i << " " << j;
 }
 
 TEST_F(Layouts, CanopyFruitApartAndLeavesOutsideFruitMvees) {
-  const std::vector<LayoutItem> items = {
-      {Get("fruit", 70, 1), 3, Role::kTarget},
-      {Get("fruit", 65, 2), 5, Role::kDistractor}};
+  const std::vector<LayoutItem> items = {{Get("fruit", 70, 1), 3, Role::kTarget},
+                                         {Get("fruit", 65, 2), 5, Role::kDistractor}};
   LayoutParams p;
   p.kind = LayoutKind::kCanopy;
   p.canopy.half_extent_mm = Eigen::Vector3d(90, 90, 70);
@@ -220,8 +211,7 @@ TEST_F(Layouts, CanopyFruitApartAndLeavesOutsideFruitMvees) {
   for (size_t i = 0; i < 8; ++i) {
     const PlacedObject& o = l.objects[i];
     EXPECT_TRUE(o.annotated);
-    EXPECT_LE((o.mvee_w.center - p.canopy.center).cwiseAbs().maxCoeff(),
-              90 + 1e-9);
+    EXPECT_LE((o.mvee_w.center - p.canopy.center).cwiseAbs().maxCoeff(), 90 + 1e-9);
     fruit.push_back(o.mvee_w);
   }
   for (size_t i = 0; i < fruit.size(); ++i)
@@ -236,10 +226,8 @@ TEST_F(Layouts, CanopyFruitApartAndLeavesOutsideFruitMvees) {
     for (const Eigen::Vector3i& t : l.models[o.model]->mesh.triangles) {
       for (int a = 0; a <= 6; ++a) {
         for (int b = 0; a + b <= 6; ++b) {
-          const Eigen::Vector3d x =
-              (a * w[t[0]] + b * w[t[1]] + (6 - a - b) * w[t[2]]) / 6;
-          for (const Ellipsoid& f : fruit)
-            ASSERT_GT(NormalisedRadiusSquared(f, x), 1);
+          const Eigen::Vector3d x = (a * w[t[0]] + b * w[t[1]] + (6 - a - b) * w[t[2]]) / 6;
+          for (const Ellipsoid& f : fruit) ASSERT_GT(NormalisedRadiusSquared(f, x), 1);
         }
       }
     }
@@ -251,17 +239,14 @@ TEST_F(Layouts, CanopyFruitApartAndLeavesOutsideFruitMvees) {
   Rng rng2(DeriveSeed(5, 1, 1, Purpose::kOccluders));
   RedrawOccluders(p, &rng2, &again);
   ASSERT_EQ(again.objects.size(), l.objects.size());
-  for (size_t i = 0; i < 8; ++i)
-    EXPECT_EQ(again.objects[i].t_m2w, l.objects[i].t_m2w);
+  for (size_t i = 0; i < 8; ++i) EXPECT_EQ(again.objects[i].t_m2w, l.objects[i].t_m2w);
   EXPECT_NE(again.objects[8].t_m2w, l.objects[8].t_m2w);
 }
 
 TEST_F(Layouts, SameSeedSameLayoutOtherSeedOther) {
-  const std::vector<LayoutItem> items = {
-      {Get("duck", 60), 3, Role::kTarget},
-      {Get("cup", 80), 3, Role::kDistractor}};
-  for (LayoutKind kind :
-       {LayoutKind::kTable, LayoutKind::kPile, LayoutKind::kCanopy}) {
+  const std::vector<LayoutItem> items = {{Get("duck", 60), 3, Role::kTarget},
+                                         {Get("cup", 80), 3, Role::kDistractor}};
+  for (LayoutKind kind : {LayoutKind::kTable, LayoutKind::kPile, LayoutKind::kCanopy}) {
     LayoutParams p;
     p.kind = kind;
     p.canopy.leaves = 5;
@@ -278,8 +263,7 @@ TEST_F(Layouts, ClusterCentreOfOneObjectIsItsMveeCentre) {
   LayoutParams p;
   p.kind = LayoutKind::kPile;
   Rng rng(8);
-  const Layout l =
-      MakeLayout({{Get("teapot", 100), 1, Role::kTarget}}, p, &rng);
+  const Layout l = MakeLayout({{Get("teapot", 100), 1, Role::kTarget}}, p, &rng);
   ASSERT_EQ(AnnotatedMvees(l).size(), 1u);
   EXPECT_TRUE(ClusterCentre(l).isApprox(l.objects[0].mvee_w.center, 1e-12));
   // The world MVEE is the model's moved by the pose.
@@ -287,14 +271,12 @@ TEST_F(Layouts, ClusterCentreOfOneObjectIsItsMveeCentre) {
   for (const Eigen::Vector3d& v : m.mesh.positions)
     EXPECT_NEAR(
         NormalisedRadiusSquared(m.mvee, v),
-        NormalisedRadiusSquared(l.objects[0].mvee_w,
-                                l.objects[0].R_m2w * v + l.objects[0].t_m2w),
+        NormalisedRadiusSquared(l.objects[0].mvee_w, l.objects[0].R_m2w * v + l.objects[0].t_m2w),
         1e-9);
 }
 
 TEST_F(Layouts, ImpossibleLayoutsNameTheParameter) {
-  auto field_of = [](const std::vector<LayoutItem>& items,
-                     const LayoutParams& p) {
+  auto field_of = [](const std::vector<LayoutItem>& items, const LayoutParams& p) {
     Rng rng(1);
     try {
       MakeLayout(items, p, &rng);
@@ -308,11 +290,9 @@ TEST_F(Layouts, ImpossibleLayoutsNameTheParameter) {
   table.table.radius_mm = 120;
   table.max_attempts = 20;
   table.max_restarts = 1;
-  EXPECT_EQ(field_of({{Get("cup", 90), 12, Role::kTarget}}, table),
-            "layout.radius_mm");
+  EXPECT_EQ(field_of({{Get("cup", 90), 12, Role::kTarget}}, table), "layout.radius_mm");
   table.table.compact = false;
-  EXPECT_EQ(field_of({{Get("cup", 90), 12, Role::kTarget}}, table),
-            "layout.radius_mm");
+  EXPECT_EQ(field_of({{Get("cup", 90), 12, Role::kTarget}}, table), "layout.radius_mm");
   LayoutParams canopy;
   canopy.kind = LayoutKind::kCanopy;
   canopy.canopy.half_extent_mm = Eigen::Vector3d(10, 10, 10);
@@ -325,15 +305,12 @@ TEST_F(Layouts, ImpossibleLayoutsNameTheParameter) {
   canopy.canopy.leaves = 400;
   canopy.canopy.leaf = Get("leaf", 60);
   canopy.canopy.leaf_margin_mm = 0;
-  EXPECT_EQ(field_of({{Get("fruit", 40), 1, Role::kTarget}}, canopy),
-            "scenes[0].layout.leaves");
+  EXPECT_EQ(field_of({{Get("fruit", 40), 1, Role::kTarget}}, canopy), "scenes[0].layout.leaves");
   canopy.canopy.leaf = nullptr;
-  EXPECT_EQ(field_of({{Get("fruit", 40), 1, Role::kTarget}}, canopy),
-            "scenes[0].layout.leaf");
+  EXPECT_EQ(field_of({{Get("fruit", 40), 1, Role::kTarget}}, canopy), "scenes[0].layout.leaf");
   LayoutParams bad;
   bad.table.radius_mm = -3;
-  EXPECT_EQ(field_of({{Get("cup", 90), 1, Role::kTarget}}, bad),
-            "layout.radius_mm");
+  EXPECT_EQ(field_of({{Get("cup", 90), 1, Role::kTarget}}, bad), "layout.radius_mm");
   EXPECT_EQ(field_of({{Get("cup", 90), -1, Role::kTarget}}, LayoutParams{}),
             "layout.objects[0].count");
   EXPECT_EQ(field_of({{Get("cup", 90), 1, Role::kOccluder}}, LayoutParams{}),

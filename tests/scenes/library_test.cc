@@ -9,19 +9,17 @@
 #include <thread>
 #include <utility>
 
-#include "util/error.h"
 #include "scenes/bundled_models.h"
 #include "scenes/leaf.h"
 #include "scenes/model_library.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
 
-const char* const kNames[] = {"duck",  "spider", "teapot", "wuson",
-                              "fruit", "cup",    "leaf"};
+const char* const kNames[] = {"duck", "spider", "teapot", "wuson", "fruit", "cup", "leaf"};
 
-std::pair<Eigen::Vector3d, Eigen::Vector3d> Bounds(
-    const std::vector<Eigen::Vector3d>& v) {
+std::pair<Eigen::Vector3d, Eigen::Vector3d> Bounds(const std::vector<Eigen::Vector3d>& v) {
   Eigen::Vector3d lo = v[0], hi = v[0];
   for (const Eigen::Vector3d& p : v) {
     lo = lo.cwiseMin(p);
@@ -74,14 +72,12 @@ TEST(Library, DiameterIsTheLargestVertexDistance) {
     const std::vector<Eigen::Vector3d>& v = m->mesh.positions;
     double d2 = 0;
     for (size_t i = 0; i < v.size(); ++i)
-      for (size_t j = i + 1; j < v.size(); ++j)
-        d2 = std::max(d2, (v[i] - v[j]).squaredNorm());
+      for (size_t j = i + 1; j < v.size(); ++j) d2 = std::max(d2, (v[i] - v[j]).squaredNorm());
     EXPECT_NEAR(m->diameter, std::sqrt(d2), 1e-9);
   }
 }
 
-bool InConvexPolygon(const std::vector<Eigen::Vector2d>& f,
-                     const Eigen::Vector2d& v) {
+bool InConvexPolygon(const std::vector<Eigen::Vector2d>& f, const Eigen::Vector2d& v) {
   for (size_t i = 0; i < f.size(); ++i) {
     const Eigen::Vector2d e = f[(i + 1) % f.size()] - f[i];
     const Eigen::Vector2d q = v - f[i];
@@ -120,10 +116,8 @@ TEST(Library, YUpFilesStandOnTheirFileYAxis) {
   const double s = 100 / (hi - lo).maxCoeff();
   for (size_t i = 0; i < rv.size(); i += 7) {
     EXPECT_NEAR(m->mesh.positions[i].z(), s * (rv[i].y() - lo.y()), 1e-9);
-    EXPECT_NEAR(m->mesh.positions[i].x(),
-                s * (rv[i].x() - 0.5 * (lo.x() + hi.x())), 1e-9);
-    EXPECT_NEAR(m->mesh.positions[i].y(),
-                -s * (rv[i].z() - 0.5 * (lo.z() + hi.z())), 1e-9);
+    EXPECT_NEAR(m->mesh.positions[i].x(), s * (rv[i].x() - 0.5 * (lo.x() + hi.x())), 1e-9);
+    EXPECT_NEAR(m->mesh.positions[i].y(), -s * (rv[i].z() - 0.5 * (lo.z() + hi.z())), 1e-9);
   }
 }
 
@@ -157,9 +151,7 @@ TEST(Library, ConcurrentGetsAgree) {
   std::vector<std::shared_ptr<const LibraryModel>> got(6);
   std::vector<std::thread> threads;
   for (int i = 0; i < 6; ++i)
-    threads.emplace_back([&, i] {
-      got[i] = lib.Get({i % 2 ? "cup" : "wuson", 70, 0, ""});
-    });
+    threads.emplace_back([&, i] { got[i] = lib.Get({i % 2 ? "cup" : "wuson", 70, 0, ""}); });
   for (std::thread& t : threads) t.join();
   for (int i = 2; i < 6; ++i) EXPECT_EQ(got[i], got[i % 2]);
   EXPECT_NE(got[0], got[1]);
@@ -195,8 +187,7 @@ TEST(Library, PartsKeepOneMaterialEach) {
   EXPECT_EQ(m->mesh.colors.size(), m->mesh.positions.size());
   EXPECT_TRUE(m->mesh.texture_path.empty());
   for (const Eigen::Vector3i& t : m->mesh.triangles)
-    EXPECT_TRUE((t.array() >= 0).all() &&
-                (t.array() < int(m->mesh.positions.size())).all());
+    EXPECT_TRUE((t.array() >= 0).all() && (t.array() < int(m->mesh.positions.size())).all());
 }
 
 TEST(Library, LeafIsAThinClosedBlade) {
@@ -207,8 +198,7 @@ TEST(Library, LeafIsAThinClosedBlade) {
   double volume = 0;
   for (const Eigen::Vector3i& t : m.triangles) {
     for (int k = 0; k < 3; ++k) ++edges[{t[k], t[(k + 1) % 3]}];
-    volume +=
-        m.positions[t[0]].dot(m.positions[t[1]].cross(m.positions[t[2]])) / 6;
+    volume += m.positions[t[0]].dot(m.positions[t[1]].cross(m.positions[t[2]])) / 6;
   }
   for (const auto& [e, n] : edges) {
     EXPECT_EQ(n, 1);

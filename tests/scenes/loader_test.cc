@@ -1,20 +1,19 @@
 // Loading meshes with assimp, and the procedural models.
 #include <gtest/gtest.h>
 
-#include <cstdint>
-#include <cstring>
-
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
-#include "util/error.h"
 #include "scenes/bundled_models.h"
 #include "scenes/mesh_loader.h"
 #include "scenes/mesh_precheck.h"
 #include "scenes/procedural.h"
+#include "util/error.h"
 
 namespace occ {
 namespace {
@@ -79,10 +78,9 @@ TEST(Loader, ObjWithHandWrittenTransformFreeGeometry) {
 
 TEST(Loader, BadFilesAreBadInputNamingTheFile) {
   for (const std::string rel :
-       {"glTF2/IndexOutOfRange/IndexOutOfRange.gltf",
-        "glTF2/MissingBin/BoxTextured.gltf",
-        "glTF2/SchemaFailures/sceneWrongType.gltf", "invalid/empty.obj",
-        "invalid/malformed.obj", "does/not/exist.obj"}) {
+       {"glTF2/IndexOutOfRange/IndexOutOfRange.gltf", "glTF2/MissingBin/BoxTextured.gltf",
+        "glTF2/SchemaFailures/sceneWrongType.gltf", "invalid/empty.obj", "invalid/malformed.obj",
+        "does/not/exist.obj"}) {
     SCOPED_TRACE(rel);
     const std::string path = kModels + "/" + rel;
     try {
@@ -111,8 +109,10 @@ TEST(Loader, PlyHeaderWithoutEndHeaderIsRefusedUnread) {
     }
     for (int load = 0; load < 2; ++load) {
       try {
-        if (load) LoadModel(path);
-        else CheckMeshHeader(path);
+        if (load)
+          LoadModel(path);
+        else
+          CheckMeshHeader(path);
         ADD_FAILURE() << "accepted";
       } catch (const Error& e) {
         EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
@@ -137,13 +137,11 @@ TEST(Loader, PlyHeaderWithoutEndHeaderIsRefusedUnread) {
 // header with a mangled element line, then OFF text): assimp failed its own
 // assertion in its triangulation step and aborted the process. Bad input.
 TEST(Loader, FileFailingAnAssimpAssertionIsBadInput) {
-  const std::filesystem::path corpus =
-      std::filesystem::path(__FILE__).parent_path() /
-      "../../fuzz/corpus/fuzz_mesh/ply_assimp_assert.bin";
+  const std::filesystem::path corpus = std::filesystem::path(__FILE__).parent_path() /
+                                       "../../fuzz/corpus/fuzz_mesh/ply_assimp_assert.bin";
   std::ifstream in(corpus, std::ios::binary);
   ASSERT_TRUE(in) << corpus;
-  std::string bytes((std::istreambuf_iterator<char>(in)),
-                    std::istreambuf_iterator<char>());
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   ASSERT_GT(bytes.size(), 1u);
   const std::string path = ::testing::TempDir() + "/occ_assimp_assert.ply";
   {
@@ -174,14 +172,14 @@ TEST(Loader, PlyBodyThatDoesNotMatchItsHeaderIsRefusedUnread) {
   struct Case {
     std::string body, field, says;
   };
-  for (const Case& c : {
-           Case{"0 0 0\n1 0 0\n0 1\n3 0 1 2\n", "vertex 2", "expected a number"},
-           Case{"0 0 0\n1 0 0 7\n0 1 0\n3 0 1 2\n", "vertex 1", "4 values where the header makes 3"},
-           Case{"0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n", "face 0", "vertex index 9 outside the 3"},
-           Case{"0 0 0\n1 0 0\n0 1 0\n3 0 1\n", "face 0", "expected 3 numbers"},
-           Case{"0 0 0\n1 0 0\n0 1 0\n", "face 0", "the file ends before"},
-           Case{"0 0 0\n1 0 0\n0 1 0\n99999999 0 1 2\n", "face 0", "list length"},
-           Case{"0 0 0\n1.5.2 0 0\n0 1 0\n3 0 1 2\n", "vertex 1", "expected a number"}}) {
+  for (const Case& c :
+       {Case{"0 0 0\n1 0 0\n0 1\n3 0 1 2\n", "vertex 2", "expected a number"},
+        Case{"0 0 0\n1 0 0 7\n0 1 0\n3 0 1 2\n", "vertex 1", "4 values where the header makes 3"},
+        Case{"0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n", "face 0", "vertex index 9 outside the 3"},
+        Case{"0 0 0\n1 0 0\n0 1 0\n3 0 1\n", "face 0", "expected 3 numbers"},
+        Case{"0 0 0\n1 0 0\n0 1 0\n", "face 0", "the file ends before"},
+        Case{"0 0 0\n1 0 0\n0 1 0\n99999999 0 1 2\n", "face 0", "list length"},
+        Case{"0 0 0\n1.5.2 0 0\n0 1 0\n3 0 1 2\n", "vertex 1", "expected a number"}}) {
     SCOPED_TRACE(c.body);
     const std::string path = ::testing::TempDir() + "/occ_ply_body.ply";
     {
@@ -237,7 +235,8 @@ TEST(Loader, PlyBodyThatDoesNotMatchItsHeaderIsRefusedUnread) {
 // a headerless OFF whose counts fit its size still loads.
 TEST(Loader, OffWithoutMagicDeclaringTooManyFacesIsRefusedUnread) {
   const std::string path = ::testing::TempDir() + "/occ_no_magic.off";
-  for (const std::string text : {"04\n0294096729555", "4 294096729555 0\n", "OFF 4 294096729555 0\n"}) {
+  for (const std::string text :
+       {"04\n0294096729555", "4 294096729555 0\n", "OFF 4 294096729555 0\n"}) {
     SCOPED_TRACE(text);
     {
       std::ofstream f(path, std::ios::binary | std::ios::trunc);
@@ -245,8 +244,10 @@ TEST(Loader, OffWithoutMagicDeclaringTooManyFacesIsRefusedUnread) {
     }
     for (int load = 0; load < 2; ++load) {
       try {
-        if (load) LoadModel(path);
-        else CheckMeshHeader(path);
+        if (load)
+          LoadModel(path);
+        else
+          CheckMeshHeader(path);
         ADD_FAILURE() << "accepted";
       } catch (const Error& e) {
         EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
@@ -314,9 +315,7 @@ TEST(Procedural, FruitAndCupAreClosedAndSized) {
   EXPECT_EQ(fruit.parts[0].normals.size(), fruit.parts[0].positions.size());
 }
 
-TEST(Bundled, UnknownNameIsBadInput) {
-  EXPECT_THROW(LoadBundledModel("elephant", kModels), Error);
-}
+TEST(Bundled, UnknownNameIsBadInput) { EXPECT_THROW(LoadBundledModel("elephant", kModels), Error); }
 
 }  // namespace
 }  // namespace occ

@@ -22,8 +22,7 @@ inline double Eval(const std::vector<double>& c,
 
 // Real roots of the polynomial in (lo, hi) where it changes sign: the
 // derivative's roots split the interval into monotone pieces, each bisected.
-inline std::vector<double> SignChangeRoots(const std::vector<double>& c,
-                                           double lo, double hi) {
+inline std::vector<double> SignChangeRoots(const std::vector<double>& c, double lo, double hi) {
   if (c.size() < 2) return {};
   std::vector<double> d;
   for (size_t k = 1; k < c.size(); ++k) d.push_back(k * c[k]);
@@ -50,8 +49,7 @@ inline std::vector<double> SignChangeRoots(const std::vector<double>& c,
 // characteristic polynomial comes from Faddeev-LeVerrier, its positive roots
 // from sign changes (a double root, a tangency, counts as none).
 inline bool AlgebraicallySeparated(const Ellipsoid& a, const Ellipsoid& b) {
-  const Eigen::Matrix4d A = QuadricFromEllipsoid(a),
-                        B = QuadricFromEllipsoid(b);
+  const Eigen::Matrix4d A = QuadricFromEllipsoid(a), B = QuadricFromEllipsoid(b);
   const Eigen::Matrix4d M = -A.fullPivLu().solve(B);
   std::vector<double> c(5);
   c[4] = 1;

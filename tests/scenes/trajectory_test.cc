@@ -37,9 +37,8 @@ TEST(Trajectory, FovIntrinsicsPutTheEdgeRayOnTheImageEdge) {
 TEST(Trajectory, LookAtPutsTheTargetOnThePrincipalPointUpright) {
   const Eigen::Matrix3d K = Intrinsics(500, 510, 320.5, 240.25);
   const Eigen::Vector3d target(10, -20, 30);
-  for (const Eigen::Vector3d& eye :
-       {Eigen::Vector3d(400, 100, 300), Eigen::Vector3d(-50, 0, -80),
-        Eigen::Vector3d(10, -20, 500), Eigen::Vector3d(0, 300, 30)}) {
+  for (const Eigen::Vector3d& eye : {Eigen::Vector3d(400, 100, 300), Eigen::Vector3d(-50, 0, -80),
+                                     Eigen::Vector3d(10, -20, 500), Eigen::Vector3d(0, 300, 30)}) {
     const Camera c = LookAt(eye, target, K);
     ExpectProperRotation(c.R_w2c);
     EXPECT_TRUE(c.Centre().isApprox(eye, 1e-12));
@@ -106,8 +105,7 @@ TEST(Trajectory, HemisphereCoversTheCapOrderedByAzimuth) {
   p.max_elevation_rad = 1.3;
   p.views = 50;
   Rng rng(2);
-  const std::vector<Camera> cams =
-      HemisphereTrajectory(p, IntrinsicsFromFov(200, 200, 1.0), &rng);
+  const std::vector<Camera> cams = HemisphereTrajectory(p, IntrinsicsFromFov(200, 200, 1.0), &rng);
   ASSERT_EQ(cams.size(), 50u);
   double last = -1, lo = 10, hi = -10;
   for (const Camera& c : cams) {
@@ -175,8 +173,7 @@ TEST(Trajectory, JitterIsReproducibleAndBounded) {
   p.jitter.look_at_mm = 3;
   p.jitter.roll_rad = 0.01;
   const Eigen::Matrix3d K = IntrinsicsFromFov(320, 240, 0.9);
-  Rng a(DeriveSeed(4, 0, 0, Purpose::kCamera)),
-      b(DeriveSeed(4, 0, 0, Purpose::kCamera));
+  Rng a(DeriveSeed(4, 0, 0, Purpose::kCamera)), b(DeriveSeed(4, 0, 0, Purpose::kCamera));
   Rng c(DeriveSeed(4, 1, 0, Purpose::kCamera));
   const auto ca = OrbitTrajectory(p, K, &a), cb = OrbitTrajectory(p, K, &b),
              cc = OrbitTrajectory(p, K, &c);
@@ -200,12 +197,10 @@ TEST(Trajectory, CameraInsideAnEllipsoidIsFound) {
   e[1].axes = Eigen::Vector3d(30, 20, 10);
   e[2].center = Eigen::Vector3d(0, 0, 50);
   const Eigen::Matrix3d K = Intrinsics(100, 100, 50, 50);
-  const Camera inside =
-      LookAt(Eigen::Vector3d(25, 0, 50), Eigen::Vector3d::Zero(), K);
+  const Camera inside = LookAt(Eigen::Vector3d(25, 0, 50), Eigen::Vector3d::Zero(), K);
   ASSERT_TRUE(CameraInsideEllipsoid(inside, e).has_value());
   EXPECT_EQ(*CameraInsideEllipsoid(inside, e), 1u);
-  const Camera outside =
-      LookAt(Eigen::Vector3d(25, 0, 61), Eigen::Vector3d::Zero(), K);
+  const Camera outside = LookAt(Eigen::Vector3d(25, 0, 61), Eigen::Vector3d::Zero(), K);
   EXPECT_FALSE(CameraInsideEllipsoid(outside, e).has_value());
 }
 

@@ -83,9 +83,8 @@ TEST(Layering, ModulesIncludeOnlyWhatTheyLink) {
       ++checked;
       if (Allowed().count(to) == 0 && to != "apps" && to != "tests" && to != "fuzz")
         continue;  // a third-party header written with quotes
-      EXPECT_TRUE(allowed.count(to)) << inc.file << ":" << inc.line << " includes "
-                                     << inc.target << ": " << module
-                                     << " does not link " << to;
+      EXPECT_TRUE(allowed.count(to)) << inc.file << ":" << inc.line << " includes " << inc.target
+                                     << ": " << module << " does not link " << to;
     }
   }
   EXPECT_GT(checked, 100u);  // the tree was read
@@ -102,17 +101,16 @@ TEST(Layering, PrivateHeadersStayInTheirModule) {
       ++internal;
       const std::string owner = FirstComponent(inc.target);
       // The module itself, or its own tests (tests/<owner>/).
-      const bool own = FirstComponent(inc.file) == owner ||
-                       inc.file.rfind("tests/" + owner + "/", 0) == 0;
+      const bool own =
+          FirstComponent(inc.file) == owner || inc.file.rfind("tests/" + owner + "/", 0) == 0;
       EXPECT_TRUE(own) << inc.file << ":" << inc.line << " includes " << inc.target
                        << ", private to " << owner << "/";
     }
   }
   EXPECT_GT(internal, 0u);
   // No header named *_internal.h outside an internal/ folder.
-  for (const std::string folder : {"util", "geometry", "scenes", "dataset", "cluster",
-                                   "detector", "estimator", "bench", "renderer",
-                                   "generator", "perf", "apps"}) {
+  for (const std::string folder : {"util", "geometry", "scenes", "dataset", "cluster", "detector",
+                                   "estimator", "bench", "renderer", "generator", "perf", "apps"}) {
     for (const auto& entry : fs::recursive_directory_iterator(root / folder)) {
       const std::string rel = fs::relative(entry.path(), root).string();
       const std::string name = entry.path().filename().string();
