@@ -6,7 +6,6 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <functional>
 #include <map>
 #include <optional>
@@ -35,38 +34,11 @@ namespace fs = std::filesystem;
 namespace {
 
 using verify_internal::Add;
+using verify_internal::BoxText;
+using verify_internal::CheckMembers;
+using verify_internal::Num;
 using verify_internal::Problems;
 using verify_internal::Try;
-
-std::string Num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
-
-std::string BoxText(const Box& b) {
-  return "[" + std::to_string(b[0]) + ", " + std::to_string(b[1]) + ", " + std::to_string(b[2]) +
-         ", " + std::to_string(b[3]) + "]";
-}
-
-std::string Join(const std::set<std::string>& keys) {
-  std::string out;
-  for (const std::string& k : keys) out += (out.empty() ? "" : ", ") + k;
-  return out;
-}
-
-// Members of `obj` that the format does not define (missing ones are the
-// readers' to report).
-void CheckMembers(const Json& obj, const std::set<std::string>& allowed, const fs::path& file,
-                  const std::string& path, Problems& p) {
-  if (!obj.is_object()) return;
-  for (auto it = obj.begin(); it != obj.end(); ++it) {
-    if (!allowed.count(it.key())) {
-      Add(p, file, path.empty() ? it.key() : path + "." + it.key(),
-          "unknown member; expected only " + Join(allowed));
-    }
-  }
-}
 
 // {"IM": {...}} (scene_camera, models_info) or {"IM": [{...}, ...]}.
 void CheckIdMembers(const Json& root, bool lists, const std::set<std::string>& allowed,

@@ -3,7 +3,6 @@
 // (dataset/bop_dataset.h).
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <map>
 #include <set>
 #include <tuple>
@@ -25,27 +24,10 @@ namespace fs = std::filesystem;
 namespace {
 
 using verify_internal::Add;
+using verify_internal::CheckMembers;
+using verify_internal::Num;
 using verify_internal::Problems;
 using verify_internal::Try;
-
-std::string Num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
-// Members of obj outside `allowed` (missing ones are the reader's).
-void CheckMembers(const Json& obj, const std::set<std::string>& allowed, const fs::path& file,
-                  const std::string& path, Problems& p) {
-  if (!obj.is_object()) return;
-  for (auto it = obj.begin(); it != obj.end(); ++it) {
-    if (allowed.count(it.key())) continue;
-    std::string list;
-    for (const std::string& k : allowed) list += (list.empty() ? "" : ", ") + k;
-    Add(p, file, path.empty() ? it.key() : path + "." + it.key(),
-        "unknown member; expected only " + list);
-  }
-}
 
 bool Same(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(b)); }
 

@@ -18,14 +18,10 @@ namespace fs = std::filesystem;
 namespace {
 
 using verify_internal::Add;
+using verify_internal::BoxText;
 
 std::string Pair(int64_t a, int64_t b) {
   return "(" + std::to_string(a) + ", " + std::to_string(b) + ")";
-}
-
-std::string BoxText(const Box& b) {
-  return "[" + std::to_string(b[0]) + ", " + std::to_string(b[1]) + ", " + std::to_string(b[2]) +
-         ", " + std::to_string(b[3]) + "]";
 }
 
 // One category per model: id = obj_id, supercategory its category.

@@ -11,16 +11,14 @@
 #include "dataset/ellipse_gt.h"
 #include "dataset/layout.h"
 #include "dataset/scene_io.h"
+#include "tests/common/random_geometry.h"
 #include "tests/common/temp_folder.h"
 #include "util/error.h"
 
 namespace occ {
 namespace {
 
-Eigen::Matrix3d RandomRotation(std::mt19937_64& rng) {
-  std::normal_distribution<double> N(0, 1);
-  return Eigen::Quaterniond(N(rng), N(rng), N(rng), N(rng)).normalized().toRotationMatrix();
-}
+using test::RandomRotation;
 
 // A scene with 12 images (so that "10" and "11" test numeric key order),
 // 3 instances, the last image without any GT.

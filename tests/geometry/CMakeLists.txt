@@ -1,5 +1,5 @@
 occ_test(geometry_ellipse_test SOURCES ellipse_test.cc LIBS occ_geometry)
-occ_test(geometry_projection_test SOURCES projection_test.cc LIBS occ_geometry)
+occ_test(geometry_projection_test SOURCES projection_test.cc LIBS occ_geometry occ_scenes)
 occ_test(geometry_offsets_test SOURCES offsets_test.cc LIBS occ_geometry)
 occ_test(geometry_mvee_test SOURCES mvee_test.cc LIBS occ_geometry occ_scenes)
 occ_test(geometry_iou_test SOURCES iou_test.cc LIBS occ_geometry)

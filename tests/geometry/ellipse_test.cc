@@ -9,7 +9,7 @@
 #include <cmath>
 
 #include "geometry/ellipsoid.h"
-#include "tests/geometry/test_util.h"
+#include "tests/common/random_geometry.h"
 
 namespace occ {
 namespace {

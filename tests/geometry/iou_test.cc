@@ -11,12 +11,13 @@
 #include <random>
 #include <vector>
 
+#include "tests/common/random_geometry.h"
+
 namespace occ {
 namespace {
 
-// Uniform in [0, 1) from 53 random bits (portable, unlike std
-// distributions).
-double Uniform(std::mt19937_64& rng) { return (rng() >> 11) * 0x1.0p-53; }
+using test::RandomRotation;
+using test::Uniform;  // portable, unlike std distributions
 
 double IoUFrom(double inter, double v1, double v2) { return inter / (v1 + v2 - inter); }
 
@@ -265,13 +266,6 @@ TEST(EllipseIoU, RandomPairsAgainstMonteCarlo) {
 }
 
 // ---- Ellipsoids ----
-
-// Braced lists evaluate the draws in order.
-Eigen::Matrix3d RandomRotation(std::mt19937_64& rng) {
-  const Eigen::Vector4d q{Uniform(rng) - 0.5, Uniform(rng) - 0.5, Uniform(rng) - 0.5,
-                          Uniform(rng) - 0.5};
-  return Eigen::Quaterniond(q).normalized().toRotationMatrix();
-}
 
 double BallVolume(double r) { return 4 * kPi / 3 * r * r * r; }
 

@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "tests/geometry/test_util.h"
+#include "tests/common/random_geometry.h"
 
 namespace occ {
 namespace {

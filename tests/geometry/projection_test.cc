@@ -8,25 +8,16 @@
 #include <algorithm>
 #include <cmath>
 
-#include "tests/geometry/test_util.h"
+#include "scenes/trajectory.h"
+#include "tests/common/random_geometry.h"
 
 namespace occ {
 namespace {
 
-Camera LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
-  // OpenCV camera: z forward, x right, y down.
-  const Eigen::Vector3d z = (target - eye).normalized();
-  Eigen::Vector3d x = z.cross(Eigen::Vector3d(0, 0, -1));
-  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitX();
-  x.normalize();
-  const Eigen::Vector3d y = z.cross(x);
-  Camera cam;
-  cam.R_w2c.row(0) = x;
-  cam.R_w2c.row(1) = y;
-  cam.R_w2c.row(2) = z;
-  cam.t_w2c = -cam.R_w2c * eye;
-  cam.K << 600, 0, 320, 0, 610, 240, 0, 0, 1;
-  return cam;
+// A camera at eye looking at target: the library's (scenes/trajectory.h),
+// with non-square pixels.
+Camera CameraAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+  return LookAt(eye, target, Intrinsics(600, 610, 320, 240));
 }
 
 // Monotone-chain convex hull (indices), for the sampled outline.
@@ -58,7 +49,7 @@ TEST(Projection, OutlineEqualsHullOfProjectedSurfacePoints) {
     const Ellipsoid e = test::RandomEllipsoid(rng);
     const Eigen::Vector3d eye =
         e.center + Eigen::Vector3d(N(rng), N(rng), N(rng)).normalized() * (3 * e.axes.x() + 200);
-    const Camera cam = LookAt(eye, e.center);
+    const Camera cam = CameraAt(eye, e.center);
     const Projection proj = ProjectEllipsoid(e, cam);
     ASSERT_EQ(proj.status, ProjectionStatus::kEllipse);
     const Ellipse& im = *proj.ellipse;
@@ -94,7 +85,7 @@ TEST(Projection, ExactContourGeneratorLiesOnTheEllipse) {
     const Eigen::Vector3d eye =
         e.center + Eigen::Vector3d(N(rng), N(rng), N(rng)).normalized() * (1.5 * e.axes.x() + 50);
     // Look somewhat off-centre so the ellipse is not centred in the image.
-    const Camera cam = LookAt(eye, e.center + Eigen::Vector3d(N(rng), N(rng), N(rng)) * 5);
+    const Camera cam = CameraAt(eye, e.center + Eigen::Vector3d(N(rng), N(rng), N(rng)) * 5);
     const Projection proj = ProjectEllipsoid(e, cam);
     if (proj.status != ProjectionStatus::kEllipse) continue;
     const Eigen::Vector3d c = (e.R.transpose() * (eye - e.center)).cwiseQuotient(e.axes);

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 
 #include "renderer/renderer.h"
+#include "scenes/trajectory.h"
 #include "tests/renderer/render_test_util.h"
 
 namespace occ {
@@ -37,7 +38,7 @@ Frame RenderWithThreads(int threads) {
   ViewSpec view;
   view.width = 203;  // not a multiple of the tile size
   view.height = 151;
-  view.camera = test::LookAt({250, -380, 260}, {0, 0, 40}, {0, 0, 1}, 260, 101.5, 75);
+  view.camera = LookAt({250, -380, 260}, {0, 0, 40}, Intrinsics(260, 260, 101.5, 75));
   view.rgb_samples = 2;
   view.light.direction_w = {-0.4, 0.3, -1};
   view.light.cast_shadows = true;

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 
 #include "renderer/renderer.h"
+#include "scenes/trajectory.h"
 #include "tests/renderer/render_test_util.h"
 #include "util/error.h"
 
@@ -50,7 +51,7 @@ ViewSpec View(int w, int h, double f, double cx, double cy) {
   v.width = w;
   v.height = h;
   v.want_rgb = false;
-  v.camera = test::LookAt({0, -500, 80}, {0, 0, 0}, {0, 0, 1}, f, cx, cy);
+  v.camera = LookAt({0, -500, 80}, {0, 0, 0}, Intrinsics(f, f, cx, cy));
   return v;
 }
 

@@ -60,20 +60,6 @@ TriangleMesh MakePlane(double s) {
   return m;
 }
 
-Camera LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Vector3d& up,
-              double f, double cx, double cy) {
-  const Eigen::Vector3d z = (target - eye).normalized();
-  const Eigen::Vector3d x = z.cross(up).normalized();  // right
-  const Eigen::Vector3d y = z.cross(x);                // down
-  Camera c;
-  c.R_w2c.row(0) = x;
-  c.R_w2c.row(1) = y;
-  c.R_w2c.row(2) = z;
-  c.t_w2c = -c.R_w2c * eye;
-  c.K << f, 0, cx, 0, f, cy, 0, 0, 1;
-  return c;
-}
-
 Ellipsoid Sphere(const Eigen::Vector3d& center, double radius) {
   Ellipsoid e;
   e.center = center;

@@ -23,10 +23,6 @@ TriangleMesh MakeBox(const Eigen::Vector3d& h);
 // to (1, 1) at (s, s).
 TriangleMesh MakePlane(double s);
 
-// OpenCV camera at eye looking at target (image v down along -up).
-Camera LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Vector3d& up,
-              double f, double cx, double cy);
-
 Ellipsoid Sphere(const Eigen::Vector3d& center, double radius);
 
 // Nearest z_c of the ray through pixel (u, v) with the sphere, or -1.

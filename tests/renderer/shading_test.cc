@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "renderer/renderer.h"
+#include "scenes/trajectory.h"
 #include "tests/common/temp_folder.h"
 #include "tests/renderer/render_test_util.h"
 
@@ -29,7 +30,7 @@ ViewSpec Oblique(int w, int h) {
   v.width = w;
   v.height = h;
   v.want_amodal = false;
-  v.camera = test::LookAt({0, -300, 400}, {0, 0, 0}, {0, 0, 1}, 300, w / 2.0, h / 2.0);
+  v.camera = LookAt({0, -300, 400}, {0, 0, 0}, Intrinsics(300, 300, w / 2.0, h / 2.0));
   return v;
 }
 
@@ -122,7 +123,7 @@ TEST(Shading, ShadowRaysDarkenWhatTheLightCannotSee) {
   view.width = 160;
   view.height = 120;
   view.want_amodal = false;
-  view.camera = test::LookAt({0, -400, 300}, {0, 0, 0}, {0, 0, 1}, 200, 80, 60);
+  view.camera = LookAt({0, -400, 300}, {0, 0, 0}, Intrinsics(200, 200, 80, 60));
   view.light.direction_w = {0, 0, -1};
   view.light.ambient = {0.2f, 0.2f, 0.2f};
   view.light.color = {0.8f, 0.8f, 0.8f};
@@ -156,9 +157,10 @@ TEST(Shading, TextureIsSampledAtTheInterpolatedUv) {
   ViewSpec view;
   view.width = view.height = 200;
   view.want_amodal = false;
-  // Straight down: pixel (50 + 100 i, 50 + 100 j) sees uv (0.25 + 0.5 i,
-  // 0.75 - 0.5 j), the centre of texel (i, j).
-  view.camera = test::LookAt({0, 0, 500}, {0, 0, 0}, {0, 1, 0}, 500, 100, 100);
+  // Straight down (x_c world +x, y_c world -y: scenes/trajectory.h): pixel
+  // (50 + 100 i, 50 + 100 j) sees uv (0.25 + 0.5 i, 0.75 - 0.5 j), the
+  // centre of texel (i, j).
+  view.camera = LookAt({0, 0, 500}, {0, 0, 0}, Intrinsics(500, 500, 100, 100));
   view.light.ambient = {1, 1, 1};
   view.light.color = {0, 0, 0};
   const Frame f = r.Render(view);

@@ -8,6 +8,7 @@
 #include "geometry/ellipse.h"
 #include "geometry/projection.h"
 #include "renderer/renderer.h"
+#include "scenes/trajectory.h"
 #include "tests/renderer/render_test_util.h"
 
 namespace occ {
@@ -33,7 +34,7 @@ struct SphereScene {
     view.height = 240;
     // 29 degrees off the axis, so that the sphere's image is a proper
     // ellipse (around u = 260, v = 170).
-    view.camera = test::LookAt({0, -400, 0}, {0, 0, 0}, {0, 0, 1}, 200, 160, 120);
+    view.camera = LookAt({0, -400, 0}, {0, 0, 0}, Intrinsics(200, 200, 160, 120));
     const Projection p = ProjectEllipsoid(test::Sphere(center, kRadius), view.camera);
     EXPECT_EQ(p.status, ProjectionStatus::kEllipse);
     ellipse = *p.ellipse;
