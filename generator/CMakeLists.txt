@@ -17,6 +17,8 @@ add_library(occ_generator
   shard.cc
   merge.cc
   bop_source.cc
+  bop_frames.cc
+  bop_image.cc
   bop_annotate.cc
   slurm_generate.cc
 )
