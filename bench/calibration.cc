@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -159,6 +160,22 @@ Json FitSigmaScales(
     matched[category] = errors.size();
   }
   return {{"coverage", coverage}, {"match_iou", 0.5}, {"sigma_scale", scale}, {"matched", matched}};
+}
+
+std::string FormatSigmaScales(const Json& fit) {
+  std::string out;
+  for (const auto& [category, f] : fit["sigma_scale"].items()) {
+    // printf's "  %-10s (%d matched):", without a buffer to outgrow.
+    out += "  " + category + std::string(category.size() < 10 ? 10 - category.size() : 0, ' ') +
+           " (" + std::to_string(fit["matched"][category].get<int>()) + " matched):";
+    for (const auto& x : f) {
+      char buf[400];  // " %.3f" of any double
+      std::snprintf(buf, sizeof buf, " %.3f", x.get<double>());
+      out += buf;
+    }
+    out += "\n";
+  }
+  return out;
 }
 
 }  // namespace occ

@@ -57,6 +57,10 @@ Json FitSigmaScales(
     const std::vector<std::pair<std::filesystem::path, std::vector<Detection>>>& sets,
     double coverage);
 
+// FitSigmaScales' factors as calibrate-detector reports them, a line per
+// category: "  CATEGORY   (N matched): f1 ... f6" (3 decimals).
+std::string FormatSigmaScales(const Json& fit);
+
 double SpearmanCorrelation(const std::vector<double>& x, const std::vector<double>& y);
 
 }  // namespace occ

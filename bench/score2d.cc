@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numeric>
 #include <tuple>
@@ -298,7 +299,7 @@ Score2d ScoreDetections(const std::vector<Detection>& dets_in,
   out.detections = static_cast<int>(dets.size());
   out.overall = Evaluate2d(gts, dets, out.images, 0, 1, o);
   if (o.bin_width > 0) {
-    const int n = static_cast<int>(std::ceil(1 / o.bin_width - 1e-9));
+    const int n = VisibilityBinCount(o.bin_width);
     for (int k = 0; k < n; ++k) {
       VisibilityBin b;
       // Edges rounded to 1e-9 so that 3 * 0.1 reads 0.3 in result files.
@@ -328,6 +329,21 @@ std::vector<std::pair<int, int>> MatchDetections(const std::vector<GtItem>& gts,
     }
   }
   return out;
+}
+
+int VisibilityBinCount(double width) { return static_cast<int>(std::ceil(1 / width - 1e-9)); }
+
+std::string VisibilityBinWidthProblem(double width) {
+  if (!(width > 0 && width <= 1)) return "expected a width in (0, 1]";
+  // Scoring is linear in the number of bins (compared before the cast: a
+  // tiny width makes more bins than an int holds).
+  if (std::ceil(1 / width - 1e-9) > kMaxVisibilityBins) {
+    char least[32];
+    std::snprintf(least, sizeof least, "%g", 1.0 / kMaxVisibilityBins);
+    return "expected a width giving at most " + std::to_string(kMaxVisibilityBins) +
+           " visibility bins (a width of at least " + least + "; README, Input limits)";
+  }
+  return "";
 }
 
 }  // namespace occ

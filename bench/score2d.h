@@ -38,6 +38,7 @@
 #pragma once
 
 #include <map>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -64,6 +65,15 @@ struct Score2dOptions {
 // The most visibility bins `score --by visibility` makes (README, Input
 // limits): --bin-width at least 0.001.
 inline constexpr int kMaxVisibilityBins = 1000;
+
+// The visibility bins of width w (VisibilityBinWidthProblem(w) empty):
+// ceil(1 / w), less 1e-9 for w's rounding (0.1 makes 10 bins).
+int VisibilityBinCount(double width);
+
+// Why `width` cannot be a visibility bin width (outside (0, 1], or more
+// than kMaxVisibilityBins bins), or "" when it can: for `score --bin-width`
+// and the sweep's visibility_bin_width.
+std::string VisibilityBinWidthProblem(double width);
 
 struct Metrics2d {
   int gts = 0;                           // counted (non-ignored) GTs

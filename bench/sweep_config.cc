@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <set>
 
+#include "bench/score2d.h"
 #include "bench/sweep.h"
 #include "dataset/strict_json.h"
 #include "util/error.h"
@@ -267,6 +268,12 @@ SweepConfig ParseSweepConfig(const Json& j, const std::string& file,
   c.visibility_bin_width = r.Number("visibility_bin_width", 0.1);
   if (!(c.visibility_bin_width >= 0 && c.visibility_bin_width <= 1)) {
     throw r.Bad("visibility_bin_width", "expected a width in [0, 1] (0: no breakdown)");
+  }
+  // The width that each score step gets as --bin-width, checked as score
+  // checks it, before any step runs.
+  if (c.visibility_bin_width > 0) {
+    const std::string problem = VisibilityBinWidthProblem(c.visibility_bin_width);
+    if (!problem.empty()) throw r.Bad("visibility_bin_width", problem + " (0: no breakdown)");
   }
   if (c.detectors.empty() && c.estimators.empty()) {
     throw r.Bad("detectors", "expected at least one detector or estimator");

@@ -1,8 +1,6 @@
 // detect, train-detector and calibrate-detector (SPEC section 4): argument parsing and dispatch
 // to detector/ (detect.h, train_detector.h; the learned detector through
 // detector/cnn/), ellipse-cnn's validation scores from bench/.
-#include <unistd.h>
-
 #include <cstdio>
 #include <string>
 #include <utility>
@@ -18,6 +16,7 @@
 #include "detector/cnn/cnn_train.h"
 #include "detector/detect.h"
 #include "detector/train_detector.h"
+#include "generator/progress.h"
 #include "util/error.h"
 
 namespace occ::app {
@@ -64,14 +63,8 @@ int RunCalibrate(const CalibrateArgs& a, const std::string& command) {
   o.command = command;
   o.fit = FitSigmaScales;
   const cnn::CnnCalibrateSummary s = cnn::CalibrateCnn(o);
-  std::printf("wrote %s: sigma factors from %d detections in %d images\n", a.out.c_str(),
-              s.detections, s.images);
-  for (const auto& [category, f] : s.calibration["sigma_scale"].items()) {
-    std::printf("  %-10s (%d matched):", category.c_str(),
-                s.calibration["matched"][category].get<int>());
-    for (const auto& x : f) std::printf(" %.3f", x.get<double>());
-    std::printf("\n");
-  }
+  std::printf("wrote %s: sigma factors from %d detections in %d images\n%s", a.out.c_str(),
+              s.detections, s.images, FormatSigmaScales(s.calibration).c_str());
   return 0;
 }
 
@@ -130,7 +123,7 @@ int RunTrainCnn(const TrainArgs& a, const std::string& command) {
   o.lr = a.lr;
   o.threads = a.threads;
   o.seed = a.seed;
-  o.progress = isatty(2) != 0;
+  o.progress = ProgressWanted();
   o.command = command;
   o.validate = DetectionValidationMetrics;
   const cnn::CnnTrainSummary s = cnn::TrainCnn(o);

@@ -47,7 +47,7 @@ int RunEstimate(const EstimateArgs& a) {
   return 0;
 }
 
-int RunSweep(const SweepArgs& a) {
+int RunEstimateSweepVerb(const SweepArgs& a) {
   EstimateSweepOptions o;
   o.data.assign(a.data.begin(), a.data.end());
   o.detections.assign(a.detections.begin(), a.detections.end());
@@ -126,7 +126,7 @@ void AddEstimateVerbs(CLI::App& app, VerbTable& verbs) {
   sw->add_option("--associate", s.associate, "gt: oracle association (as estimate --associate gt)");
   sw->add_option("--threads", s.threads, "Worker threads (0: all cores)");
   sw->add_option("--out", s.out, "Folder for the estimates and tables3d.md");
-  verbs[sw] = [] { return RunSweep(s); };
+  verbs[sw] = [] { return RunEstimateSweepVerb(s); };
 }
 
 }  // namespace occ::app

@@ -1,6 +1,5 @@
 // score (SPEC section 4): argument parsing and dispatch to bench/:
 // detections to score2d_report.h, estimates to score3d_report.h.
-#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -40,18 +39,8 @@ int RunScore(const ScoreArgs& a, const std::string& command) {
     if (a.by != "visibility") {
       throw BadInput("", "--by", "expected 'visibility', got '" + ShortValue(a.by) + "'");
     }
-    if (!(a.bin_width > 0 && a.bin_width <= 1)) {
-      throw BadInput("", "--bin-width", "expected a width in (0, 1]");
-    }
-    // Scoring is linear in the number of bins (1 / width, rounded up).
-    if (std::ceil(1 / a.bin_width - 1e-9) > kMaxVisibilityBins) {
-      char least[32];
-      std::snprintf(least, sizeof least, "%g", 1.0 / kMaxVisibilityBins);
-      throw BadInput("", "--bin-width",
-                     "expected a width giving at most " + std::to_string(kMaxVisibilityBins) +
-                         " visibility bins (a width of at least " + least +
-                         "; README, Input limits)");
-    }
+    const std::string problem = VisibilityBinWidthProblem(a.bin_width);
+    if (!problem.empty()) throw BadInput("", "--bin-width", problem);
     o.bin_width = a.bin_width;
   }
   const DetectionScoreRun run = ScoreDetectionsFile(a.data, a.detections, o);

@@ -231,6 +231,9 @@ TEST_F(SweepCli, BadConfigsExitTwoNamingTheField) {
         Case{R"({"view_ratios": [0]})", "view_ratios[0]"},
         Case{R"({"views": ["some"]})", "views[0]"},
         Case{R"({"format": "occbench-sweep/2"})", "format"}, Case{R"({"colour": 1})", "colour"},
+        // A width that score --bin-width refuses (more than 1000 bins), not
+        // a failed score step per cell.
+        Case{R"({"visibility_bin_width": 1e-7})", "visibility_bin_width"},
         // The generator configs of the datasets, checked
         // before the sweep starts (each entry once, its
         // seeds not repeated in the message).
