@@ -1,5 +1,6 @@
-// Convex hull vertices with CGAL (exact predicates, inexact constructions).
-// The only file in geometry/ that includes CGAL headers.
+// Convex hull vertices with CGAL (exact predicates, inexact constructions),
+// and the input checks that the MVEE shares (internal/point_set.h). The only
+// file in geometry/ that includes CGAL headers.
 //
 // Degeneracy is decided in two steps, both before any hull is built:
 // exactly (CGAL's predicates: distinct, collinear, coplanar), then relative
@@ -23,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "geometry/internal/point_set.h"
 #include "geometry/mvee.h"
 #include "util/error.h"
 
@@ -210,7 +212,9 @@ std::vector<std::size_t> Unique(const std::vector<Point3>& p, std::vector<std::s
 
 }  // namespace
 
-std::vector<int> ConvexHullVertices(const std::vector<Eigen::Vector3d>& points) {
+namespace internal {
+
+void CheckSpansThreeDimensions(const std::vector<Eigen::Vector3d>& points) {
   if (points.size() < 4) {
     throw BadInput("", "vertices",
                    std::to_string(points.size()) +
@@ -238,7 +242,15 @@ std::vector<int> ConvexHullVertices(const std::vector<Eigen::Vector3d>& points) 
                                "rounding (relative thickness ") +
                        ratio + "); an enclosing ellipsoid needs points that span 3D");
   }
+}
 
+}  // namespace internal
+
+std::vector<int> ConvexHullVertices(const std::vector<Eigen::Vector3d>& points) {
+  internal::CheckSpansThreeDimensions(points);
+  std::vector<Point3> p;
+  p.reserve(points.size());
+  for (const Eigen::Vector3d& x : points) p.emplace_back(x.x(), x.y(), x.z());
   const std::vector<std::size_t> indices = Unique(p, Candidates(p));
   std::vector<std::size_t> extreme;
   CGAL::extreme_points_3(indices, std::back_inserter(extreme),

@@ -1,17 +1,27 @@
-// MVEE: hull, Kumar-Yildirim core set, WA-TY (Khachiyan with Todd-Yildirim
-// away steps) interleaved with Newton steps on the support, conversion,
-// rescale.
+// MVEE: input checks, Kumar-Yildirim core set, WA-TY (Khachiyan with
+// Todd-Yildirim away steps) interleaved with Newton steps on the support, on
+// a working set that grows by the points left out (column generation),
+// conversion, rescale.
 //
-// Lifted form: q_i = (y_i, 1), y_i the hull vertices in the core set's frame,
+// Lifted form: q_i = (y_i, 1), y_i the points in the core set's frame,
 // M(u) = sum u_i q_i q_i^T, omega_i = q_i^T M^-1 q_i = 1 + (y_i - c)^T S^-1
 // (y_i - c) with c, S the weighted mean and covariance; det M = det S.
 // Certificate (Khachiyan; Todd 2016): for every u, vol(MVEE) >= V3 3^(3/2)
 // sqrt(det S(u)), and (y - c)^T S^-1 (y - c) <= max omega - 1 holds every
-// point, so the gap is at most ((max omega - 1) / 3)^(3/2) - 1. The reported
-// gap is that of the returned (rescaled) ellipsoid against the dual bound.
+// point, so the gap is at most ((max omega - 1) / 3)^(3/2) - 1. The weights
+// live on the working set, but the stop is checked on every point (a pass of
+// ten multiplications each), so the certificate is that of the whole set.
+// The reported gap is that of the returned (rescaled) ellipsoid against the
+// dual bound.
 //
-// The algorithm is affine invariant; the core set's frame makes the hull round
-// to within a factor that depends on d alone, so thin objects stay well
+// Why a working set and no convex hull: only a handful of points (at most 9
+// in 3D, generically) carry weight at the optimum. The hull (CGAL's, exact
+// predicates) cost 90 % of the time and more on meshes with many coplanar
+// vertices (the procedural cup and fruit: 1 to 2 ms for 700 to 1500 points);
+// the working set of the bundled models is 40 to 70 points.
+//
+// The algorithm is affine invariant; the core set's frame makes the points
+// round to within a factor that depends on d alone, so thin objects stay well
 // conditioned. Fixed iteration order, ties to the lowest index: deterministic.
 #include "geometry/mvee.h"
 
@@ -21,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "geometry/internal/point_set.h"
 #include "util/error.h"
 
 namespace occ {
@@ -32,6 +43,12 @@ constexpr int kNewtonEvery = 16;    // WA-TY steps between Newton polishes
 constexpr int kNewtonSteps = 12;    // Newton steps per polish, at most
 constexpr int kMaxNewtonSupport = 64;
 constexpr double kRescaleMargin = 1e-12;
+constexpr int kAddPerRound = 16;  // points joining the working set per pass, at most
+// The working set is solved to this fraction of the tolerance (at least
+// kMinInnerGap): once its support is found, Newton steps make that cheap,
+// and the result then depends little on the tolerance asked for.
+constexpr double kInnerFraction = 1e-3;
+constexpr double kMinInnerGap = 1e-12;
 
 // Kumar-Yildirim core set: for three mutually orthogonal directions (each
 // orthogonal to the previous extreme-pair differences), the two extreme
@@ -92,18 +109,23 @@ CoreSet KumarYildirim(const std::vector<Eigen::Vector3d>& p) {
   return core;
 }
 
-// WA-TY and Newton on the framed hull points (structure of arrays).
+// WA-TY and Newton on a working set of the framed points (structure of
+// arrays), which grows by Add(): the points of the set are indexed 0, 1, ...
+// in the order they were added.
 class Khachiyan {
  public:
-  explicit Khachiyan(const std::vector<Eigen::Vector3d>& y)
-      : n_(static_cast<int>(y.size())),
-        x_(n_),
-        y_(n_),
-        z_(n_),
-        omega_(n_),
-        u_(n_, 0.0),
-        in_support_(n_, 0) {
-    for (int i = 0; i < n_; ++i) x_[i] = y[i].x(), y_[i] = y[i].y(), z_[i] = y[i].z();
+  int size() const { return n_; }
+  const Eigen::Matrix4d& Minv() const { return minv_; }
+
+  // Appends a point with weight 0 (call Refresh() before Run()).
+  void Add(const Eigen::Vector3d& y) {
+    x_.push_back(y.x());
+    y_.push_back(y.y());
+    z_.push_back(y.z());
+    omega_.push_back(0);
+    u_.push_back(0);
+    in_support_.push_back(0);
+    ++n_;
   }
 
   void Start(const std::vector<int>& core) {
@@ -158,7 +180,6 @@ class Khachiyan {
     }
   }
 
- private:
   Eigen::Vector3d Point(int i) const { return {x_[i], y_[i], z_[i]}; }
   Eigen::Vector4d Lifted(int i) const { return {x_[i], y_[i], z_[i], 1.0}; }
 
@@ -186,6 +207,7 @@ class Khachiyan {
     if (!std::isfinite(best)) throw Failure("MVEE: singular moment matrix");
   }
 
+ private:
   // Newton's method for max log det M(u) on the face of the simplex spanned
   // by the support (an active set: a point whose weight reaches zero
   // leaves). Gradient omega_S, Hessian -(K o K) with K = Q_S^T M^-1 Q_S;
@@ -290,13 +312,63 @@ class Khachiyan {
     }
   }
 
-  int n_;
+  int n_ = 0;
   std::vector<double> x_, y_, z_, omega_, u_;
   std::vector<char> in_support_;
   std::vector<int> support_;  // ascending
   Eigen::Matrix4d minv_;
   int argmax_ = 0;
   int since_newton_ = 0;
+};
+
+// Every input point in the core set's frame, and which of them the solver's
+// working set holds. Run() alternates between the solver on its working set
+// and a pass over every point: the points that the working set's ellipsoid
+// leaves out (omega above the stop) join the set, the worst first, at most
+// kAddPerRound at a time; it stops when none is left out, so that the
+// certificate holds for every point.
+class WorkingSet {
+ public:
+  WorkingSet(const std::vector<Eigen::Vector3d>& points, const CoreSet& core)
+      : n_(static_cast<int>(points.size())), x_(n_), y_(n_), z_(n_), in_set_(n_, 0) {
+    for (int i = 0; i < n_; ++i) {
+      const Eigen::Vector3d v = core.ToFrame(points[i]);
+      x_[i] = v.x(), y_[i] = v.y(), z_[i] = v.z();
+    }
+  }
+
+  void Add(int i, Khachiyan* solver) {
+    in_set_[i] = 1;
+    solver->Add({x_[i], y_[i], z_[i]});
+  }
+
+  bool Run(double omega_stop, int max_iterations, Khachiyan* solver, int* iterations) {
+    std::vector<std::pair<double, int>> out;
+    while (true) {
+      if (!solver->Run(omega_stop, max_iterations, iterations)) return false;
+      const Eigen::Matrix4d& a = solver->Minv();
+      const double a00 = a(0, 0), a11 = a(1, 1), a22 = a(2, 2), a33 = a(3, 3);
+      const double a01 = 2 * a(0, 1), a02 = 2 * a(0, 2), a12 = 2 * a(1, 2);
+      const double a03 = 2 * a(0, 3), a13 = 2 * a(1, 3), a23 = 2 * a(2, 3);
+      out.clear();
+      for (int i = 0; i < n_; ++i) {
+        const double x = x_[i], y = y_[i], z = z_[i];
+        const double w = a00 * x * x + a11 * y * y + a22 * z * z + a33 +
+                         (a01 * x * y + a02 * x * z + a12 * y * z + a03 * x + a13 * y + a23 * z);
+        if (w > omega_stop && !in_set_[i]) out.emplace_back(-w, i);
+      }
+      if (out.empty()) return true;
+      const int k = std::min<int>(out.size(), kAddPerRound);
+      std::partial_sort(out.begin(), out.begin() + k, out.end());
+      for (int j = 0; j < k; ++j) Add(out[j].second, solver);
+      solver->Refresh();
+    }
+  }
+
+ private:
+  int n_;
+  std::vector<double> x_, y_, z_;
+  std::vector<char> in_set_;
 };
 
 double MaxNormalisedRadiusSquared(const Ellipsoid& e, const std::vector<Eigen::Vector3d>& points) {
@@ -340,27 +412,28 @@ MveeResult ComputeMvee(const std::vector<Eigen::Vector3d>& points, const MveeOpt
   if (options.max_iterations < 0) {
     throw BadInput("", "max_iterations", "expected a count >= 0");
   }
+  internal::CheckSpansThreeDimensions(points);
   MveeResult result;
-  const std::vector<int> hull = ConvexHullVertices(points);
-  result.hull_vertices = static_cast<int>(hull.size());
-  std::vector<Eigen::Vector3d> p(hull.size());
-  for (size_t k = 0; k < hull.size(); ++k) p[k] = points[hull[k]];
 
   // Run in the core set's frame (the algorithm is affine invariant), so that
   // thin objects stay well conditioned.
-  const CoreSet core = KumarYildirim(p);
+  const CoreSet core = KumarYildirim(points);
   const Eigen::Matrix3d L = core.Frame();
-  std::vector<Eigen::Vector3d> y(p.size());
-  for (size_t k = 0; k < p.size(); ++k) y[k] = core.ToFrame(p[k]);
-
-  Khachiyan solver(y);
-  solver.Start(core.indices);
+  WorkingSet all(points, core);
+  Khachiyan solver;
+  for (int i : core.indices) all.Add(i, &solver);
+  {
+    std::vector<int> start(solver.size());
+    for (int k = 0; k < solver.size(); ++k) start[k] = k;
+    solver.Start(start);
+  }
   // |det L| from the triangular factor (B is orthonormal), accurate when thin.
   const double log_det_l = (0.5 * core.R.diagonal()).array().abs().log().sum();
   // Stop at half the tolerance: the rest is headroom for the rescale.
   for (double target = 0.5 * options.volume_tol;; target *= 0.25) {
-    const double omega_stop = 1 + 3 * std::pow(1 + target, 2.0 / 3.0);
-    if (!solver.Run(omega_stop, options.max_iterations, &result.iterations)) {
+    const double inner = std::max(kInnerFraction * target, kMinInnerGap);
+    const double omega_stop = 1 + 3 * std::pow(1 + inner, 2.0 / 3.0);
+    if (!all.Run(omega_stop, options.max_iterations, &solver, &result.iterations)) {
       throw Failure("MVEE did not reach volume_tol " + std::to_string(options.volume_tol) + " in " +
                     std::to_string(options.max_iterations) + " iterations");
     }
@@ -388,6 +461,7 @@ MveeResult ComputeMvee(const std::vector<Eigen::Vector3d>& points, const MveeOpt
     result.ellipsoid = e;
     if (result.volume_gap <= options.volume_tol || target < 1e-14) break;
   }
+  result.working_set = solver.size();
   return result;
 }
 

@@ -1,13 +1,15 @@
 // Minimum-volume enclosing ellipsoid (MVEE) of a 3D point set.
 //
-// Method: the convex hull first (CGAL; only hull vertices can be support
-// points), then Khachiyan's algorithm with Todd-Yildirim away steps (WA-TY)
-// from a Kumar-Yildirim initial core set, with Newton steps on the current
-// support every few iterations (active set; this is what makes it fast: tens
-// of iterations instead of thousands). It stops on Khachiyan's certificate,
-// max_i omega_i <= (d + 1)(1 + eps) with eps set from volume_tol. Finally the
-// ellipsoid is rescaled about its centre so that every input point lies
-// inside it, checked in the returned representation.
+// Method: Khachiyan's algorithm with Todd-Yildirim away steps (WA-TY) from a
+// Kumar-Yildirim initial core set, with Newton steps on the current support
+// every few iterations (active set; this is what makes it fast: tens of
+// iterations instead of thousands), run on a working set of the points that
+// grows by those the working set's ellipsoid leaves out, the worst first,
+// until it leaves out none (no convex hull: only a handful of points carry
+// weight at the optimum). It stops on Khachiyan's certificate, checked on
+// every point, max_i omega_i <= (d + 1)(1 + eps) with eps set from
+// volume_tol. Finally the ellipsoid is rescaled about its centre so that
+// every input point lies inside it, checked in the returned representation.
 //
 // Guarantees: every input point p satisfies NormalisedRadiusSquared(e, p) <= 1
 // (exactly, in double arithmetic); the volume is within options.volume_tol
@@ -35,8 +37,8 @@ struct MveeOptions {
 
 struct MveeResult {
   Ellipsoid ellipsoid;  // canonical
-  int hull_vertices = 0;
-  int iterations = 0;  // WA-TY steps plus Newton steps
+  int working_set = 0;  // points the iterations ran over (the rest were checked)
+  int iterations = 0;   // WA-TY steps plus Newton steps
   // Certified upper bound on volume / min_volume - 1 at convergence.
   double volume_gap = 0;
 };

@@ -1,6 +1,8 @@
 #include "perf/perf.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <random>
 #include <string>
@@ -36,25 +38,47 @@ class Printer {
   std::ostream& out_;
 };
 
-// MVEE of each real model's raw vertices: ours against CGAL's
-// Approximate_min_ellipsoid_d (eps 1e-3), in the same run.
+// Wall-clock milliseconds of one call of fn, averaged over `calls` calls.
+template <typename Fn>
+double MsPerCall(int calls, Fn&& fn) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < calls; ++i) fn();
+  const auto t1 = std::chrono::steady_clock::now();
+  return std::chrono::duration<double, std::milli>(t1 - t0).count() / calls;
+}
+
+// MVEE of each bundled model's raw vertices: ours against CGAL's
+// Approximate_min_ellipsoid_d (eps 1e-3), in interleaved rounds (one warm-up
+// call each, then per round ours over kMveeCalls calls and CGAL once), the
+// medians over options.repeats rounds. The hull's vertex count is printed
+// for reference (computed apart, untimed: the MVEE does not build the hull).
 int MveeCases(const PerfOptions& o, Printer& p) {
+  constexpr int kMveeCalls = 10;
   int cases = 0;
   for (const BundledModel& bm : BundledModels()) {
     const std::string key = "mvee_" + bm.name;
     if (!p.Wants(key)) continue;
     const std::vector<Eigen::Vector3d> pts = LoadBundledModel(bm.name, o.models_dir).AllVertices();
-    MveeResult ours;
-    const double ms_ours = MedianMs(o.repeats, [&] { ours = ComputeMvee(pts); });
-    Ellipsoid cgal;
-    const double ms_cgal =
-        MedianMs(std::max(1, o.repeats / 3), [&] { cgal = CgalApproximateMvee(pts, 1e-3); });
+    MveeResult ours = ComputeMvee(pts);
+    Ellipsoid cgal = CgalApproximateMvee(pts, 1e-3);
+    std::vector<double> ms_ours, ms_cgal;
+    for (int round = 0; round < std::max(1, o.repeats); ++round) {
+      ms_ours.push_back(MsPerCall(kMveeCalls, [&] { ours = ComputeMvee(pts); }));
+      ms_cgal.push_back(MsPerCall(1, [&] { cgal = CgalApproximateMvee(pts, 1e-3); }));
+    }
+    const double t_ours = Median(ms_ours), t_cgal = Median(ms_cgal);
     p.Figure(key + "_vertices", static_cast<double>(pts.size()), "count");
-    p.Figure(key + "_hull_vertices", ours.hull_vertices, "count");
-    p.Figure(key + "_time", ms_ours, "ms");
-    p.Figure("cgal_" + key + "_time", ms_cgal, "ms");
-    p.Figure(key + "_speedup_vs_cgal", ms_cgal / ms_ours, "x");
+    p.Figure(key + "_hull_vertices", static_cast<double>(ConvexHullVertices(pts).size()), "count");
+    p.Figure(key + "_working_set", ours.working_set, "count");
+    p.Figure(key + "_time", t_ours, "ms");
+    p.Figure("cgal_" + key + "_time", t_cgal, "ms");
+    p.Figure(key + "_speedup_vs_cgal", t_cgal / t_ours, "x");
     p.Figure(key + "_volume_ratio_vs_cgal", ours.ellipsoid.volume() / cgal.volume(), "ratio");
+    double worst = 0;
+    for (const Eigen::Vector3d& v : pts) {
+      worst = std::max(worst, NormalisedRadiusSquared(ours.ellipsoid, v));
+    }
+    p.Figure(key + "_max_normalised_radius_squared", worst, "ratio");  // <= 1: all inside
     ++cases;
   }
   return cases;

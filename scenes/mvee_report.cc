@@ -20,6 +20,7 @@ MeshMvee MveeOfMeshFile(const std::string& path) {
   m.vertices = pts.size();
   try {
     m.mvee = ComputeMvee(pts);
+    m.hull_vertices = static_cast<int>(ConvexHullVertices(pts).size());
   } catch (const Error& e) {
     throw e.WithFile(path);
   }
@@ -30,7 +31,7 @@ std::string FormatMeshMvee(const MeshMvee& m) {
   const Ellipsoid& e = m.mvee.ellipsoid;
   char buf[256];
   std::string out = "file:     " + m.file + "\n";
-  std::snprintf(buf, sizeof buf, "vertices: %zu (hull %d)\n", m.vertices, m.mvee.hull_vertices);
+  std::snprintf(buf, sizeof buf, "vertices: %zu (hull %d)\n", m.vertices, m.hull_vertices);
   out += buf;
   std::snprintf(buf, sizeof buf, "center:   %.9g %.9g %.9g\n", e.center.x(), e.center.y(),
                 e.center.z());
@@ -53,7 +54,7 @@ std::string MeshMveeJson(const MeshMvee& m) {
   nlohmann::json j;
   j["file"] = m.file;
   j["vertices"] = m.vertices;
-  j["hull_vertices"] = m.mvee.hull_vertices;
+  j["hull_vertices"] = m.hull_vertices;
   j["center"] = {e.center.x(), e.center.y(), e.center.z()};
   j["axes"] = {e.axes.x(), e.axes.y(), e.axes.z()};
   nlohmann::json R = nlohmann::json::array();
@@ -77,11 +78,12 @@ void PrintBundledMveeTable(const std::string& models_dir, std::ostream& out) {
     const auto t0 = std::chrono::steady_clock::now();
     const MveeResult r = ComputeMvee(pts);
     const auto t1 = std::chrono::steady_clock::now();
+    const int hull = static_cast<int>(ConvexHullVertices(pts).size());
     const Ellipsoid& e = r.ellipsoid;
     char axes[64];
     std::snprintf(axes, sizeof axes, "%.4g %.4g %.4g", e.axes.x(), e.axes.y(), e.axes.z());
     std::snprintf(buf, sizeof buf, "%-8s %9zu %6d  %-32s %14.6g %9.3f\n", bm.name.c_str(),
-                  pts.size(), r.hull_vertices, axes, e.volume(),
+                  pts.size(), hull, axes, e.volume(),
                   std::chrono::duration<double, std::milli>(t1 - t0).count());
     out << buf;
   }

@@ -13,7 +13,8 @@ namespace occ {
 
 struct MeshMvee {
   std::string file;
-  size_t vertices = 0;  // all vertices of the file's parts
+  size_t vertices = 0;    // all vertices of the file's parts
+  int hull_vertices = 0;  // of the convex hull (ConvexHullVertices)
   MveeResult mvee;
 };
 

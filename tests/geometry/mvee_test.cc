@@ -179,7 +179,7 @@ TEST(Mvee, CubeCornersGiveTheCircumscribedSphere) {
   with_inner.push_back(Eigen::Vector3d::Zero());
   for (const Points& points : {cube, with_inner}) {
     const MveeResult r = ComputeMvee(points);
-    EXPECT_EQ(r.hull_vertices, 8);
+    EXPECT_EQ(ConvexHullVertices(points).size(), 8u);
     EXPECT_LE(r.ellipsoid.center.norm(), 1e-9);
     EXPECT_LE((r.ellipsoid.ShapeMatrix() - 3 * Eigen::Matrix3d::Identity()).norm(), 3e-5);
     EXPECT_NEAR(r.ellipsoid.volume(), kUnitBallVolume * std::pow(3, 1.5),
@@ -351,8 +351,149 @@ TEST(Mvee, BadOptions) {
   }
 }
 
-// The four real models as bundled (all raw vertices: duplicates and interior
-// ones too), as `occbench perf` times them.
+// Many points on the surface of a box (a grid on each face) and inside it:
+// the MVEE is that of the eight corners, the box's affine image of the cube's
+// circumscribed sphere: semi-axes sqrt(3) times the half sides, the box's
+// centre and axes. Only the corners can carry weight, so the working set
+// must find them among thousands of points that tie or nearly tie.
+TEST(Mvee, BoxSurfaceGridGivesTheCornersEllipsoid) {
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const Eigen::Vector3d half(40, 25, 6);
+  const Eigen::Matrix3d rot = RandomRotation(rng);
+  const Eigen::Vector3d centre(-300, 120, 45);
+  Points points;
+  const int g = 24;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (double side : {-1.0, 1.0}) {
+      for (int i = 0; i <= g; ++i) {
+        for (int j = 0; j <= g; ++j) {
+          Eigen::Vector3d v;
+          v(axis) = side;
+          v((axis + 1) % 3) = -1 + 2.0 * i / g;
+          v((axis + 2) % 3) = -1 + 2.0 * j / g;
+          points.push_back(centre + rot * half.cwiseProduct(v));
+        }
+      }
+    }
+  }
+  for (int i = 0; i < 5000; ++i) {
+    points.push_back(centre + rot * half.cwiseProduct(Eigen::Vector3d(u(rng), u(rng), u(rng))));
+  }
+  std::shuffle(points.begin(), points.end(), rng);
+  Ellipsoid truth;
+  truth.center = centre;
+  truth.axes = std::sqrt(3.0) * half;
+  truth.R = rot;
+  truth = Canonical(truth);
+  const MveeResult r = ComputeMvee(points);
+  EXPECT_LE(MaxRadiusSquared(r.ellipsoid, points), 1.0);
+  EXPECT_LE(r.ellipsoid.volume(), truth.volume() * (1 + 1e-5));
+  EXPECT_GE(r.ellipsoid.volume(), truth.volume() * (1 - 1e-9));
+  EXPECT_LE(std::sqrt(NormalisedRadiusSquared(truth, r.ellipsoid.center)), 1e-4);
+  EXPECT_LE((r.ellipsoid.ShapeMatrix() - truth.ShapeMatrix()).norm(),
+            1e-4 * truth.ShapeMatrix().norm());
+  EXPECT_LT(r.working_set, static_cast<int>(points.size()));
+}
+
+// A tetrahedron's vertices, points on its faces and edges, and points
+// inside: the MVEE is the affine image of the regular tetrahedron's
+// circumscribed ball, whatever the other points.
+TEST(Mvee, SimplexWithFaceAndInteriorPointsGivesTheVerticesEllipsoid) {
+  const Points regular = {{1, 1, 1}, {1, -1, -1}, {-1, 1, -1}, {-1, -1, 1}};
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> entry(-2, 2);
+  std::exponential_distribution<double> ex(1);
+  for (int trial = 0; trial < 3; ++trial) {
+    Eigen::Matrix3d a;
+    do {
+      for (int i = 0; i < 9; ++i) a(i) = entry(rng);
+    } while (std::abs(a.determinant()) < 0.5);
+    const Eigen::Vector3d b = Eigen::Vector3d(entry(rng), entry(rng), entry(rng)) * 100;
+    Points points;
+    for (int i = 0; i < 6000; ++i) {
+      // Barycentric weights on 2, 3 or 4 vertices: edges, faces, inside.
+      const int on = 2 + i % 3;
+      double w[4] = {0, 0, 0, 0}, sum = 0;
+      for (int k = 0; k < on; ++k) sum += (w[(i / 3 + k) % 4] = ex(rng));
+      Eigen::Vector3d t = Eigen::Vector3d::Zero();
+      for (int k = 0; k < 4; ++k) t += w[k] / sum * regular[k];
+      points.push_back(a * t + b);
+    }
+    for (const Eigen::Vector3d& t : regular) points.push_back(a * t + b);
+    std::shuffle(points.begin(), points.end(), rng);
+    const MveeResult r = ComputeMvee(points);
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    const Eigen::Matrix3d shape = 3 * a * a.transpose();
+    const double volume = kUnitBallVolume * std::pow(3, 1.5) * std::abs(a.determinant());
+    EXPECT_LE(MaxRadiusSquared(r.ellipsoid, points), 1.0);
+    EXPECT_LE(r.ellipsoid.volume(), volume * (1 + 1e-5));
+    EXPECT_GE(r.ellipsoid.volume(), volume * (1 - 1e-9));
+    EXPECT_LE((r.ellipsoid.center - b).norm(), 1e-4 * std::sqrt(shape.norm()));
+    EXPECT_LE((r.ellipsoid.ShapeMatrix() - shape).norm(), 1e-4 * shape.norm());
+  }
+}
+
+// A dense sample of an ellipsoid's surface (every point on the boundary of
+// the answer, so every one is a candidate until the end) with the six axis
+// tips: the ellipsoid itself, at the default and a tight tolerance.
+TEST(Mvee, DenseEllipsoidSurfaceSample) {
+  std::mt19937_64 rng(29);
+  Ellipsoid truth;
+  truth.center = Eigen::Vector3d(12, -7, 300);
+  truth.axes = Eigen::Vector3d(70, 33, 9);
+  truth.R = RandomRotation(rng);
+  Points points;
+  for (int k = 0; k < 3; ++k) {
+    for (double s : {-1.0, 1.0}) {
+      points.push_back(truth.center + truth.R * (s * truth.axes(k) * Eigen::Vector3d::Unit(k)));
+    }
+  }
+  for (int i = 0; i < 30000; ++i) {
+    points.push_back(truth.center + truth.R * truth.axes.cwiseProduct(RandomUnit(rng)));
+  }
+  std::shuffle(points.begin(), points.end(), rng);
+  for (double tol : {1e-5, 1e-10}) {
+    MveeOptions o;
+    o.volume_tol = tol;
+    const MveeResult r = ComputeMvee(points, o);
+    SCOPED_TRACE("tol " + std::to_string(tol));
+    EXPECT_LE(MaxRadiusSquared(r.ellipsoid, points), 1.0);
+    EXPECT_LE(r.ellipsoid.volume(), truth.volume() * (1 + tol + 1e-12));
+    EXPECT_GE(r.ellipsoid.volume(), truth.volume() * (1 - 1e-12));
+    EXPECT_LE(r.volume_gap, tol);
+  }
+}
+
+// Random anisotropic clouds of a few thousand points against the slow plain
+// Khachiyan run on every point.
+TEST(Mvee, RandomCloudsMatchPlainKhachiyan) {
+  std::mt19937_64 rng(31);
+  std::normal_distribution<double> n(0, 1);
+  std::student_t_distribution<double> heavy(3);
+  for (int trial = 0; trial < 3; ++trial) {
+    const Eigen::Matrix3d a =
+        RandomRotation(rng) * Eigen::Vector3d(50, 10, 2).asDiagonal() * RandomRotation(rng);
+    Points points(1500);
+    for (Eigen::Vector3d& p : points) {
+      p = trial == 0 ? Eigen::Vector3d(n(rng), n(rng), n(rng))
+                     : Eigen::Vector3d(heavy(rng), heavy(rng), heavy(rng));
+      p = a * p + Eigen::Vector3d(5, 6, 7);
+    }
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    const MveeResult r = ComputeMvee(points);
+    EXPECT_LE(MaxRadiusSquared(r.ellipsoid, points), 1.0);
+    const Reference ref = PlainKhachiyan(points, 2e-5);
+    const double v = r.ellipsoid.volume();
+    EXPECT_GE(v, ref.lower * (1 - 1e-12));
+    EXPECT_LE(v, ref.volume * (1 + 1e-5));
+    EXPECT_GE(v, ref.volume * (1 - 1e-4));
+  }
+}
+
+// Every bundled model, the four real ones and the procedural cup and fruit
+// (all raw vertices: duplicates and interior ones too), as `occbench perf`
+// times them.
 class MveeModel : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(MveeModel, ContainsEveryVertexAndMatchesPlainKhachiyan) {
@@ -360,8 +501,8 @@ TEST_P(MveeModel, ContainsEveryVertexAndMatchesPlainKhachiyan) {
   ASSERT_GT(points.size(), 500u);
   const MveeResult r = ComputeMvee(points);
   EXPECT_TRUE(IsCanonical(r.ellipsoid));
-  EXPECT_GE(r.hull_vertices, 4);
-  EXPECT_LE(r.hull_vertices, static_cast<int>(points.size()));
+  EXPECT_GE(r.working_set, 4);
+  EXPECT_LE(r.working_set, static_cast<int>(points.size()));
   EXPECT_LE(r.volume_gap, 1e-5);
   for (const Eigen::Vector3d& p : points) {
     ASSERT_LE(NormalisedRadiusSquared(r.ellipsoid, p), 1.0) << p.transpose();
@@ -375,7 +516,7 @@ TEST_P(MveeModel, ContainsEveryVertexAndMatchesPlainKhachiyan) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AssimpModels, MveeModel,
-                         ::testing::Values("duck", "spider", "teapot", "wuson"));
+                         ::testing::Values("duck", "spider", "teapot", "wuson", "cup", "fruit"));
 
 }  // namespace
 }  // namespace occ
