@@ -13,10 +13,10 @@ APT_PACKAGES := build-essential cmake ninja-build pkg-config git \
   libceres-dev libtbb-dev nlohmann-json3-dev libcli11-dev \
   libpng-dev libssl-dev libjpeg-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
-  libtorch-dev libopenblas0-openmp \
+  libtorch-dev libopenblas0-openmp clang-format \
   chromium slurm-wlm munge
 
-.PHONY: all deps build demo test fuzz test-sanitize clean
+.PHONY: all deps build demo test fuzz test-sanitize format clean
 
 all: build
 
@@ -104,6 +104,11 @@ PREFIX ?= /usr/local
 install: deps $(BUILD_DIR)/CMakeCache.txt
 	cmake --build $(BUILD_DIR) -j$(JOBS) --target occbench
 	cmake --install $(BUILD_DIR) --prefix $(PREFIX)
+
+# Rewrites every C++ file as .clang-format says (make test's format_check
+# fails on a file that this would change).
+format:
+	git ls-files '*.cc' '*.h' | xargs clang-format -i
 
 clean:
 	rm -rf $(BUILD_DIR) $(FUZZ_DIR) $(ASAN_DIR)

@@ -1,7 +1,6 @@
 #include "detector/detect.h"
 
 #include <tbb/enumerable_thread_specific.h>
-#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
 #include <chrono>
@@ -12,6 +11,7 @@
 #include "detector/image_input.h"
 #include "detector/oracle.h"
 #include "util/error.h"
+#include "util/threads.h"
 
 namespace occ {
 namespace {
@@ -38,12 +38,6 @@ Dataset LoadAnnotations(const std::filesystem::path& dir) {
     }
   }
   return d;
-}
-
-std::unique_ptr<tbb::global_control> Threads(int threads) {
-  if (threads <= 0) return nullptr;
-  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                               threads);
 }
 
 }  // namespace
@@ -85,7 +79,7 @@ DetectionsFile RunDetector(const std::filesystem::path& dir, const DetectOptions
         "that are the object's own silhouette (not a nearer surface, not the "
         "image border)";
   }
-  const auto threads = Threads(o.threads);
+  const ThreadLimit threads(o.threads);
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::vector<Detection>> per_image(data.images.size());
   std::vector<int> seen(data.images.size(), 0);
@@ -123,7 +117,7 @@ DetectionsFile RunDetector(const std::filesystem::path& dir, const DetectOptions
 
 std::vector<TrainingSample> CollectTrainingSamples(const std::filesystem::path& dir, int threads) {
   const Dataset data = LoadAnnotations(dir);
-  const auto control = Threads(threads);
+  const ThreadLimit control(threads);
   std::vector<std::vector<TrainingSample>> per_image(data.images.size());
   tbb::parallel_for(size_t(0), data.images.size(), [&](size_t i) {
     const ImageRef& ref = data.images[i];

@@ -21,11 +21,10 @@ void LoadImageInput(const std::filesystem::path& scene_dir, const std::filesyste
                     const SceneAnnotations& scene, int scene_id, int im_id, ImageInput* out) {
   namespace fs = std::filesystem;
   ImageInput& in = *out;
-  // The image-sized buffers (depth, mask, labels) are reused from the
-  // previous image this thread read: at 640x480 each is 0.3 to 1.2 MB, and
-  // fresh ones cost page faults.
-  thread_local ImageGray16 depth;
-  thread_local ImageGray8 m;
+  // The image-sized buffers (depth, mask, labels) are the caller's, reused
+  // from the previous image it read into *out.
+  ImageGray16& depth = in.depth_file;
+  ImageGray8& m = in.mask_file;
   in.masks.clear();
   in.scene_id = scene_id;
   in.im_id = im_id;

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "dataset/png_io.h"
 #include "dataset/scene_io.h"
 
 namespace occ {
@@ -35,6 +36,10 @@ struct ImageInput {
   std::vector<float> depth_mm;      // 0 where there is no depth
   std::vector<int32_t> label;       // index into masks, -1 for none
   std::vector<InstanceMask> masks;  // non-empty masks, by gt_index
+  // The files as read: scratch that a loop reusing this ImageInput reuses too
+  // (at 640x480 each is 0.3 to 0.6 MB; fresh ones cost page faults).
+  ImageGray16 depth_file;
+  ImageGray8 mask_file;
 };
 
 // Loads image im_id of a scene. scene_dir is DATASET/SPLIT/SSSSSS;
@@ -45,7 +50,8 @@ struct ImageInput {
 ImageInput LoadImageInput(const std::filesystem::path& scene_dir,
                           const std::filesystem::path& masks_root, const SceneAnnotations& scene,
                           int scene_id, int im_id);
-// The same into *in, reusing its buffers (for a loop over many images).
+// The same into *in, reusing its buffers (for a loop over many images: one
+// ImageInput per thread, owned by the caller).
 void LoadImageInput(const std::filesystem::path& scene_dir, const std::filesystem::path& masks_root,
                     const SceneAnnotations& scene, int scene_id, int im_id, ImageInput* in);
 

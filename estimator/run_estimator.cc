@@ -1,7 +1,5 @@
 #include "estimator/run_estimator.h"
 
-#include <tbb/global_control.h>
-
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -11,15 +9,10 @@
 #include "dataset/models.h"
 #include "estimator/tracks.h"
 #include "util/error.h"
+#include "util/threads.h"
 
 namespace occ {
 namespace {
-
-std::unique_ptr<tbb::global_control> Threads(int threads) {
-  if (threads <= 0) return nullptr;
-  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                               threads);
-}
 
 // What --associate gt adds to an estimates file's params.
 void AssociationParams(const EstimationInput& in, Json* params) {
@@ -125,7 +118,7 @@ EstimatesFile RunEstimator(const std::filesystem::path& data,
   if (const std::string p = o.views.Problem(); !p.empty()) {
     throw BadInput("", "--views/--view-ratio", p);
   }
-  const auto threads = Threads(o.threads);
+  const ThreadLimit threads(o.threads);
   const EstimationInput in = LoadEstimationInput(data, detections, o.associate);
   EstimatesFile f = EstimateInput(in, o.method, o.views, summary);
   f.params["detections_method"] = in.detections.method;
@@ -149,7 +142,7 @@ void RunEstimateSweep(const EstimateSweepOptions& o,
     throw BadInput("", "--data/--detections",
                    "give one --detections file per --data folder, in order");
   }
-  const auto threads = Threads(o.threads);
+  const ThreadLimit threads(o.threads);
   const std::vector<ViewSetting> settings = SweepViewSettings(o.views);
   const std::vector<EstimationMethod> methods = AllEstimationMethods();
   if (!o.out.empty()) std::filesystem::create_directories(o.out);

@@ -4,9 +4,7 @@
 // (bop_image.cc), written through the DatasetWriter.
 #include "generator/bop_annotate.h"
 
-#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cctype>
@@ -23,6 +21,7 @@
 #include "geometry/mvee.h"
 #include "occbench/version.h"
 #include "util/error.h"
+#include "util/threads.h"
 
 namespace occ {
 namespace fs = std::filesystem;
@@ -92,9 +91,8 @@ std::vector<std::pair<int, int>> ReadTargetImages(const fs::path& path) {
 
 AnnotateBopSummary AnnotateBop(const AnnotateBopOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
-  const int threads =
-      options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
-  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+  const ThreadLimit limit(options.threads);
+  const int threads = limit.threads();
   if (options.models != "models" && options.models != "models_eval")
     throw BadInput("", "--models",
                    "expected models or models_eval, found \"" + ShortValue(options.models) + "\"");

@@ -1,8 +1,6 @@
 #include "generator/generator.h"
 
-#include <tbb/global_control.h>
 #include <tbb/parallel_pipeline.h>
-#include <tbb/task_arena.h>
 
 #include <atomic>
 #include <cctype>
@@ -25,6 +23,7 @@
 #include "generator/scene_plan.h"
 #include "occbench/version.h"
 #include "renderer/image.h"
+#include "util/threads.h"
 
 namespace occ {
 namespace {
@@ -149,9 +148,8 @@ std::string ModelName(const LibraryModel& m) {
 
 GenerateSummary Generate(const GeneratorConfig& config, const GenerateOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
-  const int threads =
-      options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
-  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+  const ThreadLimit limit(options.threads);
+  const int threads = limit.threads();
 
   // Textures (of model files) and background images are read through
   // OpenImageIO, whose loading takes about 0.5 s: on another thread while

@@ -1,6 +1,5 @@
 #include "detector/cnn/cnn_data.h"
 
-#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Eigenvalues>
@@ -17,6 +16,7 @@
 #include "dataset/png_io.h"
 #include "dataset/scene_io.h"
 #include "util/error.h"
+#include "util/threads.h"
 
 namespace occ::cnn {
 namespace {
@@ -131,11 +131,7 @@ TrainSet LoadTrainSet(const std::filesystem::path& dir, int input_long,
     }
   }
   set.images.resize(refs.size());
-  std::unique_ptr<tbb::global_control> control;
-  if (threads > 0) {
-    control = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                    threads);
-  }
+  const ThreadLimit control(threads);
   tbb::parallel_for(size_t(0), refs.size(), [&](size_t i) {
     const Ref& r = refs[i];
     TrainImage& im = set.images[i];

@@ -1,4 +1,3 @@
-#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -17,6 +16,7 @@
 #include "detector/cnn/cnn_infer.h"
 #include "geometry/iou.h"
 #include "util/error.h"
+#include "util/threads.h"
 
 namespace occ::cnn {
 namespace {
@@ -199,9 +199,7 @@ std::vector<Detection> DetectDataset(EllipseNet& net, const std::filesystem::pat
   // count (every image is computed the same way whatever runs beside it).
   std::vector<std::vector<Detection>> per(items.size());
   std::vector<std::exception_ptr> errors(items.size());
-  const int threads =
-      o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency());
-  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::max(1, threads));
+  const ThreadLimit limit(o.threads);
   tbb::parallel_for(size_t(0), items.size(), [&](size_t i) {
     try {
       const ImageRgb8 rgb = ReadPngRgb8(items[i].rgb);

@@ -7,6 +7,7 @@
 
 #include "dataset/atomic_io.h"
 #include "util/error.h"
+#include "util/threads.h"
 
 namespace occ::cnn {
 namespace {
@@ -281,8 +282,7 @@ void SetTorchThreads(int threads) {
     }
     interop_set = true;
   }
-  if (threads <= 0) threads = static_cast<int>(std::thread::hardware_concurrency());
-  torch::set_num_threads(std::max(1, threads));
+  torch::set_num_threads(ResolveThreads(threads));
 }
 
 }  // namespace occ::cnn

@@ -1,6 +1,5 @@
 #include "detector/cnn/cnn_train.h"
 
-#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <unistd.h>
 
@@ -19,6 +18,7 @@
 #include "detector/cnn/cnn_net.h"
 #include "util/error.h"
 #include "util/random.h"
+#include "util/threads.h"
 
 namespace occ::cnn {
 namespace {
@@ -267,11 +267,7 @@ CnnTrainSummary TrainCnn(const CnnTrainOptions& o) {
   Check(o.head >= 4 && o.head <= 256, "--head", "expected 4 to 256");
   Check(o.lr > 0 && o.lr < 1, "--lr", "expected a rate in (0, 1)");
   SetTorchThreads(o.threads);
-  std::unique_ptr<tbb::global_control> control;
-  if (o.threads > 0) {
-    control = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                    o.threads);
-  }
+  const ThreadLimit control(o.threads);
   Sets data;
   for (const std::filesystem::path& d : o.data) {
     data.sets.push_back(LoadTrainSet(d, o.input_long, &data.categories, true, o.threads));

@@ -114,8 +114,9 @@ TEST(Layering, PrivateHeadersStayInTheirModule) {
     for (const auto& entry : fs::recursive_directory_iterator(root / folder)) {
       const std::string rel = fs::relative(entry.path(), root).string();
       const std::string name = entry.path().filename().string();
-      if (name.size() > 11 && name.compare(name.size() - 11, 11, "_internal.h") == 0)
+      if (name.size() > 11 && name.compare(name.size() - 11, 11, "_internal.h") == 0) {
         EXPECT_TRUE(IsInternal(rel)) << rel << " is a private header outside internal/";
+      }
     }
   }
 }
