@@ -134,6 +134,32 @@ TEST_F(VerifyTiny, JsonFieldChangedIsReported) {
   ExpectCliNames(file);
 }
 
+TEST_F(VerifyTiny, NumbersInMessagesTellCloseValuesApart) {
+  // visib_fract must equal scene_gt_info.json's to 1e-12 relative: one off
+  // by 1e-11 is reported, and the message's two numbers differ and read
+  // back as the two values exactly.
+  const fs::path file = scene_ / kSceneGtEllipseName;
+  Json j = Json::parse(ReadFileBytes(file));
+  const double truth =
+      Json::parse(ReadFileBytes(scene_ / kSceneGtInfoName))["0"][0]["visib_fract"].get<double>();
+  ASSERT_GT(truth, 0.1);
+  const double off = truth * (1 + 1e-11);
+  j["0"][0]["visib_fract"] = off;
+  WriteFile(file, j.dump());
+  const VerifyReport r = VerifyDataset(data_);
+  auto p = std::find_if(r.problems.begin(), r.problems.end(),
+                        [](const VerifyProblem& x) { return x.field == "0[0].visib_fract"; });
+  ASSERT_NE(p, r.problems.end()) << Dump(r);
+  // "expected E (scene_gt_info.json), found F"
+  const std::string& m = p->message;
+  const size_t e = m.find("expected "), paren = m.find(" ("), f = m.find("found ");
+  ASSERT_TRUE(e != std::string::npos && paren != std::string::npos && f != std::string::npos) << m;
+  const std::string expected = m.substr(e + 9, paren - e - 9), found = m.substr(f + 6);
+  EXPECT_NE(expected, found) << m;
+  EXPECT_EQ(std::stod(expected), truth) << m;
+  EXPECT_EQ(std::stod(found), off) << m;
+}
+
 TEST_F(VerifyTiny, JsonTypeChangedIsReported) {
   const fs::path file = scene_ / kSceneGtName;
   std::string text = ReadFileBytes(file);
