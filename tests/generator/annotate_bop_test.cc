@@ -187,9 +187,13 @@ TEST_F(AnnotateBop, RoundTripGivesTheGeneratorsGroundTruthAndMetrics) {
     EXPECT_NEAR(m0["2d"][k].get<double>(), m1["2d"][k].get<double>(), 1e-9) << k;
   EXPECT_EQ(m0["3d"]["estimable"], m1["3d"]["estimable"]);
   EXPECT_EQ(m0["3d"]["estimated"], m1["3d"]["estimated"]);
-  EXPECT_NEAR(m0["3d"]["O3D"].get<double>(), m1["3d"]["O3D"].get<double>(), 0.05);
-  EXPECT_NEAR(m0["3d"]["angle_deg"].get<double>(), m1["3d"]["angle_deg"].get<double>(), 0.01);
-  EXPECT_NEAR(m0["3d"]["position_mm"].get<double>(), m1["3d"]["position_mm"].get<double>(), 0.01);
+  // The 2D metrics agree to rounding; the 3D ones to the estimator's stopping
+  // rule: the annotated dataset's world is its first camera's frame, not the
+  // generator's, and the solver stops at another point of the same minimum
+  // (measured: O3D 6e-5 points, angle 9e-4 degrees, position 6e-6 mm apart).
+  EXPECT_NEAR(m0["3d"]["O3D"].get<double>(), m1["3d"]["O3D"].get<double>(), 1e-3);
+  EXPECT_NEAR(m0["3d"]["angle_deg"].get<double>(), m1["3d"]["angle_deg"].get<double>(), 5e-3);
+  EXPECT_NEAR(m0["3d"]["position_mm"].get<double>(), m1["3d"]["position_mm"].get<double>(), 1e-4);
 }
 
 TEST_F(AnnotateBop, GivenCamerasAreKeptAndTheWorldIsTheirs) {
