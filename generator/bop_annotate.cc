@@ -92,7 +92,6 @@ std::vector<std::pair<int, int>> ReadTargetImages(const fs::path& path) {
 AnnotateBopSummary AnnotateBop(const AnnotateBopOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   const ThreadLimit limit(options.threads);
-  const int threads = limit.threads();
   if (options.models != "models" && options.models != "models_eval")
     throw BadInput("", "--models",
                    "expected models or models_eval, found \"" + ShortValue(options.models) + "\"");
