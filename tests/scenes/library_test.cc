@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cfloat>
 #include <cmath>
 #include <map>
 #include <set>
@@ -114,10 +115,19 @@ TEST(Library, YUpFilesStandOnTheirFileYAxis) {
   ASSERT_EQ(rv.size(), m->mesh.positions.size());
   const auto [lo, hi] = Bounds(rv);
   const double s = 100 / (hi - lo).maxCoeff();
+  // Vertices are rounded to float after normalising, as the PLY stores them
+  // and Embree renders them: within half a float ulp of the exact value, and
+  // floats exactly.
+  const auto half_ulp = [](double v) { return std::abs(v) * FLT_EPSILON / 2 + 1e-12; };
   for (size_t i = 0; i < rv.size(); i += 7) {
-    EXPECT_NEAR(m->mesh.positions[i].z(), s * (rv[i].y() - lo.y()), 1e-9);
-    EXPECT_NEAR(m->mesh.positions[i].x(), s * (rv[i].x() - 0.5 * (lo.x() + hi.x())), 1e-9);
-    EXPECT_NEAR(m->mesh.positions[i].y(), -s * (rv[i].z() - 0.5 * (lo.z() + hi.z())), 1e-9);
+    const Eigen::Vector3d want(s * (rv[i].x() - 0.5 * (lo.x() + hi.x())),
+                               -s * (rv[i].z() - 0.5 * (lo.z() + hi.z())),
+                               s * (rv[i].y() - lo.y()));
+    for (int k = 0; k < 3; ++k) {
+      const double got = m->mesh.positions[i][k];
+      EXPECT_NEAR(got, want[k], half_ulp(want[k])) << "vertex " << i << " axis " << k;
+      EXPECT_EQ(got, double(float(got))) << "vertex " << i << " axis " << k;
+    }
   }
 }
 

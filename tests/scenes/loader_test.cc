@@ -231,8 +231,10 @@ TEST(Loader, PlyBodyThatDoesNotMatchItsHeaderIsRefusedUnread) {
 // An OFF file may leave out its "OFF" magic; assimp then reads the counts
 // from the start. The header check skipped such files: fuzz_mesh's 16 bytes
 // "04\n0294096729555" (294,096,729,555 faces, 2,038,953,427 once assimp's
-// 32-bit count wraps) made it allocate 32 GB. Refused now, as with the magic;
-// a headerless OFF whose counts fit its size still loads.
+// 32-bit count wraps) made it allocate 32 GB. Refused now, as with the magic.
+// A headerless OFF whose counts fit its size passes the check; assimp 5.2
+// then misreads it ("OFF: There are no valid faces", with or without the
+// edge count), which is bad input naming the file, not a crash.
 TEST(Loader, OffWithoutMagicDeclaringTooManyFacesIsRefusedUnread) {
   const std::string path = ::testing::TempDir() + "/occ_no_magic.off";
   for (const std::string text :
@@ -262,7 +264,14 @@ TEST(Loader, OffWithoutMagicDeclaringTooManyFacesIsRefusedUnread) {
     f << "4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 1 3\n3 0 2 3\n3 1 2 3\n";
   }
   EXPECT_NO_THROW(CheckMeshHeader(path));
-  EXPECT_EQ(LoadModel(path).TriangleCount(), 4u);
+  try {
+    const auto model = LoadModel(path);
+    // A later assimp that reads it must read it right.
+    EXPECT_EQ(model.TriangleCount(), 4u);
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
+    EXPECT_EQ(e.file(), path);
+  }
 }
 
 // assimp 5.2 sizes its vertex array from a PLY file's first "vertex"
