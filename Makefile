@@ -11,7 +11,7 @@ APT_PACKAGES := build-essential cmake ninja-build pkg-config git \
   libembree-dev libassimp-dev assimp-testmodels libopenimageio-dev \
   libeigen3-dev libopencv-dev libcgal-dev libgmp-dev libmpfr-dev \
   libceres-dev libtbb-dev nlohmann-json3-dev libcli11-dev \
-  libpng-dev libssl-dev libjpeg-dev \
+  libpng-dev libdeflate-dev libssl-dev libjpeg-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
   libtorch-dev libopenblas0-openmp clang-format \
   chromium slurm-wlm munge

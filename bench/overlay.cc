@@ -409,7 +409,7 @@ std::vector<int> SelectImages(const OverlayInputs& in, const std::string& list, 
 void WriteOverlayPng(const fs::path& path, const ImageRgb8& image) {
   PngOptions o;
   o.zlib_level = 9;
-  o.up_filter = false;
+  o.fixed_filter = false;
   WriteFileAtomic(path, EncodePng(image, o));
 }
 

@@ -4,6 +4,10 @@
 find_package(PNG REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(TBB REQUIRED)
+# libdeflate (Debian's libdeflate-dev: pkg-config only, no CMake config):
+# whole-buffer deflate and inflate of PNG image data (png_io.cc).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET GLOBAL libdeflate)
 
 add_library(occ_dataset
   atomic_io.cc
@@ -32,6 +36,6 @@ add_library(occ_dataset
 target_include_directories(occ_dataset PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_dataset
   PUBLIC occ_geometry nlohmann_json::nlohmann_json Eigen3::Eigen
-  PRIVATE PNG::PNG OpenSSL::Crypto TBB::tbb)
+  PRIVATE PNG::PNG PkgConfig::LIBDEFLATE OpenSSL::Crypto TBB::tbb)
 # nlohmann/json, parsed once for the whole library.
 target_precompile_headers(occ_dataset PRIVATE <nlohmann/json.hpp>)

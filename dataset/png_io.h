@@ -1,11 +1,22 @@
 // PNG images of a dataset (libpng): 8-bit RGB (rgb/), 16-bit greyscale depth
 // (depth/) and 8-bit greyscale masks (mask/, mask_visib/, 0 or 255 as BOP).
 //
-// Writing is tuned for throughput: zlib level 1 and the "Up" filter on every
-// row, 4 to 18 times faster than libpng's defaults (zlib 6, adaptive
-// filters) for files 10 to 50% larger on 640x480 frames; see
-// tests/dataset/png_benchmark.cc. The bytes depend only on the pixels
-// and the options: no time stamp or text chunk is written.
+// Writing is tuned for throughput (issue 17; tests/dataset/png_benchmark.cc
+// measures it): by default the chunks are written here and the image data
+// deflated whole by libdeflate at level 1, each kind of image with one fixed
+// filter (None for RGB, Sub for depth), and masks (the rle option) by a
+// run-length deflate of our own (fixed Huffman codes, runs and repeated
+// rows as copies: its cost grows with the runs, not the pixels). The output
+// is standard PNG (zlib stream, CRC-32 per chunk, one IDAT chunk per GB).
+// fixed_filter false writes through libpng and zlib with libpng's adaptive
+// filter choice (smaller, several times slower). The bytes depend only on
+// the pixels, the options and the libdeflate version: no time stamp or text
+// chunk is written.
+//
+// Reading: files of the kind written here (IHDR, IDAT..., IEND, the kind
+// wanted, not interlaced) are inflated whole by libdeflate and unfiltered
+// here; any other file, and any file that path finds damaged, is read by
+// libpng, which decides and words the error.
 //
 // Depth: depth_mm = value * depth_scale (BOP; the scale is written per image
 // in scene_camera.json). kDefaultDepthScale = 0.1 mm, as several BOP sets,
@@ -38,10 +49,12 @@ struct ImageGray16 {
 };
 
 struct PngOptions {
-  int zlib_level = 1;     // 0..9, or -1 for zlib's default (6)
-  bool up_filter = true;  // false: libpng's adaptive filter choice
-  // zlib's Z_RLE strategy (runs only, no string matching): several times
-  // faster on masks, whose rows are long runs, at about the same size.
+  int zlib_level = 1;        // deflate level 0..9, or -1 for 6
+  bool fixed_filter = true;  // false: libpng's adaptive filter choice and zlib
+  // 8-bit greyscale (masks): runs only, no string matching (with
+  // fixed_filter, occbench's run-length deflate, level ignored; without,
+  // zlib's Z_RLE strategy). Far faster on masks, whose rows are long runs or
+  // repeat the row above; poor on noisy images (at most 9 bits a byte).
   bool rle = false;
 };
 
@@ -89,5 +102,7 @@ ImageGray16 QuantiseDepth(int width, int height, const float* depth_mm,
 
 // 255 where mask is nonzero, else 0 (BOP mask PNGs).
 ImageGray8 MaskImage(int width, int height, const uint8_t* mask);
+// The same into *out, reusing its buffer.
+void MaskImage(int width, int height, const uint8_t* mask, ImageGray8* out);
 
 }  // namespace occ

@@ -3,9 +3,11 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 #include <sys/resource.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "dataset/atomic_io.h"
@@ -251,6 +253,264 @@ TEST(Png, AnyChangedByteOfThePixelDataIsBadInput) {
   EXPECT_EQ(refused, tried);
 }
 
+// ---- The writer (issue 17): random images of every kind we write, every
+// option, decoded by libpng through OpenImageIO (which checks zlib's
+// Adler-32), by zlib's inflate of the IDAT stream, and by our reader.
+
+uint32_t Be32(const std::string& s, size_t at) {
+  return (uint32_t{static_cast<uint8_t>(s[at])} << 24) |
+         (uint32_t{static_cast<uint8_t>(s[at + 1])} << 16) |
+         (uint32_t{static_cast<uint8_t>(s[at + 2])} << 8) |
+         uint32_t{static_cast<uint8_t>(s[at + 3])};
+}
+
+struct Chunk {
+  std::string type, data;
+};
+
+// The chunks of a PNG file, each CRC checked with zlib's crc32.
+std::vector<Chunk> Chunks(const std::string& png) {
+  std::vector<Chunk> out;
+  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  for (size_t pos = 8; pos + 12 <= png.size();) {
+    const uint32_t n = Be32(png, pos);
+    if (pos + 12 + n > png.size()) {
+      ADD_FAILURE() << "chunk past the end";
+      break;
+    }
+    Chunk c{png.substr(pos + 4, 4), png.substr(pos + 8, n)};
+    const uint32_t crc = static_cast<uint32_t>(
+        crc32(0, reinterpret_cast<const Bytef*>(png.data() + pos + 4), 4 + n));
+    EXPECT_EQ(Be32(png, pos + 8 + n), crc) << c.type;
+    out.push_back(c);
+    pos += 12 + n;
+  }
+  return out;
+}
+
+std::string Be32String(uint32_t v) {
+  return {static_cast<char>(v >> 24), static_cast<char>(v >> 16), static_cast<char>(v >> 8),
+          static_cast<char>(v)};
+}
+
+// A PNG file of these chunks, CRCs computed by zlib.
+std::string Assemble(const std::vector<Chunk>& chunks) {
+  std::string out("\x89PNG\r\n\x1a\n", 8);
+  for (const Chunk& c : chunks) {
+    const std::string body = c.type + c.data;
+    out += Be32String(static_cast<uint32_t>(c.data.size())) + body +
+           Be32String(static_cast<uint32_t>(
+               crc32(0, reinterpret_cast<const Bytef*>(body.data()), body.size())));
+  }
+  return out;
+}
+
+// The filtered rows the IDAT stream inflates to (zlib checks the stream's
+// Adler-32), unfiltered here by the specification's rules.
+std::vector<uint8_t> InflateAndUnfilter(const std::string& png, int bpp) {
+  const std::vector<Chunk> chunks = Chunks(png);
+  EXPECT_GE(chunks.size(), 3u);
+  EXPECT_EQ(chunks.front().type, "IHDR");
+  EXPECT_EQ(chunks.back().type, "IEND");
+  const uint32_t w = Be32(chunks[0].data, 0), h = Be32(chunks[0].data, 4);
+  std::string z;
+  for (const Chunk& c : chunks)
+    if (c.type == "IDAT") z += c.data;
+  const size_t row = size_t{w} * bpp;
+  std::vector<uint8_t> filtered((row + 1) * h + 1);
+  uLongf n = filtered.size();
+  EXPECT_EQ(uncompress(filtered.data(), &n, reinterpret_cast<const Bytef*>(z.data()), z.size()),
+            Z_OK);
+  EXPECT_EQ(n, (row + 1) * h);
+  std::vector<uint8_t> out(row * h);
+  for (size_t y = 0; y < h; ++y) {
+    const uint8_t type = filtered[y * (row + 1)];
+    EXPECT_LE(type, 4);
+    for (size_t i = 0; i < row; ++i) {
+      const int x = filtered[y * (row + 1) + 1 + i];
+      const int a = i >= size_t(bpp) ? out[y * row + i - bpp] : 0;
+      const int b = y > 0 ? out[(y - 1) * row + i] : 0;
+      const int c = i >= size_t(bpp) && y > 0 ? out[(y - 1) * row + i - bpp] : 0;
+      int pred = 0;
+      if (type == 1) pred = a;
+      if (type == 2) pred = b;
+      if (type == 3) pred = (a + b) / 2;
+      if (type == 4) {
+        const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
+        pred = pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
+      }
+      out[y * row + i] = static_cast<uint8_t>(x + pred);
+    }
+  }
+  return out;
+}
+
+// Random images: noise, flat regions, runs of random length (1 to 700, so
+// copies of every length and the splits at 258 occur), repeated rows.
+template <typename T>
+std::vector<T> RandomPixels(int w, int h, int channels, int style, std::mt19937* rng) {
+  const int n = w * h * channels;
+  std::vector<T> px(n);
+  std::uniform_int_distribution<int> value(0, std::numeric_limits<T>::max());
+  if (style == 0) {  // noise
+    for (T& v : px) v = static_cast<T>(value(*rng));
+  } else {  // runs of two or three values, rows repeated at random
+    const T palette[3] = {0, std::numeric_limits<T>::max(), static_cast<T>(value(*rng))};
+    std::uniform_int_distribution<int> run(1, 700), pick(0, style == 1 ? 1 : 2), coin(0, 3);
+    int i = 0;
+    while (i < n) {
+      const int len = std::min(run(*rng), n - i);
+      const T v = palette[pick(*rng)];
+      std::fill(px.begin() + i, px.begin() + i + len, v);
+      i += len;
+    }
+    for (int y = 1; y < h; ++y) {
+      if (coin(*rng) != 0)
+        std::copy(px.begin() + (y - 1) * w * channels, px.begin() + y * w * channels,
+                  px.begin() + y * w * channels);
+    }
+  }
+  return px;
+}
+
+std::vector<PngOptions> EveryOption() {
+  std::vector<PngOptions> all;
+  for (int level : {-1, 0, 1, 9})
+    for (bool fixed : {true, false})
+      for (bool rle : {false, true}) all.push_back(PngOptions{level, fixed, rle});
+  return all;
+}
+
+TEST(Png, RandomImagesOfEveryKindRoundTripThroughLibpngZlibAndOurReader) {
+  test::TempFolder dir;
+  std::mt19937 rng(17);
+  const std::pair<int, int> sizes[] = {{1, 1},   {1, 9},     {9, 1},  {2, 3},
+                                       {37, 23}, {160, 120}, {641, 5}};
+  int files = 0;
+  for (const auto& [w, h] : sizes) {
+    for (int style = 0; style < 3; ++style) {
+      const ImageRgb8 rgb{w, h, RandomPixels<uint8_t>(w, h, 3, style, &rng)};
+      const ImageGray8 gray{w, h, RandomPixels<uint8_t>(w, h, 1, style, &rng)};
+      const ImageGray16 depth{w, h, RandomPixels<uint16_t>(w, h, 1, style, &rng)};
+      std::vector<uint8_t> depth_be(2 * depth.data.size());
+      for (size_t i = 0; i < depth.data.size(); ++i) {
+        depth_be[2 * i] = static_cast<uint8_t>(depth.data[i] >> 8);
+        depth_be[2 * i + 1] = static_cast<uint8_t>(depth.data[i]);
+      }
+      for (const PngOptions& o : EveryOption()) {
+        SCOPED_TRACE(testing::Message()
+                     << w << "x" << h << " style " << style << " level " << o.zlib_level
+                     << " fixed " << o.fixed_filter << " rle " << o.rle);
+        const fs::path p = dir.path() / ("im" + std::to_string(files++) + ".png");
+        int ow, oh, ch;
+        WritePng(p, rgb, o);
+        EXPECT_EQ(ReadFileBytes(p), EncodePng(rgb, o));
+        EXPECT_EQ(ReadPngRgb8(p).data, rgb.data);
+        EXPECT_EQ(InflateAndUnfilter(ReadFileBytes(p), 3), rgb.data);
+        EXPECT_EQ(ReadWithOiio<uint8_t>(p, &ow, &oh, &ch), rgb.data);
+        EXPECT_EQ(ch, 3);
+        WritePng(p, gray, o);
+        EXPECT_EQ(ReadPngGray8(p).data, gray.data);
+        EXPECT_EQ(InflateAndUnfilter(ReadFileBytes(p), 1), gray.data);
+        EXPECT_EQ(ReadWithOiio<uint8_t>(p, &ow, &oh, &ch), gray.data);
+        EXPECT_EQ(ch, 1);
+        WritePng(p, depth, o);
+        EXPECT_EQ(ReadPngGray16(p).data, depth.data);
+        EXPECT_EQ(InflateAndUnfilter(ReadFileBytes(p), 2), depth_be);
+        EXPECT_EQ(ReadWithOiio<uint16_t>(p, &ow, &oh, &ch), depth.data);
+        EXPECT_EQ(ow, w);
+        EXPECT_EQ(oh, h);
+      }
+    }
+  }
+}
+
+// Masks as the generator writes them (the rle option): rows longer than
+// deflate's 32 KB window (no copies from the row above), all-zero and
+// all-set images, and one set pixel.
+TEST(Png, RunLengthMasksOfWideRowsAndConstantImagesRoundTrip) {
+  std::mt19937 rng(3);
+  PngOptions rle;
+  rle.rle = true;
+  std::vector<ImageGray8> masks;
+  masks.push_back({40000, 3, RandomPixels<uint8_t>(40000, 3, 1, 1, &rng)});
+  masks.push_back({32767, 2, RandomPixels<uint8_t>(32767, 2, 1, 1, &rng)});
+  masks.push_back({640, 480, std::vector<uint8_t>(640 * 480, 0)});
+  masks.push_back({640, 480, std::vector<uint8_t>(640 * 480, 255)});
+  ImageGray8 one{640, 480, std::vector<uint8_t>(640 * 480, 0)};
+  one.data[321 * 640 + 17] = 255;
+  masks.push_back(one);
+  for (const ImageGray8& m : masks) {
+    const std::string bytes = EncodePng(m, rle);
+    EXPECT_EQ(InflateAndUnfilter(bytes, 1), m.data) << m.width;
+    EXPECT_EQ(DecodePngGray8(bytes, "m.png").data, m.data) << m.width;
+  }
+  // A blank 640x480 mask is one run of 307,680 bytes (480 rows, each its
+  // filter type byte): deflate copies at most 258 bytes, so at least 1,193
+  // copies; with codes fitted to them, 2 bits each (one for the length, one
+  // for the distance): about 300 bytes, and a file of under 400.
+  EXPECT_LT(EncodePng(masks[2], rle).size(), 400u);
+}
+
+// Damaged and unusual files the fast reader leaves to libpng decode as
+// libpng decodes them: a wrong Adler-32 (libpng is told to ignore it), a
+// text chunk, several IDAT chunks.
+TEST(Png, FilesOutsideTheFastReaderAreReadByLibpng) {
+  std::mt19937 rng(5);
+  const ImageRgb8 rgb{50, 20, RandomPixels<uint8_t>(50, 20, 3, 2, &rng)};
+  const std::vector<Chunk> chunks = Chunks(EncodePng(rgb));
+  ASSERT_EQ(chunks.size(), 3u);
+  // Adler-32 (the stream's last 4 bytes) changed, the chunk's CRC made right.
+  std::vector<Chunk> adler = chunks;
+  adler[1].data.back() = static_cast<char>(adler[1].data.back() ^ 1);
+  EXPECT_EQ(DecodePngRgb8(Assemble(adler), "adler.png").data, rgb.data);
+  // A text chunk after the header.
+  std::vector<Chunk> text = chunks;
+  text.insert(text.begin() + 1, Chunk{"tEXt", std::string("Comment\0hello", 13)});
+  EXPECT_EQ(DecodePngRgb8(Assemble(text), "text.png").data, rgb.data);
+  // The stream cut into IDAT chunks of 1 to 7 bytes.
+  std::vector<Chunk> split = {chunks[0]};
+  for (size_t at = 0; at < chunks[1].data.size();) {
+    const size_t n = 1 + at % 7;
+    split.push_back({"IDAT", chunks[1].data.substr(at, n)});
+    at += n;
+  }
+  split.push_back(chunks[2]);
+  EXPECT_EQ(DecodePngRgb8(Assemble(split), "split.png").data, rgb.data);
+  // No IEND: libpng's whole-image read needs it.
+  std::vector<Chunk> open_end(chunks.begin(), chunks.end() - 1);
+  EXPECT_THROW(DecodePngRgb8(Assemble(open_end), "open.png"), Error);
+  // The stream one byte short, CRC made right: bad input naming the file.
+  std::vector<Chunk> cut = chunks;
+  cut[1].data.pop_back();
+  try {
+    DecodePngRgb8(Assemble(cut), "cut.png");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
+    EXPECT_EQ(e.file(), "cut.png");
+  }
+}
+
+// ReadPngGray8Top: the rows asked for as a whole read gives them, the rest
+// zero.
+TEST(Png, TopRowsAreTheImagesRowsAndTheRestZero) {
+  test::TempFolder dir;
+  std::mt19937 rng(9);
+  const ImageGray8 m{64, 40, RandomPixels<uint8_t>(64, 40, 1, 1, &rng)};
+  const fs::path p = dir.path() / "m.png";
+  PngOptions rle;
+  rle.rle = true;
+  WritePng(p, m, rle);
+  for (int rows : {0, 1, 17, 40, 99}) {
+    const ImageGray8 top = ReadPngGray8Top(p, rows);
+    ASSERT_EQ(top.data.size(), m.data.size());
+    for (size_t i = 0; i < m.data.size(); ++i) {
+      ASSERT_EQ(top.data[i], static_cast<int>(i / 64) < rows ? m.data[i] : 0) << rows << " " << i;
+    }
+  }
+}
+
 TEST(Png, EncodeRefusesInconsistentImage) {
   ImageRgb8 im{4, 4, std::vector<uint8_t>(10)};
   EXPECT_THROW(EncodePng(im), Error);
@@ -265,6 +525,41 @@ TEST(Png, QuantiseDepthFollowsBopScale) {
   const ImageGray16 mm = QuantiseDepth(6, 1, depth, 1.0);
   EXPECT_EQ(mm.data[3], 1235);
   EXPECT_EQ(mm.data[5], 7000);
+}
+
+// QuantiseDepth (which rounds without std::round) against BOP's rule
+// written out with it: value = round(depth * (1 / scale)) where that is in
+// [1, 65535] (halves away from zero), else 0; random depths, halves of the
+// step and their neighbours, the ends of the range, NaN and infinities.
+TEST(Png, QuantiseDepthIsRoundOfDepthOverScale) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> mm(-10.f, 7000.f);
+  for (const double scale : {0.1, 1.0, 0.25}) {
+    std::vector<float> depth(20000);
+    for (float& d : depth) d = mm(rng);
+    for (int k = 0; k < 2000; ++k) {  // halves and near-halves of the step
+      const double steps = std::uniform_int_distribution<int>(0, 70000)(rng) + 0.5;
+      depth[k] = static_cast<float>(steps * scale);
+      depth[2000 + k] = std::nextafter(depth[k], 0.f);
+      depth[4000 + k] = std::nextafter(depth[k], 1e9f);
+    }
+    for (float end : {65535.f, 65535.5f, 65536.f, 0.5f, 0.f}) {
+      depth.push_back(static_cast<float>(end * scale));
+      depth.push_back(std::nextafter(static_cast<float>(end * scale), 0.f));
+      depth.push_back(std::nextafter(static_cast<float>(end * scale), 1e9f));
+    }
+    depth.push_back(std::numeric_limits<float>::infinity());
+    depth.push_back(-std::numeric_limits<float>::infinity());
+    depth.push_back(std::nanf(""));
+    depth.push_back(-0.f);
+    const ImageGray16 q = QuantiseDepth(static_cast<int>(depth.size()), 1, depth.data(), scale);
+    for (size_t i = 0; i < depth.size(); ++i) {
+      const double d = depth[i];
+      const double v = std::isfinite(d) && d > 0 ? std::round(d * (1.0 / scale)) : 0.0;
+      ASSERT_EQ(q.data[i], v <= 65535.0 ? static_cast<uint16_t>(v) : 0)
+          << "depth " << depth[i] << " scale " << scale;
+    }
+  }
 }
 
 }  // namespace
