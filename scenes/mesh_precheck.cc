@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -284,10 +285,21 @@ void CheckPlyBody(const std::string& path) {
   std::vector<PlyElement> elements;
   bool ended = false;
   while (next_line(&line)) {
+    const std::string where = "header line " + std::to_string(line_no);
+    // A header is lines of text. The words below are split at any C space,
+    // assimp's at ' ' and '\t' only, and it ends a line at '\r', '\f' or
+    // '\0' too: "end_header\v" is the end to this check, not to assimp,
+    // which then read on past its buffer for the next line (fuzz_mesh:
+    // SIGSEGV in binary, a hang in ascii). So no control character but tab.
+    for (const char c : line)
+      if (static_cast<unsigned char>(c) < 0x20 && c != '\t') {
+        char hex[8];
+        std::snprintf(hex, sizeof hex, "0x%02x", static_cast<unsigned char>(c));
+        BadPly(path, "header", where + ": control character " + hex + " in the header");
+      }
     std::istringstream words(line);
     std::string w;
     if (!(words >> w)) continue;  // a blank line
-    const std::string where = "header line " + std::to_string(line_no);
     if (line_no == 1) {
       if (w != "ply") BadPly(path, "header", where + ": expected 'ply'");
     } else if (w == "format") {

@@ -299,6 +299,61 @@ TEST(Loader, PlyElementDeclaredTwiceIsRefusedUnread) {
   }
 }
 
+// A vertical tab after "end_header" is a space to a C tokenizer but not to
+// assimp 5.2, which then looks on for the end of its header, past its
+// buffer: SIGSEGV on the binary file (fuzz_mesh), a hang on the ascii one.
+// A control character (but tab) anywhere in the header is refused before
+// assimp reads the file; the same files with a newline there pass the check.
+TEST(Loader, PlyHeaderWithAControlCharacterIsRefusedUnread) {
+  const std::string path = ::testing::TempDir() + "/occ_ply_control.ply";
+  const std::string binary_body(15, '\0');
+  struct Case {
+    std::string text;
+    std::string byte;
+    std::string fixed;  // the same file with a newline for the control character
+  };
+  const std::string bin_head = "ply\nformat binary_little_endian 1.0\nelement vertex 8\nend_header";
+  const std::string ascii_head = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n";
+  const Case cases[] = {
+      {bin_head + "\v" + binary_body, "0x0b", ""},
+      {ascii_head + "end_header\v\n1\n2\n3\n", "0x0b", ascii_head + "end_header\n\n1\n2\n3\n"},
+      {"ply\nformat ascii 1.0\nelement\fvertex 3\nproperty float x\nend_header\n1\n2\n3\n", "0x0c",
+       ""},
+      {ascii_head + "comment a" + std::string(1, '\0') + "b\nend_header\n1\n2\n3\n", "0x00",
+       ascii_head + "comment a b\nend_header\n1\n2\n3\n"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.byte);
+    {
+      std::ofstream f(path, std::ios::binary | std::ios::trunc);
+      f << c.text;
+    }
+    bool refused = false;
+    for (int load = 0; load < 2; ++load) {
+      if (load && !refused) break;  // assimp would crash or hang on it
+      try {
+        if (load)
+          LoadModel(path);
+        else
+          CheckMeshHeader(path);
+        ADD_FAILURE() << "accepted";
+      } catch (const Error& e) {
+        refused = true;
+        EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
+        EXPECT_EQ(e.file(), path);
+        EXPECT_EQ(e.field(), "header") << e.what();
+        EXPECT_NE(e.message().find("control character " + c.byte), std::string::npos) << e.what();
+      }
+    }
+    if (c.fixed.empty()) continue;
+    {
+      std::ofstream f(path, std::ios::binary | std::ios::trunc);
+      f << c.fixed;
+    }
+    EXPECT_NO_THROW(CheckMeshHeader(path));
+  }
+}
+
 TEST(Procedural, FruitAndCupAreClosedAndSized) {
   const Model fruit = MakeFruit();
   const Model cup = MakeCup();
