@@ -1,13 +1,15 @@
 #include "generator/generator.h"
 
+#include <malloc.h>
 #include <tbb/parallel_pipeline.h>
 
-#include <atomic>
 #include <cctype>
 #include <chrono>
 #include <filesystem>
 #include <future>
 #include <map>
+#include <memory>
+#include <mutex>
 
 #include "dataset/atomic_io.h"
 #include "dataset/bop_dataset.h"
@@ -39,7 +41,18 @@ struct ViewResult {
   std::vector<CocoAnnotation> coco;  // ids filled in by the writer
 };
 
+// A scene in the pipeline: its plan, folder and the views' results.
+struct SceneJob {
+  int scene_id = 0;
+  PlannedScene plan;
+  fs::path dir;
+  std::vector<ViewResult> results;
+};
+
+// One view in the pipeline (index -1: a scene of no views, passed on so
+// that it is still added).
 struct FrameJob {
+  std::shared_ptr<SceneJob> scene;
   int index = -1;
   Frame frame;
 };
@@ -57,12 +70,13 @@ void WriteView(const fs::path& scene_dir, int im_id, const PlannedScene& scene, 
   WritePng(DepthPath(scene_dir, im_id),
            QuantiseDepth(W, H, frame.depth.data(), kDefaultDepthScale));
   PngOptions masks;
-  masks.rle = true;
+  masks.rle = true;  // png_io's run-length deflate
+  ImageGray8 mask;   // one buffer for every mask of the view
   for (size_t g = 0; g < scene.instances.size(); ++g) {
-    WritePng(MaskPath(scene_dir, im_id, static_cast<int>(g)), MaskImage(W, H, ann.masks[g].data()),
-             masks);
-    WritePng(MaskVisibPath(scene_dir, im_id, static_cast<int>(g)),
-             MaskImage(W, H, ann.masks_visib[g].data()), masks);
+    MaskImage(W, H, ann.masks[g].data(), &mask);
+    WritePng(MaskPath(scene_dir, im_id, static_cast<int>(g)), mask, masks);
+    MaskImage(W, H, ann.masks_visib[g].data(), &mask);
+    WritePng(MaskVisibPath(scene_dir, im_id, static_cast<int>(g)), mask, masks);
   }
   out->camera.camera = cam;
   out->camera.depth_scale = kDefaultDepthScale;
@@ -150,6 +164,16 @@ GenerateSummary Generate(const GeneratorConfig& config, const GenerateOptions& o
   const auto t0 = std::chrono::steady_clock::now();
   const ThreadLimit limit(options.threads);
   const int threads = limit.threads();
+#ifdef M_TRIM_THRESHOLD
+  // Frames, masks and PNG buffers of 0.3 to 10 MB come and go with every
+  // view. glibc gives freed blocks over 128 KB (mmap) or over its trim
+  // threshold back to the kernel, and each new buffer's first touch then
+  // faults its pages in again: half a second of system time on the cups
+  // preset (0.6 to 1.1 s, 0.2 s with these settings). Freed memory is kept
+  // for the process instead.
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+#endif
 
   // Textures (of model files) and background images are read through
   // OpenImageIO, whose loading takes about 0.5 s: on another thread while
@@ -175,68 +199,110 @@ GenerateSummary Generate(const GeneratorConfig& config, const GenerateOptions& o
                         (options.shard ? " shard " + std::to_string(options.shard->index) + "/" +
                                              std::to_string(options.shard->count)
                                        : std::string()));
-  for (const int s : scene_ids) {
-    const PlannedScene scene = PlanScene(ctx, s);
-    const fs::path scene_dir = writer.CreateSceneDir(s, {"rgb", "depth", "mask", "mask_visib"});
-    const int n = static_cast<int>(scene.views.size());
-    std::vector<ViewResult> results(n);
-    std::atomic<int> next{0};
-    // Render in order (the renderer parallelises each frame over tiles);
-    // annotate, encode and write frames in parallel behind it.
-    tbb::parallel_pipeline(
-        static_cast<size_t>(2 * threads),
-        tbb::make_filter<void, std::shared_ptr<FrameJob>>(
-            tbb::filter_mode::serial_in_order,
-            [&](tbb::flow_control& fc) -> std::shared_ptr<FrameJob> {
-              const int i = next++;
-              if (i >= n) {
-                fc.stop();
-                return nullptr;
-              }
-              const PlannedView& view = scene.views[i];
-              renderer.SetLayout(render_models.Instances(scene.layout, view.extra,
-                                                         &scene.appearance, &view.extra_appearance,
-                                                         &scene.plane_appearance));
-              ViewSpec spec;
-              spec.camera = view.camera;
-              spec.width = config.width;
-              spec.height = config.height;
-              spec.rgb_samples = config.rgb_samples;
-              spec.light = view.light;
-              spec.background = view.background;
-              auto job = std::make_shared<FrameJob>();
-              job->index = i;
-              job->frame = renderer.Render(spec);
-              return job;
-            }) &
-            tbb::make_filter<std::shared_ptr<FrameJob>, void>(
-                tbb::filter_mode::parallel, [&](std::shared_ptr<FrameJob> job) {
-                  WriteView(scene_dir, job->index, scene, job->frame, &results[job->index]);
-                }));
+  // One pipeline over every view of every scene, in order: plan a scene
+  // when its first view is due and render its views (serially: the
+  // renderer parallelises each frame over tiles, the planner its
+  // visibility renders), then annotate, encode and write frames in
+  // parallel, then add each scene once its last frame is written. So a
+  // scene's planning overlaps the previous scene's encoding, and no scene
+  // waits for the last frame of the one before. Scenes are added in order;
+  // the bytes depend on no thread count.
+  std::mutex writer_mutex;  // the writer between the first and last stages
+  size_t next_scene = 0;
+  std::shared_ptr<SceneJob> current;
+  int next_view = 0;
+  auto plan_next = [&]() {
+    const int s = scene_ids[next_scene++];
+    auto job = std::make_shared<SceneJob>();
+    job->scene_id = s;
+    job->plan = PlanScene(ctx, s);
+    {
+      const std::lock_guard<std::mutex> lock(writer_mutex);
+      job->dir = writer.CreateSceneDir(s, {"rgb", "depth", "mask", "mask_visib"});
+    }
+    job->results.resize(job->plan.views.size());
+    current = job;
+    next_view = 0;
+  };
+  auto render = [&](tbb::flow_control& fc) -> std::shared_ptr<FrameJob> {
+    if (current == nullptr || next_view >= static_cast<int>(current->plan.views.size())) {
+      if (next_scene == scene_ids.size()) {
+        fc.stop();
+        return nullptr;
+      }
+      plan_next();
+      if (current->plan.views.empty()) {
+        auto job = std::make_shared<FrameJob>();
+        job->scene = current;
+        return job;
+      }
+    }
+    const PlannedScene& scene = current->plan;
+    const int i = next_view++;
+    const PlannedView& view = scene.views[i];
+    renderer.SetLayout(render_models.Instances(scene.layout, view.extra, &scene.appearance,
+                                               &view.extra_appearance, &scene.plane_appearance));
+    ViewSpec spec;
+    spec.camera = view.camera;
+    spec.width = config.width;
+    spec.height = config.height;
+    spec.rgb_samples = config.rgb_samples;
+    spec.light = view.light;
+    spec.background = view.background;
+    auto job = std::make_shared<FrameJob>();
+    job->scene = current;
+    job->index = i;
+    job->frame = renderer.Render(spec);
+    return job;
+  };
+  auto write = [&](std::shared_ptr<FrameJob> job) {
+    if (job->index >= 0) {
+      SceneJob& scene = *job->scene;
+      WriteView(scene.dir, job->index, scene.plan, job->frame, &scene.results[job->index]);
+      job->frame = Frame();  // its buffers freed before the job is passed on
+    }
+    return job;
+  };
+  auto add = [&](std::shared_ptr<FrameJob> job) {
+    SceneJob& scene = *job->scene;
+    const int n = static_cast<int>(scene.results.size());
+    if (job->index >= 0) progress.Add(1);
+    if (job->index != n - 1) return;  // not the scene's last view
+    const int s = scene.scene_id;
     SceneAnnotations ann;
-    for (const AnnotatedInstance& a : scene.instances)
+    for (const AnnotatedInstance& a : scene.plan.instances)
       ann.ellipsoids.push_back({a.inst_id, a.obj_id, a.mvee_w});
     std::vector<CocoImage> coco_images;
     std::map<int, std::vector<CocoAnnotation>> coco_annotations;
     for (int i = 0; i < n; ++i) {
-      ann.camera[i] = results[i].camera;
-      ann.gt[i] = results[i].poses;
-      ann.gt_info[i] = results[i].infos;
-      ann.gt_ellipse[i] = results[i].ellipses;
+      ViewResult& r = scene.results[i];
+      ann.camera[i] = r.camera;
+      ann.gt[i] = r.poses;
+      ann.gt_info[i] = r.infos;
+      ann.gt_ellipse[i] = r.ellipses;
       CocoImage im;
       im.file_name = RgbPath(SceneDir("", config.split, s), i).generic_string();
       im.width = config.width;
       im.height = config.height;
       im.im_id = i;
       coco_images.push_back(im);
-      coco_annotations[i] = std::move(results[i].coco);
-      summary.annotations += static_cast<int>(results[i].poses.size());
+      coco_annotations[i] = std::move(r.coco);
+      summary.annotations += static_cast<int>(r.poses.size());
     }
-    writer.AddScene(s, ann, std::move(coco_images), std::move(coco_annotations));
+    {
+      const std::lock_guard<std::mutex> lock(writer_mutex);
+      writer.AddScene(s, ann, std::move(coco_images), std::move(coco_annotations));
+    }
     summary.images += n;
     ++summary.scenes;
-    progress.Add(n);
-  }
+  };
+  tbb::parallel_pipeline(
+      static_cast<size_t>(2 * threads),
+      tbb::make_filter<void, std::shared_ptr<FrameJob>>(tbb::filter_mode::serial_in_order, render) &
+          tbb::make_filter<std::shared_ptr<FrameJob>, std::shared_ptr<FrameJob>>(
+              tbb::filter_mode::parallel, write) &
+          tbb::make_filter<std::shared_ptr<FrameJob>, void>(tbb::filter_mode::serial_in_order,
+                                                            add));
   progress.Finish();
 
   WriteModels(writer, models);

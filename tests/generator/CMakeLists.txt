@@ -15,3 +15,5 @@ occ_test(generator_annotate_bop_test SOURCES annotate_bop_test.cc
 occ_test(generator_streams_test SOURCES streams_test.cc LIBS occ_generator)
 occ_test(generator_options_test SOURCES generate_options_test.cc)
 add_dependencies(generator_options_test occbench)
+# One pipeline over every scene's views: same bytes with 1, 2 and 3 threads.
+occ_test(generator_pipeline_test SOURCES pipeline_test.cc LIBS occ_generator)
