@@ -138,11 +138,11 @@ std::optional<Eigen::Vector3d> TriangulateRays(const std::vector<ProjectionMatri
   Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
   for (size_t i = 0; i < P.size(); ++i) {
-    const Eigen::Matrix3d A = P[i].leftCols<3>();
     // Camera centre o = -A^-1 p4, ray direction A^-1 (u, v, 1).
-    const Eigen::Vector3d o = -A.lu().solve(P[i].col(3));
+    const Eigen::PartialPivLU<Eigen::Matrix3d> lu(P[i].leftCols<3>());
+    const Eigen::Vector3d o = -lu.solve(P[i].col(3));
     const Eigen::Vector3d d =
-        A.lu().solve(Eigen::Vector3d(pixels[i].x(), pixels[i].y(), 1)).normalized();
+        lu.solve(Eigen::Vector3d(pixels[i].x(), pixels[i].y(), 1)).normalized();
     const Eigen::Matrix3d proj = Eigen::Matrix3d::Identity() - d * d.transpose();
     M += proj;
     b += proj * o;

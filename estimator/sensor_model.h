@@ -24,18 +24,21 @@ struct ConicShape {
   T s00, s01, s11;  // shape matrix S (px^2)
 };
 
-// R row-major (R[3 r + k] = R(r, k)), P row-major 3x4. False when the
-// ellipsoid is not wholly in front of the camera or projects to no ellipse.
+// G = P [R c; 0 1] (3 x 4), R row-major (R[3 r + k] = R(r, k)), P row-major
+// 3x4.
 template <typename T>
-bool ProjectToShape(const T* R, const T* c, const T* ax2, const double* P, ConicShape<T>* out) {
-  using std::sqrt;
-  T G[3][4];
+void ProjectionG(const T* R, const T* c, const double* P, T G[3][4]) {
   for (int a = 0; a < 3; ++a) {
     for (int k = 0; k < 3; ++k) {
       G[a][k] = P[4 * a] * R[k] + P[4 * a + 1] * R[3 + k] + P[4 * a + 2] * R[6 + k];
     }
     G[a][3] = P[4 * a] * c[0] + P[4 * a + 1] * c[1] + P[4 * a + 2] * c[2] + P[4 * a + 3];
   }
+}
+
+// The shape from G and the squared semi-axes; false as ProjectToShape.
+template <typename T>
+bool ShapeFromG(const T G[3][4], const T* ax2, ConicShape<T>* out) {
   const T spread2 =
       ax2[0] * G[2][0] * G[2][0] + ax2[1] * G[2][1] * G[2][1] + ax2[2] * G[2][2] * G[2][2];
   if (!(G[2][3] > T(0)) || !(G[2][3] * G[2][3] > spread2)) return false;
@@ -54,6 +57,15 @@ bool ProjectToShape(const T* R, const T* c, const T* ax2, const double* P, Conic
   out->s11 = C[1][1] / k + out->cy * out->cy;
   const T det = out->s00 * out->s11 - out->s01 * out->s01;
   return out->s00 > T(0) && det > T(0);
+}
+
+// R row-major (R[3 r + k] = R(r, k)), P row-major 3x4. False when the
+// ellipsoid is not wholly in front of the camera or projects to no ellipse.
+template <typename T>
+bool ProjectToShape(const T* R, const T* c, const T* ax2, const double* P, ConicShape<T>* out) {
+  T G[3][4];
+  ProjectionG(R, c, P, G);
+  return ShapeFromG(G, ax2, out);
 }
 
 // Ellipse parameters of a shape: a^2 >= b^2, theta in (-pi/2, pi/2]. The
@@ -119,6 +131,102 @@ T KlToDetection(const ConicShape<T>& s, const DetectedGaussian& p) {
   const T maha = T(p.i00) * dx * dx + T(2 * p.i01) * dx * dy + T(p.i11) * dy * dy;
   const T det_g = s.s00 * s.s11 - s.s01 * s.s01;
   return T(0.5) * (tr + maha - T(2) + T(p.log_det) - log(det_g));
+}
+
+// The same projection in double with its derivatives with respect to the
+// refinement's nine parameters (angle-axis rotation, centre, log semi-axes):
+// dR[j] = dR / d aa_j (row-major), d ax2_k / d log a_k = 2 ax2_k. J's rows
+// are cx, cy, s00, s01, s11. The values are ProjectToShape's, bit for bit;
+// false where it is false. Derivation: C = G diag(ax2, -1) G^T with
+// G = P [R c; 0 1], so dC = X + X^T with X = (P3 dR_j) diag(ax2) (P3 R)^T for
+// a rotation parameter, -(p_j g3^T + g3 p_j^T) for the centre (p_j column j
+// of P, g3 = G's last column) and 2 ax2_k g_k g_k^T for log a_k; then the
+// quotient rule through the normalisation by -C(2, 2).
+inline bool ProjectToShapeWithJacobian(const double* R, const double (*dR)[9], const double* c,
+                                       const double* ax2, const double* P, ConicShape<double>* out,
+                                       double J[5][9]) {
+  double G[3][4];
+  ProjectionG(R, c, P, G);
+  if (!ShapeFromG(G, ax2, out)) return false;
+  // The entries of C that the shape reads, in the order 00, 01, 11, 02, 12,
+  // 22 (dC below); of C itself only C(2, 2) is needed again.
+  constexpr int kA[6] = {0, 0, 1, 0, 1, 2}, kB[6] = {0, 1, 1, 2, 2, 2};
+  const double C22 = ax2[0] * G[2][0] * G[2][0] + ax2[1] * G[2][1] * G[2][1] +
+                     ax2[2] * G[2][2] * G[2][2] - G[2][3] * G[2][3];
+  double dC[9][6];
+  for (int j = 0; j < 3; ++j) {
+    double X[3][3];
+    for (int a = 0; a < 3; ++a) {
+      double H[3];
+      for (int k = 0; k < 3; ++k) {
+        H[k] = P[4 * a] * dR[j][k] + P[4 * a + 1] * dR[j][3 + k] + P[4 * a + 2] * dR[j][6 + k];
+      }
+      for (int b = 0; b < 3; ++b) {
+        X[a][b] = H[0] * ax2[0] * G[b][0] + H[1] * ax2[1] * G[b][1] + H[2] * ax2[2] * G[b][2];
+      }
+    }
+    for (int e = 0; e < 6; ++e) dC[j][e] = X[kA[e]][kB[e]] + X[kB[e]][kA[e]];
+    for (int e = 0; e < 6; ++e) {
+      const int a = kA[e], b = kB[e];
+      dC[3 + j][e] = -(P[4 * a + j] * G[b][3] + G[a][3] * P[4 * b + j]);
+      dC[6 + j][e] = 2 * ax2[j] * G[a][j] * G[b][j];
+    }
+  }
+  const double q = C22;  // C(2, 2) = -k
+  const double cx = out->cx, cy = out->cy;
+  const double t00 = out->s00 - cx * cx, t01 = out->s01 - cx * cy, t11 = out->s11 - cy * cy;
+  for (int p = 0; p < 9; ++p) {
+    const double* d = dC[p];
+    const double dq = d[5];
+    const double dcx = (d[3] - cx * dq) / q;
+    const double dcy = (d[4] - cy * dq) / q;
+    J[0][p] = dcx;
+    J[1][p] = dcy;
+    J[2][p] = (-d[0] - t00 * dq) / q + 2 * cx * dcx;
+    J[3][p] = (-d[1] - t01 * dq) / q + dcx * cy + cx * dcy;
+    J[4][p] = (-d[2] - t11 * dq) / q + 2 * cy * dcy;
+  }
+  return true;
+}
+
+// d offsets / d (cx, cy, s00, s01, s11) of ShapeToOffsets, at a shape where
+// it is true (rows in offset order: dx, dy, da, db, dtheta, ds).
+inline void OffsetsJacobian(const ConicShape<double>& s, const Square& q, double D[6][5]) {
+  const double tr = s.s00 + s.s11;
+  const double d = s.s00 - s.s11;
+  const double disc = std::sqrt(d * d + 4 * s.s01 * s.s01 + 1e-12 * tr * tr);
+  const double a2 = 0.5 * (tr + disc), b2 = 0.5 * (tr - disc);
+  const double el = 2 * std::sqrt(tr);
+  // Partials of tr, disc and atan2(2 s01, d) with respect to s00, s01, s11.
+  const double dtr[3] = {1, 0, 1};
+  const double ddisc[3] = {(d + 1e-12 * tr) / disc, 4 * s.s01 / disc, (-d + 1e-12 * tr) / disc};
+  const double r2 = d * d + 4 * s.s01 * s.s01;
+  const double datan[3] = {-2 * s.s01 / r2, 2 * d / r2, 2 * s.s01 / r2};
+  const double ox = (s.cx - q.x) / el, oy = (s.cy - q.y) / el;
+  const double ratio = q.l / el;
+  for (int r = 0; r < 6; ++r) D[r][0] = D[r][1] = 0;
+  D[kDx][0] = 1 / el;
+  D[kDy][1] = 1 / el;
+  for (int m = 0; m < 3; ++m) {
+    const double del_over_el = dtr[m] / (2 * tr);  // d el / el
+    D[kDx][2 + m] = -ox * del_over_el;
+    D[kDy][2 + m] = -oy * del_over_el;
+    D[kDa][2 + m] = 0.5 * (0.5 * (dtr[m] + ddisc[m]) / a2 - dtr[m] / tr);
+    D[kDb][2 + m] = 0.5 * (0.5 * (dtr[m] - ddisc[m]) / b2 - dtr[m] / tr);
+    D[kDtheta][2 + m] = 0.5 * datan[m] / kPi;
+    D[kDs][2 + m] = -ratio * del_over_el / (ratio + 1);
+  }
+}
+
+// d KlToDetection / d (cx, cy, s00, s01, s11).
+inline void KlGradient(const ConicShape<double>& s, const DetectedGaussian& p, double g[5]) {
+  const double dx = p.mx - s.cx, dy = p.my - s.cy;
+  const double det_g = s.s00 * s.s11 - s.s01 * s.s01;
+  g[0] = -(p.i00 * dx + p.i01 * dy);
+  g[1] = -(p.i01 * dx + p.i11 * dy);
+  g[2] = 0.5 * (p.i00 - s.s11 / det_g);
+  g[3] = p.i01 + s.s01 / det_g;
+  g[4] = 0.5 * (p.i11 - s.s00 / det_g);
 }
 
 }  // namespace occ::internal

@@ -1,7 +1,7 @@
 find_package(TBB REQUIRED)
 occ_test(estimator_test
   SOURCES estimator_test.cc view_selection_test.cc divergence_test.cc
-          associate_test.cc
+          associate_test.cc jacobian_test.cc
   LIBS occ_estimator TBB::tbb)
 target_include_directories(estimator_test PRIVATE ${PROJECT_SOURCE_DIR})
 
