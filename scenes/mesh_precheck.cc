@@ -99,6 +99,63 @@ void CheckOff(const std::string& path, const std::string& head, uint64_t size) {
     Refuse(path, std::to_string(nv) + " vertices and " + std::to_string(nf) + " faces", need, size);
 }
 
+// The OFF header as assimp 5.2's reader takes it (OFFLoader.cpp), which the
+// word-by-word check above does not: optional letters ST, C, N, 4 and n, then
+// "OFF" with nothing needed after it, the dimension after an n, then the
+// counts, each the digits where the reader stands, as a 32-bit unsigned that
+// wraps. fuzz_mesh: "OFF2282\n2222000000000002 4" is, to assimp, the magic,
+// 2282 vertices and 2,964,381,698 faces (2222000000000002 mod 2^32), and it
+// allocated 47 GB; the words above are "OFF2282", no magic and no count.
+void CheckOffAsAssimpReadsIt(const std::string& path, const std::string& head, uint64_t size) {
+  const size_t end = head.size() + 1;  // assimp's buffer ends with a NUL
+  auto at = [&](size_t i) { return i < head.size() ? head[i] : '\0'; };
+  size_t p = 0;
+  auto skip_spaces = [&] {
+    while (at(p) == ' ' || at(p) == '\t' || at(p) == '\r' || at(p) == '\n') ++p;
+  };
+  auto next_token = [&] {  // spaces, line ends and '#' comment lines
+    skip_spaces();
+    while (p < end && (at(p) == '#' || at(p) == '\n' || at(p) == '\r')) {
+      while (at(p) != '\r' && at(p) != '\n' && at(p) != '\0') ++p;
+      while (at(p) == '\r' || at(p) == '\n') ++p;
+      skip_spaces();
+    }
+  };
+  auto count = [&] {  // strtoul10
+    uint32_t v = 0;
+    for (; at(p) >= '0' && at(p) <= '9'; ++p) v = v * 10 + static_cast<uint32_t>(at(p) - '0');
+    return v;
+  };
+  next_token();
+  if (p + 2 < end && at(p) == 'S' && at(p + 1) == 'T') p += 2;
+  if (p + 1 < end && at(p) == 'C') ++p;
+  if (p + 1 < end && at(p) == 'N') ++p;
+  if (p + 1 < end && at(p) == '4') ++p;
+  bool has_dimension = false;
+  if (p + 1 < end && at(p) == 'n') has_dimension = true, ++p;
+  if (p + 3 < end && at(p) == 'O' && at(p + 1) == 'F' && at(p + 2) == 'F') {
+    p += 3;
+    next_token();
+  } else {
+    next_token();
+    if (p + 1 >= end || at(p) < '0' || at(p) > '9') return;  // assimp: "Header is invalid"
+  }
+  if (has_dimension) {
+    if (count() > 3) return;  // assimp refuses it
+    next_token();
+  }
+  next_token();
+  const uint64_t nv = count();
+  next_token();
+  const uint64_t nf = count();
+  const uint64_t need = Times(nv, 6) + Times(nf, 2);
+  if (TooMany(need, size, p))
+    Refuse(path,
+           std::to_string(nv) + " vertices and " + std::to_string(nf) +
+               " faces (as assimp reads the header)",
+           need, size);
+}
+
 int PlyTypeBytes(const std::string& t) {
   if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
   if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
@@ -435,6 +492,7 @@ void CheckMeshHeader(const std::string& path) {
     CheckPlyBody(path);
   } else if (ext == ".off") {
     CheckOff(path, head, size);
+    CheckOffAsAssimpReadsIt(path, head, size);
   }
 }
 

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 
 #include "scenes/bundled_models.h"
 #include "scenes/mesh_loader.h"
@@ -272,6 +273,47 @@ TEST(Loader, OffWithoutMagicDeclaringTooManyFacesIsRefusedUnread) {
     EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
     EXPECT_EQ(e.file(), path);
   }
+}
+
+// assimp's OFF reader wants no space after "OFF" and reads each count as
+// the digits where it stands, in 32 bits that wrap: to it "OFF2282\n..." is
+// the magic and 2282 vertices (fuzz_mesh: 2222000000000002 faces, which it
+// allocated 47 GB for), "nOFF3" is the magic and a dimension of 3, and a
+// leading '4' (homogeneous) is skipped even without the magic. Such counts are refused as assimp
+// would read them.
+TEST(Loader, OffHeaderCountsAreCheckedAsAssimpReadsThem) {
+  const std::string path = ::testing::TempDir() + "/occ_off_as_assimp.off";
+  auto write = [&](const std::string& text) {
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    f << text;
+  };
+  const std::string wrapped = std::to_string(static_cast<uint32_t>(2222000000000002ull));
+  const std::pair<std::string, std::string> cases[] = {
+      {"OFF2282\n2222000000000002 4\n", "2282 vertices and " + wrapped + " faces"},
+      {"4 5 300000000\n", "5 vertices and 300000000 faces"},
+      {"# comment\nnOFF3 5\n300000000 0\n", "5 vertices and 300000000 faces"},
+  };
+  for (const auto& [text, counts] : cases) {
+    SCOPED_TRACE(text);
+    write(text);
+    try {
+      CheckMeshHeader(path);
+      ADD_FAILURE() << "accepted";
+      continue;  // assimp would allocate gigabytes
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
+      EXPECT_EQ(e.file(), path);
+      EXPECT_EQ(e.field(), "header");
+      EXPECT_NE(e.message().find(counts + " (as assimp reads the header)"), std::string::npos)
+          << e.what();
+    }
+    EXPECT_THROW(LoadModel(path), Error);
+  }
+  // The same reading on a file that holds its counts: passes, and assimp
+  // reads the tetrahedron from it.
+  write("OFF4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 1 3\n3 0 2 3\n3 1 2 3\n");
+  EXPECT_NO_THROW(CheckMeshHeader(path));
+  EXPECT_EQ(LoadModel(path).TriangleCount(), 4u);
 }
 
 // assimp 5.2 sizes its vertex array from a PLY file's first "vertex"
