@@ -282,6 +282,15 @@ bool ParseNumber(const std::string& t, bool integer, double* out) {
   return true;
 }
 
+// A value read from the file, for a message: any double (1e104, NaN), which
+// a cast to an integer type would make undefined (fuzz_mesh, UBSan: an ascii
+// vertex index of 1e104).
+std::string NumberText(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", v);
+  return text;
+}
+
 bool IsIndexList(const PlyElement& e, const PlyProperty& p) {
   return e.name == "face" && p.list && (p.name == "vertex_indices" || p.name == "vertex_index");
 }
@@ -413,8 +422,8 @@ void CheckPlyBody(const std::string& path) {
       auto check_index = [&](const PlyElement& el, const PlyProperty& p, double v) {
         if (IsIndexList(el, p) && has_vertices && !(v >= 0 && v < static_cast<double>(vertices)))
           BadPly(path, e.name + " " + std::to_string(i),
-                 "vertex index " + ShortValue(std::to_string(static_cast<long long>(v))) +
-                     " outside the " + std::to_string(vertices) + " vertices");
+                 "vertex index " + ShortValue(NumberText(v)) + " outside the " +
+                     std::to_string(vertices) + " vertices");
       };
       if (format == "ascii") {
         do {
@@ -457,8 +466,7 @@ void CheckPlyBody(const std::string& path) {
               BadPly(path, e.name + " " + std::to_string(i), "the file ends within " + item);
             if (v < 0 || v > kMaxListLength)
               BadPly(path, e.name + " " + std::to_string(i),
-                     "a list length of " + ShortValue(std::to_string(static_cast<long long>(v))) +
-                         " for " + p.name);
+                     "a list length of " + ShortValue(NumberText(v)) + " for " + p.name);
             const uint64_t n = static_cast<uint64_t>(v);
             for (uint64_t j = 0; j < n; ++j) {
               if (!ReadBinary(data, &at, p.type, big, &v))

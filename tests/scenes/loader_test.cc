@@ -316,6 +316,45 @@ TEST(Loader, OffHeaderCountsAreCheckedAsAssimpReadsThem) {
   EXPECT_EQ(LoadModel(path).TriangleCount(), 4u);
 }
 
+// A face's vertex index past the vertices is refused with the index as the
+// file has it, whatever double it is: 1e104 in ascii (fuzz_mesh: the message
+// cast it to long long, undefined behaviour that UBSan stopped on), NaN as a
+// binary float.
+TEST(Loader, PlyVertexIndexOutOfRangeIsNamedAsWritten) {
+  const std::string path = ::testing::TempDir() + "/occ_ply_index.ply";
+  const std::string head =
+      "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\n";
+  std::string binary = "ply\nformat binary_little_endian 1.0\n" + head +
+                       "property list uchar float vertex_indices\nend_header\n";
+  for (int k = 0; k < 9; ++k) binary += std::string(4, '\0');  // 3 vertices at 0
+  binary += '\3';
+  const float nan = std::nanf("");
+  for (const float v : {0.0f, 1.0f, nan}) binary.append(reinterpret_cast<const char*>(&v), 4);
+  const std::pair<std::string, std::string> cases[] = {
+      {"ply\nformat ascii 1.0\n" + head +
+           "property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 1e104\n",
+       "vertex index 1e+104 outside the 3 vertices"},
+      {binary, "vertex index nan outside the 3 vertices"},
+  };
+  for (const auto& [text, message] : cases) {
+    SCOPED_TRACE(message);
+    {
+      std::ofstream f(path, std::ios::binary | std::ios::trunc);
+      f << text;
+    }
+    try {
+      LoadModel(path);
+      ADD_FAILURE() << "loaded";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), Error::Kind::kBadInput);
+      EXPECT_EQ(e.file(), path);
+      EXPECT_EQ(e.field(), "face 0") << e.what();
+      EXPECT_NE(e.message().find(message), std::string::npos) << e.what();
+    }
+  }
+}
+
 // assimp 5.2 sizes its vertex array from a PLY file's first "vertex"
 // element and fills it from every one: a second, larger one wrote past the
 // array (fuzz_mesh; valgrind: invalid write 0 bytes after a block of 36).
