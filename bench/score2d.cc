@@ -208,7 +208,10 @@ Metrics2d Evaluate2d(const std::vector<GtItem>& gts, const std::vector<Detection
   // One criterion: per class, ranked detections over all images.
   auto evaluate = [&](auto pass, bool want_mr, double* ap, double* mr) {
     std::map<int, std::vector<Ranked>> ranked;
-    for (const auto& [key, grp] : groups.by_key) {
+    // Not a structured binding: clang 14 (the fuzz build) cannot capture one.
+    for (const auto& entry : groups.by_key) {
+      const auto& key = entry.first;
+      const Group& grp = entry.second;
       if (!npig.count(std::get<2>(key))) continue;
       std::vector<bool> ig(grp.gt.size());
       for (size_t j = 0; j < grp.gt.size(); ++j) ig[j] = ignored(gts[grp.gt[j]]);
@@ -317,7 +320,8 @@ std::vector<std::pair<int, int>> MatchDetections(const std::vector<GtItem>& gts,
                                                  double iou_threshold, int max_dets) {
   const Groups groups = MakeGroups(gts, dets, max_dets);
   std::vector<std::pair<int, int>> out;
-  for (const auto& [key, grp] : groups.by_key) {
+  for (const auto& entry : groups.by_key) {  // clang 14 cannot capture a structured binding
+    const Group& grp = entry.second;
     const std::vector<bool> ig(grp.gt.size(), false);
     const std::vector<Outcome> st = MatchGroup(grp, ig, [&](size_t i, size_t j) {
       return grp.iou[i * grp.gt.size() + j] >= iou_threshold;

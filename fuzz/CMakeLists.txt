@@ -13,16 +13,16 @@ if(NOT OCC_FUZZ)
 else()
   # clang 14 refuses lambdas that capture structured bindings (allowed from
   # C++20, implemented in clang 16), which these files do. No fuzz target
-  # links their code (dataset verification, 2D scoring), so the fuzz build
-  # leaves them out of their libraries rather than change the modules for
-  # clang 14.
+  # links their code (dataset verification), so the fuzz build leaves them
+  # out of their library rather than change the module for clang 14.
+  # (bench/score2d.cc no longer captures one: fuzz_results links it, for
+  # the sweep config's VisibilityBinWidthProblem.)
   function(occ_fuzz_skip target)
     get_target_property(_srcs ${target} SOURCES)
     list(REMOVE_ITEM _srcs ${ARGN})
     set_property(TARGET ${target} PROPERTY SOURCES ${_srcs})
   endfunction()
   occ_fuzz_skip(occ_dataset verify.cc verify_bop.cc verify_coco.cc)
-  occ_fuzz_skip(occ_bench score2d.cc)
 endif()
 
 function(occ_fuzz_target name)
