@@ -3,29 +3,20 @@
 #include <tbb/global_control.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "estimator/estimator.h"
 #include "geometry/iou.h"
 #include "perf/timing.h"
+#include "scenes/trajectory.h"
 
 namespace occ {
 namespace {
-
-Camera LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
-  const Eigen::Vector3d z = (target - eye).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d(0, 0, 1)).normalized();
-  const Eigen::Vector3d y = z.cross(x);
-  Camera cam;
-  cam.R_w2c.row(0) = x.transpose();
-  cam.R_w2c.row(1) = y.transpose();
-  cam.R_w2c.row(2) = z.transpose();
-  cam.t_w2c = -cam.R_w2c * eye;
-  cam.K << 600, 0, 320, 0, 600, 240, 0, 0, 1;
-  return cam;
-}
 
 struct Case {
   Ellipsoid gt;
@@ -49,7 +40,7 @@ Case NoisyCase(uint64_t seed, int views) {
     Observation o;
     o.im_id = i;
     o.camera = LookAt(c.gt.center + Eigen::Vector3d(600 * std::cos(phi), 600 * std::sin(phi), 300),
-                      c.gt.center);
+                      c.gt.center, Intrinsics(600, 600, 320, 240));
     const Projection p = ProjectEllipsoid(c.gt, o.camera);
     if (!p.ellipse) continue;
     const Ellipse exact = *p.ellipse;
@@ -89,28 +80,55 @@ int EstimatorPerfCases(const PerfOptions& options, const PerfFigure& figure) {
       options.filter.find("estimator") == std::string::npos) {
     return 0;
   }
+  using Clock = std::chrono::steady_clock;
+  const auto ms_since = [](Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  };
+  // One object in 100 views: every method in turn in each round (kCalls
+  // calls each, timed one by one: a round's figure is their median, so that
+  // a call the scheduler preempts on a loaded machine does not count),
+  // the median over the rounds.
+  constexpr int kCalls = 5;
   const Case one = NoisyCase(1, 100);
-  for (EstimationMethod m : AllEstimationMethods()) {
-    std::string name = ToString(m);
-    for (char& ch : name) ch = ch == '-' ? '_' : ch;
-    EstimateOutcome out;
-    const double ms = MedianMs(options.repeats, [&] { out = Estimate(m, one.track); });
-    figure("estimator_" + name + "_100_views_ms", ms, "ms");
-    if (m == EstimationMethod::kEVarKl) {
-      figure("estimator_evar_kl_100_views_o3d",
-             out.ok ? 100 * EllipsoidIoU(one.gt, out.ellipsoid) : 0, "%");
+  const std::vector<EstimationMethod> methods = AllEstimationMethods();
+  std::vector<EstimateOutcome> out(methods.size());
+  std::vector<std::vector<double>> ms(methods.size());
+  for (size_t m = 0; m < methods.size(); ++m) out[m] = Estimate(methods[m], one.track);
+  for (int round = 0; round < std::max(1, options.repeats); ++round) {
+    for (size_t m = 0; m < methods.size(); ++m) {
+      std::vector<double> calls;
+      for (int k = 0; k < kCalls; ++k) {
+        const Clock::time_point t0 = Clock::now();
+        out[m] = Estimate(methods[m], one.track);
+        calls.push_back(ms_since(t0));
+      }
+      ms[m].push_back(Median(calls));
     }
   }
+  for (size_t m = 0; m < methods.size(); ++m) {
+    std::string name = ToString(methods[m]);
+    for (char& ch : name) ch = ch == '-' ? '_' : ch;
+    figure("estimator_" + name + "_100_views_ms", Median(ms[m]), "ms");
+    if (methods[m] == EstimationMethod::kEVarKl) {
+      figure("estimator_evar_kl_100_views_o3d",
+             out[m].ok ? 100 * EllipsoidIoU(one.gt, out[m].ellipsoid) : 0, "%");
+    }
+  }
+  // A cups-sized scene, 2 threads and 1 in turn in each round.
   std::vector<Track> scene;
   for (int i = 0; i < 19; ++i) scene.push_back(NoisyCase(100 + i, 60).track);
-  for (int threads : {2, 1}) {
-    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, threads);
-    const double ms = MedianMs(std::max(1, options.repeats / 2),
-                               [&] { EstimateAll(EstimationMethod::kEVarKl, scene); });
-    figure(std::string("estimator_evar_kl_scene_") + std::to_string(threads) +
-               (threads == 1 ? "_thread_ms" : "_threads_ms"),
-           ms, "ms");
+  const int threads[2] = {2, 1};
+  std::vector<double> scene_ms[2];
+  for (int round = -1; round < std::max(1, options.repeats / 2); ++round) {
+    for (int t = 0; t < 2; ++t) {
+      tbb::global_control gc(tbb::global_control::max_allowed_parallelism, threads[t]);
+      const Clock::time_point t0 = Clock::now();
+      EstimateAll(EstimationMethod::kEVarKl, scene);
+      if (round >= 0) scene_ms[t].push_back(ms_since(t0));  // round -1: warm-up
+    }
   }
+  figure("estimator_evar_kl_scene_2_threads_ms", Median(scene_ms[0]), "ms");
+  figure("estimator_evar_kl_scene_1_thread_ms", Median(scene_ms[1]), "ms");
   return 1;
 }
 

@@ -4,10 +4,13 @@
 // cameras on a ring, exact projected ellipses, Q from a partly shrunk box,
 // offsets with Gaussian noise of the reported sigmas and sigma_obs the RMS
 // divergence under that noise (as the oracle-noise detector reports it).
-// Figures (median over options.repeats): estimator_<method>_100_views_ms for
-// the four methods, estimator_evar_kl_scene_2_threads_ms and
+// Figures, each the median over interleaved rounds (options.repeats rounds,
+// every method in turn in each, the median of 5 calls per method and round; the scene
+// with 2 threads and 1 in turn, repeats / 2 rounds): estimator_<method>_100_views_ms
+// for the four methods, estimator_evar_kl_scene_2_threads_ms and
 // estimator_evar_kl_scene_1_thread_ms, estimator_evar_kl_100_views_o3d (the
-// O3D reached, a sanity check).
+// O3D reached, a sanity check). Issue 17's targets: evar-kl <= 1 ms, e-var
+// <= 0.7 ms.
 #pragma once
 
 #include "perf/perf.h"

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <random>
 #include <string>
 #include <vector>
@@ -38,22 +39,34 @@ class Printer {
   std::ostream& out_;
 };
 
-// Wall-clock milliseconds of one call of fn, averaged over `calls` calls.
+// Wall-clock and thread CPU milliseconds of one call of fn.
+struct CallMs {
+  double wall = 0, cpu = 0;
+};
+double ThreadCpuMs() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * t.tv_sec + 1e-6 * t.tv_nsec;
+}
 template <typename Fn>
-double MsPerCall(int calls, Fn&& fn) {
+CallMs TimeCall(Fn&& fn) {
+  const double c0 = ThreadCpuMs();
   const auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < calls; ++i) fn();
+  fn();
   const auto t1 = std::chrono::steady_clock::now();
-  return std::chrono::duration<double, std::milli>(t1 - t0).count() / calls;
+  return {std::chrono::duration<double, std::milli>(t1 - t0).count(), ThreadCpuMs() - c0};
 }
 
 // MVEE of each bundled model's raw vertices: ours against CGAL's
-// Approximate_min_ellipsoid_d (eps 1e-3), in interleaved rounds (one warm-up
-// call each, then per round ours over kMveeCalls calls and CGAL once), the
-// medians over options.repeats rounds. The hull's vertex count is printed
-// for reference (computed apart, untimed: the MVEE does not build the hull).
+// Approximate_min_ellipsoid_d (eps 1e-3), in interleaved rounds: one warm-up
+// call each, then per round kMveeCalls calls of ours (the round's figure
+// their median) and one of CGAL's; the medians over options.repeats rounds,
+// of the wall-clock time and of the thread's CPU time (which a loaded
+// machine's scheduler does not inflate; both are single-threaded). The
+// hull's vertex count is printed for reference (computed apart, untimed:
+// the MVEE does not build the hull).
 int MveeCases(const PerfOptions& o, Printer& p) {
-  constexpr int kMveeCalls = 10;
+  constexpr int kMveeCalls = 9;
   int cases = 0;
   for (const BundledModel& bm : BundledModels()) {
     const std::string key = "mvee_" + bm.name;
@@ -61,18 +74,28 @@ int MveeCases(const PerfOptions& o, Printer& p) {
     const std::vector<Eigen::Vector3d> pts = LoadBundledModel(bm.name, o.models_dir).AllVertices();
     MveeResult ours = ComputeMvee(pts);
     Ellipsoid cgal = CgalApproximateMvee(pts, 1e-3);
-    std::vector<double> ms_ours, ms_cgal;
+    std::vector<double> wall_ours, cpu_ours, wall_cgal, cpu_cgal;
     for (int round = 0; round < std::max(1, o.repeats); ++round) {
-      ms_ours.push_back(MsPerCall(kMveeCalls, [&] { ours = ComputeMvee(pts); }));
-      ms_cgal.push_back(MsPerCall(1, [&] { cgal = CgalApproximateMvee(pts, 1e-3); }));
+      std::vector<double> wall, cpu;
+      for (int k = 0; k < kMveeCalls; ++k) {
+        const CallMs t = TimeCall([&] { ours = ComputeMvee(pts); });
+        wall.push_back(t.wall);
+        cpu.push_back(t.cpu);
+      }
+      wall_ours.push_back(Median(wall));
+      cpu_ours.push_back(Median(cpu));
+      const CallMs t = TimeCall([&] { cgal = CgalApproximateMvee(pts, 1e-3); });
+      wall_cgal.push_back(t.wall);
+      cpu_cgal.push_back(t.cpu);
     }
-    const double t_ours = Median(ms_ours), t_cgal = Median(ms_cgal);
+    const double t_ours = Median(wall_ours), t_cgal = Median(wall_cgal);
     p.Figure(key + "_vertices", static_cast<double>(pts.size()), "count");
     p.Figure(key + "_hull_vertices", static_cast<double>(ConvexHullVertices(pts).size()), "count");
     p.Figure(key + "_working_set", ours.working_set, "count");
     p.Figure(key + "_time", t_ours, "ms");
     p.Figure("cgal_" + key + "_time", t_cgal, "ms");
     p.Figure(key + "_speedup_vs_cgal", t_cgal / t_ours, "x");
+    p.Figure(key + "_cpu_speedup_vs_cgal", Median(cpu_cgal) / Median(cpu_ours), "x");
     p.Figure(key + "_volume_ratio_vs_cgal", ours.ellipsoid.volume() / cgal.volume(), "ratio");
     double worst = 0;
     for (const Eigen::Vector3d& v : pts) {
