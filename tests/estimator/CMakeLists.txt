@@ -2,14 +2,14 @@ find_package(TBB REQUIRED)
 occ_test(estimator_test
   SOURCES estimator_test.cc view_selection_test.cc divergence_test.cc
           associate_test.cc jacobian_test.cc
-  LIBS occ_estimator TBB::tbb)
+  LIBS occ_estimator occ_scenes TBB::tbb)
 target_include_directories(estimator_test PRIVATE ${PROJECT_SOURCE_DIR})
 
 # A benchmark program, not a test (STYLE: never timed tests).
 find_package(benchmark REQUIRED)
 add_executable(estimator_benchmark estimator_benchmark.cc)
 target_include_directories(estimator_benchmark PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(estimator_benchmark PRIVATE occ_estimator TBB::tbb
+target_link_libraries(estimator_benchmark PRIVATE occ_estimator occ_scenes TBB::tbb
                       benchmark::benchmark)
 
 # A diagnostic program, not a test: evar-kl against e-var on a dataset.

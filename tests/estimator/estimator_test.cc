@@ -154,7 +154,8 @@ TEST(Failures, OneCameraCentreIsDegenerate) {
   const Eigen::Vector3d eye = gt.center + Eigen::Vector3d(400, 0, 200);
   for (size_t i = 0; i < t.views.size(); ++i) {
     Observation& o = t.views[i];
-    o.camera = test::LookAt(eye, gt.center + Eigen::Vector3d(0, 8.0 * i - 20, 5.0 * i - 10));
+    o.camera = LookAt(eye, gt.center + Eigen::Vector3d(0, 8.0 * i - 20, 5.0 * i - 10),
+                      test::TestIntrinsics());
     o.ellipse = test::ExactEllipse(gt, o.camera);
     o.bbox = test::BopBox(BoundingBox(*o.ellipse));
     o.offsets = OffsetsFromEllipse(*o.ellipse, *o.q);
@@ -175,7 +176,7 @@ TEST(Failures, PhantomEllipseBehindACamera) {
   Track t = test::RingTrack(gt, 6, rng);
   Observation& o = t.views[2];
   const Eigen::Vector3d eye = gt.center + Eigen::Vector3d(0, 300, 100);
-  o.camera = test::LookAt(eye, eye + (eye - gt.center));  // facing away
+  o.camera = LookAt(eye, eye + (eye - gt.center), test::TestIntrinsics());  // facing away
   ASSERT_EQ(ProjectEllipsoid(gt, o.camera).status, ProjectionStatus::kBehindCamera);
   o.ellipse = test::ExactEllipse(gt, o.camera);  // the phantom
   o.offsets = OffsetsFromEllipse(*o.ellipse, *o.q);

@@ -14,18 +14,15 @@
 #include <vector>
 
 #include "scenes/bundled_models.h"
+#include "tests/common/random_geometry.h"
 #include "util/error.h"
 
 namespace occ {
 namespace {
 
 using Points = std::vector<Eigen::Vector3d>;
+using test::RandomRotation;
 const double kUnitBallVolume = 4.0 / 3.0 * std::acos(-1.0);
-
-Eigen::Matrix3d RandomRotation(std::mt19937_64& rng) {
-  std::normal_distribution<double> n(0, 1);
-  return Eigen::Quaterniond(n(rng), n(rng), n(rng), n(rng)).normalized().toRotationMatrix();
-}
 
 Eigen::Vector3d RandomUnit(std::mt19937_64& rng) {
   std::normal_distribution<double> n(0, 1);
