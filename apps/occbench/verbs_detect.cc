@@ -27,6 +27,7 @@ struct DetectArgs {
   double noise = 1;
   unsigned long long seed = 0;
   int threads = 0;
+  bool uncalibrated = false;
 };
 
 struct TrainArgs {
@@ -72,6 +73,7 @@ int RunDetectCnn(const DetectArgs& a) {
   cnn::CnnDetectOptions o;
   o.model = a.model;
   o.threads = a.threads;
+  o.uncalibrated = a.uncalibrated;
   cnn::CnnDetectSummary s;
   const DetectionsFile f = cnn::RunCnnDetector(a.data, o, &s);
   WriteDetections(a.out, f);
@@ -86,6 +88,9 @@ int RunDetect(const DetectArgs& a) {
       throw BadInput("", "--masks", "ellipse-cnn reads the RGB images only");
     }
     return RunDetectCnn(a);
+  }
+  if (a.uncalibrated) {
+    throw BadInput("", "--uncalibrated", "only ellipse-cnn's sigmas are recalibrated");
   }
   DetectOptions o;
   o.method = ParseMethod(a.method);
@@ -175,6 +180,9 @@ void AddDetectVerbs(CLI::App& app, VerbTable& verbs) {
   det->add_option("--seed", d.seed, "oracle-noise: 64-bit seed")->check(SeedValidator());
   det->add_option("--threads", d.threads, "Worker threads (0: all cores)")
       ->check(CLI::Range(0, 1024));
+  det->add_flag("--uncalibrated", d.uncalibrated,
+                "ellipse-cnn: the network's own sigmas, without the model's recalibration "
+                "factors (calibrate-detector)");
   verbs[det] = [] { return RunDetect(d); };
 
   static TrainArgs t;
