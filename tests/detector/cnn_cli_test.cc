@@ -37,6 +37,13 @@ constexpr double kFruitFloor = 85;  // measured 95.4
 
 // A small network: the tiny preset's 160x120 images at scale 1.
 const char kSmall[] = " --input-long 160 --crop 128 --width 16 --head 32 --batch 8 --threads 1";
+// The fitting test's network: wider, since tiny's 32 GTs include four teapot
+// slivers (visibility 0.04 to 0.27, 40 to 70 pixels) whose whole ellipse it
+// must learn. Measured on tiny (val AP50 of the last epochs): width 16 head 32
+// plateaus at 84-91 (800 and 1600 iterations, seeds 1 and 2; seed 1 ended at
+// 69.6 after 800); width 24 head 48 ends at 95.3 and 96.7 after 800
+// (seeds 1, 2) and at 99.9 after 1200.
+const char kFitNet[] = " --input-long 160 --crop 128 --width 24 --head 48 --batch 8 --threads 1";
 
 // The shared tiny dataset (tests/common/tiny_dataset.h); models and
 // outputs in a folder of the suite's own.
@@ -49,7 +56,7 @@ class CnnCli : public ::testing::Test {
     if (!fit_) {
       fit_ = new RunResult(Occbench("train-detector --method ellipse-cnn --data " + Quote(Data()) +
                                     " --val " + Quote(Data()) + " --out " + Quote(Model()) +
-                                    " --iterations 800" + kSmall));
+                                    " --iterations 1000" + kFitNet));
     }
     return *fit_;
   }
@@ -77,7 +84,7 @@ TEST_F(CnnCli, AFreshModelFitsItsSmallTrainingSet) {
     last = std::stod((*it)[1]);
   EXPECT_GE(last, 90.0) << fit_->out;
   // One line per epoch (not a terminal: no progress bar).
-  EXPECT_NE(fit_->out.find("epoch 32/32 it 800/800"), std::string::npos) << fit_->out;
+  EXPECT_NE(fit_->out.find("epoch 40/40 it 1000/1000"), std::string::npos) << fit_->out;
   EXPECT_EQ(fit_->out.find('\r'), std::string::npos);
   ASSERT_TRUE(fs::exists(Model()));
   EXPECT_TRUE(fs::exists(Model() + ".checkpoint"));
@@ -209,8 +216,10 @@ TEST_F(CnnCli, RecalibrationScalesSigmasPerCategoryToCoverItsValidationSet) {
   const RunResult c = Occbench("calibrate-detector --method ellipse-cnn --data " + Quote(Data()) +
                                " --coverage 0.68 --threads 2 --out " + Quote(cal));
   ASSERT_EQ(c.status, 0) << c.out;
-  const RunResult raw = Occbench("detect --method ellipse-cnn --threads 2 --data " + Quote(Data()) +
-                                 " --out " + Quote(Path("raw.json")));
+  // The bundled model is recalibrated: --uncalibrated gives the network's own
+  // sigmas, which cal.pt's factors (fitted on tiny) scale.
+  const RunResult raw = Occbench("detect --method ellipse-cnn --uncalibrated --threads 2 --data " +
+                                 Quote(Data()) + " --out " + Quote(Path("raw.json")));
   ASSERT_EQ(raw.status, 0) << raw.out;
   const RunResult rec = Occbench("detect --method ellipse-cnn --threads 2 --data " + Quote(Data()) +
                                  " --model " + Quote(cal) + " --out " + Quote(Path("rec.json")));
@@ -264,6 +273,12 @@ TEST_F(CnnCli, RecalibrationScalesSigmasPerCategoryToCoverItsValidationSet) {
                Quote(cal) + " --coverage 0.68 --threads 1 --out " + Quote(Path("cal2.pt")));
   ASSERT_EQ(again.status, 0) << again.out;
   EXPECT_EQ(again.out.substr(again.out.find('\n')), c.out.substr(c.out.find('\n')));
+  // Only ellipse-cnn's sigmas are recalibrated.
+  const RunResult bad = Occbench("detect --method maskfit --uncalibrated --data " + Quote(Data()) +
+                                 " --out " + Quote(Path("bad.json")));
+  EXPECT_EQ(bad.status, 2) << bad.out;
+  EXPECT_NE(bad.out.find("--uncalibrated"), std::string::npos) << bad.out;
+  EXPECT_FALSE(fs::exists(Path("bad.json")));
 
   // Bad input: exit 2 naming the option, nothing written.
   const RunResult method = Occbench("calibrate-detector --method ellipse-unc --data " +
