@@ -159,7 +159,16 @@ int PipelinePerfCases(const PerfOptions& options, const PerfFigure& figure) {
   const auto wants = [&](const std::string& name) {
     return options.filter.empty() || name.find(options.filter) != std::string::npos;
   };
-  bool want_generate = wants("pipeline_generate_duck_images_per_s");
+  // Generation: duck (its dataset also feeds the detectors), cups and
+  // duck-train (issue 17), interleaved within each round.
+  const std::vector<std::pair<std::string, std::string>> presets = {
+      {"duck", "duck"}, {"cups", "cups"}, {"duck-train", "duck_train"}};
+  std::vector<bool> want_preset;
+  bool want_generate = false;
+  for (const auto& [preset, key] : presets) {
+    want_preset.push_back(wants("pipeline_generate_" + key + "_images_per_s"));
+    want_generate |= want_preset.back();
+  }
   bool want_detect = false;
   for (const auto& m : methods)
     want_detect |= wants("pipeline_detect_" + m.second + "_instances_per_s");
@@ -172,28 +181,38 @@ int PipelinePerfCases(const PerfOptions& options, const PerfFigure& figure) {
   int annotate_cases = 0;
   if (want_annotate) annotate_cases = AnnotateCases(scratch.path(), options, figure);
   if (!want_generate && !want_detect && !want_cnn && !want_train) return annotate_cases;
-  const GeneratorConfig config = LoadPreset("duck");
   GenerateOptions g;
   g.threads = 2;
   g.force = true;
-  // One run always (the detectors need the data); more when it is a figure.
+  // The duck dataset always (the detectors read it); more runs, and the
+  // other presets, when they are figures.
+  want_preset[0] = true;
   const int generate_runs = want_generate ? std::max(1, options.repeats / 3) : 1;
-  std::vector<double> rates, cpu;
+  std::vector<std::vector<double>> rates(presets.size()), cpu(presets.size()),
+      cpu_per_wall(presets.size());
   const fs::path data = scratch.path() / "duck";
   for (int r = 0; r < generate_runs; ++r) {
-    g.out = data.string();
-    const double c0 = CpuSeconds();
-    const auto t0 = std::chrono::steady_clock::now();
-    const GenerateSummary s = Generate(config, g);
-    const double wall =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    cpu.push_back(CpuSeconds() - c0);
-    rates.push_back(s.images / wall);
+    for (size_t k = 0; k < presets.size(); ++k) {
+      if (!want_preset[k]) continue;
+      const GeneratorConfig config = LoadPreset(presets[k].first);
+      g.out = (scratch.path() / presets[k].first).string();
+      const double c0 = CpuSeconds();
+      const auto t0 = std::chrono::steady_clock::now();
+      const GenerateSummary s = Generate(config, g);
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      cpu[k].push_back(CpuSeconds() - c0);
+      cpu_per_wall[k].push_back(cpu[k].back() / wall);
+      rates[k].push_back(s.images / wall);
+    }
   }
   int cases = annotate_cases;
-  if (want_generate) {
-    figure("pipeline_generate_duck_images_per_s", Median(rates), "images/s");
-    figure("pipeline_generate_duck_cpu_s", Median(cpu), "s");
+  for (size_t k = 0; k < presets.size(); ++k) {
+    const std::string key = "pipeline_generate_" + presets[k].second;
+    if (!wants(key + "_images_per_s")) continue;
+    figure(key + "_images_per_s", Median(rates[k]), "images/s");
+    figure(key + "_cpu_s", Median(cpu[k]), "s");
+    figure(key + "_cpu_per_wall", Median(cpu_per_wall[k]), "x");
     ++cases;
   }
   if (want_cnn || want_train)

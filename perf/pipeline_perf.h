@@ -4,8 +4,13 @@
 // Figures:
 //  - pipeline_generate_duck_images_per_s: `generate --preset duck` with 2
 //    threads, PNG writing, visibility planning and the manifest included
-//    (issue 3 target: >= 10); pipeline_generate_duck_cpu_s the process CPU
-//    time of one such run.
+//    (issue 3 target: >= 10; issue 17: >= 30); pipeline_generate_duck_cpu_s
+//    the process CPU time (user + sys) of one such run and
+//    pipeline_generate_duck_cpu_per_wall that over its wall time (issue 17:
+//    >= 1.7 on 2 idle cores). The same three for cups and duck-train
+//    (pipeline_generate_cups_..., pipeline_generate_duck_train_...),
+//    interleaved with duck in each round; medians of max(1, repeats / 3)
+//    rounds.
 //  - pipeline_detect_<method>_instances_per_s for bbox, maskfit and
 //    ellipse-unc with 2 threads (ellipse-unc: issue 4 target >= 200), and
 //    ..._1_thread for one; RunDetector's own time (masks and depth read
