@@ -5,28 +5,9 @@
 #include <cmath>
 
 #include "geometry/ellipse.h"
+#include "scenes/procedural.h"
 
 namespace occ {
-namespace {
-
-// Per-vertex normals from the area-weighted face normals.
-void SmoothNormals(TriangleMesh* m) {
-  std::vector<Eigen::Vector3d> acc(m->positions.size(), Eigen::Vector3d::Zero());
-  for (const Eigen::Vector3i& t : m->triangles) {
-    const Eigen::Vector3d n =
-        (m->positions[t[1]] - m->positions[t[0]]).cross(m->positions[t[2]] - m->positions[t[0]]);
-    for (int j = 0; j < 3; ++j) acc[t[j]] += n;
-  }
-  m->normals.resize(acc.size());
-  for (size_t i = 0; i < acc.size(); ++i) {
-    const double len = acc[i].norm();
-    m->normals[i] =
-        (len > 0 ? Eigen::Vector3d(acc[i] / len) : Eigen::Vector3d::UnitZ()).cast<float>();
-  }
-}
-
-}  // namespace
-
 Model MakeLeaf(const LeafParams& p) {
   const int R = std::max(p.rings, 2), S = std::max(p.segments, 3);
   TriangleMesh m;
@@ -70,12 +51,7 @@ Model MakeLeaf(const LeafParams& p) {
       }
     }
   }
-  SmoothNormals(&m);
-  m.base_color = p.color;
-  Model model;
-  model.source = "procedural:leaf";
-  model.parts.push_back(std::move(m));
-  return model;
+  return ProceduralModel(std::move(m), p.color, "leaf");
 }
 
 }  // namespace occ

@@ -29,4 +29,8 @@ struct Model {
   std::vector<Eigen::Vector3d> AllVertices() const;
 };
 
+// Sets m->normals to per-vertex normals from the area-weighted face normals
+// (+z for a vertex of no area).
+void SmoothNormals(TriangleMesh* m);
+
 }  // namespace occ

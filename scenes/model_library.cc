@@ -66,21 +66,6 @@ Model LoadSource(const ModelSpec& spec, std::string* file) {
   return LoadModel(s);
 }
 
-void SmoothNormals(TriangleMesh* m) {
-  std::vector<Eigen::Vector3d> acc(m->positions.size(), Eigen::Vector3d::Zero());
-  for (const Eigen::Vector3i& t : m->triangles) {
-    const Eigen::Vector3d n =
-        (m->positions[t[1]] - m->positions[t[0]]).cross(m->positions[t[2]] - m->positions[t[0]]);
-    for (int j = 0; j < 3; ++j) acc[t[j]] += n;
-  }
-  m->normals.resize(acc.size());
-  for (size_t i = 0; i < acc.size(); ++i) {
-    const double len = acc[i].norm();
-    m->normals[i] =
-        (len > 0 ? Eigen::Vector3d(acc[i] / len) : Eigen::Vector3d::UnitZ()).cast<float>();
-  }
-}
-
 // Appends src (which has normals) to dst; uvs and colours present on either
 // side are kept, the other side's vertices filled with (0, 0) or their base
 // colour; force_colors gives every vertex a colour.

@@ -41,23 +41,16 @@ void Append(const TriangleMesh& src, TriangleMesh* dst) {
     dst->triangles.push_back(t + Eigen::Vector3i::Constant(base));
 }
 
-// Per-vertex normals from the area-weighted face normals.
-void SmoothNormals(TriangleMesh* m) {
-  std::vector<Eigen::Vector3d> acc(m->positions.size(), Eigen::Vector3d::Zero());
-  for (const Eigen::Vector3i& t : m->triangles) {
-    const Eigen::Vector3d n =
-        (m->positions[t[1]] - m->positions[t[0]]).cross(m->positions[t[2]] - m->positions[t[0]]);
-    for (int j = 0; j < 3; ++j) acc[t[j]] += n;
-  }
-  m->normals.resize(acc.size());
-  for (size_t i = 0; i < acc.size(); ++i) {
-    const double len = acc[i].norm();
-    const Eigen::Vector3d n = len > 0 ? Eigen::Vector3d(acc[i] / len) : Eigen::Vector3d::UnitZ();
-    m->normals[i] = n.cast<float>();
-  }
-}
-
 }  // namespace
+
+Model ProceduralModel(TriangleMesh mesh, const Eigen::Vector3f& color, const std::string& name) {
+  SmoothNormals(&mesh);
+  mesh.base_color = color;
+  Model model;
+  model.source = "procedural:" + name;
+  model.parts.push_back(std::move(mesh));
+  return model;
+}
 
 Model MakeFruit(const FruitParams& p) {
   TriangleMesh m;
@@ -95,12 +88,7 @@ Model MakeFruit(const FruitParams& p) {
   double zmin = 0;
   for (const Eigen::Vector3d& v : m.positions) zmin = std::min(zmin, v.z());
   for (Eigen::Vector3d& v : m.positions) v.z() -= zmin;
-  SmoothNormals(&m);
-  m.base_color = Eigen::Vector3f(0.75f, 0.12f, 0.08f);
-  Model model;
-  model.source = "procedural:fruit";
-  model.parts.push_back(std::move(m));
-  return model;
+  return ProceduralModel(std::move(m), Eigen::Vector3f(0.75f, 0.12f, 0.08f), "fruit");
 }
 
 Model MakeCup(const CupParams& p) {
@@ -142,12 +130,7 @@ Model MakeCup(const CupParams& p) {
     }
     Append(h, &m);
   }
-  SmoothNormals(&m);
-  m.base_color = Eigen::Vector3f(0.85f, 0.85f, 0.8f);
-  Model model;
-  model.source = "procedural:cup";
-  model.parts.push_back(std::move(m));
-  return model;
+  return ProceduralModel(std::move(m), Eigen::Vector3f(0.85f, 0.85f, 0.8f), "cup");
 }
 
 }  // namespace occ

@@ -4,7 +4,9 @@
 // +z up, the base at z = 0 (fruit: the calyx), centred on the z axis.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
+#include <string>
 
 #include "scenes/mesh.h"
 
@@ -25,6 +27,10 @@ struct CupParams {
   double handle_radius = 22, handle_thickness = 5;          // 0 for none
   int segments = 64;
 };
+
+// A model of one part, mesh with smooth normals (SmoothNormals) and base
+// colour `color`, its source "procedural:NAME".
+Model ProceduralModel(TriangleMesh mesh, const Eigen::Vector3f& color, const std::string& name);
 
 Model MakeFruit(const FruitParams& p = {});
 Model MakeCup(const CupParams& p = {});
