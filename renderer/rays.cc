@@ -8,6 +8,27 @@
 
 namespace occ {
 namespace render {
+namespace {
+
+// Lane k of *ray: from the camera centre along the ray through the
+// normalised image point (x, y) (direction R_w2c^T (x, y, 1)); tnear 0, tfar
+// infinity, mask ~0, id k.
+inline void SetLane(const RayGen& g, int k, float x, float y, RTCRay16* ray) {
+  ray->org_x[k] = g.org[0];
+  ray->org_y[k] = g.org[1];
+  ray->org_z[k] = g.org[2];
+  ray->dir_x[k] = g.col[0][0] * x + g.col[1][0] * y + g.col[2][0];
+  ray->dir_y[k] = g.col[0][1] * x + g.col[1][1] * y + g.col[2][1];
+  ray->dir_z[k] = g.col[0][2] * x + g.col[1][2] * y + g.col[2][2];
+  ray->tnear[k] = 0.0f;
+  ray->tfar[k] = std::numeric_limits<float>::infinity();
+  ray->time[k] = 0.0f;
+  ray->mask[k] = ~0u;
+  ray->id[k] = static_cast<unsigned>(k);
+  ray->flags[k] = 0;
+}
+
+}  // namespace
 
 RayGen::RayGen(const Camera& camera) {
   const Eigen::Matrix3d& K = camera.K;
@@ -26,46 +47,22 @@ RayGen::RayGen(const Camera& camera) {
 
 void RayGen::Fill(int u0, int v0, float off_u, float off_v, int rx0, int ry0, int w_lim, int h_lim,
                   int* valid, RTCRay16* ray) const {
-  constexpr float kInf = std::numeric_limits<float>::infinity();
   for (int k = 0; k < kPacket; ++k) {
     const int pu = u0 + (k & 3), pv = v0 + (k >> 2);
     valid[k] = (pu - rx0 < w_lim && pv - ry0 < h_lim) ? -1 : 0;
     const float y = (static_cast<float>(pv) - cy + off_v) * inv_fy;
     const float x = (static_cast<float>(pu) - cx + off_u) * inv_fx - skew_over_fx * y;
-    ray->org_x[k] = org[0];
-    ray->org_y[k] = org[1];
-    ray->org_z[k] = org[2];
-    ray->dir_x[k] = col[0][0] * x + col[1][0] * y + col[2][0];
-    ray->dir_y[k] = col[0][1] * x + col[1][1] * y + col[2][1];
-    ray->dir_z[k] = col[0][2] * x + col[1][2] * y + col[2][2];
-    ray->tnear[k] = 0.0f;
-    ray->tfar[k] = kInf;
-    ray->time[k] = 0.0f;
-    ray->mask[k] = ~0u;
-    ray->id[k] = static_cast<unsigned>(k);
-    ray->flags[k] = 0;
+    SetLane(*this, k, x, y, ray);
   }
 }
 
 void RayGen::FillPoints(const float* u, const float* v, const int* valid, RTCRay16* ray) const {
-  constexpr float kInf = std::numeric_limits<float>::infinity();
   for (int k = 0; k < kPacket; ++k) {
     // Invalid lanes get the ray through the principal point: finite values.
     const float pu = valid[k] ? u[k] : cx, pv = valid[k] ? v[k] : cy;
     const float y = (pv - cy) * inv_fy;
     const float x = (pu - cx) * inv_fx - skew_over_fx * y;
-    ray->org_x[k] = org[0];
-    ray->org_y[k] = org[1];
-    ray->org_z[k] = org[2];
-    ray->dir_x[k] = col[0][0] * x + col[1][0] * y + col[2][0];
-    ray->dir_y[k] = col[0][1] * x + col[1][1] * y + col[2][1];
-    ray->dir_z[k] = col[0][2] * x + col[1][2] * y + col[2][2];
-    ray->tnear[k] = 0.0f;
-    ray->tfar[k] = kInf;
-    ray->time[k] = 0.0f;
-    ray->mask[k] = ~0u;
-    ray->id[k] = static_cast<unsigned>(k);
-    ray->flags[k] = 0;
+    SetLane(*this, k, x, y, ray);
   }
 }
 
