@@ -45,14 +45,20 @@ int ReadId(JsonReader& r, const std::string& key) {
   return static_cast<int>(r.Integer(key, 0, 0, INT32_MAX));
 }
 
-EstimateEntry ReadEntry(JsonReader& r) {
-  EstimateEntry e;
+// The instance an estimate or a failure is of: scene_id, inst_id and obj_id,
+// each required (a missing one is reported before any is read).
+void ReadInstanceKey(JsonReader& r, int* scene_id, int* inst_id, int* obj_id) {
   for (const char* k : {"scene_id", "inst_id", "obj_id"}) {
     if (!r.Has(k)) throw r.Bad(k, "missing (required field)");
   }
-  e.scene_id = ReadId(r, "scene_id");
-  e.inst_id = ReadId(r, "inst_id");
-  e.obj_id = ReadId(r, "obj_id");
+  *scene_id = ReadId(r, "scene_id");
+  *inst_id = ReadId(r, "inst_id");
+  *obj_id = ReadId(r, "obj_id");
+}
+
+EstimateEntry ReadEntry(JsonReader& r) {
+  EstimateEntry e;
+  ReadInstanceKey(r, &e.scene_id, &e.inst_id, &e.obj_id);
   const std::vector<double> c = r.Numbers("center", 3);
   const std::vector<double> a = r.Numbers("axes", 3);
   const std::vector<double> R = r.Numbers("R", 9);
@@ -78,12 +84,7 @@ EstimateEntry ReadEntry(JsonReader& r) {
 
 FailedEstimate ReadFailed(JsonReader& r) {
   FailedEstimate f;
-  for (const char* k : {"scene_id", "inst_id", "obj_id"}) {
-    if (!r.Has(k)) throw r.Bad(k, "missing (required field)");
-  }
-  f.scene_id = ReadId(r, "scene_id");
-  f.inst_id = ReadId(r, "inst_id");
-  f.obj_id = ReadId(r, "obj_id");
+  ReadInstanceKey(r, &f.scene_id, &f.inst_id, &f.obj_id);
   f.reason = r.String("reason");
   f.views_used = r.Has("views_used") ? ReadIds(r, "views_used") : std::vector<int>{};
   r.CheckNoUnknownKeys();
