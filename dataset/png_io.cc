@@ -831,7 +831,7 @@ bool Unfilter(uint8_t type, const uint8_t* in, const uint8_t* prev, size_t n, in
 
 // Decodes into d (as DecodeRaw) when the file is of the kind above and
 // whole; false, with d's buffer in any state, otherwise.
-bool DecodeFast(const uint8_t* data, size_t size, Want want, Decoded* d) {
+bool DecodeFastInto(const uint8_t* data, size_t size, Want want, Decoded* d) {
   // Signature (checked by the caller), then IHDR.
   if (size < 8 + 25 + 12) return false;
   const uint8_t* ihdr = data + 8;
@@ -914,8 +914,6 @@ bool DecodeFast(const uint8_t* data, size_t size, Want want, Decoded* d) {
       return false;
     }
   }
-  ReleaseIfLarge(&filtered);
-  ReleaseIfLarge(&joined);
   if (bpp == 2 && HostIsLittleEndian()) {
     for (size_t i = 0; i + 1 < row_bytes * height; i += 2) std::swap(base[i], base[i + 1]);
   }
@@ -925,6 +923,15 @@ bool DecodeFast(const uint8_t* data, size_t size, Want want, Decoded* d) {
   d->width = static_cast<int>(width);
   d->height = static_cast<int>(height);
   return true;
+}
+
+// DecodeFastInto, its scratch buffers not kept past 64 MB whatever the
+// outcome.
+bool DecodeFast(const uint8_t* data, size_t size, Want want, Decoded* d) {
+  const bool ok = DecodeFastInto(data, size, want, d);
+  ReleaseIfLarge(&Scratch(0));
+  ReleaseIfLarge(&Scratch(1));
+  return ok;
 }
 
 // Decodes into *image, reusing its buffer. On failure *image is left empty
