@@ -3,7 +3,7 @@
 # point 5). Not in ctest.
 #
 #   perf/blender_compare.sh [--occbench BIN] [--data DIR | --preset NAME] [--views N]
-#       [--threads T] [--rounds R] [--work DIR]
+#       [--threads T] [--rounds R] [--work DIR] [--no-persistent-data]
 #
 # 1. The dataset: --data DIR (written by `occbench generate`), else `occbench generate --preset
 #    NAME` (default duck) into WORK/data.
@@ -16,6 +16,9 @@
 #    Cycles, 1 sample, no bounces, with the object-index pass, without and with file output, in
 #    R rounds interleaved with occbench's; the per-frame figure is the median over views and
 #    rounds. View 0's object-index pass is compared with occbench's mask_visib/ (IoU per GT).
+# --no-persistent-data: Cycles rebuilds its scene (BVH, kernels' data) for every render, as a
+# script that calls render once per frame without Blender's persistent data would; by default it
+# keeps it between views (its best case).
 # Prints both per-frame times and their ratios. Needs Blender (Debian: apt-get install -y
 # --no-install-recommends blender; 3.4.1 on Debian 12) and python3.
 set -euo pipefail
@@ -28,6 +31,7 @@ views=20
 threads=2
 rounds=3
 work="/tmp/occbench-blender-compare"
+extra=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --occbench) bin="$2"; shift 2 ;;
@@ -37,7 +41,8 @@ while [[ $# -gt 0 ]]; do
     --threads) threads="$2"; shift 2 ;;
     --rounds) rounds="$2"; shift 2 ;;
     --work) work="$2"; shift 2 ;;
-    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+    --no-persistent-data) extra+=(--no-persistent-data); shift ;;
+    -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
     *) echo "blender_compare.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -61,7 +66,7 @@ python3 -c 'import json, sys; json.dump(json.load(open(sys.argv[1]))["config"], 
 echo "occbench: $("$bin" --version 2>&1 | tail -n 1)"
 echo "blender: $(blender --version 2>/dev/null | head -n 1)"
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), load average $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "dataset: $data; Cycles: $views views of scene 0; rounds: $rounds; threads: $threads"
+echo "dataset: $data; Cycles: $views views of scene 0; rounds: $rounds; threads: $threads; persistent data: $([[ ${#extra[@]} -gt 0 ]] && echo off || echo on)"
 
 occ_wall=() occ_cpu=() bl_logs=()
 for ((r = 1; r <= rounds; ++r)); do
@@ -78,7 +83,7 @@ for ((r = 1; r <= rounds; ++r)); do
   rm -rf "$out"
   log="$work/blender_round_$r.log"
   blender -b --factory-startup -P "$here/blender_render.py" -- --data "$data" --views "$views" \
-    --threads "$threads" --out "$work/blender_out" --validate-view 0 >"$log" 2>&1 ||
+    --threads "$threads" --out "$work/blender_out" --validate-view 0 ${extra[@]+"${extra[@]}"} >"$log" 2>&1 ||
     { echo "blender_compare.sh: Blender failed, see $log" >&2; tail -n 20 "$log" >&2; exit 1; }
   bl_logs+=("$log")
   echo "round $r: cycles: $(grep '^cycles_median_s' "$log") $(grep '^cycles_with_files_median_s' "$log") $(grep '^cycles_cpu_median_s' "$log") $(grep '^cycles_first_view_s' "$log")"
