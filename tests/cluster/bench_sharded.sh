@@ -11,20 +11,9 @@ set -u
 B=$(realpath "$1")
 here=$(cd "$(dirname "$0")" && pwd)
 mkdir -p "$2" && cd "$2" || exit 1
+# The cups preset with 8 scenes of 15 views (instead of 2 of 60).
 cat >cups8.json <<'JSON'
-{
-  "name": "cups-8x15", "split": "test", "seed": 1, "scenes": 8,
-  "image": {"width": 640, "height": 480, "hfov_deg": 55, "rgb_samples": 2},
-  "objects": [
-    {"model": "cup", "size_mm": 95, "count": [16, 19], "role": "target"}
-  ],
-  "layout": {"kind": "table", "radius_mm": 260, "gap_mm": 3, "compact": true},
-  "camera": {"trajectory": "orbit", "views": 15, "radius_mm": [650, 750],
-             "elevation_deg": [28, 40],
-             "jitter": {"position_mm": 10, "elevation_deg": 2, "look_at_mm": 10, "roll_deg": 1.5}},
-  "visibility": {"mode": "none"},
-  "background": {"kind": "pattern"}
-}
+{"preset": "cups", "name": "cups-8x15", "scenes": 8, "camera": {"views": 15}}
 JSON
 S=$PWD/state
 rm -rf "$S" out-*

@@ -33,22 +33,11 @@ bool Has(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
-// The cups preset's settings (16 to 19 cups, 640x480, 2 samples) with 4
-// scenes of 8 views instead of 2 of 60, so that each of 4 shards holds a
-// scene and the suite stays short.
-const char* kCupsSmall = R"({
-  "name": "cups-small", "split": "test", "seed": 1, "scenes": 4,
-  "image": {"width": 640, "height": 480, "hfov_deg": 55, "rgb_samples": 2},
-  "objects": [
-    {"model": "cup", "size_mm": 95, "count": [16, 19], "role": "target"}
-  ],
-  "layout": {"kind": "table", "radius_mm": 260, "gap_mm": 3, "compact": true},
-  "camera": {"trajectory": "orbit", "views": 8, "radius_mm": [650, 750],
-             "elevation_deg": [28, 40],
-             "jitter": {"position_mm": 10, "elevation_deg": 2, "look_at_mm": 10, "roll_deg": 1.5}},
-  "visibility": {"mode": "none"},
-  "background": {"kind": "pattern"}
-})";
+// The cups preset (16 to 19 cups, 640x480, 2 samples) with 4 scenes of 8
+// views instead of 2 of 60, so that each of 4 shards holds a scene and the
+// suite stays short.
+const char* kCupsSmall = R"({"preset": "cups", "name": "cups-small", "scenes": 4,
+  "camera": {"views": 8}})";
 
 class SlurmCluster : public ::testing::Test {
  protected:

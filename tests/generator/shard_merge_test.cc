@@ -40,18 +40,9 @@ void ExpectSameTree(const fs::path& a, const fs::path& b) {
   for (const auto& [k, v] : fa) EXPECT_TRUE(v == fb.at(k)) << k << " differs";
 }
 
-// The tiny preset's settings with five scenes, so that 3 shards hold 2, 2
-// and 1 scenes.
-const char* kTiny5 = R"({"name": "tiny5", "split": "test", "seed": 1, "scenes": 5,
-  "image": {"width": 160, "height": 120, "hfov_deg": 60, "rgb_samples": 1},
-  "objects": [
-    {"model": "duck", "size_mm": 110, "count": 1, "role": "target"},
-    {"model": ["cup", "fruit", "teapot"], "size_mm": 100, "count": 3, "role": "distractor"}
-  ],
-  "layout": {"kind": "table", "radius_mm": 160, "compact": true, "targets_first": true},
-  "camera": {"trajectory": "orbit", "views": 8, "radius_mm": 420, "elevation_deg": 30},
-  "visibility": {"mode": "none"},
-  "background": {"kind": "pattern"}})";
+// The tiny preset with five scenes, so that 3 shards hold 2, 2 and 1
+// scenes.
+const char* kTiny5 = R"({"preset": "tiny", "name": "tiny5", "scenes": 5})";
 
 fs::path WriteConfig(const fs::path& p, const std::string& text) {
   std::ofstream(p) << text;
