@@ -11,7 +11,9 @@
 #    the per-frame time is the round's wall (and user + sys) over the images it writes (every
 #    annotated frame: RGB, depth, amodal and visible masks of every instance, JSON, COCO,
 #    manifest). The rounds' MANIFEST.sha256 is compared with DIR's (same bytes expected when DIR
-#    was written by the same binary).
+#    was written by the same binary). The figure includes the process start and the planning
+#    spread over the frames: use a dataset of many frames (duck: 100; tiny's 8 frames are mostly
+#    start-up).
 # 3. Blender: perf/blender_render.py renders the first N views (default 20) of scene 0 with
 #    Cycles, 1 sample, no bounces, with the object-index pass, without and with file output, in
 #    R rounds interleaved with occbench's; the per-frame figure is the median over views and
