@@ -2,7 +2,9 @@
 // values; occbench-result/1 round trips and the reproducing command's quoting.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <vector>
 
 #include "bench/calibration.h"
 #include "bench/result_file.h"
@@ -10,6 +12,29 @@
 
 namespace occ {
 namespace {
+
+// A GT of image im_id (obj_id 1, one fixed ellipse) and its detection: the
+// GT's offsets on the square of a fixed box with dx_error added to dx (the
+// ellipse from those offsets), and standard deviations sigma.
+void AddDxError(int im_id, double dx_error, const std::array<double, 6>& sigma,
+                std::vector<GtItem>* gts, std::vector<Detection>* dets) {
+  GtItem g;
+  g.im_id = im_id;
+  g.obj_id = 1;
+  g.ellipse = Ellipse{100, 100, 40, 20, 0.2};
+  gts->push_back(g);
+  Detection d;
+  d.im_id = im_id;
+  d.obj_id = 1;
+  d.bbox = {70, 80, 60, 40};
+  d.q = SquareFromBox(d.bbox);
+  Offsets o = OffsetsFromEllipse(g.ellipse, *d.q);
+  o[kDx] += dx_error;
+  d.offsets = o;
+  d.ellipse = EllipseFromOffsets(o, *d.q);
+  d.sigma = sigma;
+  dets->push_back(d);
+}
 
 TEST(Calibration, SpearmanByHand) {
   // Ranks (1,2,3,4) against (1,3,2,4): 1 - 6 * 2 / (4 * 15) = 0.8.
@@ -29,23 +54,8 @@ TEST(Calibration, SharesWithinOneSigma) {
   std::vector<Detection> dets;
   const double err[4] = {0.001, -0.002, 0.003, -0.004};
   for (int k = 0; k < 4; ++k) {
-    GtItem g;
-    g.im_id = k;
-    g.obj_id = 1;
-    g.ellipse = Ellipse{100, 100, 40, 20, 0.2};
-    gts.push_back(g);
-    Detection d;
-    d.im_id = k;
-    d.obj_id = 1;
-    d.bbox = {70, 80, 60, 40};
-    d.q = SquareFromBox(d.bbox);
-    Offsets o = OffsetsFromEllipse(g.ellipse, *d.q);
-    o[kDx] += err[k];
-    d.offsets = o;
-    d.ellipse = EllipseFromOffsets(o, *d.q);
-    d.sigma = {{0.0035, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9}};
-    d.sigma_obs = std::abs(err[k]);
-    dets.push_back(d);
+    AddDxError(k, err[k], {{0.0035, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9}}, &gts, &dets);
+    dets.back().sigma_obs = std::abs(err[k]);
   }
   const Calibration c = CalibrateDetections(gts, dets);
   EXPECT_EQ(c.matched, 4);
@@ -61,24 +71,7 @@ TEST(Calibration, NormalisedErrorsAndCoverageScales) {
   // 0.002: the normalised dx errors are k / 2; the other offsets are exact.
   std::vector<GtItem> gts;
   std::vector<Detection> dets;
-  for (int k = 1; k <= 10; ++k) {
-    GtItem g;
-    g.im_id = k;
-    g.obj_id = 1;
-    g.ellipse = Ellipse{100, 100, 40, 20, 0.2};
-    gts.push_back(g);
-    Detection d;
-    d.im_id = k;
-    d.obj_id = 1;
-    d.bbox = {70, 80, 60, 40};
-    d.q = SquareFromBox(d.bbox);
-    Offsets o = OffsetsFromEllipse(g.ellipse, *d.q);
-    o[kDx] += k / 1000.0;
-    d.offsets = o;
-    d.ellipse = EllipseFromOffsets(o, *d.q);
-    d.sigma = {{0.002, 1, 1, 1, 1, 1}};
-    dets.push_back(d);
-  }
+  for (int k = 1; k <= 10; ++k) AddDxError(k, k / 1000.0, {{0.002, 1, 1, 1, 1, 1}}, &gts, &dets);
   std::vector<int> index;
   const auto e = NormalisedOffsetErrors(gts, dets, 0.5, &index);
   ASSERT_EQ(e.size(), 10u);
