@@ -4,28 +4,14 @@
 #include <gtest/gtest.h>
 
 #include "bench/score2d.h"
+#include "tests/bench/score2d_items.h"
 #include "util/error.h"
 
 namespace occ {
 namespace {
 
-GtItem Gt(int im, int obj, Ellipse e) {
-  GtItem g;
-  g.im_id = im;
-  g.obj_id = obj;
-  g.ellipse = e;
-  return g;
-}
-
-Detection Det(int im, int obj, const std::string& category, Ellipse e, double score) {
-  Detection d;
-  d.im_id = im;
-  d.obj_id = obj;
-  d.category = category;
-  d.score = score;
-  d.ellipse = e;
-  return d;
-}
+using test::Det;
+using test::Gt;
 
 const Ellipse kA{50, 50, 20, 10, 0}, kB{200, 50, 20, 10, 0.5}, kC{120, 150, 15, 12, 1.0};
 

@@ -9,29 +9,13 @@
 #include <random>
 
 #include "geometry/iou.h"
+#include "tests/bench/score2d_items.h"
 
 namespace occ {
 namespace {
 
-GtItem Gt(int im, int obj, Ellipse e, double vis = 1, int scene = 0) {
-  GtItem g;
-  g.scene_id = scene;
-  g.im_id = im;
-  g.obj_id = obj;
-  g.ellipse = e;
-  g.visib_fract = vis;
-  return g;
-}
-
-Detection Det(int im, int obj, Ellipse e, double score, int scene = 0) {
-  Detection d;
-  d.scene_id = scene;
-  d.im_id = im;
-  d.obj_id = obj;
-  d.score = score;
-  d.ellipse = e;
-  return d;
-}
+using test::Det;
+using test::Gt;
 
 const Ellipse kA{50, 50, 20, 10, 0}, kB{200, 50, 20, 10, 0.5}, kFar{400, 300, 15, 15, 0};
 
