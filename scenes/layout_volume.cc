@@ -78,6 +78,31 @@ Pose Drop(const LibraryModel& m, const std::vector<Ellipsoid>& placed, const Lay
   return {R, Eigen::Vector3d(x, y, z_free) - Rc};
 }
 
+// The pose of m that rotates it by R and puts its MVEE centre at `centre`;
+// *mvee its MVEE there.
+Pose CentredPose(const LibraryModel& m, const Eigen::Vector3d& centre, const Eigen::Matrix3d& R,
+                 Ellipsoid* mvee) {
+  const Eigen::Vector3d t = centre - R * m.mvee.center;
+  *mvee = TransformEllipsoid(m.mvee, R, t);
+  return {R, t};
+}
+
+// Places items 0 .. n-1 in turn, each by up to max_attempts calls of
+// place(i), true when that attempt placed it. False, with *failed the item,
+// at the first item that no attempt placed.
+template <typename Place>
+bool PlaceEach(size_t n, int max_attempts, size_t* failed, Place place) {
+  for (size_t i = 0; i < n; ++i) {
+    bool done = false;
+    for (int attempt = 0; attempt < max_attempts && !done; ++attempt) done = place(i);
+    if (!done) {
+      *failed = i;
+      return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 bool PlacePile(const std::vector<const LibraryModel*>& models, const LayoutParams& params, Rng* rng,
@@ -104,25 +129,16 @@ bool PlaceCanopyFruit(const std::vector<const LibraryModel*>& models, const Layo
                       Rng* rng, std::vector<Pose>* poses, size_t* failed) {
   const CanopyParams& c = params.canopy;
   std::vector<Ellipsoid> placed;
-  for (size_t i = 0; i < models.size(); ++i) {
+  return PlaceEach(models.size(), params.max_attempts, failed, [&](size_t i) {
     const LibraryModel& m = *models[i];
-    bool done = false;
-    for (int attempt = 0; attempt < params.max_attempts && !done; ++attempt) {
-      const Eigen::Vector3d centre = InBox(c.center, c.half_extent_mm, rng);
-      const Eigen::Matrix3d R = RandomTiltedRotation(c.max_tilt_rad, rng);
-      const Eigen::Vector3d t = centre - R * m.mvee.center;
-      const Ellipsoid e = TransformEllipsoid(m.mvee, R, t);
-      if (OverlapsAny(e, placed, params.margin)) continue;
-      poses->push_back({R, t});
-      placed.push_back(e);
-      done = true;
-    }
-    if (!done) {
-      *failed = i;
-      return false;
-    }
-  }
-  return true;
+    const Eigen::Vector3d centre = InBox(c.center, c.half_extent_mm, rng);
+    Ellipsoid e;
+    const Pose pose = CentredPose(m, centre, RandomTiltedRotation(c.max_tilt_rad, rng), &e);
+    if (OverlapsAny(e, placed, params.margin)) return false;
+    poses->push_back(pose);
+    placed.push_back(e);
+    return true;
+  });
 }
 
 bool PlaceLeaves(const std::vector<Ellipsoid>& fruit, const LayoutParams& params, Rng* rng,
@@ -132,29 +148,19 @@ bool PlaceLeaves(const std::vector<Ellipsoid>& fruit, const LayoutParams& params
   const double grow = c.leaf_margin_mm < 0 ? leaf.mvee.axes.maxCoeff() : c.leaf_margin_mm;
   const Eigen::Vector3d half = c.half_extent_mm + Eigen::Vector3d::Constant(grow);
   std::vector<Ellipsoid> placed;
-  for (int i = 0; i < c.leaves; ++i) {
-    bool done = false;
-    for (int attempt = 0; attempt < params.max_attempts && !done; ++attempt) {
-      const Eigen::Vector3d centre = InBox(c.center, half, rng);
-      const Eigen::Matrix3d R = RandomRotation(rng);
-      const Eigen::Vector3d t = centre - R * leaf.mvee.center;
-      const Ellipsoid e = TransformEllipsoid(leaf.mvee, R, t);
-      if (c.leaves_separate && OverlapsAny(e, placed, params.margin)) continue;
-      std::vector<Eigen::Vector3d> world;  // filled on first need
-      bool meets = false;
-      for (size_t f = 0; f < fruit.size() && !meets; ++f)
-        meets = EllipsoidsOverlap(e, fruit[f], 0) && MeshMeets(leaf, R, t, fruit[f], &world);
-      if (meets) continue;
-      poses->push_back({R, t});
-      placed.push_back(e);
-      done = true;
-    }
-    if (!done) {
-      *failed = static_cast<size_t>(i);
-      return false;
-    }
-  }
-  return true;
+  const size_t leaves = static_cast<size_t>(std::max(c.leaves, 0));
+  return PlaceEach(leaves, params.max_attempts, failed, [&](size_t) {
+    const Eigen::Vector3d centre = InBox(c.center, half, rng);
+    Ellipsoid e;
+    const Pose pose = CentredPose(leaf, centre, RandomRotation(rng), &e);
+    if (c.leaves_separate && OverlapsAny(e, placed, params.margin)) return false;
+    std::vector<Eigen::Vector3d> world;  // filled on first need
+    for (const Ellipsoid& f : fruit)
+      if (EllipsoidsOverlap(e, f, 0) && MeshMeets(leaf, pose.R, pose.t, f, &world)) return false;
+    poses->push_back(pose);
+    placed.push_back(e);
+    return true;
+  });
 }
 
 }  // namespace occ
