@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "tests/common/cli.h"
+#include "tests/common/json_file.h"
+#include "tests/common/suite_folder.h"
 
 namespace occ::test {
 namespace {
@@ -17,16 +19,13 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-json Load(const fs::path& p) { return json::parse(ReadText(p)); }
-void Save(const fs::path& p, const json& j) { std::ofstream(p) << j.dump(); }
-
-class ScoreCategoryCli : public ::testing::Test {
+class ScoreCategoryCli : public SuiteFolderTest<ScoreCategoryCli> {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new TempFolder("occ_score_category");
+    MakeSuiteFolder("occ_score_category");
     // tiny without shape variants: duck, cup, fruit and teapot, one obj_id
     // each.
-    Save(Path("one.json"), json::parse(R"({"preset": "tiny", "objects": [
+    SaveJson(Path("one.json"), json::parse(R"({"preset": "tiny", "objects": [
            {"model": "duck", "size_mm": 110, "count": 1, "role": "target"},
            {"model": ["cup", "fruit", "teapot"], "size_mm": 100, "count": 3,
             "role": "distractor", "vary_shape": false}]})"));
@@ -37,13 +36,11 @@ class ScoreCategoryCli : public ::testing::Test {
                                  Quote(Path("obj.json")));
     ASSERT_EQ(d.status, 0) << d.out;
   }
-  static void TearDownTestSuite() { delete dir_; }
   static std::string Data() { return Path("data"); }
-  static std::string Path(const std::string& name) { return (dir_->path() / name).string(); }
   // The obj_id detections with each obj_id replaced by its category.
   static json ByCategory() {
-    const json info = Load(fs::path(Data()) / "models" / "models_info.json");
-    json d = Load(Path("obj.json"));
+    const json info = LoadJson(fs::path(Data()) / "models" / "models_info.json");
+    json d = LoadJson(Path("obj.json"));
     for (json& x : d["detections"]) {
       x["category"] = info.at(std::to_string(x["obj_id"].get<int>())).at("category");
       x.erase("obj_id");
@@ -54,22 +51,19 @@ class ScoreCategoryCli : public ::testing::Test {
     return Occbench("score --data " + Quote(Data()) + " --detections " + Quote(dets) + " --out " +
                     Quote(out));
   }
-  static TempFolder* dir_;
 };
 
-TempFolder* ScoreCategoryCli::dir_ = nullptr;
-
 TEST_F(ScoreCategoryCli, OneModelPerCategoryScoresAsObjIds) {
-  const json info = Load(fs::path(Data()) / "models" / "models_info.json");
+  const json info = LoadJson(fs::path(Data()) / "models" / "models_info.json");
   std::set<std::string> categories;
   for (const auto& [id, m] : info.items()) categories.insert(m["category"]);
   ASSERT_EQ(categories.size(), info.size());  // one to one
-  Save(Path("cat.json"), ByCategory());
+  SaveJson(Path("cat.json"), ByCategory());
   const RunResult a = Score(Path("obj.json"), Path("r_obj.json"));
   ASSERT_EQ(a.status, 0) << a.out;
   const RunResult b = Score(Path("cat.json"), Path("r_cat.json"));
   ASSERT_EQ(b.status, 0) << b.out;
-  const json ra = Load(Path("r_obj.json")), rb = Load(Path("r_cat.json"));
+  const json ra = LoadJson(Path("r_obj.json")), rb = LoadJson(Path("r_cat.json"));
   EXPECT_GT(ra["metrics"]["AP_star"].get<double>(), 0);
   EXPECT_EQ(ra["metrics"], rb["metrics"]);
   EXPECT_EQ(ra["breakdowns"], rb["breakdowns"]);
@@ -83,16 +77,16 @@ TEST_F(ScoreCategoryCli, RefusesMalformedCategoryFiles) {
     json file;
   };
   std::vector<Case> cases;
-  json both = Load(Path("obj.json"));
+  json both = LoadJson(Path("obj.json"));
   both["detections"][2]["category"] = "duck";
   cases.push_back({"both", "detections[2].category", both});
-  json neither = Load(Path("obj.json"));
+  json neither = LoadJson(Path("obj.json"));
   neither["detections"][1].erase("obj_id");
   cases.push_back({"neither", "detections[1].obj_id", neither});
   json unknown = ByCategory();
   unknown["detections"][3]["category"] = "spider";
   cases.push_back({"unknown", "detections[3].category", unknown});
-  json mixed = Load(Path("obj.json"));
+  json mixed = LoadJson(Path("obj.json"));
   mixed["detections"][4]["category"] = "cup";
   mixed["detections"][4].erase("obj_id");
   cases.push_back({"mixed", "detections[4].category", mixed});
@@ -103,7 +97,7 @@ TEST_F(ScoreCategoryCli, RefusesMalformedCategoryFiles) {
   for (const Case& c : cases) {
     SCOPED_TRACE(c.what);
     const std::string path = Path("bad.json"), out = Path("r_bad.json");
-    Save(path, c.file);
+    SaveJson(path, c.file);
     const RunResult r = Score(path, out);
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_NE(r.out.find(path), std::string::npos) << r.out;

@@ -12,7 +12,8 @@
 #include <string>
 
 #include "tests/common/cli.h"
-#include "tests/common/temp_folder.h"
+#include "tests/common/json_file.h"
+#include "tests/common/suite_folder.h"
 #include "tests/common/tiny_dataset.h"
 
 namespace occ::test {
@@ -21,14 +22,11 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-json Load(const fs::path& p) { return json::parse(ReadText(p)); }
-void Save(const fs::path& p, const json& j) { std::ofstream(p) << j.dump(); }
-
 // The shared tiny dataset (tests/common/tiny_dataset.h) and its detections.
-class AssociateCli : public ::testing::Test {
+class AssociateCli : public SuiteFolderTest<AssociateCli> {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new TempFolder("occ_associate_cli");
+    MakeSuiteFolder("occ_associate_cli");
     const RunResult d = Occbench("detect --data " + Quote(Data()) + " --method maskfit --out " +
                                  Quote(Path("mf.json")));
     ASSERT_EQ(d.status, 0) << d.out;
@@ -37,8 +35,8 @@ class AssociateCli : public ::testing::Test {
                  Quote(Path("or.json")));
     ASSERT_EQ(o.status, 0) << o.out;
     // The maskfit detections of GTs with visib_fract >= 0.5.
-    const json gt_ell = Load(fs::path(Data()) / "test" / "000000" / "scene_gt_ellipse.json");
-    const json all = Load(Path("mf.json"));
+    const json gt_ell = LoadJson(fs::path(Data()) / "test" / "000000" / "scene_gt_ellipse.json");
+    const json all = LoadJson(Path("mf.json"));
     json visible = all;
     visible["detections"] = json::array();
     for (const json& x : all["detections"]) {
@@ -48,25 +46,20 @@ class AssociateCli : public ::testing::Test {
         }
       }
     }
-    Save(Path("mfv.json"), visible);
+    SaveJson(Path("mfv.json"), visible);
     for (const char* f : {"mf", "mfv", "or"}) {
-      json stripped = Load(Path(std::string(f) + ".json"));
+      json stripped = LoadJson(Path(std::string(f) + ".json"));
       for (json& x : stripped["detections"]) x.erase("inst_id");
-      Save(Path(std::string(f) + "_noinst.json"), stripped);
+      SaveJson(Path(std::string(f) + "_noinst.json"), stripped);
     }
   }
-  static void TearDownTestSuite() { delete dir_; }
   static std::string Data() { return TinyDataset().string(); }
-  static std::string Path(const std::string& name) { return (dir_->path() / name).string(); }
   static RunResult Estimate(const std::string& dets, const std::string& method,
                             const std::string& out, const std::string& extra = "") {
     return Occbench("estimate --data " + Quote(Data()) + " --detections " + Quote(dets) +
                     " --method " + method + " --out " + Quote(out) + extra);
   }
-  static TempFolder* dir_;
 };
-
-TempFolder* AssociateCli::dir_ = nullptr;
 
 TEST_F(AssociateCli, DetectionsWithoutInstIdAreRefusedWithoutAnAssociation) {
   const RunResult r = Estimate(Path("mf_noinst.json"), "ellipse-plus", Path("refused.json"));
@@ -78,7 +71,7 @@ TEST_F(AssociateCli, DetectionsWithoutInstIdAreRefusedWithoutAnAssociation) {
 }
 
 TEST_F(AssociateCli, OracleAssociationGivesTheInstIdEstimates) {
-  const size_t n = Load(Path("mfv.json"))["detections"].size();
+  const size_t n = LoadJson(Path("mfv.json"))["detections"].size();
   ASSERT_GE(n, 16u);  // most of the 32
   for (const char* m : {"bbox-plus", "ellipse-plus"}) {
     SCOPED_TRACE(m);
@@ -91,7 +84,7 @@ TEST_F(AssociateCli, OracleAssociationGivesTheInstIdEstimates) {
     EXPECT_NE(b.out.find(std::to_string(n) + " detections matched to GT instances, 0 unmatched"),
               std::string::npos)
         << b.out;
-    const json ea = Load(by_id), eb = Load(by_gt);
+    const json ea = LoadJson(by_id), eb = LoadJson(by_gt);
     EXPECT_FALSE(ea["estimates"].empty());
     EXPECT_EQ(ea["estimates"], eb["estimates"]);
     EXPECT_EQ(ea["failed"], eb["failed"]);
@@ -104,11 +97,11 @@ TEST_F(AssociateCli, OracleAssociationGivesTheInstIdEstimates) {
 }
 
 TEST_F(AssociateCli, EveryMaskfitDetectionIsMatchedOrCounted) {
-  const size_t n = Load(Path("mf.json"))["detections"].size();
+  const size_t n = LoadJson(Path("mf.json"))["detections"].size();
   const RunResult r =
       Estimate(Path("mf_noinst.json"), "ellipse-plus", Path("all.json"), " --associate gt");
   ASSERT_EQ(r.status, 0) << r.out;
-  const json p = Load(Path("all.json"))["params"];
+  const json p = LoadJson(Path("all.json"))["params"];
   EXPECT_EQ(p["associated_detections"].get<size_t>() + p["unmatched_detections"].get<size_t>(), n);
   EXPECT_GT(p["associated_detections"].get<size_t>(), n / 2);
 }
@@ -121,9 +114,9 @@ TEST_F(AssociateCli, AssociateGtIgnoresTheFilesInstIds) {
   const RunResult b =
       Estimate(Path("mf_noinst.json"), "ellipse-plus", Path("without.json"), " --associate gt");
   ASSERT_EQ(b.status, 0) << b.out;
-  const json ea = Load(Path("with.json")), eb = Load(Path("without.json"));
+  const json ea = LoadJson(Path("with.json")), eb = LoadJson(Path("without.json"));
   EXPECT_EQ(ea["estimates"], eb["estimates"]);
-  EXPECT_EQ(ea["params"]["ignored_inst_ids"], Load(Path("mf.json"))["detections"].size());
+  EXPECT_EQ(ea["params"]["ignored_inst_ids"], LoadJson(Path("mf.json"))["detections"].size());
   EXPECT_EQ(eb["params"]["ignored_inst_ids"], 0);
   const RunResult u =
       Estimate(Path("mf_noinst.json"), "ellipse-plus", Path("x.json"), " --associate nearest");
@@ -141,7 +134,7 @@ TEST_F(AssociateCli, EstimateSweepTakesTheAssociation) {
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("Average O3D"), std::string::npos) << r.out;
   // Named after the dataset's folder, tiny.
-  const json e = Load(fs::path(Path("sweep")) / "tiny_evar-kl_1.json");
+  const json e = LoadJson(fs::path(Path("sweep")) / "tiny_evar-kl_1.json");
   EXPECT_EQ(e["params"]["associate"], "gt");
 }
 
