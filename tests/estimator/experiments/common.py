@@ -1,8 +1,9 @@
 # Shared by the experiment scripts of this folder (python3 with numpy; not a
 # project dependency, and not run by the tests): the GT ellipses of a dataset,
 # paper eq. 1 offsets on Q, the Gaussian of an ellipse and the KL divergence
-# of eq. 4, the canonical ellipse, and offsets back to an ellipse.
-import glob, json, math, os
+# of eq. 4, the canonical ellipse, offsets back to an ellipse, whole-ellipse
+# noise and the frame of the scripts that rewrite detections with it.
+import glob, json, math, os, sys
 import numpy as np
 
 
@@ -58,3 +59,32 @@ def draw_whole(e, grow, rng):
     sc = math.exp(0.04 * grow * z[2]); asp = math.exp(0.03 * grow * z[3] / 2)
     return canon([cx + 0.01 * grow * el * z[0], cy + 0.01 * grow * el * z[1],
                   a * sc * asp, b * sc / asp, th + 0.01 * math.pi * grow * z[4]])
+
+
+def noisy_detections(sample):
+    """`SCRIPT DATA SRC OUT`: SRC's detections rewritten and written to OUT.
+    Each detection's GT entry gives its ellipse e and Q, grow = 1 + 3 (1 -
+    visib_fract), and an rng seeded from its (scene_id, im_id, inst_id);
+    sample(e, grow, rng) returns the detection's ellipse and a list of pairs
+    (f, divergence): the ellipses f give the offsets' marginal stds (sigma),
+    the divergences sigma_obs, their RMS."""
+    data, src, out = sys.argv[1], sys.argv[2], sys.argv[3]
+    gt = load_gt(data)
+    dets = json.load(open(src))
+    outl = []
+    for d in dets['detections']:
+        k = (d['scene_id'], d['im_id'], d.get('inst_id'))
+        g = gt[k]; q = g['Q']; e = g['ellipse']; grow = 1 + 3 * (1 - min(max(g['visib_fract'], 0), 1))
+        rng = np.random.default_rng(hash(k) % (2**32))
+        go = offsets(e, q)
+        p, draws = sample(e, grow, rng)
+        offs, kls = [], []
+        for f, divergence in draws:
+            o = offsets(f, q) - go; o[4] = (o[4] + 0.5) % 1 - 0.5
+            offs.append(o); kls.append(divergence)
+        d['ellipse'] = p; d['offsets'] = list(offsets(p, q)); d['Q'] = q
+        d['sigma'] = list(np.sqrt((np.array(offs) ** 2).mean(0)))
+        d['sigma_obs'] = math.sqrt(np.mean(np.array(kls) ** 2))
+        outl.append(d)
+    dets['detections'] = outl
+    json.dump(dets, open(out, 'w'))

@@ -2,27 +2,18 @@
 # whole (centre shift, common scale, aspect, angle; offsets self-consistent),
 # reporting the offsets' true marginal stds and sigma_obs = RMS divergence,
 # both from 256 draws of the same noise. Not the repo's oracle.
-import json, glob, math, sys, os
-import numpy as np
-from common import load_gt, offsets, kl, draw_whole as draw
-data, src, out = sys.argv[1], sys.argv[2], sys.argv[3]
-gt = load_gt(data)
-dets = json.load(open(src))
-outl = []
-for d in dets['detections']:
-    k = (d['scene_id'], d['im_id'], d.get('inst_id'))
-    g = gt[k]; q = g['Q']; e = g['ellipse']; grow = 1 + 3 * (1 - min(max(g['visib_fract'], 0), 1))
-    rng = np.random.default_rng(hash(k) % (2**32))
-    go = offsets(e, q)
+#
+#   python3 wholenoise.py DATA SRC OUT
+from common import kl, draw_whole as draw, noisy_detections
+
+
+def sample(e, grow, rng):
     p = draw(e, grow, rng)
-    offs, kls = [], []
+    draws = []
     for _ in range(256):
         f = draw(e, grow, rng)
-        o = offsets(f, q) - go; o[4] = (o[4] + 0.5) % 1 - 0.5
-        offs.append(o); kls.append(kl(e, f))
-    d['ellipse'] = p; d['offsets'] = list(offsets(p, q)); d['Q'] = q
-    d['sigma'] = list(np.sqrt((np.array(offs) ** 2).mean(0)))
-    d['sigma_obs'] = math.sqrt(np.mean(np.array(kls) ** 2))
-    outl.append(d)
-dets['detections'] = outl
-json.dump(dets, open(out, 'w'))
+        draws.append((f, kl(e, f)))
+    return p, draws
+
+
+noisy_detections(sample)
