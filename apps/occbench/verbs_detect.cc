@@ -35,10 +35,9 @@ struct TrainArgs {
   std::vector<std::string> data;
   std::string out, val, resume;
   int threads = 0;
-  int iterations = 6000, batch = 12, crop = 192;
-  int input_long = 256, width = 32, head = 64;
-  double lr = 2e-3;
-  unsigned long long seed = 1;
+  // ellipse-cnn's iterations, batch, crop, input_long, width, head, lr and
+  // seed, bound to their flags (the defaults are CnnTrainOptions').
+  cnn::CnnTrainOptions cnn;
 };
 
 struct CalibrateArgs {
@@ -114,20 +113,12 @@ int RunDetect(const DetectArgs& a) {
 }
 
 int RunTrainCnn(const TrainArgs& a, const std::string& command) {
-  cnn::CnnTrainOptions o;
+  cnn::CnnTrainOptions o = a.cnn;
   for (const std::string& d : a.data) o.data.push_back(d);
   o.out = a.out;
   o.val = a.val;
   o.resume = a.resume;
-  o.iterations = a.iterations;
-  o.batch = a.batch;
-  o.crop = a.crop;
-  o.input_long = a.input_long;
-  o.width = a.width;
-  o.head = a.head;
-  o.lr = a.lr;
   o.threads = a.threads;
-  o.seed = a.seed;
   o.progress = ProgressWanted();
   o.command = command;
   o.validate = DetectionValidationMetrics;
@@ -195,15 +186,15 @@ void AddDetectVerbs(CLI::App& app, VerbTable& verbs) {
   train->add_option("--out", t.out, "Model file")->required();
   train->add_option("--val", t.val, "ellipse-cnn: validation dataset (AP per epoch)");
   train->add_option("--resume", t.resume, "ellipse-cnn: checkpoint to resume (OUT.checkpoint)");
-  train->add_option("--iterations", t.iterations, "ellipse-cnn: iterations (default 6000)");
-  train->add_option("--batch", t.batch, "ellipse-cnn: images per iteration (default 12)");
-  train->add_option("--crop", t.crop, "ellipse-cnn: training crop side (default 192)");
-  train->add_option("--input-long", t.input_long,
+  train->add_option("--iterations", t.cnn.iterations, "ellipse-cnn: iterations (default 6000)");
+  train->add_option("--batch", t.cnn.batch, "ellipse-cnn: images per iteration (default 12)");
+  train->add_option("--crop", t.cnn.crop, "ellipse-cnn: training crop side (default 192)");
+  train->add_option("--input-long", t.cnn.input_long,
                     "ellipse-cnn: the image's longer side at the input (default 256)");
-  train->add_option("--width", t.width, "ellipse-cnn: first-stage channels (default 32)");
-  train->add_option("--head", t.head, "ellipse-cnn: decoder/head channels (default 64)");
-  train->add_option("--lr", t.lr, "ellipse-cnn: Adam learning rate (default 2e-3)");
-  train->add_option("--seed", t.seed, "ellipse-cnn: 64-bit seed (default 1)")
+  train->add_option("--width", t.cnn.width, "ellipse-cnn: first-stage channels (default 32)");
+  train->add_option("--head", t.cnn.head, "ellipse-cnn: decoder/head channels (default 64)");
+  train->add_option("--lr", t.cnn.lr, "ellipse-cnn: Adam learning rate (default 2e-3)");
+  train->add_option("--seed", t.cnn.seed, "ellipse-cnn: 64-bit seed (default 1)")
       ->check(SeedValidator());
   train->add_option("--threads", t.threads, "Worker threads (0: all cores)")
       ->check(CLI::Range(0, 1024));
@@ -215,18 +206,18 @@ void AddDetectVerbs(CLI::App& app, VerbTable& verbs) {
     if (t.method == "ellipse-cnn") {
       if (!t.val.empty()) argv.insert(argv.end(), {"--val", t.val});
       for (const auto& [flag, v] :
-           std::vector<std::pair<std::string, long long>>{{"--iterations", t.iterations},
-                                                          {"--batch", t.batch},
-                                                          {"--crop", t.crop},
-                                                          {"--input-long", t.input_long},
-                                                          {"--width", t.width},
-                                                          {"--head", t.head},
+           std::vector<std::pair<std::string, long long>>{{"--iterations", t.cnn.iterations},
+                                                          {"--batch", t.cnn.batch},
+                                                          {"--crop", t.cnn.crop},
+                                                          {"--input-long", t.cnn.input_long},
+                                                          {"--width", t.cnn.width},
+                                                          {"--head", t.cnn.head},
                                                           {"--threads", t.threads}}) {
         argv.insert(argv.end(), {flag, std::to_string(v)});
       }
       char lr[32];
-      std::snprintf(lr, sizeof lr, "%.6g", t.lr);
-      argv.insert(argv.end(), {"--lr", lr, "--seed", std::to_string(t.seed)});
+      std::snprintf(lr, sizeof lr, "%.6g", t.cnn.lr);
+      argv.insert(argv.end(), {"--lr", lr, "--seed", std::to_string(t.cnn.seed)});
     }
     return RunTrain(t, ShellCommand(argv));
   };
