@@ -26,6 +26,7 @@ add_library(occ_dataset
   models.cc
   ply_read.cc
   png_io.cc
+  png_fast.cc
   scene_io.cc
   sha256.cc
   strict_json.cc

@@ -27,6 +27,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -60,40 +61,68 @@ struct PngOptions {
 
 inline constexpr double kDefaultDepthScale = 0.1;
 
+// Scratch memory of the codec, kept between images: libdeflate's compressors
+// and decompressor, the filtered rows and the zlib stream, the run-length
+// deflate's tokens, WritePng's file (each new buffer of a 640x480 frame's size
+// costs page faults; allocating a compressor costs more than compressing a
+// mask). Owned by the caller, one per thread or task (util/threads.h's
+// policy); a function below given none uses one of its own for that call.
+class PngScratch {
+ public:
+  PngScratch();
+  ~PngScratch();
+  PngScratch(PngScratch&&) noexcept;
+  PngScratch& operator=(PngScratch&&) noexcept;
+  struct Impl;  // dataset/internal/png_fast.h
+  Impl& impl() { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
 // The encoded file. Failure when the image is empty or its data has the
 // wrong size.
-std::string EncodePng(const ImageRgb8& image, const PngOptions& options = {});
-std::string EncodePng(const ImageGray8& image, const PngOptions& options = {});
-std::string EncodePng(const ImageGray16& image, const PngOptions& options = {});
+std::string EncodePng(const ImageRgb8& image, const PngOptions& options = {},
+                      PngScratch* scratch = nullptr);
+std::string EncodePng(const ImageGray8& image, const PngOptions& options = {},
+                      PngScratch* scratch = nullptr);
+std::string EncodePng(const ImageGray16& image, const PngOptions& options = {},
+                      PngScratch* scratch = nullptr);
 
 // EncodePng + WriteFile (no rename: for files inside a StagedDirectory).
 void WritePng(const std::filesystem::path& path, const ImageRgb8& image,
-              const PngOptions& options = {});
+              const PngOptions& options = {}, PngScratch* scratch = nullptr);
 void WritePng(const std::filesystem::path& path, const ImageGray8& image,
-              const PngOptions& options = {});
+              const PngOptions& options = {}, PngScratch* scratch = nullptr);
 void WritePng(const std::filesystem::path& path, const ImageGray16& image,
-              const PngOptions& options = {});
+              const PngOptions& options = {}, PngScratch* scratch = nullptr);
 
 // Decoding; `file` names the source in errors.
 // RGB: any 8-bit or 16-bit PNG; grey and palette images are expanded, alpha
 // is dropped, 16-bit channels are reduced to 8 bits.
-ImageRgb8 DecodePngRgb8(const std::string& bytes, const std::string& file);
+ImageRgb8 DecodePngRgb8(const std::string& bytes, const std::string& file,
+                        PngScratch* scratch = nullptr);
 // Masks: greyscale of at most 8 bits (1, 2 and 4 bits are expanded).
-ImageGray8 DecodePngGray8(const std::string& bytes, const std::string& file);
+ImageGray8 DecodePngGray8(const std::string& bytes, const std::string& file,
+                          PngScratch* scratch = nullptr);
 // Depth: exactly 16-bit greyscale.
-ImageGray16 DecodePngGray16(const std::string& bytes, const std::string& file);
+ImageGray16 DecodePngGray16(const std::string& bytes, const std::string& file,
+                            PngScratch* scratch = nullptr);
 
-ImageRgb8 ReadPngRgb8(const std::filesystem::path& path);
-ImageGray8 ReadPngGray8(const std::filesystem::path& path);
-ImageGray16 ReadPngGray16(const std::filesystem::path& path);
+ImageRgb8 ReadPngRgb8(const std::filesystem::path& path, PngScratch* scratch = nullptr);
+ImageGray8 ReadPngGray8(const std::filesystem::path& path, PngScratch* scratch = nullptr);
+ImageGray16 ReadPngGray16(const std::filesystem::path& path, PngScratch* scratch = nullptr);
 // The first `rows` rows of an 8-bit greyscale PNG (the rest zero, neither
 // inflated nor checked; an interlaced file is read whole): for masks whose
 // set pixels are known to end above that row.
-ImageGray8 ReadPngGray8Top(const std::filesystem::path& path, int rows);
+ImageGray8 ReadPngGray8Top(const std::filesystem::path& path, int rows,
+                           PngScratch* scratch = nullptr);
 // The same into *image, reusing its buffer: reading many images of one size
 // allocates (and page-faults) once. *image is empty after a failure.
-void ReadPngGray8(const std::filesystem::path& path, ImageGray8* image);
-void ReadPngGray16(const std::filesystem::path& path, ImageGray16* image);
+void ReadPngGray8(const std::filesystem::path& path, ImageGray8* image,
+                  PngScratch* scratch = nullptr);
+void ReadPngGray16(const std::filesystem::path& path, ImageGray16* image,
+                   PngScratch* scratch = nullptr);
 
 // value = round(depth_mm / depth_scale); 0 where depth_mm is not finite,
 // not positive, or rounds to more than 65535.

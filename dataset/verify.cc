@@ -1,5 +1,6 @@
 #include "dataset/verify.h"
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -414,14 +415,14 @@ bool SizeOk(int w, int h, std::pair<int, int> size, const fs::path& file, Proble
 // One image's files: rgb, depth and each GT's masks against
 // scene_gt_info.json.
 void CheckImage(const SceneAnnotations& s, const fs::path& scene_dir, int im,
-                std::pair<int, int> size, Problems& p, int64_t& masks) {
+                std::pair<int, int> size, PngScratch* png, Problems& p, int64_t& masks) {
   const fs::path info_file = scene_dir / kSceneGtInfoName;
   Try(p, RgbPath(scene_dir, im), [&] {
-    const ImageRgb8 rgb = ReadPngRgb8(RgbPath(scene_dir, im));
+    const ImageRgb8 rgb = ReadPngRgb8(RgbPath(scene_dir, im), png);
     SizeOk(rgb.width, rgb.height, size, RgbPath(scene_dir, im), p);
   });
   Try(p, DepthPath(scene_dir, im), [&] {
-    const ImageGray16 d = ReadPngGray16(DepthPath(scene_dir, im));
+    const ImageGray16 d = ReadPngGray16(DepthPath(scene_dir, im), png);
     SizeOk(d.width, d.height, size, DepthPath(scene_dir, im), p);
   });
   const auto& infos = s.gt_info.at(im);
@@ -432,11 +433,11 @@ void CheckImage(const SceneAnnotations& s, const fs::path& scene_dir, int im,
     const fs::path mpath = MaskPath(scene_dir, im, g);
     const fs::path vpath = MaskVisibPath(scene_dir, im, g);
     ImageGray8 m, v;
-    if (!Try(p, mpath, [&] { m = ReadPngGray8(mpath); }) ||
+    if (!Try(p, mpath, [&] { ReadPngGray8(mpath, &m, png); }) ||
         !SizeOk(m.width, m.height, size, mpath, p)) {
       continue;
     }
-    if (!Try(p, vpath, [&] { v = ReadPngGray8(vpath); }) ||
+    if (!Try(p, vpath, [&] { ReadPngGray8(vpath, &v, png); }) ||
         !SizeOk(v.width, v.height, size, vpath, p)) {
       continue;
     }
@@ -602,9 +603,10 @@ VerifyReport VerifyDataset(const fs::path& dir, int threads) {
     }
     std::vector<Problems> per_image(ims.size());
     std::vector<int64_t> masks(ims.size(), 0);
+    tbb::enumerable_thread_specific<PngScratch> png;  // the PNG reader's, per thread
     arena.execute([&] {
       tbb::parallel_for(size_t{0}, ims.size(), [&](size_t i) {
-        CheckImage(*s, scene_dir, ims[i], size, per_image[i], masks[i]);
+        CheckImage(*s, scene_dir, ims[i], size, &png.local(), per_image[i], masks[i]);
       });
     });
     for (size_t i = 0; i < ims.size(); ++i) {

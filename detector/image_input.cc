@@ -31,7 +31,7 @@ void LoadImageInput(const std::filesystem::path& scene_dir, const std::filesyste
   const ImageCamera& cam = scene.camera.at(im_id);
   in.K = cam.camera.K;
   const fs::path depth_path = DepthPath(scene_dir, im_id);
-  ReadPngGray16(depth_path, &depth);
+  ReadPngGray16(depth_path, &depth, &in.png);
   in.width = depth.width;
   in.height = depth.height;
   const size_t n = size_t(in.width) * in.height;
@@ -50,7 +50,7 @@ void LoadImageInput(const std::filesystem::path& scene_dir, const std::filesyste
   for (size_t g = 0; g < gts.size(); ++g) {
     const fs::path path = MaskVisibPath(mask_scene, im_id, static_cast<int>(g));
     if (!masks_root.empty() && !fs::exists(path)) continue;
-    ReadPngGray8(path, &m);
+    ReadPngGray8(path, &m, &in.png);
     if (m.width != in.width || m.height != in.height) {
       throw BadInput(path.string(), "",
                      "mask is " + std::to_string(m.width) + "x" + std::to_string(m.height) +

@@ -40,6 +40,7 @@ struct ImageInput {
   // (at 640x480 each is 0.3 to 0.6 MB; fresh ones cost page faults).
   ImageGray16 depth_file;
   ImageGray8 mask_file;
+  PngScratch png;
 };
 
 // Loads image im_id of a scene. scene_dir is DATASET/SPLIT/SSSSSS;

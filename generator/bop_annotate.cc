@@ -4,6 +4,7 @@
 // (bop_image.cc), written through the DatasetWriter.
 #include "generator/bop_annotate.h"
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -186,6 +187,7 @@ AnnotateBopSummary AnnotateBop(const AnnotateBopOptions& options) {
   Json scenes_json = Json::object();
   int width = 0, height = 0;
   bool one_size = true;
+  tbb::enumerable_thread_specific<PngScratch> png;  // the mask reader's, per thread
   for (size_t k = 0; k < src.scenes.size(); ++k) {
     const BopScene& scene = src.scenes[k];
     const SceneFrames& f = frames[k];
@@ -193,8 +195,8 @@ AnnotateBopSummary AnnotateBop(const AnnotateBopOptions& options) {
     for (const auto& [im_id, im] : scene.images) images.push_back({im_id, &im});
     std::vector<ImageOut> outs(images.size());
     tbb::parallel_for(size_t{0}, images.size(), [&](size_t i) {
-      outs[i] =
-          AnnotateImage(scene, images[i].first, *images[i].second, f, models, coco_from_masks);
+      outs[i] = AnnotateImage(scene, images[i].first, *images[i].second, f, models, coco_from_masks,
+                              &png.local());
     });
     // The image files, linked.
     const std::string scene_rel = SceneDir("", options.split, scene.scene_id).generic_string();

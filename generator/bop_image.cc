@@ -82,8 +82,8 @@ Rle EncodeRleInBox(const ImageGray8& m, const Box& box) {
 }
 
 // rows >= 0: only the first rows rows are read (the rest zero).
-ImageGray8 ReadMask(const fs::path& path, int width, int height, int rows = -1) {
-  ImageGray8 m = rows >= 0 ? ReadPngGray8Top(path, rows) : ReadPngGray8(path);
+ImageGray8 ReadMask(const fs::path& path, int width, int height, PngScratch* png, int rows = -1) {
+  ImageGray8 m = rows >= 0 ? ReadPngGray8Top(path, rows, png) : ReadPngGray8(path, png);
   if (m.width != width || m.height != height)
     throw BadInput(path.string(), "",
                    "a " + std::to_string(m.width) + "x" + std::to_string(m.height) +
@@ -96,7 +96,7 @@ ImageGray8 ReadMask(const fs::path& path, int width, int height, int rows = -1) 
 
 ImageOut AnnotateImage(const BopScene& scene, int im_id, const BopImage& im,
                        const SceneFrames& frames, const std::map<int, ModelData>& models,
-                       bool coco_from_masks) {
+                       bool coco_from_masks, PngScratch* png) {
   ImageOut out;
   const Rigid w2c = frames.w2c.at(im_id);
   out.camera.camera.K = im.K;
@@ -113,22 +113,23 @@ ImageOut AnnotateImage(const BopScene& scene, int im_id, const BopImage& im,
     ImageGray8 visib, amodal;
     const bool have_visib = !im.masks_visib[g].empty(), have_mask = !im.masks[g].empty();
     if (have_visib && !scene.gt_info)
-      visib = ReadMask(scene.dir / im.masks_visib[g], im.width, im.height);
+      visib = ReadMask(scene.dir / im.masks_visib[g], im.width, im.height, png);
     if (scene.gt_info) {
       info = scene.gt_info->at(im_id)[g];
       // For the COCO region: the rows down to bbox_visib's last.
       const Box& bv = info.bbox_visib;
       if (have_visib && coco_from_masks && bv != kNoBox && info.px_count_visib > 0)
-        visib = ReadMask(scene.dir / im.masks_visib[g], im.width, im.height, bv[1] + bv[3] + 1);
+        visib =
+            ReadMask(scene.dir / im.masks_visib[g], im.width, im.height, png, bv[1] + bv[3] + 1);
       // The amodal mask only where the silhouette leaves the image (its
       // in-image box is then not bbox_obj clipped, in general).
       const Box& o = info.bbox_obj;
       const bool inside = o != kNoBox && o[0] >= 0 && o[1] >= 0 && o[0] + o[2] < im.width &&
                           o[1] + o[3] < im.height;
       if (have_mask && !inside && o != kNoBox)
-        amodal = ReadMask(scene.dir / im.masks[g], im.width, im.height);
+        amodal = ReadMask(scene.dir / im.masks[g], im.width, im.height, png);
     } else {
-      if (have_mask) amodal = ReadMask(scene.dir / im.masks[g], im.width, im.height);
+      if (have_mask) amodal = ReadMask(scene.dir / im.masks[g], im.width, im.height, png);
       const std::string need = (scene.dir / kSceneGtInfoName).string();
       if (!have_visib || !have_mask)
         throw BadInput(need, std::to_string(im_id) + "[" + std::to_string(g) + "]",
@@ -156,7 +157,7 @@ ImageOut AnnotateImage(const BopScene& scene, int im_id, const BopImage& im,
       // A mask with pixels outside bbox_visib (a dataset whose files
       // disagree): the whole mask.
       if (RleArea(a.segmentation) != info.px_count_visib) {
-        visib = ReadMask(scene.dir / im.masks_visib[g], im.width, im.height);
+        visib = ReadMask(scene.dir / im.masks_visib[g], im.width, im.height, png);
         a.segmentation = EncodeRle(visib.data.data(), im.height, im.width);
       }
     } else {  // no mask_visib/: the visible box as the region

@@ -1,6 +1,7 @@
 #include "generator/generator.h"
 
 #include <malloc.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_pipeline.h>
 
 #include <cctype>
@@ -58,7 +59,7 @@ struct FrameJob {
 };
 
 void WriteView(const fs::path& scene_dir, int im_id, const PlannedScene& scene, const Frame& frame,
-               ViewResult* out) {
+               PngScratch* png, ViewResult* out) {
   const Camera& cam = scene.views[im_id].camera;
   const ViewAnnotation ann = AnnotateView(frame, cam, scene.instances);
   const int W = frame.width, H = frame.height;
@@ -66,17 +67,17 @@ void WriteView(const fs::path& scene_dir, int im_id, const PlannedScene& scene, 
   rgb.width = W;
   rgb.height = H;
   rgb.data = frame.rgb;
-  WritePng(RgbPath(scene_dir, im_id), rgb);
-  WritePng(DepthPath(scene_dir, im_id),
-           QuantiseDepth(W, H, frame.depth.data(), kDefaultDepthScale));
+  WritePng(RgbPath(scene_dir, im_id), rgb, {}, png);
+  WritePng(DepthPath(scene_dir, im_id), QuantiseDepth(W, H, frame.depth.data(), kDefaultDepthScale),
+           {}, png);
   PngOptions masks;
   masks.rle = true;  // png_io's run-length deflate
   ImageGray8 mask;   // one buffer for every mask of the view
   for (size_t g = 0; g < scene.instances.size(); ++g) {
     MaskImage(W, H, ann.masks[g].data(), &mask);
-    WritePng(MaskPath(scene_dir, im_id, static_cast<int>(g)), mask, masks);
+    WritePng(MaskPath(scene_dir, im_id, static_cast<int>(g)), mask, masks, png);
     MaskImage(W, H, ann.masks_visib[g].data(), &mask);
-    WritePng(MaskVisibPath(scene_dir, im_id, static_cast<int>(g)), mask, masks);
+    WritePng(MaskVisibPath(scene_dir, im_id, static_cast<int>(g)), mask, masks, png);
   }
   out->camera.camera = cam;
   out->camera.depth_scale = kDefaultDepthScale;
@@ -255,10 +256,13 @@ GenerateSummary Generate(const GeneratorConfig& config, const GenerateOptions& o
     job->frame = renderer.Render(spec);
     return job;
   };
+  // The PNG codec's scratch, one per thread of the write stage.
+  tbb::enumerable_thread_specific<PngScratch> png_scratch;
   auto write = [&](std::shared_ptr<FrameJob> job) {
     if (job->index >= 0) {
       SceneJob& scene = *job->scene;
-      WriteView(scene.dir, job->index, scene.plan, job->frame, &scene.results[job->index]);
+      WriteView(scene.dir, job->index, scene.plan, job->frame, &png_scratch.local(),
+                &scene.results[job->index]);
       job->frame = Frame();  // its buffers freed before the job is passed on
     }
     return job;

@@ -1,5 +1,6 @@
 #include "detector/cnn/cnn_data.h"
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Eigenvalues>
@@ -132,12 +133,14 @@ TrainSet LoadTrainSet(const std::filesystem::path& dir, int input_long,
   }
   set.images.resize(refs.size());
   const ThreadLimit control(threads);
+  tbb::enumerable_thread_specific<PngScratch> png;  // the PNG reader's, per thread
   tbb::parallel_for(size_t(0), refs.size(), [&](size_t i) {
+    PngScratch* scratch = &png.local();
     const Ref& r = refs[i];
     TrainImage& im = set.images[i];
     im.scene_id = r.scene_id;
     im.im_id = r.im_id;
-    const ImageRgb8 rgb = ReadPngRgb8(RgbPath(r.scene_dir, r.im_id));
+    const ImageRgb8 rgb = ReadPngRgb8(RgbPath(r.scene_dir, r.im_id), scratch);
     im.width = rgb.width;
     im.height = rgb.height;
     im.f = BaseScale(rgb.width, rgb.height, input_long);
@@ -159,7 +162,7 @@ TrainSet LoadTrainSet(const std::filesystem::path& dir, int input_long,
                            std::to_string(r.im_id) + " has no entry");
       }
       const std::filesystem::path mp = MaskVisibPath(r.scene_dir, r.im_id, static_cast<int>(g));
-      const ImageGray8 mask = ReadPngGray8(mp);
+      const ImageGray8 mask = ReadPngGray8(mp, scratch);
       if (mask.width != im.width || mask.height != im.height) {
         throw BadInput(mp.string(), "", "mask size differs from the image's");
       }

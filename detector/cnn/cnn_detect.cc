@@ -1,3 +1,4 @@
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -200,9 +201,10 @@ std::vector<Detection> DetectDataset(EllipseNet& net, const std::filesystem::pat
   std::vector<std::vector<Detection>> per(items.size());
   std::vector<std::exception_ptr> errors(items.size());
   const ThreadLimit limit(o.threads);
+  tbb::enumerable_thread_specific<PngScratch> png;  // the PNG reader's, per thread
   tbb::parallel_for(size_t(0), items.size(), [&](size_t i) {
     try {
-      const ImageRgb8 rgb = ReadPngRgb8(items[i].rgb);
+      const ImageRgb8 rgb = ReadPngRgb8(items[i].rgb, &png.local());
       per[i] = DetectImage(net, rgb, items[i].scene_id, items[i].im_id, o, &allowed);
     } catch (...) {
       errors[i] = std::current_exception();

@@ -13,6 +13,7 @@
 #include "dataset/bop_scene.h"
 #include "dataset/coco.h"
 #include "dataset/ellipse_gt.h"
+#include "dataset/png_io.h"
 #include "generator/bop_source.h"
 #include "geometry/ellipsoid.h"
 
@@ -79,6 +80,6 @@ struct ImageOut {
 // coco_from_masks, else the visible boxes). Reads the masks it needs.
 ImageOut AnnotateImage(const BopScene& scene, int im_id, const BopImage& im,
                        const SceneFrames& frames, const std::map<int, ModelData>& models,
-                       bool coco_from_masks);
+                       bool coco_from_masks, PngScratch* png);
 
 }  // namespace occ::bop_annotate
