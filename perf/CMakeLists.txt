@@ -17,8 +17,3 @@ target_link_libraries(occ_perf PUBLIC occ_geometry occ_scenes occ_renderer
 # MVEE time against vertex count (issue 17, point 4; perf/scaling.sh runs it). Not in ctest.
 add_executable(mvee_scaling_benchmark mvee_scaling_benchmark.cc)
 target_link_libraries(mvee_scaling_benchmark PRIVATE occ_geometry)
-
-# Estimator time against views and objects (issue 17, point 4; perf/scaling.sh). Not in ctest.
-add_executable(estimator_scaling_benchmark estimator_scaling_benchmark.cc)
-target_include_directories(estimator_scaling_benchmark PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(estimator_scaling_benchmark PRIVATE occ_estimator occ_scenes TBB::tbb)

@@ -7,7 +7,8 @@
 #   perf/scaling.sh [--occbench BIN] [--work DIR] [--threads T] [SECTION...]
 #   SECTIONS: objects resolution samples mvee score views estobjects mveebench estbench
 #   (default: all). mveebench and estbench run perf/mvee_scaling_benchmark and
-#   perf/estimator_scaling_benchmark from the build folder (--bench-dir, default build/perf;
+#   tests/estimator/estimator_scaling_benchmark from the build folder (--bench-dir, default build/perf;
+#   the estimator one is looked for in ../tests/estimator beside it;
 #   `cmake --build build --target mvee_scaling_benchmark estimator_scaling_benchmark`): the MVEE
 #   and the estimators alone, without a mesh or a dataset to read.
 #   Environment: OBJECTS, RESOLUTIONS, SAMPLES, VERTICES, DETECTIONS, VIEWS, ESTOBJECTS
@@ -150,7 +151,7 @@ for s in "${sections[@]}"; do
       nice -n 5 "$bench_dir/mvee_scaling_benchmark" --repeats 3 ${VERTICES:-} ;;
     estbench)
       echo; echo "### estimator_scaling_benchmark (Estimate and EstimateAll alone)"; echo
-      nice -n 5 "$bench_dir/estimator_scaling_benchmark" --repeats 7 ;;
+      nice -n 5 "$bench_dir/../tests/estimator/estimator_scaling_benchmark" --repeats 7 ;;
     *) echo "scaling.sh: unknown section $s" >&2; exit 2 ;;
   esac
 done
