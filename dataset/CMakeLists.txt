@@ -27,6 +27,7 @@ add_library(occ_dataset
   ply_read.cc
   png_io.cc
   png_fast.cc
+  image_file.cc
   scene_io.cc
   sha256.cc
   strict_json.cc

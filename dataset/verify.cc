@@ -17,6 +17,7 @@
 #include "dataset/dataset_info.h"
 #include "dataset/ellipse_gt.h"
 #include "dataset/estimates_file.h"
+#include "dataset/image_file.h"
 #include "dataset/internal/verify_internal.h"
 #include "dataset/layout.h"
 #include "dataset/manifest.h"
@@ -144,7 +145,7 @@ void CheckManifestFile(const fs::path& dir, VerifyReport& r) {
 }
 
 // dataset.json; returns the image size its config gives ({0, 0} if none).
-std::pair<int, int> CheckDatasetJson(const fs::path& dir, Problems& p) {
+std::pair<int, int> CheckDatasetJson(const fs::path& dir, Problems& p, bool* from_bop) {
   const fs::path path = dir / kDatasetJsonName;
   std::pair<int, int> size{0, 0};
   std::error_code ec;
@@ -155,6 +156,7 @@ std::pair<int, int> CheckDatasetJson(const fs::path& dir, Problems& p) {
   Try(p, path, [&] {
     const std::string text = ReadFileBytes(path);
     const DatasetInfo info = DecodeDatasetInfo(text, path.string());
+    *from_bop = info.source.is_object() && info.source.value("kind", "") == "bop";
     if (auto j = ParseForMembers(text)) {
       CheckMembers(*j, {"config", "format", "occbench_version", "seed", "source"}, path, "", p);
     }
@@ -412,19 +414,41 @@ bool SizeOk(int w, int h, std::pair<int, int> size, const fs::path& file, Proble
   return false;
 }
 
+// Which image files a scene has: a generated dataset rgb/IIIIII.png and
+// depth/IIIIII.png for every image; an annotated one (from_bop) its
+// source's image file and, when the scene has a depth/ folder, its depth.
+struct ImageFiles {
+  bool from_bop = false;
+  bool depth = true;
+};
+
 // One image's files: rgb, depth and each GT's masks against
 // scene_gt_info.json.
 void CheckImage(const SceneAnnotations& s, const fs::path& scene_dir, int im,
-                std::pair<int, int> size, PngScratch* png, Problems& p, int64_t& masks) {
+                std::pair<int, int> size, const ImageFiles& files, PngScratch* png, Problems& p,
+                int64_t& masks) {
   const fs::path info_file = scene_dir / kSceneGtInfoName;
-  Try(p, RgbPath(scene_dir, im), [&] {
-    const ImageRgb8 rgb = ReadPngRgb8(RgbPath(scene_dir, im), png);
-    SizeOk(rgb.width, rgb.height, size, RgbPath(scene_dir, im), p);
-  });
-  Try(p, DepthPath(scene_dir, im), [&] {
-    const ImageGray16 d = ReadPngGray16(DepthPath(scene_dir, im), png);
-    SizeOk(d.width, d.height, size, DepthPath(scene_dir, im), p);
-  });
+  // A generated dataset's image is rgb/IIIIII.png, decoded whole; an
+  // annotated one keeps its source's (JPEG, gray/), whose size is read from
+  // the header.
+  const std::string image = files.from_bop ? FindImageFile(scene_dir, im) : "";
+  if (image.empty() || image == RgbPath("", im).generic_string()) {
+    Try(p, RgbPath(scene_dir, im), [&] {
+      const ImageRgb8 rgb = ReadPngRgb8(RgbPath(scene_dir, im), png);
+      SizeOk(rgb.width, rgb.height, size, RgbPath(scene_dir, im), p);
+    });
+  } else {
+    Try(p, scene_dir / image, [&] {
+      const std::pair<int, int> wh = ImageFileSize(scene_dir / image);
+      SizeOk(wh.first, wh.second, size, scene_dir / image, p);
+    });
+  }
+  if (files.depth) {
+    Try(p, DepthPath(scene_dir, im), [&] {
+      const ImageGray16 d = ReadPngGray16(DepthPath(scene_dir, im), png);
+      SizeOk(d.width, d.height, size, DepthPath(scene_dir, im), p);
+    });
+  }
   const auto& infos = s.gt_info.at(im);
   const int W = size.first, H = size.second;
   for (size_t g = 0; g < infos.size(); ++g) {
@@ -511,13 +535,15 @@ void CheckImage(const SceneAnnotations& s, const fs::path& scene_dir, int im,
 }
 
 // Files in a scene folder that no annotation accounts for.
-void CheckSceneFiles(const SceneAnnotations& s, const fs::path& scene_dir, Problems& p) {
+void CheckSceneFiles(const SceneAnnotations& s, const fs::path& scene_dir, const ImageFiles& files,
+                     Problems& p) {
   std::set<std::string> expected = {kSceneCameraName, kSceneGtName, kSceneGtInfoName,
                                     kSceneGtEllipseName, kSceneGtEllipsoidName};
   auto rel = [&](const fs::path& f) { return f.lexically_relative(scene_dir).generic_string(); };
   for (const auto& [im, infos] : s.gt_info) {
-    expected.insert(rel(RgbPath(scene_dir, im)));
-    expected.insert(rel(DepthPath(scene_dir, im)));
+    const std::string image = files.from_bop ? FindImageFile(scene_dir, im) : "";
+    expected.insert(image.empty() ? rel(RgbPath(scene_dir, im)) : image);
+    if (files.depth) expected.insert(rel(DepthPath(scene_dir, im)));
     for (size_t g = 0; g < infos.size(); ++g) {
       expected.insert(rel(MaskPath(scene_dir, im, g)));
       expected.insert(rel(MaskVisibPath(scene_dir, im, g)));
@@ -570,7 +596,8 @@ VerifyReport VerifyDataset(const fs::path& dir, int threads) {
   Problems& p = r.problems;
   CheckManifestFile(dir, r);
   CheckNoSymlinks(dir, p);
-  std::pair<int, int> size = CheckDatasetJson(dir, p);
+  bool from_bop = false;
+  std::pair<int, int> size = CheckDatasetJson(dir, p, &from_bop);
   const std::optional<ModelsInfo> models = CheckModels(dir, p);
   std::map<int, fs::path> scenes;
   if (!Try(p, dir, [&] { scenes = ListScenes(dir); })) return r;
@@ -590,15 +617,20 @@ VerifyReport VerifyDataset(const fs::path& dir, int threads) {
     // The images as scene_gt_info.json lists them, even when other files of
     // the scene are broken.
     if (!read.info_ok) continue;
-    CheckSceneFiles(*s, scene_dir, p);
+    // A scene annotated from a BOP dataset without depth/ (the source had
+    // none) is checked without it; any other scene has a depth image each.
+    ImageFiles files;
+    files.from_bop = from_bop;
+    std::error_code dec;
+    files.depth = !from_bop || fs::is_directory(scene_dir / "depth", dec);
+    CheckSceneFiles(*s, scene_dir, files, p);
     std::vector<int> ims;
     for (const auto& entry : s->gt_info) ims.push_back(entry.first);
     if (ims.empty()) continue;
     if (size.first <= 0) {  // no size in dataset.json: the first image's
-      Try(p, RgbPath(scene_dir, ims[0]), [&] {
-        const ImageRgb8 rgb = ReadPngRgb8(RgbPath(scene_dir, ims[0]));
-        size = {rgb.width, rgb.height};
-      });
+      const std::string image = from_bop ? FindImageFile(scene_dir, ims[0]) : "";
+      const fs::path first = image.empty() ? RgbPath(scene_dir, ims[0]) : scene_dir / image;
+      Try(p, first, [&] { size = ImageFileSize(first); });
       if (size.first <= 0) continue;
     }
     std::vector<Problems> per_image(ims.size());
@@ -606,7 +638,7 @@ VerifyReport VerifyDataset(const fs::path& dir, int threads) {
     tbb::enumerable_thread_specific<PngScratch> png;  // the PNG reader's, per thread
     arena.execute([&] {
       tbb::parallel_for(size_t{0}, ims.size(), [&](size_t i) {
-        CheckImage(*s, scene_dir, ims[i], size, &png.local(), per_image[i], masks[i]);
+        CheckImage(*s, scene_dir, ims[i], size, files, &png.local(), per_image[i], masks[i]);
       });
     });
     for (size_t i = 0; i < ims.size(); ++i) {

@@ -5,6 +5,7 @@
 
 #include "dataset/bop_dataset.h"
 #include "dataset/coco.h"
+#include "dataset/image_file.h"
 #include "dataset/internal/verify_internal.h"
 #include "dataset/json_util.h"
 #include "dataset/layout.h"
@@ -61,8 +62,9 @@ void CheckCocoCategories(const JsonField& f, const fs::path& path, const ModelsI
 void CheckCocoFile(const fs::path& path, const std::string& split,
                    const std::map<int, SceneAnnotations>& scenes, std::pair<int, int> size,
                    std::vector<VerifyProblem>& p, const ModelsInfo* models) {
-  const Json root = LoadJsonFile(path);
-  const JsonField f(root, path.string());
+  const Json json = LoadJsonFile(path);
+  const fs::path root = path.parent_path().parent_path();  // ROOT/coco/instances_SPLIT.json
+  const JsonField f(json, path.string());
   if (models) CheckCocoCategories(f, path, *models, p);
   // Images: one per image of the split, named and sized as on disk.
   std::map<int64_t, std::pair<int, int>> by_id;  // -> (scene, im)
@@ -87,7 +89,15 @@ void CheckCocoFile(const fs::path& path, const std::string& split,
     if (!by_id.emplace(id, std::make_pair(scene_id, im_id)).second) {
       Add(p, path, field + ".id", "expected each image once, found it again");
     }
-    const std::string name = RgbPath(SceneDir("", split, scene_id), im_id).generic_string();
+    std::string name = RgbPath(SceneDir("", split, scene_id), im_id).generic_string();
+    std::error_code ec;
+    if (!fs::exists(root / name, ec)) {
+      // An annotated dataset keeps its source's image file (JPEG, gray/);
+      // a generated one missing its PNG is reported by the image check.
+      const fs::path scene = SceneDir("", split, scene_id);
+      const std::string found = FindImageFile(root / scene, im_id);
+      if (!found.empty()) name = (scene / found).generic_string();
+    }
     if (im["file_name"].String() != name) {
       Add(p, path, field + ".file_name",
           "expected \"" + name + "\", found \"" + im["file_name"].String() + "\"");

@@ -31,6 +31,13 @@ void LoadImageInput(const std::filesystem::path& scene_dir, const std::filesyste
   const ImageCamera& cam = scene.camera.at(im_id);
   in.K = cam.camera.K;
   const fs::path depth_path = DepthPath(scene_dir, im_id);
+  std::error_code ec;
+  if (!fs::exists(depth_path, ec)) {
+    // A dataset annotated from a BOP one without depth (annotate --bop).
+    throw BadInput(depth_path.string(), "",
+                   "missing: the mask-based detectors read the depth image (ellipse-cnn reads "
+                   "the RGB images alone)");
+  }
   ReadPngGray16(depth_path, &depth, &in.png);
   in.width = depth.width;
   in.height = depth.height;

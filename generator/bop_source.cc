@@ -7,6 +7,7 @@
 #include <regex>
 #include <set>
 
+#include "dataset/image_file.h"
 #include "dataset/json_util.h"
 #include "dataset/layout.h"
 #include "dataset/ply_read.h"
@@ -74,15 +75,6 @@ std::map<int, std::vector<GtPose>> ReadGts(const fs::path& path) {
   return out;
 }
 
-std::string ReadHead(const fs::path& path, size_t n) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw BadInput(path.string(), "", "cannot read");
-  std::string s(n, '\0');
-  in.read(&s[0], static_cast<std::streamsize>(n));
-  s.resize(static_cast<size_t>(in.gcount()));
-  return s;
-}
-
 // The first file among dir/stem + extensions, as a path relative to `base`.
 std::string FindFile(const fs::path& base, const std::string& sub, const std::string& stem,
                      std::initializer_list<const char*> extensions) {
@@ -122,52 +114,6 @@ BopModel ReadModel(const fs::path& dir, int obj_id, const JsonField& info) {
 }
 
 }  // namespace
-
-std::pair<int, int> ImageFileSize(const fs::path& path) {
-  const std::string file = path.string();
-  std::string h = ReadHead(path, 24);
-  if (h.size() >= 24 && h.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0 &&
-      h.compare(12, 4, "IHDR") == 0) {
-    auto be32 = [&](size_t p) {
-      return (uint32_t(uint8_t(h[p])) << 24) | (uint32_t(uint8_t(h[p + 1])) << 16) |
-             (uint32_t(uint8_t(h[p + 2])) << 8) | uint32_t(uint8_t(h[p + 3]));
-    };
-    const uint32_t w = be32(16), ht = be32(20);
-    if (w == 0 || ht == 0 || w > 1000000 || ht > 1000000)
-      throw BadInput(file, "IHDR", "implausible image size");
-    return {int(w), int(ht)};
-  }
-  if (h.size() >= 2 && uint8_t(h[0]) == 0xFF && uint8_t(h[1]) == 0xD8) {
-    // Markers up to the first SOF (start of frame): its height and width.
-    size_t want = 1 << 16;
-    for (;;) {
-      h = ReadHead(path, want);
-      size_t p = 2;
-      while (p + 9 <= h.size()) {
-        if (uint8_t(h[p]) != 0xFF) break;
-        const uint8_t marker = uint8_t(h[p + 1]);
-        if (marker == 0xFF) {
-          ++p;
-          continue;
-        }
-        const size_t len = (size_t(uint8_t(h[p + 2])) << 8) | uint8_t(h[p + 3]);
-        const bool sof =
-            marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
-        if (sof) {
-          const int ht = (uint8_t(h[p + 5]) << 8) | uint8_t(h[p + 6]);
-          const int w = (uint8_t(h[p + 7]) << 8) | uint8_t(h[p + 8]);
-          if (w == 0 || ht == 0) throw BadInput(file, "SOF", "a JPEG of size 0");
-          return {w, ht};
-        }
-        p += 2 + len;
-      }
-      if (h.size() < want) break;
-      want *= 4;
-    }
-    throw BadInput(file, "SOF", "a JPEG without a frame header");
-  }
-  throw BadInput(file, "", "expected a PNG or JPEG image");
-}
 
 BopSource ReadBopSource(const fs::path& root, const std::string& split,
                         const std::string& models_folder,
@@ -253,8 +199,7 @@ BopSource ReadBopSource(const fs::path& root, const std::string& split,
     tbb::parallel_for(size_t{0}, images.size(), [&](size_t k) {
       BopImage& im = *images[k];
       const std::string stem = Pad6(im_ids[k]);
-      im.image = FindFile(dir, "rgb", stem, {".png", ".jpg", ".jpeg", ".PNG", ".JPG"});
-      if (im.image.empty()) im.image = FindFile(dir, "gray", stem, {".png", ".jpg", ".tif"});
+      im.image = FindImageFile(dir, im_ids[k]);
       if (im.image.empty())
         throw BadInput((dir / "rgb" / (stem + ".png")).string(), "",
                        "missing: image " + std::to_string(im_ids[k]) +
@@ -262,7 +207,7 @@ BopSource ReadBopSource(const fs::path& root, const std::string& split,
       const std::pair<int, int> size = ImageFileSize(dir / im.image);
       im.width = size.first;
       im.height = size.second;
-      im.depth = FindFile(dir, "depth", stem, {".png", ".tif"});
+      im.depth = FindDepthFile(dir, im_ids[k]);
       for (size_t g = 0; g < im.gts.size(); ++g) {
         const std::string name = stem + "_" + Pad6(static_cast<int64_t>(g));
         im.masks.push_back(FindFile(dir, "mask", name, {".png"}));

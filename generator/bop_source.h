@@ -73,8 +73,4 @@ BopSource ReadBopSource(const std::filesystem::path& root, const std::string& sp
                         const std::string& models_folder,
                         const std::vector<std::pair<int, int>>& images = {});
 
-// Width and height from a PNG's IHDR or a JPEG's SOF marker (reading only
-// the header); BadInput naming the file otherwise.
-std::pair<int, int> ImageFileSize(const std::filesystem::path& path);
-
 }  // namespace occ

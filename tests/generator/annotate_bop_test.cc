@@ -363,6 +363,9 @@ TEST_F(AnnotateBop, JpegImages) {
   EXPECT_EQ(coco["images"][0]["width"], 160);
   EXPECT_EQ(coco["images"][0]["height"], 120);
   ExpectSameEllipses(ReadSceneAnnotations(Scene(Generated())), ReadSceneAnnotations(Scene(Out())));
+  // verify takes it as annotate wrote it (the JPEGs' sizes from their headers).
+  const RunResult v = Occbench("verify --data " + Quote(Out().string()));
+  EXPECT_EQ(v.status, 0) << v.out;
 }
 
 TEST_F(AnnotateBop, GrayInsteadOfRgb) {
@@ -373,6 +376,37 @@ TEST_F(AnnotateBop, GrayInsteadOfRgb) {
   const Json coco = ReadJson(Out() / "coco" / "instances_test.json");
   EXPECT_EQ(coco["images"][5]["file_name"], "test/000000/gray/000005.png");
   EXPECT_TRUE(fs::is_regular_file(Scene(Out()) / "gray" / "000005.png"));
+  const RunResult v = Occbench("verify --data " + Quote(Out().string()));
+  EXPECT_EQ(v.status, 0) << v.out;
+}
+
+// A BOP dataset without depth (depth is optional in BOP): annotated; verify
+// checks the scene without it; the mask-based detectors, which read depth,
+// refuse with exit 2 naming the depth file; ellipse-cnn, on RGB, runs.
+TEST_F(AnnotateBop, WithoutDepthAnnotatesVerifiesAndTheDetectorsSayWhatTheyNeed) {
+  const fs::path bop = MakeBop();
+  fs::remove_all(Scene(bop) / "depth");
+  const RunResult r = Annotate(bop);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_FALSE(fs::exists(Scene(Out()) / "depth"));
+  ExpectSameEllipses(ReadSceneAnnotations(Scene(Generated())), ReadSceneAnnotations(Scene(Out())));
+  const RunResult v = Occbench("verify --data " + Quote(Out().string()));
+  EXPECT_EQ(v.status, 0) << v.out;
+  const std::string det = (tmp_.path() / "det.json").string();
+  const RunResult m =
+      Occbench("detect --method maskfit --data " + Quote(Out().string()) + " --out " + Quote(det));
+  EXPECT_EQ(m.status, 2) << m.out;
+  EXPECT_NE(m.out.find("/depth/0000"), std::string::npos)
+      << m.out;  // which image: the first that failed
+  EXPECT_NE(m.out.find("read the depth image"), std::string::npos) << m.out;
+  EXPECT_FALSE(fs::exists(det));
+  // A generated dataset missing one depth image still fails verify.
+  const fs::path gen = tmp_.path() / "gen-copy";
+  fs::copy(Generated(), gen, fs::copy_options::recursive);
+  fs::remove(DepthPath(Scene(gen), 3));
+  const RunResult g = Occbench("verify --data " + Quote(gen.string()));
+  EXPECT_NE(g.status, 0) << g.out;
+  EXPECT_NE(g.out.find("depth/000003.png"), std::string::npos) << g.out;
 }
 
 TEST_F(AnnotateBop, AnImageLookingAwayHasNoEllipsesAndBboxVisibMinusOne) {
