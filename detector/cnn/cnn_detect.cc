@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "dataset/estimates_file.h"
+#include "dataset/image_file.h"
 #include "dataset/layout.h"
 #include "dataset/manifest.h"
 #include "dataset/models.h"
@@ -186,9 +187,14 @@ std::vector<Detection> DetectDataset(EllipseNet& net, const std::filesystem::pat
     for (const auto& [im_id, cam] : cams) {
       const std::filesystem::path p = RgbPath(scene_dir, im_id);
       if (!std::filesystem::is_regular_file(p)) {
+        // An annotated BOP dataset may hold JPEG or gray/ images instead.
+        const std::string other = FindImageFile(scene_dir, im_id);
         throw BadInput(p.string(), "",
-                       "missing: ellipse-cnn reads the RGB image of every "
-                       "image in scene_camera.json");
+                       other.empty() ? "missing: ellipse-cnn reads the RGB image of every "
+                                       "image in scene_camera.json"
+                                     : "missing: ellipse-cnn reads RGB PNG images (rgb/*.png); "
+                                       "this dataset has " +
+                                           other);
       }
       items.push_back({scene_id, im_id, p});
     }

@@ -366,6 +366,14 @@ TEST_F(AnnotateBop, JpegImages) {
   // verify takes it as annotate wrote it (the JPEGs' sizes from their headers).
   const RunResult v = Occbench("verify --data " + Quote(Out().string()));
   EXPECT_EQ(v.status, 0) << v.out;
+  // ellipse-cnn reads PNG only: refused, naming the file and what it found.
+  const std::string det = (tmp_.path() / "det.json").string();
+  const RunResult c = Occbench("detect --method ellipse-cnn --data " + Quote(Out().string()) +
+                               " --out " + Quote(det));
+  EXPECT_EQ(c.status, 2) << c.out;
+  EXPECT_NE(c.out.find("rgb/000000.png"), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("rgb/000000.jpg"), std::string::npos) << c.out;
+  EXPECT_FALSE(fs::exists(det));
 }
 
 TEST_F(AnnotateBop, GrayInsteadOfRgb) {
