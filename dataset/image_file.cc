@@ -23,8 +23,15 @@ std::string ReadHead(const fs::path& path, size_t n) {
   return s;
 }
 
-std::string FindFile(const fs::path& scene_dir, const std::string& sub, const std::string& stem,
-                     std::initializer_list<const char*> extensions) {
+std::string Stem(int im_id) {
+  std::string s = std::to_string(im_id);
+  return std::string(s.size() < 6 ? 6 - s.size() : 0, '0') + s;
+}
+
+}  // namespace
+
+std::string FindFileIn(const fs::path& scene_dir, const std::string& sub, const std::string& stem,
+                       std::initializer_list<const char*> extensions) {
   std::error_code ec;
   for (const char* ext : extensions) {
     const std::string rel = sub + "/" + stem + ext;
@@ -33,22 +40,15 @@ std::string FindFile(const fs::path& scene_dir, const std::string& sub, const st
   return "";
 }
 
-std::string Stem(int im_id) {
-  std::string s = std::to_string(im_id);
-  return std::string(s.size() < 6 ? 6 - s.size() : 0, '0') + s;
-}
-
-}  // namespace
-
 std::string FindImageFile(const fs::path& scene_dir, int im_id) {
   const std::string stem = Stem(im_id);
-  std::string rel = FindFile(scene_dir, "rgb", stem, {".png", ".jpg", ".jpeg", ".PNG", ".JPG"});
-  if (rel.empty()) rel = FindFile(scene_dir, "gray", stem, {".png", ".jpg", ".tif"});
+  std::string rel = FindFileIn(scene_dir, "rgb", stem, {".png", ".jpg", ".jpeg", ".PNG", ".JPG"});
+  if (rel.empty()) rel = FindFileIn(scene_dir, "gray", stem, {".png", ".jpg", ".tif"});
   return rel;
 }
 
 std::string FindDepthFile(const fs::path& scene_dir, int im_id) {
-  return FindFile(scene_dir, "depth", Stem(im_id), {".png", ".tif"});
+  return FindFileIn(scene_dir, "depth", Stem(im_id), {".png", ".tif"});
 }
 
 std::pair<int, int> ImageFileSize(const fs::path& path) {

@@ -6,10 +6,16 @@
 #pragma once
 
 #include <filesystem>
+#include <initializer_list>
 #include <string>
 #include <utility>
 
 namespace occ {
+
+// The first of sub/stem + each extension that is a file under scene_dir,
+// relative to it (generic separators); empty when there is none.
+std::string FindFileIn(const std::filesystem::path& scene_dir, const std::string& sub,
+                       const std::string& stem, std::initializer_list<const char*> extensions);
 
 // rgb/IIIIII with .png, .jpg, .jpeg, .PNG or .JPG, else gray/IIIIII with
 // .png, .jpg or .tif, relative to scene_dir (generic separators); empty when

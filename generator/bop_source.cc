@@ -75,17 +75,6 @@ std::map<int, std::vector<GtPose>> ReadGts(const fs::path& path) {
   return out;
 }
 
-// The first file among dir/stem + extensions, as a path relative to `base`.
-std::string FindFile(const fs::path& base, const std::string& sub, const std::string& stem,
-                     std::initializer_list<const char*> extensions) {
-  std::error_code ec;
-  for (const char* ext : extensions) {
-    const std::string rel = sub + "/" + stem + ext;
-    if (fs::is_regular_file(base / rel, ec)) return rel;
-  }
-  return "";
-}
-
 BopModel ReadModel(const fs::path& dir, int obj_id, const JsonField& info) {
   BopModel m;
   m.obj_id = obj_id;
@@ -210,8 +199,8 @@ BopSource ReadBopSource(const fs::path& root, const std::string& split,
       im.depth = FindDepthFile(dir, im_ids[k]);
       for (size_t g = 0; g < im.gts.size(); ++g) {
         const std::string name = stem + "_" + Pad6(static_cast<int64_t>(g));
-        im.masks.push_back(FindFile(dir, "mask", name, {".png"}));
-        im.masks_visib.push_back(FindFile(dir, "mask_visib", name, {".png"}));
+        im.masks.push_back(FindFileIn(dir, "mask", name, {".png"}));
+        im.masks_visib.push_back(FindFileIn(dir, "mask_visib", name, {".png"}));
         im.source_gt.push_back(static_cast<int>(g));
       }
     });
