@@ -84,10 +84,21 @@ ASAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   LSAN_OPTIONS=suppressions=$(CURDIR)/fuzz/lsan.supp:print_suppressions=0
 
+# EIGEN_MALLOC_ALREADY_ALIGNED=1: Eigen takes glibc's malloc as 16-byte
+# aligned except under ASan (__SANITIZE_ADDRESS__), where it stores an offset
+# before each block (handmade_aligned_malloc). Debian's libceres.a (Eigen
+# inlined, not instrumented) keeps the plain-malloc copy of the inline
+# Eigen::internal::aligned_malloc, which the linker may pick for our code
+# too: our handmade_aligned_free then read 8 bytes before a plain block
+# (heap-buffer-overflow in mvee2d.cc under `detect`). One convention for the
+# whole program, the one the Release build and libceres.a use; Eigen's own
+# assertion (on here: no NDEBUG) checks that ASan's malloc is 16-aligned.
+ASAN_CXX_FLAGS := $(SAN_FLAGS) -DEIGEN_MALLOC_ALREADY_ALIGNED=1
+
 $(ASAN_DIR)/CMakeCache.txt:
 	cmake -S . -B $(ASAN_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
-	  "-DCMAKE_CXX_FLAGS=$(SAN_FLAGS)" \
+	  "-DCMAKE_CXX_FLAGS=$(ASAN_CXX_FLAGS)" \
 	  "-DCMAKE_EXE_LINKER_FLAGS=$(SAN_FLAGS)" \
 	  "-DCMAKE_SHARED_LINKER_FLAGS=$(SAN_FLAGS)"
 

@@ -48,13 +48,28 @@ void Write(const fs::path& p, const std::string& text) {
   std::ofstream(p, std::ios::binary) << text;
 }
 
+// The shell prefix that caps a command at `mb` MB of memory: `ulimit -v`,
+// except under AddressSanitizer (make test-sanitize), whose shadow memory
+// alone reserves terabytes of address space (no instrumented process starts
+// under a ulimit -v). There ASan's own caps hold: one allocation past `mb`
+// and a resident size past it both stop the process with a report (a
+// failure the test sees), where ulimit makes the allocation fail.
+std::string MemoryCap(int mb) {
+#if defined(__SANITIZE_ADDRESS__)
+  return "ASAN_OPTIONS=\"$ASAN_OPTIONS:max_allocation_size_mb=" + std::to_string(mb) +
+         ":hard_rss_limit_mb=" + std::to_string(mb) + "\" ";
+#else
+  return "ulimit -v " + std::to_string(mb * 1000) + "; ";
+#endif
+}
+
 // generate with `config`, at most timeout_s seconds and 3 GB of memory.
 RunResult Generate(const TempFolder& tmp, const std::string& name, const std::string& config,
                    int timeout_s) {
   const fs::path file = tmp.path() / (name + ".json");
   Write(file, config);
-  return Shell("ulimit -v 3000000; " + Quote(OCC_BINARY) + " generate --config " +
-                   Quote(file.string()) + " --out " + Quote((tmp.path() / name).string()),
+  return Shell(MemoryCap(3000) + Quote(OCC_BINARY) + " generate --config " + Quote(file.string()) +
+                   " --out " + Quote((tmp.path() / name).string()),
                timeout_s);
 }
 
@@ -95,7 +110,7 @@ TEST(HostileMesh, DeclaredCountsTheFileCannotHoldAreRefusedUnread) {
   TempFolder tmp;
   const std::string oom = kModels + "/invalid/OutOfMemory.off";
   // 2 GB of address space: assimp's 12-16 GB allocation fails or is refused.
-  const RunResult m = Shell("ulimit -v 2000000; " + Quote(OCC_BINARY) + " mvee " + Quote(oom), 60);
+  const RunResult m = Shell(MemoryCap(2000) + Quote(OCC_BINARY) + " mvee " + Quote(oom), 60);
   EXPECT_EQ(m.status, 2) << m.out;
   EXPECT_NE(m.out.find("OutOfMemory.off"), std::string::npos) << m.out;
   EXPECT_NE(m.out.find("353535235358 vertices"), std::string::npos) << m.out;
@@ -150,7 +165,7 @@ TEST(HostileMesh, EveryValidOffAndPlyTestModelPassesTheHeaderCheck) {
     if (!e.is_regular_file() || (ext != ".ply" && ext != ".off")) continue;
     if (e.path().filename() == "OutOfMemory.off") continue;
     const RunResult r =
-        Shell("ulimit -v 3000000; " + Quote(OCC_BINARY) + " mvee " + Quote(e.path().string()), 60);
+        Shell(MemoryCap(3000) + Quote(OCC_BINARY) + " mvee " + Quote(e.path().string()), 60);
     ++checked;
     const auto known = refused.find(e.path().filename().string());
     if (known != refused.end()) {
