@@ -66,7 +66,10 @@ TEST_F(EstimateCli, ExactDetectionsGiveTheGtEllipsoids) {
       }
     }
     const json gt = Load(fs::path(Data()) / "test" / "000000" / "scene_gt_ellipsoid.json");
-    for (const json& x : Load(est)["estimates"]) {
+    // Held by name: a range-for over Load(est)["estimates"] iterates a member
+    // of a temporary destroyed before the loop (heap-use-after-free, ASan).
+    const json estimates = Load(est);
+    for (const json& x : estimates["estimates"]) {
       const json& g = gt[x["inst_id"].get<int>()];
       for (int k = 0; k < 3; ++k) {
         EXPECT_NEAR(x["center"][k].get<double>(), g["center"][k].get<double>(), 0.05);
