@@ -79,8 +79,15 @@ fuzz: deps $(FUZZ_DIR)/CMakeCache.txt
 # The whole suite under AddressSanitizer and UndefinedBehaviorSanitizer (gcc,
 # its own folder, -O1 with debug lines): every ctest test, the fuzz smoke
 # runs included, must pass with no report (TESTING.md).
+# intercept_tls_get_addr=0: gcc 12's LeakSanitizer, tracking the dynamic TLS
+# of dlopen'ed modules through __tls_get_addr, lists a bogus block on Debian
+# 12's glibc (seen: "DTLS 26 at 0x73af-0x0008000084b1") and its leak check
+# then dies at exit ("Tracer caught signal 11", status 134; some `generate`
+# runs: which module's block, not found). Without it dynamic TLS is no root:
+# that can only add reports (a block held there alone), never hide a leak;
+# static TLS, stacks, globals and the heap are still scanned (TESTING.md).
 ASAN_DIR ?= build-asan
-ASAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=0 \
+ASAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=0:intercept_tls_get_addr=0 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   LSAN_OPTIONS=suppressions=$(CURDIR)/fuzz/lsan.supp:print_suppressions=0
 
