@@ -42,7 +42,8 @@ const char kSmall[] = " --input-long 160 --crop 128 --width 16 --head 32 --batch
 // must learn. Measured on tiny (val AP50 of the last epochs): width 16 head 32
 // plateaus at 84-91 (800 and 1600 iterations, seeds 1 and 2; seed 1 ended at
 // 69.6 after 800); width 24 head 48 ends at 95.3 and 96.7 after 800
-// (seeds 1, 2) and at 99.9 after 1200.
+// (seeds 1, 2) and at 99.9 after 1200. 800 iterations: under the sanitizer
+// build (2x) on a loaded machine 1000 ran past the CLI runner's 600 s.
 const char kFitNet[] = " --input-long 160 --crop 128 --width 24 --head 48 --batch 8 --threads 1";
 
 // The shared tiny dataset (tests/common/tiny_dataset.h); models and
@@ -56,7 +57,7 @@ class CnnCli : public ::testing::Test {
     if (!fit_) {
       fit_ = new RunResult(Occbench("train-detector --method ellipse-cnn --data " + Quote(Data()) +
                                     " --val " + Quote(Data()) + " --out " + Quote(Model()) +
-                                    " --iterations 1000" + kFitNet));
+                                    " --iterations 800" + kFitNet));
     }
     return *fit_;
   }
@@ -84,7 +85,7 @@ TEST_F(CnnCli, AFreshModelFitsItsSmallTrainingSet) {
     last = std::stod((*it)[1]);
   EXPECT_GE(last, 90.0) << fit_->out;
   // One line per epoch (not a terminal: no progress bar).
-  EXPECT_NE(fit_->out.find("epoch 40/40 it 1000/1000"), std::string::npos) << fit_->out;
+  EXPECT_NE(fit_->out.find("epoch 32/32 it 800/800"), std::string::npos) << fit_->out;
   EXPECT_EQ(fit_->out.find('\r'), std::string::npos);
   ASSERT_TRUE(fs::exists(Model()));
   EXPECT_TRUE(fs::exists(Model() + ".checkpoint"));
