@@ -12,35 +12,8 @@
 namespace occ {
 namespace {
 
-Track NoisyTrack(uint64_t seed, int views) {
-  std::mt19937_64 rng(seed);
-  const Ellipsoid gt = test::RandomObject(rng);
-  Track t = test::RingTrack(gt, views, rng, 600, 300);
-  std::normal_distribution<double> N(0, 1);
-  for (Observation& o : t.views) {
-    const Ellipse exact = *o.ellipse;
-    const Offsets clean = *o.offsets;
-    // sigma_obs as the oracle-noise detector reports it: the RMS divergence
-    // between the exact and the noisy ellipse under this noise.
-    double sum = 0;
-    for (int draw = 0; draw < 32; ++draw) {
-      Offsets d = clean;
-      for (int k = 0; k < 6; ++k) d[k] += (*o.sigma)[k] * N(rng);
-      const std::optional<Ellipse> e = EllipseFromOffsets(d, *o.q);
-      const double kl = e ? NormalisedDivergence(exact, *e, *o.q) : 0;
-      sum += kl * kl;
-    }
-    o.sigma_obs = std::sqrt(sum / 32);
-    for (int k = 0; k < 6; ++k) (*o.offsets)[k] += (*o.sigma)[k] * N(rng);
-    o.ellipse = EllipseFromOffsets(*o.offsets, *o.q);
-    const Eigen::Vector4d b = BoundingBox(*o.ellipse);
-    o.bbox = b + Eigen::Vector4d(N(rng), N(rng), 2 * N(rng), 2 * N(rng));
-  }
-  return t;
-}
-
 void OneObject(benchmark::State& state, EstimationMethod m) {
-  const Track t = NoisyTrack(1, static_cast<int>(state.range(0)));
+  const Track t = test::NoisyTrack(1, static_cast<int>(state.range(0)));
   for (auto _ : state) {
     EstimateOutcome out = Estimate(m, t);
     benchmark::DoNotOptimize(out);
@@ -50,7 +23,7 @@ void OneObject(benchmark::State& state, EstimationMethod m) {
 
 void Scene(benchmark::State& state, EstimationMethod m) {
   std::vector<Track> tracks;
-  for (int i = 0; i < 19; ++i) tracks.push_back(NoisyTrack(100 + i, 60));
+  for (int i = 0; i < 19; ++i) tracks.push_back(test::NoisyTrack(100 + i, 60));
   tbb::global_control gc(tbb::global_control::max_allowed_parallelism,
                          static_cast<size_t>(state.range(0)));
   for (auto _ : state) {

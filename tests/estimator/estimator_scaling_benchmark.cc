@@ -22,31 +22,6 @@
 namespace occ {
 namespace {
 
-Track NoisyTrack(uint64_t seed, int views) {
-  std::mt19937_64 rng(seed);
-  const Ellipsoid gt = test::RandomObject(rng);
-  Track t = test::RingTrack(gt, views, rng, 600, 300);
-  std::normal_distribution<double> N(0, 1);
-  for (Observation& o : t.views) {
-    const Ellipse exact = *o.ellipse;
-    const Offsets clean = *o.offsets;
-    double sum = 0;
-    for (int draw = 0; draw < 32; ++draw) {
-      Offsets d = clean;
-      for (int k = 0; k < 6; ++k) d[k] += (*o.sigma)[k] * N(rng);
-      const std::optional<Ellipse> e = EllipseFromOffsets(d, *o.q);
-      const double kl = e ? NormalisedDivergence(exact, *e, *o.q) : 0;
-      sum += kl * kl;
-    }
-    o.sigma_obs = std::sqrt(sum / 32);
-    for (int k = 0; k < 6; ++k) (*o.offsets)[k] += (*o.sigma)[k] * N(rng);
-    o.ellipse = EllipseFromOffsets(*o.offsets, *o.q);
-    const Eigen::Vector4d b = BoundingBox(*o.ellipse);
-    o.bbox = b + Eigen::Vector4d(N(rng), N(rng), 2 * N(rng), 2 * N(rng));
-  }
-  return t;
-}
-
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const size_t n = v.size();
@@ -84,7 +59,7 @@ int Main(int argc, char** argv) {
       "| method | views | wall ms | CPU ms | CPU us / view | ok |\n|---|---|---|---|---|---|\n");
   for (const EstimationMethod m : methods) {
     for (const int v : {10, 30, 100, 300, 1000}) {
-      const Track t = NoisyTrack(1, v);
+      const Track t = test::NoisyTrack(1, v);
       bool ok = true;
       double wall = 0, cpu = 0;
       Time(
@@ -101,7 +76,7 @@ int Main(int argc, char** argv) {
   for (const EstimationMethod m : methods) {
     for (const int n : {10, 100, 1000}) {
       std::vector<Track> tracks;
-      for (int i = 0; i < n; ++i) tracks.push_back(NoisyTrack(100 + i, 20));
+      for (int i = 0; i < n; ++i) tracks.push_back(test::NoisyTrack(100 + i, 20));
       int ok = 0;
       double wall = 0, cpu = 0;
       Time(

@@ -7,10 +7,14 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdint>
+#include <optional>
 #include <random>
 
 #include "estimator/estimator.h"
+#include "geometry/ellipse.h"
 #include "geometry/ellipsoid.h"
+#include "geometry/offsets.h"
 #include "geometry/projection.h"
 #include "scenes/trajectory.h"
 
@@ -99,6 +103,37 @@ inline Track RingTrack(const Ellipsoid& gt, int n, std::mt19937_64& rng, double 
     for (double& s : *o.sigma) s *= 1 + U(rng);
     o.sigma_obs = 0.01 * (1 + U(rng));
     t.views.push_back(o);
+  }
+  return t;
+}
+
+// The benchmarks' noisy track: a random object seen from `views` cameras on
+// a ring, its offsets with Gaussian noise of the reported sigmas, sigma_obs
+// as the oracle-noise detector reports it (the RMS divergence between the
+// exact and noisy ellipses under this noise, 32 draws), boxes jittered.
+inline Track NoisyTrack(uint64_t seed, int views) {
+  std::mt19937_64 rng(seed);
+  const Ellipsoid gt = RandomObject(rng);
+  Track t = RingTrack(gt, views, rng, 600, 300);
+  std::normal_distribution<double> N(0, 1);
+  for (Observation& o : t.views) {
+    const Ellipse exact = *o.ellipse;
+    const Offsets clean = *o.offsets;
+    // sigma_obs as the oracle-noise detector reports it: the RMS divergence
+    // between the exact and the noisy ellipse under this noise.
+    double sum = 0;
+    for (int draw = 0; draw < 32; ++draw) {
+      Offsets d = clean;
+      for (int k = 0; k < 6; ++k) d[k] += (*o.sigma)[k] * N(rng);
+      const std::optional<Ellipse> e = EllipseFromOffsets(d, *o.q);
+      const double kl = e ? NormalisedDivergence(exact, *e, *o.q) : 0;
+      sum += kl * kl;
+    }
+    o.sigma_obs = std::sqrt(sum / 32);
+    for (int k = 0; k < 6; ++k) (*o.offsets)[k] += (*o.sigma)[k] * N(rng);
+    o.ellipse = EllipseFromOffsets(*o.offsets, *o.q);
+    const Eigen::Vector4d b = BoundingBox(*o.ellipse);
+    o.bbox = b + Eigen::Vector4d(N(rng), N(rng), 2 * N(rng), 2 * N(rng));
   }
   return t;
 }
