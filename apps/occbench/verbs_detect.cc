@@ -34,6 +34,7 @@ struct TrainArgs {
   std::string method = "ellipse-unc";
   std::vector<std::string> data;
   std::string out, val, resume;
+  std::string offset_box = "gt";
   int threads = 0;
   // ellipse-cnn's iterations, batch, crop, input_long, width, head, lr and
   // seed, bound to their flags (the defaults are CnnTrainOptions').
@@ -119,6 +120,7 @@ int RunTrainCnn(const TrainArgs& a, const std::string& command) {
   o.val = a.val;
   o.resume = a.resume;
   o.threads = a.threads;
+  o.offsets_on_predicted_box = a.offset_box == "predicted";
   o.progress = ProgressWanted();
   o.command = command;
   o.validate = DetectionValidationMetrics;
@@ -194,6 +196,14 @@ void AddDetectVerbs(CLI::App& app, VerbTable& verbs) {
   train->add_option("--width", t.cnn.width, "ellipse-cnn: first-stage channels (default 32)");
   train->add_option("--head", t.cnn.head, "ellipse-cnn: decoder/head channels (default 64)");
   train->add_option("--lr", t.cnn.lr, "ellipse-cnn: Adam learning rate (default 2e-3)");
+  train->add_option("--ema", t.cnn.ema,
+                    "ellipse-cnn: decay of the weights' moving average that the model keeps "
+                    "(default 0.999; 0: the last iterate)");
+  train
+      ->add_option("--offset-box", t.offset_box,
+                   "ellipse-cnn: the box whose Q the offsets' targets are taken on: gt "
+                   "(default) or predicted (where it overlaps the GT box by IoU >= 0.5)")
+      ->check(CLI::IsMember({"gt", "predicted"}));
   train->add_option("--seed", t.cnn.seed, "ellipse-cnn: 64-bit seed (default 1)")
       ->check(SeedValidator());
   train->add_option("--threads", t.threads, "Worker threads (0: all cores)")
@@ -215,9 +225,10 @@ void AddDetectVerbs(CLI::App& app, VerbTable& verbs) {
                                                           {"--threads", t.threads}}) {
         argv.insert(argv.end(), {flag, std::to_string(v)});
       }
-      char lr[32];
+      char lr[32], ema[32];
       std::snprintf(lr, sizeof lr, "%.6g", t.cnn.lr);
-      argv.insert(argv.end(), {"--lr", lr, "--seed", std::to_string(t.cnn.seed)});
+      std::snprintf(ema, sizeof ema, "%.6g", t.cnn.ema);
+      argv.insert(argv.end(), {"--lr", lr, "--ema", ema, "--seed", std::to_string(t.cnn.seed)});
     }
     return RunTrain(t, ShellCommand(argv));
   };

@@ -74,6 +74,43 @@ torch::Tensor NormalisedDivergence(const torch::Tensor& gt, const torch::Tensor&
   return 0.5 * trace + 0.5 * maha - 1 + 0.5 * logdet;
 }
 
+namespace {
+
+struct CellBox {
+  torch::Tensor cx, cy, w, h;  // px, centres from the cell's origin
+};
+
+CellBox Decode(const torch::Tensor& b, int stride) {
+  return {stride * b.select(-1, 2), stride * b.select(-1, 3),
+          stride * torch::exp(b.select(-1, 0).clamp(-5, 8)),
+          stride * torch::exp(b.select(-1, 1).clamp(-5, 8))};
+}
+
+}  // namespace
+
+torch::Tensor OffsetsOnPredictedBox(const torch::Tensor& delta, const torch::Tensor& gt_box,
+                                    const torch::Tensor& box, const torch::Tensor& el, int stride) {
+  const CellBox g = Decode(gt_box, stride), p = Decode(box, stride);
+  const torch::Tensor dx = delta.select(-1, 0) - (p.cx - g.cx) / el;
+  const torch::Tensor dy = delta.select(-1, 1) - (p.cy - g.cy) / el;
+  const torch::Tensor s = torch::sqrt(p.w * p.w + p.h * p.h) / el;
+  const torch::Tensor ds = torch::log1p((s - 1) / 2);
+  return torch::cat({dx.unsqueeze(-1), dy.unsqueeze(-1), delta.narrow(-1, 2, 3), ds.unsqueeze(-1)},
+                    -1);
+}
+
+torch::Tensor CentreBoxIoU(const torch::Tensor& a, const torch::Tensor& b, int stride) {
+  const CellBox p = Decode(a, stride), q = Decode(b, stride);
+  const torch::Tensor iw =
+      (torch::min(p.cx + p.w / 2, q.cx + q.w / 2) - torch::max(p.cx - p.w / 2, q.cx - q.w / 2))
+          .clamp_min(0);
+  const torch::Tensor ih =
+      (torch::min(p.cy + p.h / 2, q.cy + q.h / 2) - torch::max(p.cy - p.h / 2, q.cy - q.h / 2))
+          .clamp_min(0);
+  const torch::Tensor inter = iw * ih;
+  return inter / (p.w * p.h + q.w * q.h - inter);
+}
+
 torch::Tensor ObservationLoss(const torch::Tensor& divergence, const torch::Tensor& alpha_d) {
   return torch::exp(-alpha_d) * SmoothL1(divergence) + 0.5 * alpha_d;
 }

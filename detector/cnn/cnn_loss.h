@@ -31,6 +31,20 @@ torch::Tensor OffsetKLLoss(const torch::Tensor& diff, const torch::Tensor& alpha
 torch::Tensor NormalisedDivergence(const torch::Tensor& gt, const torch::Tensor& pred,
                                    double s_min = 0.05);
 
+// Boxes as the network regresses them at a cell: [log(w / stride),
+// log(h / stride), centre x - cell, centre y - cell] (cells), log sizes
+// clamped to [-5, 8] as the detector decodes them.
+//
+// The eq. 1 offsets of an ellipse on another box of the same cell: `delta`
+// are its offsets on `gt_box`'s Q, `el` = 2 sqrt(a^2 + b^2) its size (px);
+// the result its offsets on `box`'s Q. Only dx, dy and ds depend on Q
+// (dx = (cx - Qx) / El, ds = log((Ql / El + 1) / 2)). [..., 6].
+torch::Tensor OffsetsOnPredictedBox(const torch::Tensor& delta, const torch::Tensor& gt_box,
+                                    const torch::Tensor& box, const torch::Tensor& el, int stride);
+
+// IoU of two such boxes of the same cell. [...].
+torch::Tensor CentreBoxIoU(const torch::Tensor& a, const torch::Tensor& b, int stride);
+
 // Eq. 9: exp(-alpha_d) smoothL1(d) + alpha_d / 2.
 torch::Tensor ObservationLoss(const torch::Tensor& divergence, const torch::Tensor& alpha_d);
 

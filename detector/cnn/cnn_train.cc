@@ -24,6 +24,11 @@ namespace occ::cnn {
 namespace {
 
 constexpr int kMaxObjects = 64;  // per crop
+constexpr int kTargets = 11;
+// --offset-box predicted: an object's offsets are taken on its predicted
+// box when that box overlaps the GT box by at least this IoU (as a two-stage
+// detector's proposals are matched), on the GT box otherwise.
+constexpr double kPredictedBoxMinIoU = 0.5;
 
 struct Batch {
   torch::Tensor images;    // [N, 3, S, S]
@@ -31,7 +36,9 @@ struct Batch {
   torch::Tensor channels;  // [N, C]: 1 where the image's set annotates c
   torch::Tensor index;     // [N, K] cell index
   torch::Tensor mask;      // [N, K] 1 for a real object
-  torch::Tensor target;    // [N, K, 10]: logw, logh, offx, offy, delta[6]
+  // [N, K, kTargets]: logw, logh, offx, offy, delta[6] on the GT box's Q,
+  // then El = 2 sqrt(a^2 + b^2) of the GT ellipse (px).
+  torch::Tensor target;
   int objects = 0;
 };
 
@@ -75,7 +82,7 @@ Batch MakeBatch(const Sets& data, const CnnTrainOptions& o, int iteration) {
   b.channels = torch::zeros({N, C});
   b.index = torch::zeros({N, kMaxObjects}, torch::kLong);
   b.mask = torch::zeros({N, kMaxObjects});
-  b.target = torch::zeros({N, kMaxObjects, 10});
+  b.target = torch::zeros({N, kMaxObjects, kTargets});
   std::vector<int> counts(N, 0);
   tbb::parallel_for(0, N, [&](int n) {
     Rng rng(DeriveSeed(o.seed, static_cast<uint64_t>(iteration), static_cast<uint64_t>(n),
@@ -129,12 +136,13 @@ Batch MakeBatch(const Sets& data, const CnnTrainOptions& o, int iteration) {
       const Offsets d = OffsetsFromEllipse(l.ellipse, q);
       index[k] = int64_t(iy) * G + ix;
       mask[k] = 1;
-      float* t = target + 10 * k;
+      float* t = target + kTargets * k;
       t[0] = static_cast<float>(std::log(std::max(w, 1.0) / kStride));
       t[1] = static_cast<float>(std::log(std::max(h, 1.0) / kStride));
       t[2] = static_cast<float>(gx - ix);
       t[3] = static_cast<float>(gy - iy);
       for (int j = 0; j < 6; ++j) t[4 + j] = static_cast<float>(d[j]);
+      t[10] = static_cast<float>(2 * std::hypot(l.ellipse.a, l.ellipse.b));
       ++k;
     }
     counts[n] = k;
@@ -147,7 +155,7 @@ struct Losses {
   torch::Tensor total, heat, box, offsets, obs;
 };
 
-Losses ComputeLosses(const CnnOutput& out, const Batch& b) {
+Losses ComputeLosses(const CnnOutput& out, const Batch& b, bool on_predicted_box) {
   Losses l;
   l.heat = FocalLoss(out.heat, b.heat, b.channels);
   const int64_t N = out.reg.size(0), R = out.reg.size(1);
@@ -162,7 +170,16 @@ Losses ComputeLosses(const CnnOutput& out, const Batch& b) {
       (pred.narrow(2, kRegOffX, 2) - b.target.narrow(2, 2, 2)).abs().sum(2);
   l.box = ((size_l1 + off_l1) * m).sum() / n;
   const torch::Tensor delta_p = pred.narrow(2, kRegDelta, 6);
-  const torch::Tensor delta_g = b.target.narrow(2, 4, 6);
+  torch::Tensor delta_g = b.target.narrow(2, 4, 6);
+  if (on_predicted_box) {
+    const torch::Tensor box = pred.narrow(2, kRegLogW, 4).detach();
+    const torch::Tensor on_pred = OffsetsOnPredictedBox(delta_g, b.target.narrow(2, 0, 4), box,
+                                                        b.target.select(2, 10), kStride);
+    const torch::Tensor iou = CentreBoxIoU(box, b.target.narrow(2, 0, 4), kStride);
+    // Padding slots (mask 0, El 0) keep their zero targets: 0 * NaN is NaN.
+    const torch::Tensor use = (iou >= kPredictedBoxMinIoU).logical_and(m > 0);
+    delta_g = torch::where(use.unsqueeze(-1), on_pred, delta_g);
+  }
   const torch::Tensor alpha = pred.narrow(2, kRegAlpha, 6).clamp(-16, 8);
   const torch::Tensor alpha_d = pred.select(2, kRegAlphaD).clamp(-16, 8);
   l.offsets = (OffsetKLLoss(OffsetDiff(delta_g, delta_p), alpha).sum(2) * m).sum() / n;
@@ -198,18 +215,46 @@ Json OptionsJson(const CnnTrainOptions& o, const Sets& data) {
           {"width", o.width},
           {"head", o.head},
           {"lr", o.lr},
+          {"ema", o.ema},
+          {"offset_box", o.offsets_on_predicted_box ? "predicted" : "gt"},
           {"seed", o.seed},
           {"categories", data.categories}};
 }
 
-void WriteCheckpoint(const std::filesystem::path& path, EllipseNet& net, torch::optim::Adam& optim,
-                     int next_iteration, const Json& options, const Json& history) {
+// ema <- d ema + (1 - d) net for every floating-point parameter and buffer
+// (the batch norms' running statistics); integer buffers (batches tracked)
+// are copied.
+void UpdateAverage(EllipseNet& ema, EllipseNet& net, double d) {
+  torch::NoGradGuard g;
+  auto src = net->named_parameters(), dst = ema->named_parameters();
+  for (auto& p : dst) p.value().mul_(d).add_(src[p.key()], 1 - d);
+  auto srcb = net->named_buffers(), dstb = ema->named_buffers();
+  for (auto& b : dstb) {
+    const torch::Tensor& from = srcb[b.key()];
+    if (b.value().is_floating_point()) {
+      b.value().mul_(d).add_(from, 1 - d);
+    } else {
+      b.value().copy_(from);
+    }
+  }
+}
+
+// The average's decay at iteration it: ramped so that the first iterates
+// (random weights) leave the average quickly.
+double AverageDecay(const CnnTrainOptions& o, int it) {
+  return std::min(o.ema, (1.0 + it) / (10.0 + it));
+}
+
+void WriteCheckpoint(const std::filesystem::path& path, EllipseNet& net, EllipseNet& ema,
+                     torch::optim::Adam& optim, int next_iteration, const Json& options,
+                     const Json& history) {
   torch::serialize::OutputArchive a;
   a.write("format", c10::IValue(std::string(kCnnCheckpointFormat)));
   a.write("options", c10::IValue(options.dump()));
   a.write("history", c10::IValue(history.dump()));
   a.write("iteration", c10::IValue(int64_t(next_iteration)));
   a.write("model", c10::IValue(SaveCnnModelBytes(net)));
+  a.write("average", c10::IValue(SaveCnnModelBytes(ema)));
   torch::serialize::OutputArchive opt;
   optim.save(opt);
   a.write("optimizer", opt);
@@ -266,6 +311,7 @@ CnnTrainSummary TrainCnn(const CnnTrainOptions& o) {
   Check(o.width >= 4 && o.width <= 256, "--width", "expected 4 to 256");
   Check(o.head >= 4 && o.head <= 256, "--head", "expected 4 to 256");
   Check(o.lr > 0 && o.lr < 1, "--lr", "expected a rate in (0, 1)");
+  Check(o.ema >= 0 && o.ema < 1, "--ema", "expected a decay in [0, 1)");
   SetTorchThreads(o.threads);
   const ThreadLimit control(o.threads);
   Sets data;
@@ -285,6 +331,7 @@ CnnTrainSummary TrainCnn(const CnnTrainOptions& o) {
   config.categories = data.categories;
   torch::manual_seed(o.seed);
   EllipseNet net(config);
+  EllipseNet ema = LoadCnnModelBytes(SaveCnnModelBytes(net), "");
   int start = 0;
   std::unique_ptr<torch::serialize::InputArchive> saved_optim;
   Json history = Json::array();
@@ -299,7 +346,7 @@ CnnTrainSummary TrainCnn(const CnnTrainOptions& o) {
     } catch (const c10::Error&) {
       throw BadInput(file, "", "not an ellipse-cnn checkpoint");
     }
-    c10::IValue format, saved, hist, iter, model;
+    c10::IValue format, saved, hist, iter, model, average;
     if (!a.try_read("format", format) || !format.isString() ||
         format.toStringRef() != kCnnCheckpointFormat) {
       throw BadInput(file, "format", std::string("expected ") + kCnnCheckpointFormat);
@@ -320,6 +367,10 @@ CnnTrainSummary TrainCnn(const CnnTrainOptions& o) {
     start = static_cast<int>(iter.toInt());
     a.read("model", model);
     net = LoadCnnModelBytes(model.toStringRef(), file);
+    if (!a.try_read("average", average) || !average.isString()) {
+      throw BadInput(file, "average", "expected the weights' moving average");
+    }
+    ema = LoadCnnModelBytes(average.toStringRef(), file);
     saved_optim = std::make_unique<torch::serialize::InputArchive>();
     a.read("optimizer", *saved_optim);
   }
@@ -345,11 +396,12 @@ CnnTrainSummary TrainCnn(const CnnTrainOptions& o) {
     }
     const Batch b = MakeBatch(data, o, it);
     const CnnOutput out = net->forward(b.images);
-    const Losses l = ComputeLosses(out, b);
+    const Losses l = ComputeLosses(out, b, o.offsets_on_predicted_box);
     optim.zero_grad();
     l.total.backward();
     torch::nn::utils::clip_grad_norm_(net->parameters(), 10.0);
     optim.step();
+    UpdateAverage(ema, net, AverageDecay(o, it));
     const double total = l.total.item<double>();
     if (!std::isfinite(total)) {
       throw Failure("training diverged at iteration " + std::to_string(it) +
@@ -385,11 +437,10 @@ CnnTrainSummary TrainCnn(const CnnTrainOptions& o) {
               {"lr", lr}};
     std::string val_text;
     if (!o.val.empty() && o.validate) {
-      net->eval();
+      ema->eval();
       CnnDetectOptions d;
       d.threads = o.threads;
-      const std::vector<Detection> dets = DetectDataset(net, o.val, d);
-      net->train();
+      const std::vector<Detection> dets = DetectDataset(ema, o.val, d);
       e["val"] = o.validate(o.val, dets);
       for (const auto& [k, v] : e["val"].items()) {
         char buf[64];
@@ -399,7 +450,7 @@ CnnTrainSummary TrainCnn(const CnnTrainOptions& o) {
       }
     }
     history.push_back(e);
-    WriteCheckpoint(CheckpointPath(o.out), net, optim, it + 1, options, history);
+    WriteCheckpoint(CheckpointPath(o.out), net, ema, optim, it + 1, options, history);
     if (o.progress) std::fprintf(stderr, "\r%*s\r", 80, "");
     std::printf(
         "epoch %d/%d it %d/%d loss %.4f (heat %.4f box %.4f offsets %.4f obs "
@@ -411,6 +462,7 @@ CnnTrainSummary TrainCnn(const CnnTrainOptions& o) {
     sum_total = sum_heat = sum_box = sum_off = sum_obs = 0;
     n_sum = 0;
   }
+  net = ema;
   net->eval();
   std::set<int> annotated;
   for (const TrainSet& set : data.sets)

@@ -18,12 +18,13 @@
 // Reproducible: every sample's image and augmentation are a pure function
 // of (seed, iteration, slot), the weights' initialisation of the seed. A
 // checkpoint (OUT.checkpoint, written atomically at the end of every epoch:
-// a pass over the images, at least 25 iterations)
-// holds the weights, Adam's state and the iteration; a run resumed from it
-// with the same options and thread count ends with the same weights as one
-// that ran through. The model written at the end has no heatmap channel for
-// a category that no training set annotates (an occluder model's category
-// in models_info.json): nothing taught it.
+// a pass over the images, at least 25 iterations) holds the weights, their
+// moving average, Adam's state and the iteration; a run resumed from it with
+// the same options and thread count ends with the same weights as one that
+// ran through. The model written (and validated) is the moving average
+// of the weights (options.ema), not the last iterate, and it has no heatmap
+// channel for a category that no training set annotates (an occluder model's
+// category in models_info.json): nothing taught it.
 #pragma once
 
 #include <cstdint>
@@ -49,6 +50,16 @@ struct CnnTrainOptions {
   int crop = 192;
   int input_long = 256, width = 32, head = 64;
   double lr = 2e-3;
+  // Decay of the exponential moving average of the weights (and of the batch
+  // norms' statistics) that validation reads and the model file keeps; 0
+  // keeps the last iterate. The decay ramps up as min(ema, (1 + i) / (10 + i))
+  // so that a short run is not dominated by its random start.
+  double ema = 0.999;
+  // --offset-box predicted: the offsets' targets (and the divergence that
+  // sigma_obs learns) are taken on the predicted box's Q, as the detector
+  // applies them, where that box overlaps the GT box by IoU >= 0.5 (on the
+  // GT box's Q elsewhere); gt: always on the GT box's Q.
+  bool offsets_on_predicted_box = false;
   int threads = 0;
   uint64_t seed = 1;
   bool progress = false;  // a progress bar on stderr (a terminal)

@@ -94,9 +94,12 @@ TEST_F(CnnCli, AFreshModelFitsItsSmallTrainingSet) {
 TEST_F(CnnCli, AKilledAndResumedTrainingEndsWithTheSameModel) {
   // The same command in two folders (a relative --out, so that the recorded
   // command is the same too): one runs through, one is killed after its
-  // first checkpoint and resumed.
+  // first checkpoint and resumed. The checkpoint must carry the weights'
+  // moving average (the model written) as well as the weights; offsets on
+  // the predicted box make the targets depend on the weights too.
   const std::string train = "train-detector --method ellipse-cnn --data " + Quote(Data()) +
-                            " --out model.pt --iterations 75" + std::string(kSmall);
+                            " --out model.pt --iterations 75 --offset-box predicted" +
+                            std::string(kSmall);
   fs::create_directories(Path("through"));
   fs::create_directories(Path("killed"));
   const RunResult a =
@@ -137,6 +140,18 @@ TEST_F(CnnCli, AKilledAndResumedTrainingEndsWithTheSameModel) {
   EXPECT_EQ(c.status, 2) << c.out;
   EXPECT_NE(c.out.find("model.pt.checkpoint"), std::string::npos) << c.out;
   EXPECT_NE(c.out.find("options.iterations"), std::string::npos) << c.out;
+  for (const std::string& other :
+       {std::string(" --ema 0.99 --offset-box predicted"), std::string(" --offset-box gt")}) {
+    const RunResult d = Shell("cd " + Quote(Path("killed")) + " && " + Quote(OCC_BINARY) +
+                              " train-detector --method ellipse-cnn --data " + Quote(Data()) +
+                              " --out other.pt --iterations 75" + std::string(kSmall) + other +
+                              " --resume model.pt.checkpoint");
+    EXPECT_EQ(d.status, 2) << d.out;
+    EXPECT_NE(
+        d.out.find(other.find("ema") != std::string::npos ? "options.ema" : "options.offset_box"),
+        std::string::npos)
+        << d.out;
+  }
 }
 
 TEST_F(CnnCli, DetectionReadsTheRgbImagesAloneAndIsReproducible) {

@@ -55,6 +55,52 @@ TEST(CnnLoss, DivergenceEqualsTheDoublePrecisionEq8) {
   }
 }
 
+// A box [x, y, w, h] in pixels as the network regresses it at the cell
+// (cx0, cy0): [log(w / stride), log(h / stride), (x + w/2 - cx0) / stride,
+// (y + h/2 - cy0) / stride].
+torch::Tensor CellBox(const Eigen::Vector4d& box, double cx0, double cy0, int stride) {
+  torch::Tensor t = torch::zeros({4}, torch::kDouble);
+  t[0] = std::log(box(2) / stride);
+  t[1] = std::log(box(3) / stride);
+  t[2] = (box(0) + box(2) / 2 - cx0) / stride;
+  t[3] = (box(1) + box(3) / 2 - cy0) / stride;
+  return t;
+}
+
+TEST(CnnLoss, OffsetsOnAnotherBoxAreEq1OnThatBoxsQ) {
+  Rng rng(11);
+  const int stride = 4;
+  for (int i = 0; i < 200; ++i) {
+    const Ellipse e = RandomEllipse(rng);
+    const Eigen::Vector4d gt(e.cx - rng.Uniform(3, 40), e.cy - rng.Uniform(3, 30),
+                             rng.Uniform(6, 80), rng.Uniform(6, 60));
+    const Eigen::Vector4d other(gt(0) + rng.Uniform(-9, 9), gt(1) + rng.Uniform(-9, 9),
+                                gt(2) * rng.Uniform(0.6, 1.5), gt(3) * rng.Uniform(0.6, 1.5));
+    const double cx0 = std::floor(gt(0) + gt(2) / 2), cy0 = std::floor(gt(1) + gt(3) / 2);
+    const torch::Tensor el = torch::full({}, 2 * std::hypot(e.a, e.b), torch::kDouble);
+    const torch::Tensor got = OffsetsOnPredictedBox(
+        ToTensor(OffsetsFromEllipse(e, SquareFromBox(gt))), CellBox(gt, cx0, cy0, stride),
+        CellBox(other, cx0, cy0, stride), el, stride);
+    const Offsets expected = OffsetsFromEllipse(e, SquareFromBox(other));
+    for (int j = 0; j < 6; ++j) EXPECT_NEAR(got[j].item<double>(), expected[j], 1e-9) << i;
+  }
+}
+
+TEST(CnnLoss, CentreBoxIoUIsTheBoxesIoU) {
+  const int stride = 4;
+  // [0, 10] x [0, 10] and [5, 15] x [0, 10]: 50 / 150.
+  const torch::Tensor a = CellBox(Eigen::Vector4d(0, 0, 10, 10), 3, 2, stride);
+  const torch::Tensor b = CellBox(Eigen::Vector4d(5, 0, 10, 10), 3, 2, stride);
+  EXPECT_NEAR(CentreBoxIoU(a, b, stride).item<double>(), 1.0 / 3, 1e-12);
+  EXPECT_NEAR(CentreBoxIoU(a, a, stride).item<double>(), 1.0, 1e-12);
+  // Disjoint.
+  const torch::Tensor c = CellBox(Eigen::Vector4d(30, 30, 5, 5), 3, 2, stride);
+  EXPECT_EQ(CentreBoxIoU(a, c, stride).item<double>(), 0.0);
+  // One inside the other: 16 / 100.
+  const torch::Tensor d = CellBox(Eigen::Vector4d(2, 3, 4, 4), 3, 2, stride);
+  EXPECT_NEAR(CentreBoxIoU(a, d, stride).item<double>(), 0.16, 1e-12);
+}
+
 TEST(CnnLoss, DivergenceIsZeroForEqualEllipsesAndGrowsWithError) {
   Rng rng(6);
   const Ellipse g = RandomEllipse(rng);
