@@ -377,6 +377,15 @@ CnnTrainSummary TrainCnn(const CnnTrainOptions& o) {
   torch::optim::Adam optim(net->parameters(), torch::optim::AdamOptions(o.lr).weight_decay(1e-4));
   if (saved_optim) optim.load(*saved_optim);
   net->train();
+  // The categories that some training set annotates: the model written keeps
+  // only their heatmap channels, and validation reads only them (a channel no
+  // set annotates gets no gradient and, left in, fills the 100 detections an
+  // image may have with noise).
+  std::set<int> annotated_set;
+  for (const TrainSet& set : data.sets)
+    annotated_set.insert(set.annotated.begin(), set.annotated.end());
+  const std::vector<int> annotated(annotated_set.begin(), annotated_set.end());
+  const bool prune = annotated.size() < data.categories.size();
 
   // An epoch: one pass over the images, but at least 25 iterations (so that
   // a small set is not validated and checkpointed at every step).
@@ -437,10 +446,11 @@ CnnTrainSummary TrainCnn(const CnnTrainOptions& o) {
               {"lr", lr}};
     std::string val_text;
     if (!o.val.empty() && o.validate) {
-      ema->eval();
+      EllipseNet v = prune ? PruneCategories(ema, annotated) : ema;
+      v->eval();
       CnnDetectOptions d;
       d.threads = o.threads;
-      const std::vector<Detection> dets = DetectDataset(ema, o.val, d);
+      const std::vector<Detection> dets = DetectDataset(v, o.val, d);
       e["val"] = o.validate(o.val, dets);
       for (const auto& [k, v] : e["val"].items()) {
         char buf[64];
@@ -462,14 +472,8 @@ CnnTrainSummary TrainCnn(const CnnTrainOptions& o) {
     sum_total = sum_heat = sum_box = sum_off = sum_obs = 0;
     n_sum = 0;
   }
-  net = ema;
+  net = prune ? PruneCategories(ema, annotated) : ema;
   net->eval();
-  std::set<int> annotated;
-  for (const TrainSet& set : data.sets)
-    annotated.insert(set.annotated.begin(), set.annotated.end());
-  if (annotated.size() < data.categories.size()) {
-    net = PruneCategories(net, std::vector<int>(annotated.begin(), annotated.end()));
-  }
   net->config.training = {
       {"options", options}, {"command", o.command}, {"threads", o.threads}, {"history", history}};
   WriteCnnModel(o.out, net);
