@@ -173,9 +173,10 @@ Losses ComputeLosses(const CnnOutput& out, const Batch& b, bool on_predicted_box
   torch::Tensor delta_g = b.target.narrow(2, 4, 6);
   if (on_predicted_box) {
     const torch::Tensor box = pred.narrow(2, kRegLogW, 4).detach();
-    const torch::Tensor on_pred = OffsetsOnPredictedBox(delta_g, b.target.narrow(2, 0, 4), box,
-                                                        b.target.select(2, 10), kStride);
-    const torch::Tensor iou = CentreBoxIoU(box, b.target.narrow(2, 0, 4), kStride);
+    const torch::Tensor gt_box = b.target.narrow(2, 0, 4);
+    const torch::Tensor on_pred =
+        OffsetsOnPredictedBox(delta_g, gt_box, box, b.target.select(2, 10), kStride);
+    const torch::Tensor iou = CentreBoxIoU(box, gt_box, kStride);
     // Padding slots (mask 0, El 0) keep their zero targets: 0 * NaN is NaN.
     const torch::Tensor use = (iou >= kPredictedBoxMinIoU).logical_and(m > 0);
     delta_g = torch::where(use.unsqueeze(-1), on_pred, delta_g);
@@ -446,11 +447,11 @@ CnnTrainSummary TrainCnn(const CnnTrainOptions& o) {
               {"lr", lr}};
     std::string val_text;
     if (!o.val.empty() && o.validate) {
-      EllipseNet v = prune ? PruneCategories(ema, annotated) : ema;
-      v->eval();
+      EllipseNet val_net = prune ? PruneCategories(ema, annotated) : ema;
+      val_net->eval();
       CnnDetectOptions d;
       d.threads = o.threads;
-      const std::vector<Detection> dets = DetectDataset(v, o.val, d);
+      const std::vector<Detection> dets = DetectDataset(val_net, o.val, d);
       e["val"] = o.validate(o.val, dets);
       for (const auto& [k, v] : e["val"].items()) {
         char buf[64];

@@ -133,24 +133,18 @@ TEST_F(CnnCli, AKilledAndResumedTrainingEndsWithTheSameModel) {
   EXPECT_EQ(ReadText(Path("through") + "/model.pt"), ReadText(Path("killed") + "/model.pt"));
 
   // A checkpoint of other options is refused, naming the option.
-  const RunResult c = Shell("cd " + Quote(Path("killed")) + " && " + Quote(OCC_BINARY) +
-                            " train-detector --method ellipse-cnn --data " + Quote(Data()) +
-                            " --out other.pt --iterations 80" + std::string(kSmall) +
-                            " --resume model.pt.checkpoint");
-  EXPECT_EQ(c.status, 2) << c.out;
-  EXPECT_NE(c.out.find("model.pt.checkpoint"), std::string::npos) << c.out;
-  EXPECT_NE(c.out.find("options.iterations"), std::string::npos) << c.out;
-  for (const std::string& other :
-       {std::string(" --ema 0.99 --offset-box predicted"), std::string(" --offset-box gt")}) {
-    const RunResult d = Shell("cd " + Quote(Path("killed")) + " && " + Quote(OCC_BINARY) +
-                              " train-detector --method ellipse-cnn --data " + Quote(Data()) +
-                              " --out other.pt --iterations 75" + std::string(kSmall) + other +
-                              " --resume model.pt.checkpoint");
-    EXPECT_EQ(d.status, 2) << d.out;
-    EXPECT_NE(
-        d.out.find(other.find("ema") != std::string::npos ? "options.ema" : "options.offset_box"),
-        std::string::npos)
-        << d.out;
+  const std::vector<std::pair<std::string, std::string>> others = {
+      {" --iterations 80 --offset-box predicted", "options.iterations"},
+      {" --iterations 75 --ema 0.99 --offset-box predicted", "options.ema"},
+      {" --iterations 75 --offset-box gt", "options.offset_box"}};
+  for (const auto& [flags, field] : others) {
+    const RunResult d =
+        Shell("cd " + Quote(Path("killed")) + " && " + Quote(OCC_BINARY) +
+              " train-detector --method ellipse-cnn --data " + Quote(Data()) + " --out other.pt" +
+              std::string(kSmall) + flags + " --resume model.pt.checkpoint");
+    EXPECT_EQ(d.status, 2) << flags << "\n" << d.out;
+    EXPECT_NE(d.out.find("model.pt.checkpoint"), std::string::npos) << d.out;
+    EXPECT_NE(d.out.find(field), std::string::npos) << d.out;
   }
 }
 

@@ -85,6 +85,12 @@ class AnnotateBop : public ::testing::Test {
   }
   fs::path Out() const { return tmp_.path() / "out"; }
 
+  // `occbench verify` accepts OUT as it accepts a generated dataset.
+  void ExpectOutVerifies() {
+    const RunResult v = Occbench("verify --data " + Quote(Out().string()));
+    EXPECT_EQ(v.status, 0) << v.out;
+  }
+
   // Nothing under OUT, no staging folder beside it.
   void ExpectNothingWritten() {
     EXPECT_FALSE(fs::exists(Out()));
@@ -163,8 +169,7 @@ TEST_F(AnnotateBop, RoundTripGivesTheGeneratorsGroundTruthAndMetrics) {
   const SceneAnnotations got = ReadSceneAnnotations(Scene(Out()));
   ExpectSameEllipses(want, got);
   ExpectSameEllipsoids(want, got);
-  const RunResult v = Occbench("verify --data " + Quote(Out().string()));
-  EXPECT_EQ(v.status, 0) << v.out;
+  ExpectOutVerifies();
   // The COCO export's regions and boxes as generate wrote them.
   const Json c0 = ReadJson(Generated() / "coco" / "instances_test.json");
   const Json c1 = ReadJson(Out() / "coco" / "instances_test.json");
@@ -232,8 +237,7 @@ TEST_F(AnnotateBop, ObjectsKeepsOnlyThoseGtsWithTheirMasks) {
       ASSERT_TRUE(got.gt_ellipse.at(im)[0].ellipse.has_value());
       EXPECT_NEAR(got.gt_ellipse.at(im)[0].ellipse->cx, want.gt_ellipse.at(im)[g].ellipse->cx, kPx);
     }
-  const RunResult v = Occbench("verify --data " + Quote(Out().string()));
-  EXPECT_EQ(v.status, 0) << v.out;
+  ExpectOutVerifies();
 }
 
 TEST_F(AnnotateBop, SweepAnnotatesABopEntryOnceAndScoresIt) {
@@ -364,8 +368,7 @@ TEST_F(AnnotateBop, JpegImages) {
   EXPECT_EQ(coco["images"][0]["height"], 120);
   ExpectSameEllipses(ReadSceneAnnotations(Scene(Generated())), ReadSceneAnnotations(Scene(Out())));
   // verify takes it as annotate wrote it (the JPEGs' sizes from their headers).
-  const RunResult v = Occbench("verify --data " + Quote(Out().string()));
-  EXPECT_EQ(v.status, 0) << v.out;
+  ExpectOutVerifies();
   // ellipse-cnn reads PNG only: refused, naming the file and what it found.
   const std::string det = (tmp_.path() / "det.json").string();
   const RunResult c = Occbench("detect --method ellipse-cnn --data " + Quote(Out().string()) +
@@ -384,8 +387,7 @@ TEST_F(AnnotateBop, GrayInsteadOfRgb) {
   const Json coco = ReadJson(Out() / "coco" / "instances_test.json");
   EXPECT_EQ(coco["images"][5]["file_name"], "test/000000/gray/000005.png");
   EXPECT_TRUE(fs::is_regular_file(Scene(Out()) / "gray" / "000005.png"));
-  const RunResult v = Occbench("verify --data " + Quote(Out().string()));
-  EXPECT_EQ(v.status, 0) << v.out;
+  ExpectOutVerifies();
 }
 
 // A BOP dataset without depth (depth is optional in BOP): annotated; verify
@@ -398,8 +400,7 @@ TEST_F(AnnotateBop, WithoutDepthAnnotatesVerifiesAndTheDetectorsSayWhatTheyNeed)
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_FALSE(fs::exists(Scene(Out()) / "depth"));
   ExpectSameEllipses(ReadSceneAnnotations(Scene(Generated())), ReadSceneAnnotations(Scene(Out())));
-  const RunResult v = Occbench("verify --data " + Quote(Out().string()));
-  EXPECT_EQ(v.status, 0) << v.out;
+  ExpectOutVerifies();
   const std::string det = (tmp_.path() / "det.json").string();
   const RunResult m =
       Occbench("detect --method maskfit --data " + Quote(Out().string()) + " --out " + Quote(det));
@@ -460,8 +461,7 @@ TEST_F(AnnotateBop, AnImageLookingAwayHasNoEllipsesAndBboxVisibMinusOne) {
     for (size_t g = 0; g < list.size(); ++g)
       EXPECT_EQ(got.gt_ellipse.at(im)[g].inst_id, list[g].inst_id) << "image " << im;
   EXPECT_EQ(ReadDatasetInfo(Out() / "dataset.json").source["scenes"]["0"]["static"], true);
-  const RunResult v = Occbench("verify --data " + Quote(Out().string()));
-  EXPECT_EQ(v.status, 0) << v.out;
+  ExpectOutVerifies();
 }
 
 TEST_F(AnnotateBop, WithoutSceneGtInfoVisibilityComesFromTheMasks) {
