@@ -59,7 +59,7 @@ test: build
 FUZZ_DIR ?= build-fuzz
 FUZZ_SECONDS ?= 60
 FUZZ_TARGETS ?= fuzz_json fuzz_config fuzz_detections fuzz_estimates \
-  fuzz_results fuzz_png fuzz_mesh
+  fuzz_results fuzz_png fuzz_mesh fuzz_tga
 FUZZ_CXX ?= clang++-14
 SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined \
   -fno-omit-frame-pointer

@@ -45,6 +45,7 @@ occ_fuzz_target(fuzz_png occ_dataset)
 occ_fuzz_target(fuzz_config occ_generator occ_dataset)
 occ_fuzz_target(fuzz_results occ_bench occ_dataset)
 occ_fuzz_target(fuzz_mesh occ_scenes)
+occ_fuzz_target(fuzz_tga occ_renderer)
 
 add_custom_target(occ_fuzz_targets DEPENDS fuzz_json fuzz_detections
-  fuzz_estimates fuzz_png fuzz_config fuzz_results fuzz_mesh)
+  fuzz_estimates fuzz_png fuzz_config fuzz_results fuzz_mesh fuzz_tga)

@@ -177,15 +177,21 @@ GenerateSummary Generate(const GeneratorConfig& config, const GenerateOptions& o
 #endif
 
   // Textures (of model files) and background images are read through
-  // OpenImageIO, whose loading takes about 0.5 s: on another thread while
-  // the models load and their MVEEs are computed. Joined before return.
+  // OpenImageIO, whose loading takes about 0.5 s of CPU, unless they are
+  // TGA files of the kinds renderer/tga.h reads (the bundled duck's): on
+  // another thread while the first scene is planned (the textures are read
+  // when the renderer first draws their model). Joined before return.
   std::future<void> reader;
-  bool reads_images = config.background.kind == Background::Kind::kImage;
-  for (const ObjectGroup& g : config.objects)
-    for (const std::string& m : g.models) reads_images |= !IsProceduralModel(m);
-  if (reads_images) reader = std::async(std::launch::async, render::PreloadImageReader);
+  // ('*': an embedded texture, which the renderer skips.)
+  auto needs_module = [](const std::string& path) {
+    return !path.empty() && path[0] != '*' && !render::ReadsWithoutModule(path);
+  };
   ModelLibrary library;
   const ModelSet models = ResolveModels(config, options.origin, &library);
+  bool reads_images = config.background.kind == Background::Kind::kImage;
+  for (const auto& m : models.models)
+    for (const TriangleMesh& part : m->parts) reads_images |= needs_module(part.texture_path);
+  if (reads_images) reader = std::async(std::launch::async, render::PreloadImageReader);
   // Only after the config and models are known good does a folder appear.
   DatasetWriter writer(options.out, options.force, config.split);
   Renderer renderer;

@@ -20,6 +20,7 @@ add_library(occ_renderer
   amodal_pass.cc
   background.cc
   image.cc
+  tga.cc
 )
 target_include_directories(occ_renderer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(occ_renderer

@@ -4,10 +4,14 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <mutex>
 
 #include "renderer/image_oiio.h"
+#include "renderer/tga.h"
 #include "util/module.h"
 
 namespace occ {
@@ -102,7 +106,50 @@ const OiioModule& Oiio() {
 
 void PreloadImageReader() { Oiio(); }
 
-bool LoadLinearImage(const std::string& path, LinearImage* out, std::string* error) {
+namespace {
+
+// Pixels as a reader gives them to ToLinear: floats, nch channels.
+void ToLinear(const float* pixels, int w, int h, int nch, bool is_float, LinearImage* out) {
+  out->width = w;
+  out->height = h;
+  out->rgb.resize(static_cast<size_t>(w) * h * 3);
+  for (size_t i = 0; i < static_cast<size_t>(w) * h; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      const float c = pixels[i * nch + std::min(k, nch >= 3 ? 2 : 0)];
+      out->rgb[3 * i + k] = is_float ? std::max(c, 0.0f) : SrgbToLinear(c);
+    }
+  }
+}
+
+bool HasTgaExtension(const std::string& path) {
+  if (path.size() < 4) return false;
+  std::string ext = path.substr(path.size() - 4);
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".tga";
+}
+
+// The TGA kinds of tga.h, read without the module; false for any other
+// file (and one that cannot be read), which the module then reads.
+bool LoadTga(const std::string& path, LinearImage* out) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return false;
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)),
+                                   std::istreambuf_iterator<char>());
+  if (f.bad()) return false;
+  Image8 im;
+  if (!DecodeTga(bytes.data(), bytes.size(), &im)) return false;
+  // 8-bit codes to floats as OpenImageIO converts them (code / 255).
+  std::vector<float> pixels(im.data.size());
+  for (size_t i = 0; i < pixels.size(); ++i) pixels[i] = Uint8ToFloat(im.data[i]);
+  ToLinear(pixels.data(), im.width, im.height, im.channels, false, out);
+  return true;
+}
+
+}  // namespace
+
+float Uint8ToFloat(uint8_t v) { return static_cast<float>(v) * (1.0f / 255.0f); }
+
+bool LoadLinearImageWithModule(const std::string& path, LinearImage* out, std::string* error) {
   const OiioModule& oiio = Oiio();
   if (!oiio.read) {
     *error = oiio.error;
@@ -115,17 +162,24 @@ bool LoadLinearImage(const std::string& path, LinearImage* out, std::string* err
     *error = message[0] ? message : "OpenImageIO cannot read it";
     return false;
   }
-  out->width = w;
-  out->height = h;
-  out->rgb.resize(static_cast<size_t>(w) * h * 3);
-  for (size_t i = 0; i < static_cast<size_t>(w) * h; ++i) {
-    for (int k = 0; k < 3; ++k) {
-      const float c = pixels[i * nch + std::min(k, nch >= 3 ? 2 : 0)];
-      out->rgb[3 * i + k] = is_float ? std::max(c, 0.0f) : SrgbToLinear(c);
-    }
-  }
+  ToLinear(pixels, w, h, nch, is_float != 0, out);
   oiio.free(pixels);
   return true;
+}
+
+bool LoadLinearImage(const std::string& path, LinearImage* out, std::string* error) {
+  if (HasTgaExtension(path) && LoadTga(path, out)) return true;
+  return LoadLinearImageWithModule(path, out, error);
+}
+
+bool ReadsWithoutModule(const std::string& path) {
+  if (!HasTgaExtension(path)) return false;
+  std::ifstream f(path, std::ios::binary);
+  uint8_t header[kTgaHeader] = {0};
+  if (!f.read(reinterpret_cast<char*>(header), sizeof header)) return false;
+  // The header decides: a file of a kind tga.h takes whose data turns out
+  // damaged still goes to the module, on first use.
+  return TgaHeaderIsDecodable(header);
 }
 
 float SrgbToLinear(float c) {

@@ -23,8 +23,16 @@ struct LinearImage {
 
 // Reads any image OpenImageIO reads (through the module of image_oiio.h); 8- and 16-bit integer
 // images are taken as sRGB and linearised, float images as linear. One channel is grey, the fourth
-// (alpha) is ignored. Returns false and sets *error when unreadable.
+// (alpha) is ignored. Returns false and sets *error when unreadable. A `.tga` file of the kinds
+// tga.h decodes is read without the module, to the same floats.
 bool LoadLinearImage(const std::string& path, LinearImage* out, std::string* error);
+// The module's reading alone (for tests comparing it with tga.h's).
+bool LoadLinearImageWithModule(const std::string& path, LinearImage* out, std::string* error);
+// Whether LoadLinearImage reads the file without the module (its name and
+// header say so; its data may still send it to the module).
+bool ReadsWithoutModule(const std::string& path);
+// An 8-bit code as a float in [0, 1], as OpenImageIO converts it.
+float Uint8ToFloat(uint8_t v);
 
 // Loads the image reader module now (OpenImageIO and its ~250 libraries:
 // about 0.5 s of CPU), for a caller that will read images later and can do

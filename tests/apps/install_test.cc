@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "tests/common/cli.h"
@@ -27,16 +28,33 @@ TEST(Install, TheInstalledExecutableLoadsItsOwnModulesAndGivesTheSameBytes) {
   ASSERT_TRUE(std::filesystem::is_regular_file(lib / "libocc_cnn.so")) << inst.out;
   ASSERT_TRUE(std::filesystem::is_regular_file(lib / "libocc_image_oiio.so")) << inst.out;
 
-  // The tiny preset reads a model file (textures through the image module).
+  // The tiny preset reads the duck's TGA texture without the image module
+  // (renderer/tga.h); the spider's JPEG textures go through it.
   const std::filesystem::path a = tmp.path() / "a", b = tmp.path() / "b";
   const RunResult gen = Shell("cd / && LD_DEBUG=files " + Quote(exe.string()) +
                               " generate --preset tiny --out " + Quote(a.string()));
   ASSERT_EQ(gen.status, 0) << gen.out;
-  EXPECT_NE(gen.out.find("file=" + (lib / "libocc_image_oiio.so").string()), std::string::npos)
-      << gen.out.substr(0, 4000);
+  EXPECT_EQ(gen.out.find("libocc_image_oiio.so"), std::string::npos) << gen.out.substr(0, 4000);
   const RunResult ref = Occbench("generate --preset tiny --out " + Quote(b.string()));
   ASSERT_EQ(ref.status, 0) << ref.out;
   EXPECT_EQ(Manifest(a), Manifest(b));
+  const std::filesystem::path spider_config = tmp.path() / "spider.json";
+  {
+    std::ofstream f(spider_config);
+    f << R"({"preset": "tiny", "camera": {"views": 2},
+             "objects": [{"model": "spider", "size_mm": 100, "count": 1}]})";
+  }
+  const std::filesystem::path c = tmp.path() / "c", d = tmp.path() / "d";
+  const RunResult spider =
+      Shell("cd / && LD_DEBUG=files " + Quote(exe.string()) + " generate --config " +
+            Quote(spider_config.string()) + " --out " + Quote(c.string()));
+  ASSERT_EQ(spider.status, 0) << spider.out;
+  EXPECT_NE(spider.out.find("file=" + (lib / "libocc_image_oiio.so").string()), std::string::npos)
+      << spider.out.substr(0, 4000);
+  const RunResult spider_ref = Occbench("generate --config " + Quote(spider_config.string()) +
+                                        " --out " + Quote(d.string()));
+  ASSERT_EQ(spider_ref.status, 0) << spider_ref.out;
+  EXPECT_EQ(Manifest(c), Manifest(d));
 
   const std::filesystem::path da = tmp.path() / "da.json", db = tmp.path() / "db.json";
   const RunResult det = Shell("cd / && LD_DEBUG=files " + Quote(exe.string()) +
