@@ -7,6 +7,10 @@
 #include <cmath>
 #include <limits>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace occ {
 namespace render {
 
@@ -109,6 +113,11 @@ struct PacketTerms {
   float albedo[3][kPacket];
   float ng[3][kPacket];    // geometric normal towards the camera
   float n_dot_l[kPacket];  // shading normal . to_light, >= 0; -1: background
+  // Lanes whose shading normal is interpolated: its value before the
+  // normalisation, which FinishSmoothNormals does for all lanes at once
+  // (n_dot_l is set there).
+  alignas(16) float raw_n[3][kPacket];
+  alignas(16) int32_t smooth[kPacket];  // -1: such a lane, else 0
 };
 
 // Writes lane k's terms; returns true when they hold for every hit on the
@@ -129,11 +138,10 @@ inline bool ShadeHit(const SceneRef& scene, const LightTerms& light, const RTCRa
     const Eigen::Vector3i& tri = m.triangles[prim];
     const float b1 = rh.hit.u[k], b2 = rh.hit.v[k], b0 = 1.0f - b1 - b2;
     if (!m.normals.empty()) {
-      Eigen::Vector3f n =
-          SafeNormalized(inst.normal_m2w * (b0 * m.normals[tri[0]] + b1 * m.normals[tri[1]] +
-                                            b2 * m.normals[tri[2]]));
-      if (n.dot(d) > 0) n = -n;
-      n_dot_l = n.dot(light.to_light);
+      const Eigen::Vector3f n = inst.normal_m2w * (b0 * m.normals[tri[0]] + b1 * m.normals[tri[1]] +
+                                                   b2 * m.normals[tri[2]]);
+      for (int i = 0; i < 3; ++i) out->raw_n[i][k] = n[i];
+      out->smooth[k] = -1;
     }
     if (m.texture && !m.uvs.empty()) {
       const Eigen::Vector2f uv = b0 * m.uvs[tri[0]] + b1 * m.uvs[tri[1]] + b2 * m.uvs[tri[2]];
@@ -154,6 +162,53 @@ inline bool ShadeHit(const SceneRef& scene, const LightTerms& light, const RTCRa
   out->n_dot_l[k] = std::max(0.0f, n_dot_l);
   for (int i = 0; i < 3; ++i) out->albedo[i][k] = albedo[i];
   return !m.smooth_or_coloured && !app.textured;
+}
+
+// The smooth lanes' shading normals: normalised (a zero vector kept),
+// turned towards the camera, and n_dot_l = max(0, n . to_light). The same
+// IEEE operations in the same order as the scalar code (Eigen's norm() and
+// dot() of a 3-vector sum as x + (y + z): its unrolled reduction splits
+// 1 + 2; v / n; std::max(0, x)), four lanes at a time.
+void FinishSmoothNormals(const RTCRayHit16& rh, const LightTerms& light, PacketTerms* s) {
+#if defined(__SSE2__)
+  const __m128 zero = _mm_setzero_ps(), sign = _mm_set1_ps(-0.0f);
+  const __m128 lx = _mm_set1_ps(light.to_light.x()), ly = _mm_set1_ps(light.to_light.y()),
+               lz = _mm_set1_ps(light.to_light.z());
+  for (int g = 0; g < kPacket; g += 4) {
+    const __m128 lanes =
+        _mm_castsi128_ps(_mm_load_si128(reinterpret_cast<const __m128i*>(&s->smooth[g])));
+    if (_mm_movemask_ps(lanes) == 0) continue;
+    __m128 x = _mm_load_ps(&s->raw_n[0][g]), y = _mm_load_ps(&s->raw_n[1][g]),
+           z = _mm_load_ps(&s->raw_n[2][g]);
+    const __m128 sq = _mm_add_ps(_mm_mul_ps(x, x), _mm_add_ps(_mm_mul_ps(y, y), _mm_mul_ps(z, z)));
+    const __m128 n = _mm_sqrt_ps(sq);
+    const __m128 pos = _mm_cmpgt_ps(n, zero);
+    x = _mm_or_ps(_mm_and_ps(pos, _mm_div_ps(x, n)), _mm_andnot_ps(pos, x));
+    y = _mm_or_ps(_mm_and_ps(pos, _mm_div_ps(y, n)), _mm_andnot_ps(pos, y));
+    z = _mm_or_ps(_mm_and_ps(pos, _mm_div_ps(z, n)), _mm_andnot_ps(pos, z));
+    const __m128 dx = _mm_loadu_ps(&rh.ray.dir_x[g]), dy = _mm_loadu_ps(&rh.ray.dir_y[g]),
+                 dz = _mm_loadu_ps(&rh.ray.dir_z[g]);
+    const __m128 nd =
+        _mm_add_ps(_mm_mul_ps(x, dx), _mm_add_ps(_mm_mul_ps(y, dy), _mm_mul_ps(z, dz)));
+    const __m128 flip = _mm_and_ps(_mm_cmpgt_ps(nd, zero), sign);
+    x = _mm_xor_ps(x, flip);
+    y = _mm_xor_ps(y, flip);
+    z = _mm_xor_ps(z, flip);
+    const __m128 nl =
+        _mm_add_ps(_mm_mul_ps(x, lx), _mm_add_ps(_mm_mul_ps(y, ly), _mm_mul_ps(z, lz)));
+    const __m128 out = _mm_max_ps(nl, zero);  // (nl > 0) ? nl : 0, as std::max(0, nl)
+    const __m128 old = _mm_loadu_ps(&s->n_dot_l[g]);
+    _mm_storeu_ps(&s->n_dot_l[g], _mm_or_ps(_mm_and_ps(lanes, out), _mm_andnot_ps(lanes, old)));
+  }
+#else
+  for (int k = 0; k < kPacket; ++k) {
+    if (!s->smooth[k]) continue;
+    Eigen::Vector3f n =
+        SafeNormalized(Eigen::Vector3f(s->raw_n[0][k], s->raw_n[1][k], s->raw_n[2][k]));
+    if (n.dot(Eigen::Vector3f(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k])) > 0) n = -n;
+    s->n_dot_l[k] = std::max(0.0f, n.dot(light.to_light));
+  }
+#endif
 }
 
 inline void CopyLane(int from, int to, PacketTerms* s) {
@@ -183,6 +238,7 @@ void ShadePacket(const SceneRef& scene, const LightTerms& light, const Backgroun
     shadow.tnear[k] = 0.0f;
     shadow.tfar[k] = -1.0f;
     s.n_dot_l[k] = -1;  // background or invalid
+    s.smooth[k] = 0;
     if (!valid[k]) continue;
     if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
       const Eigen::Vector3f c = background.At(su[k], sv[k]);
@@ -197,6 +253,9 @@ void ShadePacket(const SceneRef& scene, const LightTerms& light, const Backgroun
       flat_prim = prim;
       flat_lane = k;
     }
+  }
+  FinishSmoothNormals(rh, light, &s);
+  for (int k = 0; k < kPacket; ++k) {
     if (light.shadows && s.n_dot_l[k] > 0) {
       const float t = rh.ray.tfar[k];
       float p[3] = {rh.ray.org_x[k] + t * rh.ray.dir_x[k], rh.ray.org_y[k] + t * rh.ray.dir_y[k],
