@@ -32,8 +32,8 @@ namespace fs = std::filesystem;
 
 // The bundled model's AP at ellipse IoU 0.5 on the held-out sets below
 // (measured, BENCHMARKS.md) minus 10 points.
-constexpr double kCupsFloor = 87;   // measured 97.0 (the 20000-iteration model of eef6c7f)
-constexpr double kFruitFloor = 87;  // measured 97.1
+constexpr double kCupsFloor = 86;   // measured 96.0 (the 30000-iteration model of 2026-12-24)
+constexpr double kFruitFloor = 87;  // measured 97.7
 
 // A small network: the tiny preset's 160x120 images at scale 1.
 const char kSmall[] = " --input-long 160 --crop 128 --width 16 --head 32 --batch 8 --threads 1";
