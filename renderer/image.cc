@@ -138,10 +138,17 @@ bool LoadTga(const std::string& path, LinearImage* out) {
   if (f.bad()) return false;
   Image8 im;
   if (!DecodeTga(bytes.data(), bytes.size(), &im)) return false;
-  // 8-bit codes to floats as OpenImageIO converts them (code / 255).
-  std::vector<float> pixels(im.data.size());
-  for (size_t i = 0; i < pixels.size(); ++i) pixels[i] = Uint8ToFloat(im.data[i]);
-  ToLinear(pixels.data(), im.width, im.height, im.channels, false, out);
+  // Each 8-bit code as ToLinear takes the module's float for it (code /
+  // 255 as OpenImageIO converts it): the same values, from a table of 256.
+  std::array<float, 256> linear;
+  for (int v = 0; v < 256; ++v) linear[v] = SrgbToLinear(Uint8ToFloat(static_cast<uint8_t>(v)));
+  out->width = im.width;
+  out->height = im.height;
+  const size_t n = static_cast<size_t>(im.width) * im.height;
+  out->rgb.resize(3 * n);
+  for (size_t i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k)
+      out->rgb[3 * i + k] = linear[im.data[i * im.channels + (im.channels == 3 ? k : 0)]];
   return true;
 }
 

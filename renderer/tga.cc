@@ -1,6 +1,8 @@
 #include "renderer/tga.h"
 
+#include <algorithm>
 #include <cstring>
+#include <utility>
 
 namespace occ {
 namespace render {
@@ -38,11 +40,13 @@ bool DecodeTga(const uint8_t* data, size_t size, Image8* out) {
 
   size_t at = kTgaHeader + id_length;
   if (at > size) return false;
-  // Pixels in file order (BGR or grey), rows as stored.
-  std::vector<uint8_t> file(pixels * channels);
+  // Pixels in file order (BGR or grey, rows as stored), then reordered in
+  // place.
+  std::vector<uint8_t>& px = out->data;
+  px.resize(pixels * channels);
   if (!rle) {
-    if (size - at < file.size()) return false;
-    std::memcpy(file.data(), data + at, file.size());
+    if (size - at < px.size()) return false;
+    std::memcpy(px.data(), data + at, px.size());
   } else {
     // Packets: a header byte (bit 7: run; bits 0-6: count - 1), then one
     // pixel (a run) or count pixels (raw). Packets may cross rows, as
@@ -53,7 +57,7 @@ bool DecodeTga(const uint8_t* data, size_t size, Image8* out) {
       const int h = data[at++];
       const size_t count = static_cast<size_t>(h & 0x7f) + 1;
       if (count > pixels - done) return false;
-      uint8_t* dst = file.data() + done * channels;
+      uint8_t* dst = px.data() + done * channels;
       if (h & 0x80) {
         if (size - at < static_cast<size_t>(channels)) return false;
         for (size_t i = 0; i < count; ++i) std::memcpy(dst + i * channels, data + at, channels);
@@ -67,24 +71,17 @@ bool DecodeTga(const uint8_t* data, size_t size, Image8* out) {
       done += count;
     }
   }
-
   out->width = width;
   out->height = height;
   out->channels = channels;
-  out->data.resize(file.size());
   const size_t row_bytes = static_cast<size_t>(width) * channels;
-  for (int y = 0; y < height; ++y) {
-    const uint8_t* src = file.data() + (top_down ? y : height - 1 - y) * row_bytes;
-    uint8_t* dst = out->data.data() + y * row_bytes;
-    if (grey) {
-      std::memcpy(dst, src, row_bytes);
-    } else {
-      for (int x = 0; x < width; ++x) {  // BGR to RGB
-        dst[3 * x] = src[3 * x + 2];
-        dst[3 * x + 1] = src[3 * x + 1];
-        dst[3 * x + 2] = src[3 * x];
-      }
-    }
+  if (!top_down) {
+    for (int y = 0; y < height / 2; ++y)
+      std::swap_ranges(px.begin() + y * row_bytes, px.begin() + (y + 1) * row_bytes,
+                       px.end() - (y + 1) * row_bytes);
+  }
+  if (!grey) {
+    for (size_t i = 0; i < px.size(); i += 3) std::swap(px[i], px[i + 2]);  // BGR to RGB
   }
   return true;
 }
