@@ -28,6 +28,7 @@ struct DetectArgs {
   unsigned long long seed = 0;
   int threads = 0;
   bool uncalibrated = false;
+  bool no_flip_test = false;
 };
 
 struct TrainArgs {
@@ -74,6 +75,7 @@ int RunDetectCnn(const DetectArgs& a) {
   o.model = a.model;
   o.threads = a.threads;
   o.uncalibrated = a.uncalibrated;
+  o.flip_test = !a.no_flip_test;
   cnn::CnnDetectSummary s;
   const DetectionsFile f = cnn::RunCnnDetector(a.data, o, &s);
   WriteDetections(a.out, f);
@@ -92,6 +94,7 @@ int RunDetect(const DetectArgs& a) {
   if (a.uncalibrated) {
     throw BadInput("", "--uncalibrated", "only ellipse-cnn's sigmas are recalibrated");
   }
+  if (a.no_flip_test) throw BadInput("", "--no-flip-test", "only ellipse-cnn runs a network");
   DetectOptions o;
   o.method = ParseMethod(a.method);
   o.masks = a.masks;
@@ -176,6 +179,9 @@ void AddDetectVerbs(CLI::App& app, VerbTable& verbs) {
   det->add_flag("--uncalibrated", d.uncalibrated,
                 "ellipse-cnn: the network's own sigmas, without the model's recalibration "
                 "factors (calibrate-detector)");
+  det->add_flag("--no-flip-test", d.no_flip_test,
+                "ellipse-cnn: one network pass per image, without the mirrored image's pass "
+                "(CenterNet's flip test, on by default)");
   verbs[det] = [] { return RunDetect(d); };
 
   static TrainArgs t;

@@ -35,6 +35,7 @@ CnnCalibrateSummary CalibrateCnn(const CnnCalibrateOptions& o) {
   }
   Json calibration = o.fit(sets, o.coverage);
   calibration["data"] = data;
+  calibration["flip_test"] = d.flip_test;  // how the detections were made
   calibration["command"] = o.command;
   net->config.sigma_scale = ParseSigmaScale(calibration, net->config.categories, o.out.string());
   net->config.calibration = calibration;

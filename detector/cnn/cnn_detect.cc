@@ -81,6 +81,29 @@ std::vector<Detection> DetectImage(EllipseNet& net, const ImageRgb8& rgb, int sc
     out = net->forward(x);
   }
   torch::Tensor heat = torch::sigmoid(out.heat);
+  if (o.flip_test) {
+    torch::NoGradGuard g;
+    // The canvas mirrored into [P - cw, P), P = cw rounded up to a cell:
+    // canvas pixel x goes to P - 1 - x, so cell gx's centre 4 gx + 1.5 goes
+    // to the centre of cell P/4 - 1 - gx, and a centre's sub-cell x offset
+    // changes sign.
+    const int64_t P = (cw + kStride - 1) / kStride * kStride, cells = P / kStride;
+    torch::Tensor xf = torch::zeros_like(x);
+    xf.narrow(3, P - cw, cw).copy_(x.narrow(3, 0, cw).flip({3}));
+    const CnnOutput f = net->forward(xf);
+    const torch::Tensor hf = torch::sigmoid(f.heat).narrow(3, 0, cells).flip({3});
+    torch::Tensor rf = f.reg.narrow(3, 0, cells).flip({3}).clone();
+    for (const int c : {int(kRegOffX), int(kRegDelta + kDx), int(kRegDelta + kDtheta)})
+      rf.select(1, c).neg_();
+    torch::Tensor h0 = heat.narrow(3, 0, cells), r0 = out.reg.narrow(3, 0, cells);
+    // dtheta has period 1 (an axis angle): the mirrored value is moved to
+    // within half a period of the first before the mean.
+    const torch::Tensor t0 = r0.select(1, kRegDelta + kDtheta);
+    torch::Tensor tf = rf.select(1, kRegDelta + kDtheta);
+    tf.sub_(torch::round(tf - t0));
+    h0.add_(hf).mul_(0.5);
+    r0.add_(rf).mul_(0.5);
+  }
   if (allowed) {
     // Categories the dataset does not have take no place among the top k.
     torch::Tensor m = torch::zeros({1, heat.size(1), 1, 1});
@@ -246,6 +269,7 @@ DetectionsFile RunCnnDetector(const std::filesystem::path& dir, const CnnDetectO
   f.params["max_dets"] = o.max_dets;
   f.params["nms_iou"] = o.nms_iou;
   f.params["sigma_recalibrated"] = !o.uncalibrated && !net->config.sigma_scale.empty();
+  f.params["flip_test"] = o.flip_test;
   const auto t0 = std::chrono::steady_clock::now();
   int images = 0;
   std::vector<std::string> unknown;

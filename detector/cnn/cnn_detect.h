@@ -1,10 +1,12 @@
 // ellipse-cnn inference: the RGB image alone (rgb/ and the image list of
 // scene_camera.json; no mask, depth or GT file is opened) through the
-// network, then CenterNet's decoding: heatmap peaks (3x3 maxima) of score at
-// least min_score, at most max_dets per image, each with its category, its
-// visible box (hence Q), the ellipse of its offsets on Q (eq. 1 inverted),
-// sigma = exp(alpha / 2) for each offset (times the model's recalibration
-// factor of the category, when it has one: calibrate-detector) and
+// network (by default twice, the image and its mirror image averaged cell
+// by cell: CenterNet's flip test), then CenterNet's decoding: heatmap peaks
+// (3x3 maxima) of score at least min_score, at most max_dets per image, each
+// with its category, its visible box (hence Q), the ellipse of its offsets
+// on Q (eq. 1 inverted), sigma = exp(alpha / 2) for each offset (times the
+// model's recalibration factor of the category, when it has one:
+// calibrate-detector) and
 // sigma_obs = exp(alpha_d / 2);
 // then, per category, duplicates suppressed by ellipse IoU (a detection
 // whose ellipse overlaps a higher-scored one's by more than nms_iou goes).
@@ -28,6 +30,10 @@ struct CnnDetectOptions {
   // The network's own sigmas, without the model's recalibration factors
   // (cnn_net.h, CnnConfig::sigma_scale): what calibrate-detector fits on.
   bool uncalibrated = false;
+  // CenterNet's flip test: the network also sees the mirrored image, and
+  // the two passes' heatmaps and regressions are averaged cell by cell
+  // (the default; detect --no-flip-test turns it off).
+  bool flip_test = true;
 };
 
 struct CnnDetectSummary {

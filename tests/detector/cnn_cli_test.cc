@@ -32,8 +32,8 @@ namespace fs = std::filesystem;
 
 // The bundled model's AP at ellipse IoU 0.5 on the held-out sets below
 // (measured, BENCHMARKS.md) minus 10 points.
-constexpr double kCupsFloor = 86;   // measured 96.0 (the 30000-iteration model of 2026-12-24)
-constexpr double kFruitFloor = 87;  // measured 97.7
+constexpr double kCupsFloor = 87;   // measured 97.0 (the 30000-iteration model, flip test)
+constexpr double kFruitFloor = 87;  // measured 97.4
 
 // A small network: the tiny preset's 160x120 images at scale 1.
 const char kSmall[] = " --input-long 160 --crop 128 --width 16 --head 32 --batch 8 --threads 1";
@@ -182,6 +182,20 @@ TEST_F(CnnCli, DetectionReadsTheRgbImagesAloneAndIsReproducible) {
   const RunResult s = Occbench("score --data " + Quote(Data()) + " --detections " +
                                Quote(Path("a.json")) + " --out " + Quote(Path("s.json")));
   EXPECT_EQ(s.status, 0) << s.out;
+  // The flip test is on by default and recorded; --no-flip-test makes one
+  // pass per image, and other detections; only ellipse-cnn takes it.
+  const Json pa = Json::parse(bytes).at("params");
+  EXPECT_EQ(pa.at("flip_test"), true);
+  const RunResult n = Occbench("detect --data " + Quote(Data()) + det + " --no-flip-test --out " +
+                               Quote(Path("n.json")));
+  ASSERT_EQ(n.status, 0) << n.out;
+  const Json one = Json::parse(ReadText(Path("n.json")));
+  EXPECT_EQ(one.at("params").at("flip_test"), false);
+  EXPECT_NE(one.at("detections"), Json::parse(bytes).at("detections"));
+  const RunResult m = Occbench("detect --data " + Quote(Data()) +
+                               " --method maskfit --no-flip-test --out " + Quote(Path("m.json")));
+  EXPECT_EQ(m.status, 2) << m.out;
+  EXPECT_NE(m.out.find("--no-flip-test"), std::string::npos) << m.out;
 }
 
 TEST_F(CnnCli, BadModelsAndDatasetsExitTwoNamingTheFile) {

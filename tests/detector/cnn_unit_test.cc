@@ -1,13 +1,15 @@
 // ellipse-cnn's pieces against independent truth: the torch losses against
 // geometry/'s double-precision eq. 3 and eq. 8 and closed forms of eq. 7
 // and 9; the exact label transform against brute force over every pixel;
-// model files round-tripping and refused when wrong.
+// model files round-tripping and refused when wrong; the flip test's
+// mirror symmetry.
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
 #include <cmath>
 
 #include "detector/cnn/cnn_data.h"
+#include "detector/cnn/cnn_infer.h"
 #include "detector/cnn/cnn_loss.h"
 #include "detector/cnn/cnn_net.h"
 #include "geometry/ellipse.h"
@@ -313,7 +315,9 @@ void ExpectBadInput(const std::string& bytes, const std::string& field) {
     EXPECT_EQ(e.file(), "model.pt");
     // The field named, or a part of it ("weights" for "weights.stem.0.weight").
     EXPECT_EQ(e.field().substr(0, field.size()), field) << e.what();
-    if (field.empty()) EXPECT_EQ(e.field(), "") << e.what();
+    if (field.empty()) {
+      EXPECT_EQ(e.field(), "") << e.what();
+    }
   }
 }
 
@@ -389,6 +393,58 @@ TEST(CnnModel, RecalibrationFactorsRoundTripAndBadOnesAreRefused) {
   refused({{"sigma_scale", {{cat, {1, 1, 1, 1, 1, 0}}}}}, f + "." + cat);
   refused({{"sigma_scale", {{cat, {1, 1, 1, 1, 1, -2}}}}}, f + "." + cat);
   refused({{"sigma_scale", {{cat, {1, 1, 1, 1, "x", 1}}}}}, f + "." + cat);
+}
+
+// The flip test averages a pass on the image with a pass on its mirror
+// image mapped back, so a mirrored image must give the mirrored detections:
+// the same scores and categories, centres at W - 1 - cx, angles negated.
+// Any wrong cell mapping, or a mirrored channel not negated (the sub-cell x
+// offset, dx, dtheta), breaks that symmetry. Without the flip test an
+// untrained network has no such symmetry: the check is shown to fail.
+std::vector<Detection> MirroredDetections(bool flip_test, int* matched, int* total) {
+  torch::manual_seed(11);
+  EllipseNet net(SmallConfig());
+  net->eval();
+  Rng rng(5);
+  ImageRgb8 image{64, 48, std::vector<uint8_t>(64 * 48 * 3)};
+  for (uint8_t& v : image.data) v = static_cast<uint8_t>(rng.UniformInt(0, 255));
+  ImageRgb8 mirror = image;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x)
+      for (int c = 0; c < 3; ++c)
+        mirror.data[3 * (y * 64 + x) + c] = image.data[3 * (y * 64 + 63 - x) + c];
+  CnnDetectOptions o;
+  o.flip_test = flip_test;
+  o.uncalibrated = true;
+  const std::vector<Detection> a = DetectImage(net, image, 0, 0, o);
+  const std::vector<Detection> b = DetectImage(net, mirror, 0, 0, o);
+  *matched = 0;
+  *total = static_cast<int>(b.size());
+  for (const Detection& d : b) {
+    for (const Detection& e : a) {
+      const Ellipse& p = *d.ellipse;
+      const Ellipse& q = *e.ellipse;
+      if (d.category == e.category && std::abs(d.score - e.score) < 1e-6 &&
+          std::abs(p.cx - (63 - q.cx)) < 1e-3 && std::abs(p.cy - q.cy) < 1e-3 &&
+          std::abs(p.a - q.a) < 1e-3 && std::abs(p.b - q.b) < 1e-3 &&
+          std::abs(RectifiedAngleDifference(p.theta, -q.theta)) < 1e-4 &&
+          std::abs((*d.sigma_obs) - (*e.sigma_obs)) < 1e-6 * (*e.sigma_obs)) {
+        ++*matched;
+        break;
+      }
+    }
+  }
+  return b;
+}
+
+TEST(CnnDetect, TheFlipTestGivesMirroredDetectionsOfAMirroredImage) {
+  int matched = 0, total = 0;
+  MirroredDetections(true, &matched, &total);
+  EXPECT_GE(total, 10);
+  EXPECT_EQ(matched, total);
+  MirroredDetections(false, &matched, &total);
+  EXPECT_GE(total, 10);
+  EXPECT_LT(matched, total / 2);
 }
 
 }  // namespace
