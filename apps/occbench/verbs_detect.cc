@@ -47,6 +47,7 @@ struct CalibrateArgs {
   std::vector<std::string> data;
   double coverage = 0.6827;
   int threads = 0;
+  bool no_flip_test = false;
 };
 
 int RunCalibrate(const CalibrateArgs& a, const std::string& command) {
@@ -62,6 +63,7 @@ int RunCalibrate(const CalibrateArgs& a, const std::string& command) {
   o.out = a.out;
   o.coverage = a.coverage;
   o.threads = a.threads;
+  o.flip_test = !a.no_flip_test;
   o.command = command;
   o.fit = FitSigmaScales;
   const cnn::CnnCalibrateSummary s = cnn::CalibrateCnn(o);
@@ -254,6 +256,9 @@ void AddDetectVerbs(CLI::App& app, VerbTable& verbs) {
                   "0.6827, a Gaussian's)");
   cal->add_option("--threads", c.threads, "Worker threads (0: all cores)")
       ->check(CLI::Range(0, 1024));
+  cal->add_flag("--no-flip-test", c.no_flip_test,
+                "Fit on one-pass detections, for detect --no-flip-test (default: the flip test, "
+                "as detect)");
   verbs[cal] = [] {
     std::vector<std::string> argv = {"occbench", "calibrate-detector", "--method", c.method};
     if (!c.model.empty()) argv.insert(argv.end(), {"--model", c.model});
@@ -261,6 +266,7 @@ void AddDetectVerbs(CLI::App& app, VerbTable& verbs) {
     char cov[32];
     std::snprintf(cov, sizeof cov, "%.6g", c.coverage);
     argv.insert(argv.end(), {"--out", c.out, "--coverage", cov});
+    if (c.no_flip_test) argv.push_back("--no-flip-test");
     return RunCalibrate(c, ShellCommand(argv));
   };
 }

@@ -22,6 +22,7 @@ CnnCalibrateSummary CalibrateCnn(const CnnCalibrateOptions& o) {
   CnnDetectOptions d;
   d.threads = o.threads;
   d.uncalibrated = true;
+  d.flip_test = o.flip_test;
   CnnCalibrateSummary summary;
   std::vector<std::pair<std::filesystem::path, std::vector<Detection>>> sets;
   Json data = Json::array();

@@ -26,6 +26,7 @@ struct CnnCalibrateOptions {
   std::filesystem::path out;                // the recalibrated model file
   double coverage = 0.6827;                 // a Gaussian's share within one sigma
   int threads = 0;                          // 0: all cores
+  bool flip_test = true;                    // detections as detect makes them (cnn_detect.h)
   std::string command;                      // recorded in the model
   // The fit (bench/calibration.h, FitSigmaScales), given by the caller
   // (scoring lives in bench/): {"sigma_scale": {category: [6]}, ...}.

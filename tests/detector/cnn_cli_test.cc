@@ -252,6 +252,10 @@ TEST_F(CnnCli, RecalibrationScalesSigmasPerCategoryToCoverItsValidationSet) {
   const DetectionsFile b = ReadDetections(Path("rec.json"));
   EXPECT_FALSE(a.params["sigma_recalibrated"].get<bool>());
   EXPECT_TRUE(b.params["sigma_recalibrated"].get<bool>());
+  // Fitted, as detected, with the flip test; the file says so.
+  EXPECT_TRUE(b.params["flip_test"].get<bool>());
+  EXPECT_TRUE(b.params["calibration_flip_test"].get<bool>());
+  EXPECT_FALSE(a.params.contains("calibration_flip_test"));
   // The same detections; each sigma times one factor per category and offset.
   ASSERT_EQ(a.detections.size(), b.detections.size());
   std::map<std::string, std::array<double, 6>> factor;
@@ -303,6 +307,19 @@ TEST_F(CnnCli, RecalibrationScalesSigmasPerCategoryToCoverItsValidationSet) {
   EXPECT_EQ(bad.status, 2) << bad.out;
   EXPECT_NE(bad.out.find("--uncalibrated"), std::string::npos) << bad.out;
   EXPECT_FALSE(fs::exists(Path("bad.json")));
+  // Factors for one-pass detection: calibrate-detector --no-flip-test.
+  const std::string cal1 = Path("cal1.pt");
+  const RunResult c1 =
+      Occbench("calibrate-detector --method ellipse-cnn --no-flip-test --data " + Quote(Data()) +
+               " --coverage 0.68 --threads 2 --out " + Quote(cal1));
+  ASSERT_EQ(c1.status, 0) << c1.out;
+  const RunResult one =
+      Occbench("detect --method ellipse-cnn --no-flip-test --threads 2 --data " + Quote(Data()) +
+               " --model " + Quote(cal1) + " --out " + Quote(Path("one.json")));
+  ASSERT_EQ(one.status, 0) << one.out;
+  const DetectionsFile o1 = ReadDetections(Path("one.json"));
+  EXPECT_FALSE(o1.params["flip_test"].get<bool>());
+  EXPECT_FALSE(o1.params["calibration_flip_test"].get<bool>());
 
   // Bad input: exit 2 naming the option, nothing written.
   const RunResult method = Occbench("calibrate-detector --method ellipse-unc --data " +
