@@ -268,13 +268,14 @@ DetectionsFile RunCnnDetector(const std::filesystem::path& dir, const CnnDetectO
   f.params["min_score"] = o.min_score;
   f.params["max_dets"] = o.max_dets;
   f.params["nms_iou"] = o.nms_iou;
-  f.params["sigma_recalibrated"] = !o.uncalibrated && !net->config.sigma_scale.empty();
+  const bool recalibrated = !o.uncalibrated && !net->config.sigma_scale.empty();
+  f.params["sigma_recalibrated"] = recalibrated;
   f.params["flip_test"] = o.flip_test;
   // Whether the factors applied were fitted on flip-test detections (a
   // model file from before the flip test does not say).
-  if (f.params["sigma_recalibrated"].get<bool>() && net->config.calibration.is_object() &&
-      net->config.calibration.contains("flip_test"))
-    f.params["calibration_flip_test"] = net->config.calibration.at("flip_test");
+  const Json& cal = net->config.calibration;
+  if (recalibrated && cal.is_object() && cal.contains("flip_test"))
+    f.params["calibration_flip_test"] = cal.at("flip_test");
   const auto t0 = std::chrono::steady_clock::now();
   int images = 0;
   std::vector<std::string> unknown;
